@@ -1,0 +1,29 @@
+# Set-up and the two commands of the README. Every target is idempotent:
+# the venv is rebuilt only when pyproject.toml changes.
+PY ?= python3
+VENV := .venv
+STAMP := $(VENV)/.installed
+
+.PHONY: demo test lint bench clean
+
+$(STAMP): pyproject.toml
+	@command -v gcc >/dev/null 2>&1 && $(PY) -c "import venv, ensurepip" 2>/dev/null || \
+	  { if [ "$$(id -u)" = 0 ]; then apt-get update -qq && apt-get install -y -qq python3-venv python3-dev gcc; \
+	    else echo "need python3-venv and gcc: sudo apt-get install python3-venv python3-dev gcc" >&2; exit 1; fi; }
+	$(PY) -m venv $(VENV)
+	$(VENV)/bin/python -m pip install -q --upgrade pip
+	$(VENV)/bin/python -m pip install -q -e '.[test]'
+	touch $(STAMP)
+
+demo: $(STAMP)
+	$(VENV)/bin/eventplan demo
+
+test: $(STAMP)
+	$(VENV)/bin/ruff check .
+	$(VENV)/bin/python -m pytest
+
+bench: $(STAMP)
+	$(VENV)/bin/python -m benchmarks
+
+clean:
+	rm -rf $(VENV) build *.egg-info

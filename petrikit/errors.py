@@ -1,0 +1,56 @@
+"""The petrikit exception tree: one root, leaves subclassing builtins."""
+
+from __future__ import annotations
+
+
+class PetriKitError(Exception):
+    """Root of every error petrikit raises on purpose."""
+
+
+class NetDefinitionError(PetriKitError, ValueError):
+    """A net is ill-formed: unknown node, duplicate id, bad weight or marking."""
+
+
+class PNMLError(PetriKitError, ValueError):
+    """A PNML file cannot be read as a P/T net.
+
+    Parameters
+    ----------
+    message : str
+        The problem, in words.
+    path : str, optional
+        The file.
+    line : int, optional
+        1-based line of the offending element, where the parser knows it.
+    element_id : str, optional
+        The ``id`` of the offending element.
+    """
+
+    def __init__(
+        self,
+        message: str,
+        path: str | None = None,
+        line: int | None = None,
+        element_id: str | None = None,
+    ) -> None:
+        self.message = message
+        self.path = path
+        self.line = line
+        self.element_id = element_id
+        super().__init__(str(self))
+
+    def __str__(self) -> str:
+        where = self.path or "<input>"
+        if self.line is not None:
+            where += f":{self.line}"
+        if self.element_id is not None:
+            where += f": element '{self.element_id}'"
+        return f"{where}: {self.message}"
+
+
+class QueryError(PetriKitError, ValueError):
+    """A reachability query or MCC formula cannot be parsed or names an unknown node."""
+
+
+class FiringError(PetriKitError, ValueError):
+    """A transition was fired in a marking that does not enable it."""
