@@ -1,0 +1,291 @@
+"""Compiled inner loops of the explicit-state explorer (numba).
+
+Markings are rows of a 2-D unsigned array whose row width is padded to a multiple of 8
+bytes, so the same buffer can be viewed as ``uint64`` words for fast comparison. The hash
+of a marking is linear in its tokens, ``h(M) = sum_p M[p] * R[p] (mod 2**64)``, so a
+successor's hash is updated from the arcs of one transition instead of recomputed over
+every place; a finaliser mixes it before it picks a slot. The open-addressing table packs
+a state index (low 40 bits) and 23 bits of the hash (high bits) into one ``int64``.
+
+Every kernel is resumable: it expands states from ``head`` on, stops at a budget or when
+the caller must grow an array, and never leaves a half-expanded state behind.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+INDEX_BITS = 40
+INDEX_MASK = (1 << INDEX_BITS) - 1
+TAG_SHIFT = INDEX_BITS + 1  # 23 tag bits keep every entry positive
+EMPTY = -1
+
+# Status codes returned by ``expand``.
+DONE = 0  # every discovered state is expanded
+BUDGET = 1  # the expansion budget of this call is spent
+GROW_STATES = 2  # the marking store is full
+GROW_EDGES = 3  # the edge store is full
+OVERFLOW = 4  # a successor's token count does not fit the marking dtype
+STATE_LIMIT = 5  # the caller's state limit stops the exploration
+GROW_TABLE = 6  # the hash table is half full
+
+
+@njit(cache=True, inline="always")
+def _mix(h):
+    # splitmix64 finaliser: spreads the linear hash over all bits.
+    h ^= h >> np.uint64(30)
+    h *= np.uint64(0xBF58476D1CE4E5B9)
+    h ^= h >> np.uint64(27)
+    h *= np.uint64(0x94D049BB133111EB)
+    h ^= h >> np.uint64(31)
+    return h
+
+
+@njit(cache=True)
+def row_hash(row, randoms):
+    """Linear hash of one marking row (before mixing)."""
+    h = np.uint64(0)
+    for p in range(randoms.shape[0]):
+        h += np.uint64(row[p]) * randoms[p]
+    return h
+
+
+@njit(cache=True)
+def _lookup_or_insert(table, mask, h, words, store_words, n_states):
+    """Find ``words`` in the table; insert it as state ``n_states`` if absent.
+
+    Returns the state index, whether it was inserted, and the slot it occupies.
+    """
+    mixed = _mix(h)
+    tag = np.int64(mixed >> np.uint64(TAG_SHIFT))
+    slot = np.int64(mixed & np.uint64(mask))
+    n_words = words.shape[0]
+    while True:
+        entry = table[slot]
+        if entry == EMPTY:
+            table[slot] = (tag << INDEX_BITS) | n_states
+            return n_states, True, slot
+        if (entry >> INDEX_BITS) == tag:
+            index = entry & INDEX_MASK
+            same = True
+            for k in range(n_words):
+                if store_words[index, k] != words[k]:
+                    same = False
+                    break
+            if same:
+                return index, False, slot
+        slot = (slot + 1) & mask
+
+
+@njit(cache=True)
+def rehash(table, markings, randoms, n_states):
+    """Insert states ``0..n_states-1`` into an empty table (after growing it)."""
+    mask = table.shape[0] - 1
+    for i in range(n_states):
+        mixed = _mix(row_hash(markings[i], randoms))
+        tag = np.int64(mixed >> np.uint64(TAG_SHIFT))
+        slot = np.int64(mixed & np.uint64(mask))
+        while table[slot] != EMPTY:
+            slot = (slot + 1) & mask
+        table[slot] = (tag << INDEX_BITS) | i
+
+
+@njit(cache=True)
+def expand(
+    markings, store_words, n_states, head, budget, max_states,
+    table, randoms, parent,
+    pre_ptr, pre_place, pre_weight, delta_ptr, delta_place, delta_value,
+    store_edges, edge_offsets, edge_targets, edge_labels, n_edges,
+    fired, dead_info, scratch, scratch_words, token_max,
+):
+    """Breadth-first expansion from ``head`` (see the module docstring).
+
+    Returns
+    -------
+    status, n_states, head, n_edges
+    """
+    n_transitions = pre_ptr.shape[0] - 1
+    mask = table.shape[0] - 1
+    capacity = markings.shape[0]
+    edge_capacity = edge_targets.shape[0]
+    expanded = 0
+    while head < n_states:
+        if expanded >= budget:
+            return BUDGET, n_states, head, n_edges
+        if n_states + n_transitions > capacity:
+            return GROW_STATES, n_states, head, n_edges
+        if 2 * (n_states + n_transitions) > table.shape[0]:
+            return GROW_TABLE, n_states, head, n_edges
+        if store_edges and n_edges + n_transitions > edge_capacity:
+            return GROW_EDGES, n_states, head, n_edges
+        for k in range(scratch_words.shape[0]):
+            scratch_words[k] = store_words[head, k]
+        h0 = row_hash(scratch, randoms)
+        edges_at_start = n_edges
+        n_enabled = 0
+        for t in range(n_transitions):
+            enabled = True
+            for a in range(pre_ptr[t], pre_ptr[t + 1]):
+                if scratch[pre_place[a]] < pre_weight[a]:
+                    enabled = False
+                    break
+            if not enabled:
+                continue
+            n_enabled += 1
+            h = h0
+            overflow = False
+            for a in range(delta_ptr[t], delta_ptr[t + 1]):
+                value = np.int64(scratch[delta_place[a]]) + delta_value[a]
+                if value > token_max:
+                    overflow = True
+                    break
+            if overflow:
+                if store_edges:
+                    n_edges = edges_at_start
+                return OVERFLOW, n_states, head, n_edges
+            for a in range(delta_ptr[t], delta_ptr[t + 1]):
+                p = delta_place[a]
+                scratch[p] = scratch[p] + delta_value[a]
+                h += np.uint64(delta_value[a]) * randoms[p]
+            target, inserted, slot = _lookup_or_insert(
+                table, mask, h, scratch_words, store_words, n_states
+            )
+            if inserted:
+                if n_states >= max_states:
+                    # Undo the insertion: nothing was inserted after it, so emptying its
+                    # slot restores the table exactly.
+                    table[slot] = EMPTY
+                    for a in range(delta_ptr[t], delta_ptr[t + 1]):
+                        p = delta_place[a]
+                        scratch[p] = scratch[p] - delta_value[a]
+                    if store_edges:
+                        n_edges = edges_at_start
+                    return STATE_LIMIT, n_states, head, n_edges
+                for k in range(scratch_words.shape[0]):
+                    store_words[n_states, k] = scratch_words[k]
+                parent[n_states] = head
+                n_states += 1
+            fired[t] = True
+            if store_edges:
+                edge_targets[n_edges] = target
+                edge_labels[n_edges] = t
+            n_edges += 1
+            for a in range(delta_ptr[t], delta_ptr[t + 1]):
+                p = delta_place[a]
+                scratch[p] = scratch[p] - delta_value[a]
+        if n_enabled == 0:
+            if dead_info[0] == 0:
+                dead_info[1] = head
+            dead_info[0] += 1
+        head += 1
+        if store_edges:
+            edge_offsets[head] = n_edges
+        expanded += 1
+    return DONE, n_states, head, n_edges
+
+
+@njit(cache=True)
+def strongly_connected_components(n_states, edge_offsets, edge_targets):
+    """Iterative Tarjan over a CSR graph.
+
+    Returns
+    -------
+    component : np.ndarray, shape (n_states,), int64
+        Component id of each state; ids are in reverse topological order (a component's
+        successors have smaller ids), so bottom components are the ones with no edge to a
+        smaller id.
+    n_components : int
+    """
+    index = np.full(n_states, -1, dtype=np.int64)
+    low = np.zeros(n_states, dtype=np.int64)
+    on_stack = np.zeros(n_states, dtype=np.bool_)
+    component = np.full(n_states, -1, dtype=np.int64)
+    stack = np.empty(n_states, dtype=np.int64)
+    call_node = np.empty(n_states, dtype=np.int64)
+    call_edge = np.empty(n_states, dtype=np.int64)
+    stack_top = 0
+    counter = 0
+    n_components = 0
+    for root in range(n_states):
+        if index[root] != -1:
+            continue
+        depth = 0
+        call_node[0] = root
+        call_edge[0] = edge_offsets[root]
+        index[root] = counter
+        low[root] = counter
+        counter += 1
+        stack[stack_top] = root
+        stack_top += 1
+        on_stack[root] = True
+        while depth >= 0:
+            v = call_node[depth]
+            e = call_edge[depth]
+            if e < edge_offsets[v + 1]:
+                call_edge[depth] = e + 1
+                w = edge_targets[e]
+                if index[w] == -1:
+                    index[w] = counter
+                    low[w] = counter
+                    counter += 1
+                    stack[stack_top] = w
+                    stack_top += 1
+                    on_stack[w] = True
+                    depth += 1
+                    call_node[depth] = w
+                    call_edge[depth] = edge_offsets[w]
+                elif on_stack[w] and index[w] < low[v]:
+                    low[v] = index[w]
+            else:
+                if low[v] == index[v]:
+                    while True:
+                        stack_top -= 1
+                        w = stack[stack_top]
+                        on_stack[w] = False
+                        component[w] = n_components
+                        if w == v:
+                            break
+                    n_components += 1
+                depth -= 1
+                if depth >= 0:
+                    u = call_node[depth]
+                    if low[v] < low[u]:
+                        low[u] = low[v]
+    return component, n_components
+
+
+@njit(cache=True)
+def bottom_component_summary(
+    n_states, edge_offsets, edge_targets, edge_labels, component, n_components, n_transitions,
+    order,
+):
+    """Which components are bottom, and in how many bottom components each transition fires.
+
+    ``order`` lists the states grouped by component (``argsort(component)``), so each
+    transition is counted once per component.
+
+    Returns
+    -------
+    is_bottom : np.ndarray, shape (n_components,), bool
+    live_count : np.ndarray, shape (n_transitions,), int64
+        Number of bottom components holding an edge labelled with the transition.
+    """
+    is_bottom = np.ones(n_components, dtype=np.bool_)
+    for v in range(n_states):
+        c = component[v]
+        for e in range(edge_offsets[v], edge_offsets[v + 1]):
+            if component[edge_targets[e]] != c:
+                is_bottom[c] = False
+    live_count = np.zeros(n_transitions, dtype=np.int64)
+    stamp = np.full(n_transitions, -1, dtype=np.int64)
+    for v in order:
+        c = component[v]
+        if not is_bottom[c]:
+            continue
+        for e in range(edge_offsets[v], edge_offsets[v + 1]):
+            t = edge_labels[e]
+            if stamp[t] != c:
+                stamp[t] = c
+                live_count[t] += 1
+    return is_bottom, live_count

@@ -1,0 +1,60 @@
+"""Token bounds read off an explored state space: per place, per marking, k-safety."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from petrikit.analysis.reachability import ReachabilityGraph
+
+
+@dataclass(frozen=True)
+class StateSpaceBounds:
+    """Largest token counts over the explored markings.
+
+    On a partial graph these are lower bounds of the true maxima (``status`` says so).
+
+    Attributes
+    ----------
+    status : str
+    place_bounds : np.ndarray, shape (n_places,), int64, tokens
+    place_minima : np.ndarray, shape (n_places,), int64, tokens
+    max_tokens_in_place : int
+    max_tokens_per_marking : int
+    """
+
+    status: str
+    place_bounds: np.ndarray
+    place_minima: np.ndarray
+    max_tokens_in_place: int
+    max_tokens_per_marking: int
+
+    def is_k_safe(self, k: int) -> bool:
+        """Whether no place exceeds ``k`` tokens in the explored markings."""
+        return bool(self.max_tokens_in_place <= k)
+
+    @property
+    def stable_places(self) -> np.ndarray:
+        """Indices of places whose token count is the same in every explored marking."""
+        return np.flatnonzero(self.place_bounds == self.place_minima)
+
+
+def state_space_bounds(graph: ReachabilityGraph, chunk: int = 1 << 20) -> StateSpaceBounds:
+    """Per-place maxima and minima and the largest marking total, in chunks of states."""
+    n_places = graph.net.n_places
+    maxima = np.zeros(n_places, dtype=np.int64)
+    minima = np.full(n_places, np.iinfo(np.int64).max, dtype=np.int64)
+    largest_total = 0
+    for lo in range(0, graph.n_states, chunk):
+        rows = graph.markings[lo : lo + chunk]
+        np.maximum(maxima, rows.max(axis=0), out=maxima)
+        np.minimum(minima, rows.min(axis=0), out=minima)
+        largest_total = max(largest_total, int(rows.sum(axis=1, dtype=np.int64).max()))
+    return StateSpaceBounds(
+        status=graph.status.value,
+        place_bounds=maxima,
+        place_minima=minima,
+        max_tokens_in_place=int(maxima.max(initial=0)),
+        max_tokens_per_marking=largest_total,
+    )

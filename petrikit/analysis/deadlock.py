@@ -1,0 +1,58 @@
+"""Reachable dead markings and a shortest firing sequence to one."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from petrikit.analysis.liveness import Verdict
+from petrikit.analysis.reachability import ReachabilityGraph
+
+
+@dataclass(frozen=True)
+class DeadlockResult:
+    """Whether a dead marking is reachable, with a shortest witness.
+
+    Attributes
+    ----------
+    status : str
+        ``"complete"`` or the exploration's limit status.
+    has_deadlock : Verdict
+        TRUE with a witness even on a partial graph; FALSE only on a complete one.
+    n_dead : int
+        Dead markings among the expanded states.
+    marking : np.ndarray or None, shape (n_places,), tokens
+        The dead marking nearest to M0, or None when there is none.
+    trace : tuple of str
+        A shortest firing sequence from M0 to that marking (empty when none).
+    """
+
+    status: str
+    has_deadlock: Verdict
+    n_dead: int
+    marking: np.ndarray | None
+    trace: tuple[str, ...]
+
+
+def deadlocks(graph: ReachabilityGraph) -> DeadlockResult:
+    """Dead markings of the explored graph; BFS order makes the first one nearest M0.
+
+    Examples
+    --------
+    >>> from petrikit.analysis.reachability import explore
+    >>> from petrikit.models import carry_printed
+    >>> result = deadlocks(explore(carry_printed()))
+    >>> result.has_deadlock.value, len(result.trace)
+    ('true', 7)
+    """
+    if graph.first_dead >= 0:
+        return DeadlockResult(
+            status=graph.status.value,
+            has_deadlock=Verdict.TRUE,
+            n_dead=graph.n_dead,
+            marking=graph.marking(graph.first_dead),
+            trace=graph.trace(graph.first_dead),
+        )
+    verdict = Verdict.FALSE if graph.is_complete else Verdict.UNKNOWN
+    return DeadlockResult(graph.status.value, verdict, 0, None, ())

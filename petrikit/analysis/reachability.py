@@ -1,0 +1,398 @@
+"""Explicit-state reachability: the reachability graph of a net, breadth first.
+
+The exploration is exact and bounded by explicit limits (states, bytes, seconds). When a
+limit stops it, the result says so in ``status`` and keeps everything found so far: the
+states discovered, the first ``n_expanded`` of them fully expanded, and their edges.
+"""
+
+from __future__ import annotations
+
+import enum
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from petrikit.analysis import _kernels as k
+from petrikit.net import PetriNet
+
+_DTYPES = (np.uint8, np.uint16, np.uint32, np.uint64)
+_CHUNK_STATES = 1 << 17
+
+
+class ExplorationStatus(enum.Enum):
+    """How an exploration ended."""
+
+    COMPLETE = "complete"
+    STATE_LIMIT = "state_limit"
+    MEMORY_LIMIT = "memory_limit"
+    TIME_LIMIT = "time_limit"
+    TOKEN_LIMIT = "token_limit"
+
+    @property
+    def is_complete(self) -> bool:
+        """Whether every reachable marking was found and expanded."""
+        return self is ExplorationStatus.COMPLETE
+
+
+@dataclass(frozen=True)
+class ExplorationLimits:
+    """Explicit bounds on an exploration.
+
+    Parameters
+    ----------
+    max_states : int
+        Largest number of markings to store.
+    max_bytes : int
+        Largest memory for the state store, hash table and edges [bytes].
+    max_seconds : float
+        Wall-clock budget [s].
+    store_edges : bool
+        Keep the edges (needed for liveness, reversibility, graph export).
+    """
+
+    max_states: int = 50_000_000
+    max_bytes: int = 6 * 2**30
+    max_seconds: float = 600.0
+    store_edges: bool = True
+
+
+@dataclass(frozen=True)
+class Progress:
+    """A snapshot handed to the progress callback during a long exploration."""
+
+    states: int
+    expanded: int
+    edges: int
+    elapsed_s: float
+    bytes_used: int
+
+
+@dataclass(frozen=True, eq=False)
+class ReachabilityGraph:
+    """The (possibly partial) reachability graph of a net.
+
+    Attributes
+    ----------
+    net : PetriNet
+    status : ExplorationStatus
+    markings : np.ndarray, shape (n_states, n_places), unsigned int, tokens
+        State ``i`` is ``markings[i]``; state 0 is the initial marking.
+    parent : np.ndarray, shape (n_states,), int64
+        BFS-tree parent of each state (-1 for state 0): following it gives a shortest
+        firing sequence.
+    n_expanded : int
+        States ``0..n_expanded-1`` have all their successors recorded.
+    n_edges : int
+        Edges (state, enabled transition) of the expanded states.
+    edge_offsets, edge_targets, edge_labels : np.ndarray or None
+        The edges in CSR form (state ``i`` owns ``edge_offsets[i]:edge_offsets[i+1]``);
+        None when the exploration did not store edges.
+    fired : np.ndarray, shape (n_transitions,), bool
+        Whether each transition fired from some expanded state.
+    n_dead : int
+        Expanded states that enable no transition.
+    first_dead : int
+        The dead state nearest to M0 in firing steps (-1 when there is none).
+    elapsed_s : float
+        Wall-clock time of the exploration [s].
+    bytes_used : int
+        Memory of the state store, table and edges at the end [bytes].
+    """
+
+    net: PetriNet
+    status: ExplorationStatus
+    markings: np.ndarray
+    parent: np.ndarray
+    n_expanded: int
+    n_edges: int
+    edge_offsets: np.ndarray | None
+    edge_targets: np.ndarray | None
+    edge_labels: np.ndarray | None
+    fired: np.ndarray
+    n_dead: int
+    first_dead: int
+    elapsed_s: float
+    bytes_used: int
+    _index: dict[bytes, int] | None = field(default=None, repr=False)
+
+    @property
+    def n_states(self) -> int:
+        """Number of markings discovered."""
+        return int(self.markings.shape[0])
+
+    @property
+    def is_complete(self) -> bool:
+        """Whether this is the whole reachability graph."""
+        return self.status.is_complete
+
+    @property
+    def has_edges(self) -> bool:
+        """Whether the edges were stored."""
+        return self.edge_offsets is not None
+
+    def marking(self, state: int) -> np.ndarray:
+        """The marking of a state as an int64 array."""
+        return self.markings[state].astype(np.int64)
+
+    def path_to(self, state: int) -> tuple[int, ...]:
+        """State indices from M0 to ``state`` along the BFS tree."""
+        path = [state]
+        while self.parent[path[-1]] >= 0:
+            path.append(int(self.parent[path[-1]]))
+        return tuple(reversed(path))
+
+    def trace(self, state: int) -> tuple[str, ...]:
+        """A shortest firing sequence (transition ids) from M0 to ``state``."""
+        path = self.path_to(state)
+        net = self.net
+        sequence = []
+        for a, b in zip(path, path[1:], strict=False):
+            delta = self.markings[b].astype(np.int64) - self.markings[a].astype(np.int64)
+            source = self.markings[a].astype(np.int64)
+            sequence.append(_transition_between(net, source, delta))
+        return tuple(sequence)
+
+    def successors(self, state: int) -> list[tuple[str, int]]:
+        """``(transition id, target state)`` for each edge out of an expanded state."""
+        if not self.has_edges:
+            raise ValueError("this exploration did not store edges")
+        lo, hi = self.edge_offsets[state], self.edge_offsets[state + 1]
+        return [
+            (self.net.transition_ids[t], int(s))
+            for t, s in zip(self.edge_labels[lo:hi], self.edge_targets[lo:hi], strict=True)
+        ]
+
+    def index_of(self, marking: np.ndarray) -> int | None:
+        """The state index of a marking, or None if it was not reached."""
+        if self._index is None:
+            rows = self.markings
+            object.__setattr__(self, "_index", {rows[i].tobytes(): i for i in range(len(rows))})
+        key = np.asarray(marking).astype(self.markings.dtype).tobytes()
+        return self._index.get(key)
+
+
+def _transition_between(net: PetriNet, source: np.ndarray, delta: np.ndarray) -> str:
+    candidates = np.flatnonzero(
+        np.all(net.incidence == delta[:, None], axis=0) & np.all(net.pre <= source[:, None], axis=0)
+    )
+    return net.transition_ids[int(candidates[0])]
+
+
+@dataclass(frozen=True)
+class CompiledNet:
+    """Sparse arrays of a net, as the kernels read them."""
+
+    pre_ptr: np.ndarray
+    pre_place: np.ndarray
+    pre_weight: np.ndarray
+    delta_ptr: np.ndarray
+    delta_place: np.ndarray
+    delta_value: np.ndarray
+
+
+def compile_net(net: PetriNet) -> CompiledNet:
+    """The per-transition input arcs and non-zero token changes in CSR form."""
+    def csr(matrix: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        columns = matrix.T
+        ptr = np.zeros(net.n_transitions + 1, dtype=np.int64)
+        ptr[1:] = np.cumsum(np.count_nonzero(columns, axis=1))
+        t_idx, p_idx = np.nonzero(columns)
+        return ptr, p_idx.astype(np.int64), columns[t_idx, p_idx].astype(np.int64)
+
+    pre_ptr, pre_place, pre_weight = csr(net.pre)
+    delta_ptr, delta_place, delta_value = csr(net.incidence)
+    return CompiledNet(pre_ptr, pre_place, pre_weight, delta_ptr, delta_place, delta_value)
+
+
+def _row_width(n_places: int, itemsize: int) -> int:
+    """Columns per stored row, padded so a row is a whole number of uint64 words."""
+    per_word = 8 // itemsize
+    return max(per_word, -(-n_places // per_word) * per_word)
+
+
+class _Store:
+    """The growing arrays of one exploration."""
+
+    def __init__(self, net: PetriNet, dtype: type, capacity: int, store_edges: bool) -> None:
+        self.dtype = np.dtype(dtype)
+        self.n_places = net.n_places
+        self.width = _row_width(net.n_places, self.dtype.itemsize)
+        self.markings = np.zeros((capacity, self.width), dtype=self.dtype)
+        self.parent = np.full(capacity, -1, dtype=np.int64)
+        self.table = np.full(_pow2(4 * capacity), k.EMPTY, dtype=np.int64)
+        self.store_edges = store_edges
+        label_dtype = np.int16 if net.n_transitions < 2**15 else np.int32
+        edge_capacity = capacity * 4 if store_edges else 1
+        self.edge_offsets = np.zeros(capacity + 1 if store_edges else 1, dtype=np.int64)
+        self.edge_targets = np.zeros(edge_capacity, dtype=np.int32)
+        self.edge_labels = np.zeros(edge_capacity, dtype=label_dtype)
+        rng = np.random.default_rng(0x5EED)
+        self.randoms = rng.integers(1, 2**63, size=net.n_places, dtype=np.int64).astype(np.uint64)
+        self.randoms |= np.uint64(1)
+        self.scratch = np.zeros(self.width, dtype=self.dtype)
+
+    @property
+    def words(self) -> np.ndarray:
+        return self.markings.view(np.uint64)
+
+    @property
+    def nbytes(self) -> int:
+        return sum(
+            a.nbytes for a in (self.markings, self.parent, self.table, self.edge_offsets,
+                               self.edge_targets, self.edge_labels)
+        )
+
+    def grow_states(self, n_states: int) -> None:
+        capacity = 2 * self.markings.shape[0]
+        self.markings = _grown(self.markings, capacity, n_states)
+        self.parent = _grown(self.parent, capacity, n_states, fill=-1)
+        if self.store_edges:
+            self.edge_offsets = _grown(self.edge_offsets, capacity + 1, n_states + 1)
+
+    def grow_table(self, n_states: int) -> None:
+        self.table = np.full(2 * self.table.shape[0], k.EMPTY, dtype=np.int64)
+        k.rehash(self.table, self.markings, self.randoms, n_states)
+
+    def grow_edges(self, n_edges: int) -> None:
+        capacity = 2 * self.edge_targets.shape[0]
+        self.edge_targets = _grown(self.edge_targets, capacity, n_edges)
+        self.edge_labels = _grown(self.edge_labels, capacity, n_edges)
+
+    def widen(self, n_states: int) -> _Store:
+        """A copy holding the same states in the next wider dtype."""
+        wider = _DTYPES[_DTYPES.index(self.dtype.type) + 1]
+        new = object.__new__(_Store)
+        new.__dict__.update(self.__dict__)
+        new.dtype = np.dtype(wider)
+        new.width = _row_width(self.n_places, new.dtype.itemsize)
+        new.markings = np.zeros((self.markings.shape[0], new.width), dtype=wider)
+        new.markings[:n_states, : self.n_places] = self.markings[:n_states, : self.n_places]
+        new.scratch = np.zeros(new.width, dtype=wider)
+        return new
+
+    def growth_bytes(self, status: int) -> int:
+        if status == k.GROW_STATES:
+            return self.markings.nbytes + self.parent.nbytes + self.edge_offsets.nbytes
+        if status == k.GROW_TABLE:
+            return self.table.nbytes
+        if status == k.GROW_EDGES:
+            return self.edge_targets.nbytes + self.edge_labels.nbytes
+        return self.markings.nbytes  # widening at most doubles the marking store
+
+
+def _pow2(n: int) -> int:
+    return 1 << max(4, int(n - 1).bit_length())
+
+
+def _grown(array: np.ndarray, capacity: int, used: int, fill: int = 0) -> np.ndarray:
+    shape = (capacity, *array.shape[1:])
+    grown = np.full(shape, fill, dtype=array.dtype) if fill else np.zeros(shape, array.dtype)
+    grown[:used] = array[:used]
+    return grown
+
+
+def _initial_dtype(net: PetriNet) -> type:
+    largest = int(max(net.initial_marking.max(initial=0), net.post.max(initial=0)))
+    for dtype in _DTYPES:
+        if largest <= np.iinfo(dtype).max:
+            return dtype
+    raise OverflowError("initial marking does not fit 64 bits")
+
+
+def explore(
+    net: PetriNet,
+    limits: ExplorationLimits | None = None,
+    progress: Callable[[Progress], None] | None = None,
+    progress_every_s: float = 1.0,
+) -> ReachabilityGraph:
+    """Build the reachability graph breadth first, within explicit limits.
+
+    Parameters
+    ----------
+    net : PetriNet
+    limits : ExplorationLimits, optional
+        Bounds on states, memory and time; see :class:`ExplorationLimits`.
+    progress : callable, optional
+        Called with a :class:`Progress` about every ``progress_every_s`` seconds.
+
+    Returns
+    -------
+    ReachabilityGraph
+        Complete, or partial with the limit that stopped it in ``status``.
+
+    Examples
+    --------
+    >>> from petrikit.models import carry_feedback
+    >>> graph = explore(carry_feedback())
+    >>> graph.status.value, graph.n_states, graph.n_edges
+    ('complete', 26, 48)
+    """
+    limits = limits or ExplorationLimits()
+    started = time.perf_counter()
+    compiled = compile_net(net)
+    capacity = 1 << 12
+    store = _Store(net, _initial_dtype(net), capacity, limits.store_edges)
+    store.markings[0, : net.n_places] = net.initial_marking
+    k.rehash(store.table, store.markings, store.randoms, 1)
+    fired = np.zeros(net.n_transitions, dtype=np.bool_)
+    dead_info = np.array([0, -1], dtype=np.int64)
+    n_states, head, n_edges = 1, 0, 0
+    status = ExplorationStatus.COMPLETE
+    last_report = started
+    while True:
+        code, n_states, head, n_edges = k.expand(
+            store.markings, store.words, n_states, head, _CHUNK_STATES,
+            limits.max_states, store.table, store.randoms, store.parent,
+            compiled.pre_ptr, compiled.pre_place, compiled.pre_weight,
+            compiled.delta_ptr, compiled.delta_place, compiled.delta_value,
+            limits.store_edges, store.edge_offsets, store.edge_targets, store.edge_labels,
+            n_edges, fired, dead_info, store.scratch, store.scratch.view(np.uint64),
+            np.int64(min(np.iinfo(store.dtype).max, np.iinfo(np.int64).max)),
+        )
+        if code == k.DONE:
+            break
+        if code == k.STATE_LIMIT:
+            status = ExplorationStatus.STATE_LIMIT
+            break
+        now = time.perf_counter()
+        if now - started > limits.max_seconds:
+            status = ExplorationStatus.TIME_LIMIT
+            break
+        if code in (k.GROW_STATES, k.GROW_TABLE, k.GROW_EDGES, k.OVERFLOW):
+            if store.nbytes + store.growth_bytes(code) > limits.max_bytes:
+                status = ExplorationStatus.MEMORY_LIMIT
+                break
+            if code == k.GROW_STATES:
+                store.grow_states(n_states)
+            elif code == k.GROW_TABLE:
+                store.grow_table(n_states)
+            elif code == k.GROW_EDGES:
+                store.grow_edges(n_edges)
+            elif store.dtype.type is _DTYPES[-1]:
+                status = ExplorationStatus.TOKEN_LIMIT
+                break
+            else:
+                store = store.widen(n_states)
+        if progress is not None and now - last_report >= progress_every_s:
+            last_report = now
+            progress(Progress(n_states, head, n_edges, now - started, store.nbytes))
+    elapsed = time.perf_counter() - started
+    edges = limits.store_edges
+    return ReachabilityGraph(
+        net=net,
+        status=status,
+        markings=store.markings[:n_states, : net.n_places],
+        parent=store.parent[:n_states],
+        n_expanded=head,
+        n_edges=n_edges,
+        edge_offsets=store.edge_offsets[: head + 1] if edges else None,
+        edge_targets=store.edge_targets[:n_edges] if edges else None,
+        edge_labels=store.edge_labels[:n_edges] if edges else None,
+        fired=fired,
+        n_dead=int(dead_info[0]),
+        first_dead=int(dead_info[1]),
+        elapsed_s=elapsed,
+        bytes_used=store.nbytes,
+    )

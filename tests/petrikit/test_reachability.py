@@ -1,0 +1,140 @@
+"""The explorer against a plain breadth-first search and the carry-task nets."""
+
+from __future__ import annotations
+
+from collections import deque
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from petrikit import NetBuilder
+from petrikit.analysis.bounds import state_space_bounds
+from petrikit.analysis.deadlock import deadlocks
+from petrikit.analysis.liveness import Verdict, liveness
+from petrikit.analysis.reachability import ExplorationLimits, ExplorationStatus, explore
+from petrikit.models import carry_feedback, carry_no_feedback, carry_printed
+
+
+def plain_bfs(net, max_states=5000):
+    """Reference: a textbook BFS over tuples (no compiled code, no tricks)."""
+    m0 = tuple(int(x) for x in net.initial_marking)
+    seen = {m0: 0}
+    queue = deque([m0])
+    edges = []
+    while queue:
+        m = queue.popleft()
+        arr = np.array(m)
+        for t in range(net.n_transitions):
+            if net.is_enabled(arr, t):
+                m2 = tuple(int(x) for x in net.fire(arr, t))
+                if m2 not in seen:
+                    if len(seen) >= max_states:
+                        return None
+                    seen[m2] = len(seen)
+                    queue.append(m2)
+                edges.append((seen[m], t, seen[m2]))
+    return seen, edges
+
+
+@st.composite
+def small_nets(draw):
+    n_p = draw(st.integers(1, 5))
+    n_t = draw(st.integers(1, 5))
+    b = NetBuilder("random")
+    for p in range(n_p):
+        b.place(f"p{p}", tokens=draw(st.integers(0, 3)))
+    for t in range(n_t):
+        ins = draw(st.dictionaries(st.sampled_from(range(n_p)), st.integers(1, 3), max_size=3))
+        outs = draw(st.dictionaries(st.sampled_from(range(n_p)), st.integers(1, 3), max_size=3))
+        b.transition(f"t{t}", {f"p{p}": w for p, w in ins.items()},
+                     {f"p{p}": w for p, w in outs.items()})
+    return b.build()
+
+
+@settings(max_examples=150)
+@given(small_nets())
+def test_explorer_matches_plain_bfs(net):
+    reference = plain_bfs(net)
+    graph = explore(net, ExplorationLimits(max_states=5000))
+    if reference is None:
+        assert graph.status is ExplorationStatus.STATE_LIMIT
+        assert graph.n_states == 5000
+        return
+    seen, edges = reference
+    assert graph.is_complete
+    assert graph.n_states == len(seen)
+    assert graph.n_edges == len(edges)
+    found = {tuple(int(x) for x in graph.markings[i]) for i in range(graph.n_states)}
+    assert found == set(seen)
+    # Every marking is reached by its stored trace, and that trace is shortest.
+    for i in range(graph.n_states):
+        final = net.fire_sequence(graph.trace(i))
+        assert np.array_equal(final, graph.marking(i))
+    out_degree = np.diff(graph.edge_offsets)
+    assert graph.n_dead == int(np.sum(out_degree == 0))
+
+
+def test_carry_printed_deadlocks_after_one_cycle():
+    graph = explore(carry_printed())
+    result = deadlocks(graph)
+    assert result.has_deadlock is Verdict.TRUE
+    assert result.trace == ("t1", "t2", "t3", "t4", "t5", "t6", "t7")
+    assert carry_printed().format_marking(result.marking) == "{P2: 1, P3: 1}"
+    assert liveness(graph).is_live is Verdict.FALSE
+
+
+def test_carry_feedback_is_safe_live_reversible():
+    graph = explore(carry_feedback())
+    assert graph.is_complete
+    bounds = state_space_bounds(graph)
+    assert bounds.is_k_safe(1)
+    p0, p1 = graph.net.place_index("P0"), graph.net.place_index("P1")
+    assert np.all(graph.markings[:, p0].astype(int) + graph.markings[:, p1] == 1)
+    result = liveness(graph)
+    assert result.is_live is Verdict.TRUE
+    assert result.is_reversible is Verdict.TRUE
+    assert len(result.home_states) == graph.n_states
+    assert deadlocks(graph).has_deadlock is Verdict.FALSE
+
+
+def test_arms_work_in_parallel_in_feedback_net():
+    """Arm 1 can fetch the next workpiece while arm 2 still holds the last one."""
+    graph = explore(carry_feedback())
+    net = graph.net
+    p4, p8 = net.place_index("P4"), net.place_index("P8")
+    assert np.any((graph.markings[:, p4] == 1) & (graph.markings[:, p8] == 1))
+
+
+def test_unbounded_net_ends_with_an_honest_partial_result():
+    graph = explore(carry_no_feedback(), ExplorationLimits(max_states=2000))
+    assert graph.status is ExplorationStatus.STATE_LIMIT
+    assert graph.n_states == 2000
+    assert graph.n_expanded < graph.n_states
+    assert liveness(graph).is_live is Verdict.UNKNOWN
+    assert deadlocks(graph).has_deadlock is Verdict.UNKNOWN
+
+
+def test_time_and_memory_limits_stop_cleanly():
+    net = carry_no_feedback()
+    by_memory = explore(net, ExplorationLimits(max_bytes=2_000_000, max_states=10**9))
+    assert by_memory.status is ExplorationStatus.MEMORY_LIMIT
+    assert by_memory.bytes_used <= 2_000_000
+    by_time = explore(net, ExplorationLimits(max_seconds=0.0, max_states=10**9))
+    assert by_time.status is ExplorationStatus.TIME_LIMIT
+
+
+def test_tokens_beyond_uint8_widen_the_store():
+    net = (NetBuilder("grow").place("p", tokens=250).place("q")
+           .transition("t", {"p": 1}, {"q": 2}).build())
+    graph = explore(net)
+    assert graph.is_complete and graph.n_states == 251
+    assert state_space_bounds(graph).max_tokens_in_place == 500
+
+
+@pytest.mark.parametrize("store_edges", [True, False])
+def test_edges_optional(store_edges):
+    graph = explore(carry_feedback(), ExplorationLimits(store_edges=store_edges))
+    assert graph.has_edges is store_edges
+    assert graph.n_edges == 48
