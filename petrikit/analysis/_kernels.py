@@ -289,3 +289,90 @@ def bottom_component_summary(
                 stamp[t] = c
                 live_count[t] += 1
     return is_bottom, live_count
+
+
+@njit(cache=True)
+def _n_enabled(marking, pre_ptr, pre_place, pre_weight):
+    count = 0
+    for t in range(pre_ptr.shape[0] - 1):
+        ok = True
+        for a in range(pre_ptr[t], pre_ptr[t + 1]):
+            if marking[pre_place[a]] < pre_weight[a]:
+                ok = False
+                break
+        if ok:
+            count += 1
+    return count
+
+
+@njit(cache=True)
+def random_walks(
+    m0, n_walks, max_depth, greedy_share, seed,
+    pre_ptr, pre_place, pre_weight, delta_ptr, delta_place, delta_value,
+    visited, walk_of, step_transition,
+):
+    """Random firing sequences from M0, recording every marking they pass.
+
+    A ``greedy_share`` of the walks steer towards deadlocks: at each step they take the
+    successor that enables the fewest transitions (ties broken at random).
+
+    Returns the number of rows written to ``visited``; row ``r`` was reached by walk
+    ``walk_of[r]`` with ``step_transition[r]`` its last transition (-1 at a walk's start).
+    """
+    np.random.seed(seed)  # noqa: NPY002 - nopython mode has only the legacy generator
+    n_transitions = pre_ptr.shape[0] - 1
+    n_places = m0.shape[0]
+    capacity = visited.shape[0]
+    enabled = np.empty(n_transitions, dtype=np.int64)
+    marking = np.empty(n_places, dtype=np.int64)
+    trial = np.empty(n_places, dtype=np.int64)
+    row = 0
+    for walk in range(n_walks):
+        if row >= capacity:
+            break
+        greedy = walk < greedy_share * n_walks
+        marking[:] = m0
+        visited[row] = marking
+        walk_of[row] = walk
+        step_transition[row] = -1
+        row += 1
+        for _ in range(max_depth):
+            if row >= capacity:
+                break
+            n_enabled = 0
+            for t in range(n_transitions):
+                ok = True
+                for a in range(pre_ptr[t], pre_ptr[t + 1]):
+                    if marking[pre_place[a]] < pre_weight[a]:
+                        ok = False
+                        break
+                if ok:
+                    enabled[n_enabled] = t
+                    n_enabled += 1
+            if n_enabled == 0:
+                break
+            choice = enabled[np.random.randint(n_enabled)]  # noqa: NPY002
+            if greedy:
+                best = n_transitions + 1
+                ties = 0
+                for i in range(n_enabled):
+                    t = enabled[i]
+                    trial[:] = marking
+                    for a in range(delta_ptr[t], delta_ptr[t + 1]):
+                        trial[delta_place[a]] += delta_value[a]
+                    score = _n_enabled(trial, pre_ptr, pre_place, pre_weight)
+                    if score < best:
+                        best = score
+                        choice = t
+                        ties = 1
+                    elif score == best:
+                        ties += 1
+                        if np.random.randint(ties) == 0:  # noqa: NPY002
+                            choice = t
+            for a in range(delta_ptr[choice], delta_ptr[choice + 1]):
+                marking[delta_place[a]] += delta_value[a]
+            visited[row] = marking
+            walk_of[row] = walk
+            step_transition[row] = choice
+            row += 1
+    return row

@@ -1,0 +1,460 @@
+"""Boundedness of any P/T net by the Karp-Miller coverability tree, with pumping witnesses.
+
+The Karp-Miller construction explores markings as the reachability graph does, but when a
+new marking M' strictly covers a marking M on its path from the root (M <= M', M != M'), the
+places where M' exceeds M are set to omega: the firing sequence from M to M' can be repeated to
+make them grow without bound. The construction always terminates (Dickson's lemma), and:
+
+* a place is unbounded iff some node has omega in it;
+* on a place that never gets omega, the largest value over the nodes is its exact bound;
+* the set of node labels covers every reachable marking (a coverability set).
+
+This module builds the tree with one node per distinct label (a node whose label was already
+seen is a leaf), which keeps both properties. For every unbounded place it then constructs a
+concrete witness from the tree: a firing sequence from M0 to a marking M1 and a pumping
+sequence sigma with M1 -sigma-> M2 >= M1 and M2(p) > M1(p), and checks it by firing it
+(docs/structural_analysis.md explains the construction).
+"""
+
+from __future__ import annotations
+
+import time
+from collections import deque
+from dataclasses import dataclass
+
+import numpy as np
+
+from petrikit.errors import NetDefinitionError
+from petrikit.net import PetriNet
+
+__all__ = [
+    "CoverabilityResult",
+    "PumpingWitness",
+    "check_pumping_witness",
+    "coverability",
+]
+
+COMPLETE = "complete"
+PARTIAL_NODES = "partial_max_nodes"
+PARTIAL_TIME = "partial_max_seconds"
+
+# Internal stand-in for omega: larger than any token count the tree can produce, so that
+# enabledness and covering compare correctly without special cases.
+_OMEGA = np.int64(2**60)
+
+
+@dataclass(frozen=True)
+class PumpingWitness:
+    """A proof that a place is unbounded: M0 -prefix-> M1 -pump-> M2 >= M1, M2(p) > M1(p).
+
+    Repeating ``pump`` from M1 is always possible (M2 >= M1 enables it again) and adds
+    M2(p) - M1(p) > 0 tokens to the place each time.
+
+    Attributes
+    ----------
+    status : str
+        ``'checked'``: the sequences were fired and the inequalities hold.
+    place : str
+        The unbounded place.
+    prefix : tuple of str
+        Transition ids from M0 to M1.
+    pump : tuple of str
+        Transition ids of the pumping sequence sigma (non-empty).
+    m1, m2 : tuple of int
+        The markings before and after one round of ``pump`` [tokens].
+    """
+
+    status: str
+    place: str
+    prefix: tuple[str, ...]
+    pump: tuple[str, ...]
+    m1: tuple[int, ...]
+    m2: tuple[int, ...]
+
+
+@dataclass(frozen=True)
+class CoverabilityResult:
+    """Outcome of :func:`coverability`.
+
+    Attributes
+    ----------
+    status : str
+        ``'complete'``: the tree was finished, every field is exact.
+        ``'partial_max_nodes'`` / ``'partial_max_seconds'``: a limit stopped it; unbounded
+        places found so far are proven (with witnesses), ``bounds`` of the other places are
+        only lower bounds and ``is_bounded`` is None unless an unbounded place was found.
+    is_bounded : bool or None
+        Whether every place is bounded; None when partial and no omega was found.
+    unbounded_places : tuple of str
+        Places with omega in some node, in net order.
+    bounds : dict
+        Place id -> largest token count over the tree [tokens] (the exact bound when
+        complete), or None for an unbounded place.
+    witnesses : dict
+        Unbounded place id -> :class:`PumpingWitness`.
+    missing_witnesses : tuple of str
+        Unbounded places for which no witness was constructed within the witness limits
+        (empty in every case the test-suite exercises; see the docs).
+    coverability_set : tuple of tuple
+        The distinct node labels; entries are ints, or None for omega.
+    n_nodes : int
+        Tree nodes created.
+    seconds : float
+        Wall time [s].
+    """
+
+    status: str
+    is_bounded: bool | None
+    unbounded_places: tuple[str, ...]
+    bounds: dict[str, int | None]
+    witnesses: dict[str, PumpingWitness]
+    missing_witnesses: tuple[str, ...]
+    coverability_set: tuple[tuple[int | None, ...], ...]
+    n_nodes: int
+    seconds: float
+
+    @property
+    def is_complete(self) -> bool:
+        """Whether the tree was finished (all fields exact)."""
+        return self.status == COMPLETE
+
+    def is_k_bounded(self, k: int) -> bool | None:
+        """Whether every place holds at most ``k`` tokens in every reachable marking.
+
+        None when the answer is not decided (partial tree with every value seen <= k).
+        """
+        if any(b is None or b > k for b in self.bounds.values()):
+            return False
+        return True if self.is_complete else None
+
+
+def check_pumping_witness(net: PetriNet, witness: PumpingWitness) -> bool:
+    """Fire a witness and check M1 -pump-> M2 >= M1 with more tokens in its place.
+
+    Examples
+    --------
+    >>> from petrikit.models import carry_no_feedback
+    >>> net = carry_no_feedback()
+    >>> check_pumping_witness(net, coverability(net).witnesses["P1"])
+    True
+    """
+    try:
+        m1 = net.fire_sequence(witness.prefix)
+        m2 = net.fire_sequence(witness.pump, m1)
+    except ValueError:  # FiringError, or an unknown transition id
+        return False
+    p = net.place_index(witness.place)
+    return bool(
+        len(witness.pump) > 0
+        and np.all(m2 >= m1)
+        and m2[p] > m1[p]
+        and tuple(m1.tolist()) == witness.m1
+        and tuple(m2.tolist()) == witness.m2
+    )
+
+
+@dataclass
+class _Node:
+    label: np.ndarray
+    parent: int
+    transition: int
+    depth: int
+    # Ancestors (node indices) whose strict covering set omegas here, in application order.
+    accelerations: list[int]
+    # Places turned to omega at this node, per acceleration.
+    new_omega: list[np.ndarray]
+
+
+def coverability(
+    net: PetriNet,
+    max_nodes: int = 200_000,
+    max_seconds: float | None = None,
+    witness_max_length: int = 20_000,
+) -> CoverabilityResult:
+    """Build the Karp-Miller coverability tree and decide boundedness.
+
+    Parameters
+    ----------
+    net : PetriNet
+    max_nodes : int
+        Largest number of tree nodes; beyond it the result is ``'partial_max_nodes'``.
+    max_seconds : float, optional
+        Wall-time limit [s]; when hit the result is ``'partial_max_seconds'``.
+    witness_max_length : int
+        Longest concrete firing sequence tried when building a witness.
+
+    Returns
+    -------
+    CoverabilityResult
+
+    Raises
+    ------
+    NetDefinitionError
+        If a limit is not positive.
+
+    Examples
+    --------
+    >>> from petrikit.models import carry_no_feedback, carry_printed
+    >>> r = coverability(carry_no_feedback())
+    >>> r.is_bounded, r.unbounded_places, r.witnesses["P1"].pump
+    (False, ('P1',), ('t0',))
+    >>> coverability(carry_printed()).bounds["P4"]
+    1
+    """
+    if max_nodes < 1:
+        raise NetDefinitionError(f"max_nodes is {max_nodes}; must be >= 1")
+    if max_seconds is not None and max_seconds <= 0:
+        raise NetDefinitionError(f"max_seconds is {max_seconds} s; must be > 0")
+    start = time.perf_counter()
+    pre = net.pre
+    c = net.incidence
+    n_t = net.n_transitions
+    root = _Node(net.initial_marking.copy(), -1, -1, 0, [], [])
+    nodes = [root]
+    seen: set[bytes] = {root.label.tobytes()}
+    queue = deque([0])
+    status = COMPLETE
+    omega_seen = np.zeros(net.n_places, dtype=bool)
+    max_seen = root.label.copy()
+    while queue:
+        if max_seconds is not None and time.perf_counter() - start > max_seconds:
+            status = PARTIAL_TIME
+            break
+        k = queue.popleft()
+        node = nodes[k]
+        label = node.label
+        enabled = np.flatnonzero(np.all(pre <= label[:, None], axis=0)) if n_t else []
+        omega = label >= _OMEGA
+        stop = False
+        for t in enabled:
+            if len(nodes) >= max_nodes:
+                status = PARTIAL_NODES
+                stop = True
+                break
+            m = label + c[:, t]
+            m[omega] = _OMEGA
+            accelerations: list[int] = []
+            new_omega: list[np.ndarray] = []
+            changed = True
+            while changed:
+                changed = False
+                a = k
+                while a >= 0:
+                    anc = nodes[a].label
+                    if np.all(anc <= m):
+                        grow = (anc < m) & (m < _OMEGA)
+                        if grow.any():
+                            m[grow] = _OMEGA
+                            accelerations.append(a)
+                            new_omega.append(grow)
+                            changed = True
+                    a = nodes[a].parent
+            child = _Node(m, k, int(t), node.depth + 1, accelerations, new_omega)
+            nodes.append(child)
+            finite = m < _OMEGA
+            omega_seen |= ~finite
+            np.maximum(max_seen, np.where(finite, m, 0), out=max_seen)
+            key = m.tobytes()
+            if key not in seen:
+                seen.add(key)
+                queue.append(len(nodes) - 1)
+        if stop:
+            break
+    unbounded = tuple(p for i, p in enumerate(net.place_ids) if omega_seen[i])
+    bounds = {
+        p: (None if omega_seen[i] else int(max_seen[i])) for i, p in enumerate(net.place_ids)
+    }
+    witnesses: dict[str, PumpingWitness] = {}
+    missing: list[str] = []
+    for p in unbounded:
+        w = _witness_for(net, nodes, net.place_index(p), witness_max_length)
+        if w is None:
+            missing.append(p)
+        else:
+            witnesses[p] = w
+    labels = []
+    seen_out: set[bytes] = set()
+    for node in nodes:
+        key = node.label.tobytes()
+        if key in seen_out:
+            continue
+        seen_out.add(key)
+        labels.append(tuple(None if v >= _OMEGA else int(v) for v in node.label))
+    if unbounded:
+        is_bounded: bool | None = False
+    else:
+        is_bounded = True if status == COMPLETE else None
+    return CoverabilityResult(
+        status=status,
+        is_bounded=is_bounded,
+        unbounded_places=unbounded,
+        bounds=bounds,
+        witnesses=witnesses,
+        missing_witnesses=tuple(missing),
+        coverability_set=tuple(labels),
+        n_nodes=len(nodes),
+        seconds=time.perf_counter() - start,
+    )
+
+
+def _path(nodes: list[_Node], k: int) -> list[int]:
+    path = []
+    while k >= 0:
+        path.append(k)
+        k = nodes[k].parent
+    return path[::-1]
+
+
+def _concrete_word(
+    nodes: list[_Node], path: list[int], reps: list[int], max_length: int
+) -> tuple[list[int], dict[int, int]] | None:
+    """The tree path as a firing sequence with each acceleration's segment repeated.
+
+    ``reps[q]`` is the number of rounds for the q-th acceleration along the path. Returns the
+    transition indices and, per path node, the position in the word after its pumps.
+    """
+    word: list[int] = []
+    pos = {path[0]: 0}
+    q = 0
+    for k in path[1:]:
+        node = nodes[k]
+        word.append(node.transition)
+        for a in node.accelerations:
+            segment = word[pos[a]:]
+            word.extend(segment * (reps[q] - 1))
+            q += 1
+            if len(word) > max_length:
+                return None
+        pos[k] = len(word)
+    return word, pos
+
+
+def _markings_along(net: PetriNet, word: list[int]) -> np.ndarray | None:
+    """Markings before and after each step, shape (len(word) + 1, n_places), or None if some
+    step is not enabled."""
+    m0 = net.initial_marking
+    if not word:
+        return m0[None, :].copy()
+    w = np.asarray(word)
+    steps = net.incidence[:, w].T
+    marks = np.vstack([m0[None, :], m0[None, :] + np.cumsum(steps, axis=0)])
+    if np.any(marks[:-1] < net.pre[:, w].T):
+        return None
+    return marks
+
+
+def _witness_for(
+    net: PetriNet, nodes: list[_Node], p: int, max_length: int
+) -> PumpingWitness | None:
+    # Nodes where p was turned to omega, shallowest first: each gives a candidate pump.
+    origins = [
+        k for k, node in enumerate(nodes) if any(g[p] for g in node.new_omega)
+    ]
+    origins.sort(key=lambda k: nodes[k].depth)
+    schedules = [(1, 1)] + [(k, g) for g in (1, 2, 4, 8) for k in (2, 3, 4, 6, 8)]
+    best: PumpingWitness | None = None
+    for k in origins[:20]:
+        path = _path(nodes, k)
+        n_acc = sum(len(nodes[i].accelerations) for i in path)
+        for base, growth in schedules:
+            # Earlier accelerations get more rounds, so later segments cannot drain them.
+            reps = [base * growth ** (n_acc - 1 - q) for q in range(n_acc)]
+            built = _concrete_word(nodes, path, reps, max_length)
+            if built is None:
+                continue
+            word, pos = built
+            # The word up to node k's own transition, before k's own pump rounds.
+            end = pos[nodes[k].parent] + 1
+            marks = _markings_along(net, word[:end])
+            if marks is None:
+                continue
+            found = _split(net, word[:end], marks, p, [pos[i] for i in path[:-1]])
+            if found is not None and (best is None or len(found.prefix) + len(found.pump)
+                                      < len(best.prefix) + len(best.pump)):
+                best = found
+            if found is not None:
+                break
+        if best is not None and origins.index(k) >= 2:
+            break
+    if best is None:
+        best = _search_witness(net, p)
+    return best
+
+
+def _search_witness(net: PetriNet, p: int, max_nodes: int = 20_000) -> PumpingWitness | None:
+    """Fallback: breadth-first search of the computation tree for M1 <= M2, M1(p) < M2(p)
+    on one path. Complete in the limit (a witness exists at finite depth); a child equal to
+    one of its ancestors is pruned, which loses no witness."""
+    pre, c = net.pre, net.incidence
+    marks = [net.initial_marking.copy()]
+    parents = [-1]
+    via = [-1]
+    queue = deque([0])
+    while queue and len(marks) < max_nodes:
+        k = queue.popleft()
+        m = marks[k]
+        for t in np.flatnonzero(np.all(pre <= m[:, None], axis=0)):
+            child = m + c[:, t]
+            a, repeat, found = k, False, -1
+            while a >= 0:
+                anc = marks[a]
+                if np.all(anc <= child):
+                    if anc[p] < child[p]:
+                        found = a
+                        break
+                    if np.array_equal(anc, child):
+                        repeat = True
+                        break
+                a = parents[a]
+            marks.append(child)
+            parents.append(k)
+            via.append(int(t))
+            if found >= 0:
+                word = _word_to(parents, via, len(marks) - 1)
+                split = len(_word_to(parents, via, found))
+                tid = net.transition_ids
+                return PumpingWitness(
+                    status="checked", place=net.place_ids[p],
+                    prefix=tuple(tid[t] for t in word[:split]),
+                    pump=tuple(tid[t] for t in word[split:]),
+                    m1=tuple(int(v) for v in marks[found]),
+                    m2=tuple(int(v) for v in child),
+                )
+            if not repeat:
+                queue.append(len(marks) - 1)
+    return None
+
+
+def _word_to(parents: list[int], via: list[int], k: int) -> list[int]:
+    word = []
+    while parents[k] >= 0:
+        word.append(via[k])
+        k = parents[k]
+    return word[::-1]
+
+
+def _split(
+    net: PetriNet, word: list[int], marks: np.ndarray, p: int, ends: list[int]
+) -> PumpingWitness | None:
+    """Find b < e <= len(word) with marks[b] <= marks[e] and marks[b, p] < marks[e, p]."""
+    candidates_e = sorted({len(word), *[e for e in ends if 0 < e <= len(word)]})
+    best = None
+    for e in candidates_e:
+        ok = np.all(marks[:e] <= marks[e], axis=1) & (marks[:e, p] < marks[e, p])
+        bs = np.flatnonzero(ok)
+        if len(bs):
+            b = int(bs[-1])  # the shortest pump ending at e
+            if best is None or (e - b) + b < best[1] - best[0] + best[0]:
+                best = (b, e)
+    if best is None:
+        return None
+    b, e = best
+    tid = net.transition_ids
+    return PumpingWitness(
+        status="checked",
+        place=net.place_ids[p],
+        prefix=tuple(tid[t] for t in word[:b]),
+        pump=tuple(tid[t] for t in word[b:e]),
+        m1=tuple(int(v) for v in marks[b]),
+        m2=tuple(int(v) for v in marks[e]),
+    )

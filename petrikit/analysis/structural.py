@@ -1,0 +1,461 @@
+"""Structural checks by linear programming, and the net classes of the structure theory.
+
+* Structural boundedness: a y >= 1 with y^T C <= 0 exists iff the net is bounded for every
+  initial marking; y is the certificate, and y . M <= y . M0 gives per-place bounds.
+* State-equation bounds: max M(p) subject to M = M0 + C x, M >= 0, x >= 0 (the LP relaxation
+  of the state equation) is a sound upper bound on M(p) over the reachable markings.
+* Conservativeness and consistency by LP (exact decisions, unlike partial Farkas results).
+* Classification: ordinary, pure, state machine, marked graph, free choice, extended free
+  choice, each with the node that breaks the rule.
+
+All LPs use ``scipy.optimize.linprog`` with HiGHS. Certificates are rounded to rationals and
+checked in exact integer arithmetic before they are reported as proofs.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass
+from fractions import Fraction
+
+import numpy as np
+from scipy.optimize import linprog
+
+from petrikit.net import PetriNet
+
+__all__ = [
+    "ClassCheck",
+    "LPBoundsResult",
+    "NetClassification",
+    "PositiveVectorResult",
+    "StructuralBoundednessResult",
+    "classify",
+    "is_conservative_lp",
+    "is_consistent_lp",
+    "lp_place_bounds",
+    "structural_boundedness",
+]
+
+# Tolerance for reading LP optima as integers; bounds are floor(value + _TOL).
+_TOL = 1e-6
+
+
+@dataclass(frozen=True)
+class StructuralBoundednessResult:
+    """Outcome of the LP test for a y >= 1 with y^T C <= 0.
+
+    Attributes
+    ----------
+    status : str
+        ``'structurally_bounded'`` (certificate found and checked exactly),
+        ``'not_structurally_bounded'`` (the LP is infeasible: some initial marking makes the net
+        unbounded; this one may still be bounded), or ``'unknown'`` (solver failure or a
+        certificate that did not survive the exact check).
+    is_structurally_bounded : bool or None
+        True, False, or None for ``'unknown'``.
+    certificate : dict
+        Place id -> positive integer weight y_p with y^T C <= 0; empty unless proven.
+    bounds : dict
+        Place id -> floor(y . M0 / y_p) [tokens] from the certificate; empty unless proven.
+    message : str
+        The solver's message.
+    """
+
+    status: str
+    is_structurally_bounded: bool | None
+    certificate: dict[str, int]
+    bounds: dict[str, int]
+    message: str
+
+
+@dataclass(frozen=True)
+class PositiveVectorResult:
+    """Outcome of an LP search for a strictly positive semiflow.
+
+    Attributes
+    ----------
+    status : str
+        ``'found'`` (checked exactly), ``'none'`` (LP infeasible) or ``'unknown'``.
+    holds : bool or None
+        Whether the property (conservative / consistent) holds; None for ``'unknown'``.
+    vector : dict
+        Node id -> positive integer entry of the semiflow; empty unless found.
+    message : str
+        The solver's message.
+    """
+
+    status: str
+    holds: bool | None
+    vector: dict[str, int]
+    message: str
+
+
+@dataclass(frozen=True)
+class LPBoundsResult:
+    """Per-place upper bounds from the LP relaxation of the state equation.
+
+    Attributes
+    ----------
+    status : str
+        ``'complete'`` (every place solved), ``'partial_max_seconds'`` (time ran out; places not
+        reached are missing from ``bounds``) or ``'solver_error'`` (a place's LP failed; it is
+        missing from ``bounds``).
+    bounds : dict
+        Place id -> floor of max M(p) [tokens], or None where the LP is unbounded (which does
+        not prove that the place is unbounded).
+    seconds : float
+        Wall time [s].
+    """
+
+    status: str
+    bounds: dict[str, int | None]
+    seconds: float
+
+
+@dataclass(frozen=True)
+class ClassCheck:
+    """Whether a net belongs to one class, and a witness when it does not.
+
+    Attributes
+    ----------
+    status : str
+        ``'yes'`` or ``'no'``.
+    holds : bool
+        Same as ``status == 'yes'``.
+    offending_node : str or None
+        A place or transition id that breaks the rule; None when it holds.
+    reason : str
+        The rule broken, in words; empty when it holds.
+    """
+
+    status: str
+    holds: bool
+    offending_node: str | None
+    reason: str
+
+
+@dataclass(frozen=True)
+class NetClassification:
+    """Membership of a net in the classes of Petri-net structure theory (Murata 1989).
+
+    Attributes
+    ----------
+    status : str
+        Always ``'complete'`` (classification is a finite syntactic check).
+    ordinary, pure, state_machine, marked_graph, free_choice, extended_free_choice : ClassCheck
+    """
+
+    status: str
+    ordinary: ClassCheck
+    pure: ClassCheck
+    state_machine: ClassCheck
+    marked_graph: ClassCheck
+    free_choice: ClassCheck
+    extended_free_choice: ClassCheck
+
+    def as_dict(self) -> dict[str, bool]:
+        """Class name -> membership, for JSON output."""
+        return {
+            name: getattr(self, name).holds
+            for name in (
+                "ordinary", "pure", "state_machine", "marked_graph", "free_choice",
+                "extended_free_choice",
+            )
+        }
+
+
+def _rational_vector(values: np.ndarray, max_denominator: int = 10**6) -> list[int]:
+    """Integer vector proportional to a rounded rational approximation of ``values``."""
+    fracs = [Fraction(float(v)).limit_denominator(max_denominator) for v in values]
+    lcm = 1
+    for f in fracs:
+        lcm = lcm * f.denominator // math.gcd(lcm, f.denominator)
+    ints = [int(f * lcm) for f in fracs]
+    g = 0
+    for v in ints:
+        g = math.gcd(g, v)
+    return [v // g for v in ints] if g > 1 else ints
+
+
+def _int_matmul(vec: list[int], matrix: np.ndarray) -> list[int]:
+    """vec^T matrix in Python ints (no overflow)."""
+    rows = [[int(v) for v in row] for row in matrix]
+    n_cols = matrix.shape[1]
+    out = [0] * n_cols
+    for coef, row in zip(vec, rows, strict=True):
+        if coef:
+            for j in range(n_cols):
+                if row[j]:
+                    out[j] += coef * row[j]
+    return out
+
+
+def structural_boundedness(net: PetriNet) -> StructuralBoundednessResult:
+    """Decide structural boundedness: does a y >= 1 with y^T C <= 0 exist?
+
+    If such a y exists, y . M = y . M0 + y^T C x <= y . M0 for every reachable M (eq. of the
+    state equation with x the firing counts), so every place is bounded by
+    floor(y . M0 / y_p) whatever the initial marking. Infeasibility means some initial marking
+    makes the net unbounded, not that this one does.
+
+    Parameters
+    ----------
+    net : PetriNet
+
+    Returns
+    -------
+    StructuralBoundednessResult
+
+    Examples
+    --------
+    >>> from petrikit.models import carry_feedback, carry_no_feedback
+    >>> structural_boundedness(carry_feedback()).status
+    'structurally_bounded'
+    >>> structural_boundedness(carry_no_feedback()).status
+    'not_structurally_bounded'
+    """
+    c = net.incidence.astype(float)
+    n_p = net.n_places
+    if n_p == 0:
+        return StructuralBoundednessResult("structurally_bounded", True, {}, {}, "no places")
+    res = linprog(
+        c=np.ones(n_p), A_ub=c.T if net.n_transitions else None,
+        b_ub=np.zeros(net.n_transitions) if net.n_transitions else None,
+        bounds=[(1, None)] * n_p, method="highs",
+    )
+    if res.status == 2:
+        return StructuralBoundednessResult(
+            "not_structurally_bounded", False, {}, {}, res.message
+        )
+    if res.status != 0:
+        return StructuralBoundednessResult("unknown", None, {}, {}, res.message)
+    y = _rational_vector(res.x)
+    if min(y) < 1 or any(v > 0 for v in _int_matmul(y, net.incidence)):
+        return StructuralBoundednessResult(
+            "unknown", None, {}, {}, "LP certificate failed the exact integer check"
+        )
+    m0 = [int(v) for v in net.initial_marking]
+    total = sum(a * b for a, b in zip(y, m0, strict=True))
+    return StructuralBoundednessResult(
+        status="structurally_bounded",
+        is_structurally_bounded=True,
+        certificate=dict(zip(net.place_ids, y, strict=True)),
+        bounds={p: total // w for p, w in zip(net.place_ids, y, strict=True)},
+        message=res.message,
+    )
+
+
+def _positive_semiflow(matrix: np.ndarray, ids: tuple[str, ...]) -> PositiveVectorResult:
+    """Find v >= 1 with matrix^T v = 0 (rows of ``matrix`` are the unknowns)."""
+    n = matrix.shape[0]
+    if n == 0:
+        return PositiveVectorResult("found", True, {}, "empty")
+    res = linprog(
+        c=np.ones(n), A_eq=matrix.T.astype(float) if matrix.shape[1] else None,
+        b_eq=np.zeros(matrix.shape[1]) if matrix.shape[1] else None,
+        bounds=[(1, None)] * n, method="highs",
+    )
+    if res.status == 2:
+        return PositiveVectorResult("none", False, {}, res.message)
+    if res.status != 0:
+        return PositiveVectorResult("unknown", None, {}, res.message)
+    v = _rational_vector(res.x)
+    if min(v) < 1 or any(_int_matmul(v, matrix)):
+        return PositiveVectorResult("unknown", None, {}, "LP solution failed the exact check")
+    return PositiveVectorResult("found", True, dict(zip(ids, v, strict=True)), res.message)
+
+
+def is_conservative_lp(net: PetriNet) -> PositiveVectorResult:
+    """Decide conservativeness: is there a P-semiflow y >= 1 (y^T C = 0)?
+
+    Examples
+    --------
+    >>> from petrikit.models import carry_feedback, carry_printed
+    >>> is_conservative_lp(carry_feedback()).holds, is_conservative_lp(carry_printed()).holds
+    (True, False)
+    """
+    return _positive_semiflow(net.incidence, net.place_ids)
+
+
+def is_consistent_lp(net: PetriNet) -> PositiveVectorResult:
+    """Decide consistency: is there a T-semiflow x >= 1 (C x = 0)?
+
+    Examples
+    --------
+    >>> from petrikit.models import carry_feedback, carry_printed
+    >>> is_consistent_lp(carry_feedback()).holds, is_consistent_lp(carry_printed()).holds
+    (True, False)
+    """
+    return _positive_semiflow(net.incidence.T, net.transition_ids)
+
+
+def _reduced_columns(c: np.ndarray) -> np.ndarray:
+    """Columns of C without zero and duplicate columns: the reachable set of M0 + C x, x >= 0,
+    does not change when a column is dropped that equals another one."""
+    if c.shape[1] == 0:
+        return c
+    nonzero = np.any(c != 0, axis=0)
+    c = c[:, nonzero]
+    if c.shape[1] == 0:
+        return c
+    return np.unique(c, axis=1)
+
+
+def lp_place_bounds(
+    net: PetriNet,
+    places: list[str] | None = None,
+    max_seconds: float | None = None,
+) -> LPBoundsResult:
+    """Upper bounds max M(p) s.t. M = M0 + C x, M >= 0, x >= 0 (LP relaxation), per place.
+
+    Every reachable marking satisfies the state equation with x the firing counts, so the LP
+    optimum is an upper bound on the true bound; None means the LP is unbounded (the place may
+    still be bounded). One LP per place over the reduced incidence matrix (zero and duplicate
+    columns removed, which leaves the feasible markings unchanged).
+
+    Parameters
+    ----------
+    net : PetriNet
+    places : list of str, optional
+        Which places; default all.
+    max_seconds : float, optional
+        Wall-time limit [s]; places not reached in time are left out and the status says so.
+
+    Returns
+    -------
+    LPBoundsResult
+
+    Examples
+    --------
+    >>> from petrikit.models import carry_no_feedback
+    >>> b = lp_place_bounds(carry_no_feedback()).bounds
+    >>> b["P1"] is None, b["P4"]
+    (True, 1)
+    """
+    start = time.perf_counter()
+    idx = [net.place_index(p) for p in (places if places is not None else net.place_ids)]
+    c = _reduced_columns(net.incidence).astype(float)
+    m0 = net.initial_marking.astype(float)
+    bounds: dict[str, int | None] = {}
+    status = "complete"
+    n_x = c.shape[1]
+    for p in idx:
+        pid = net.place_ids[p]
+        if max_seconds is not None and time.perf_counter() - start > max_seconds:
+            status = "partial_max_seconds"
+            break
+        if n_x == 0 or not np.any(c[p] > 0):
+            # No transition adds to p: the bound is its initial marking.
+            bounds[pid] = int(net.initial_marking[p])
+            continue
+        res = linprog(c=-c[p], A_ub=-c, b_ub=m0, bounds=(0, None), method="highs")
+        if res.status == 3:
+            bounds[pid] = None
+        elif res.status == 0:
+            bounds[pid] = int(math.floor(m0[p] - res.fun + _TOL))
+        else:
+            status = "solver_error"
+    return LPBoundsResult(status, bounds, time.perf_counter() - start)
+
+
+def _check(holds: bool, node: str | None = None, reason: str = "") -> ClassCheck:
+    if holds:
+        return ClassCheck("yes", True, None, "")
+    return ClassCheck("no", False, node, reason)
+
+
+def classify(net: PetriNet) -> NetClassification:
+    """Classify a net: ordinary, pure, state machine, marked graph, (extended) free choice.
+
+    Definitions follow Murata (1989): state machines, marked graphs and (extended) free-choice
+    nets are ordinary nets (every arc weight 1), so a weighted arc excludes them.
+
+    * state machine: every transition has exactly one input and one output place;
+    * marked graph: every place has exactly one input and one output transition;
+    * free choice: for every arc p -> t, p has t as its only output or t has p as its only
+      input (equivalently p* = {t} or *t = {p});
+    * extended free choice: places sharing an output transition have equal postsets;
+    * pure: no place is both input and output of one transition (no self-loop).
+
+    Parameters
+    ----------
+    net : PetriNet
+
+    Returns
+    -------
+    NetClassification
+
+    Examples
+    --------
+    >>> from petrikit.models import carry_feedback
+    >>> c = classify(carry_feedback())
+    >>> c.free_choice.holds, c.state_machine.holds, c.state_machine.offending_node
+    (True, False, 't1')
+    """
+    pre, post = net.pre, net.post
+    pid, tid = net.place_ids, net.transition_ids
+    weighted = np.argwhere((pre > 1) | (post > 1))
+    if len(weighted):
+        p, t = weighted[0]
+        ordinary = _check(False, tid[t], f"arc between {pid[p]} and {tid[t]} has weight > 1")
+    else:
+        ordinary = _check(True)
+    loops = np.argwhere((pre > 0) & (post > 0))
+    if len(loops):
+        p, t = loops[0]
+        pure = _check(False, tid[t], f"{pid[p]} is both input and output of {tid[t]}")
+    else:
+        pure = _check(True)
+
+    def needs_ordinary(check: ClassCheck) -> ClassCheck:
+        if not ordinary.holds:
+            return _check(False, ordinary.offending_node, "not ordinary: " + ordinary.reason)
+        return check
+
+    n_in_t = np.count_nonzero(pre, axis=0)
+    n_out_t = np.count_nonzero(post, axis=0)
+    bad_t = np.flatnonzero((n_in_t != 1) | (n_out_t != 1))
+    sm = _check(True) if not len(bad_t) else _check(
+        False, tid[bad_t[0]],
+        f"{tid[bad_t[0]]} has {n_in_t[bad_t[0]]} input and {n_out_t[bad_t[0]]} output places; "
+        "a state machine needs exactly one of each",
+    )
+    n_out_p = np.count_nonzero(pre, axis=1)
+    n_in_p = np.count_nonzero(post, axis=1)
+    bad_p = np.flatnonzero((n_in_p != 1) | (n_out_p != 1))
+    mg = _check(True) if not len(bad_p) else _check(
+        False, pid[bad_p[0]],
+        f"{pid[bad_p[0]]} has {n_in_p[bad_p[0]]} input and {n_out_p[bad_p[0]]} output "
+        "transitions; a marked graph needs exactly one of each",
+    )
+    fc = _check(True)
+    for p, t in np.argwhere(pre > 0):
+        if n_out_p[p] != 1 and n_in_t[t] != 1:
+            fc = _check(
+                False, pid[p],
+                f"{pid[p]} -> {tid[t]}: {pid[p]} has other output transitions and {tid[t]} "
+                "has other input places",
+            )
+            break
+    efc = _check(True)
+    postsets = [frozenset(np.flatnonzero(pre[p]).tolist()) for p in range(net.n_places)]
+    for t in range(net.n_transitions):
+        inputs = np.flatnonzero(pre[:, t])
+        sets = {postsets[p] for p in inputs}
+        if len(sets) > 1:
+            efc = _check(
+                False, tid[t],
+                f"input places of {tid[t]} have different sets of output transitions",
+            )
+            break
+    return NetClassification(
+        status="complete",
+        ordinary=ordinary,
+        pure=pure,
+        state_machine=needs_ordinary(sm),
+        marked_graph=needs_ordinary(mg),
+        free_choice=needs_ordinary(fc),
+        extended_free_choice=needs_ordinary(efc),
+    )
+

@@ -1,0 +1,173 @@
+"""``petrikit``: the net verification command line, thin over the library.
+
+Data goes to stdout, messages to stderr, progress only to a terminal. Exit codes: 0 ran
+(a FALSE verdict included), 1 bad input or a failed run (one line on stderr, no
+traceback), 2 bad usage.
+"""
+
+from __future__ import annotations
+
+import functools
+import json
+import os
+import sys
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+import click
+
+from petrikit.analysis.reachability import ExplorationLimits, Progress
+from petrikit.errors import PetriKitError
+
+EXIT_INPUT_ERROR = 1
+
+
+def fail_cleanly(command: Callable[..., Any]) -> Callable[..., Any]:
+    """Turn the errors a user can cause into one line on stderr and exit code 1."""
+
+    @functools.wraps(command)
+    def wrapper(*args: Any, **kwargs: Any) -> Any:
+        try:
+            return command(*args, **kwargs)
+        except (PetriKitError, KeyError) as err:
+            message = err.args[0] if isinstance(err, KeyError) and err.args else err
+            click.echo(f"error: {message}", err=True)
+        except OSError as err:
+            where = f"{err.filename}: " if err.filename else ""
+            click.echo(f"error: {where}{err.strerror or err}", err=True)
+        except MemoryError:
+            click.echo("error: out of memory; lower --max-memory or --max-states", err=True)
+        sys.exit(EXIT_INPUT_ERROR)
+
+    return wrapper
+
+
+def limit_options(command: Callable[..., Any]) -> Callable[..., Any]:
+    """The exploration limits shared by the analysis commands."""
+    options = [
+        click.option("--max-states", type=click.IntRange(min=1), default=50_000_000,
+                     show_default=True, help="Largest number of markings to store."),
+        click.option("--max-memory", "max_memory_mb", type=click.IntRange(min=1),
+                     default=4096, show_default=True,
+                     help="Memory for states, table and edges [MiB]."),
+        click.option("--max-seconds", type=click.FloatRange(min=0), default=600.0,
+                     show_default=True, help="Wall-clock budget for the exploration [s]."),
+    ]
+    for option in reversed(options):
+        command = option(command)
+    return command
+
+
+def make_limits(max_states: int, max_memory_mb: int, max_seconds: float,
+                store_edges: bool = True) -> ExplorationLimits:
+    """Limits from the command-line options."""
+    return ExplorationLimits(max_states, max_memory_mb * 2**20, max_seconds, store_edges)
+
+
+def terminal_progress() -> Callable[[Progress], None] | None:
+    """A progress printer on stderr when it is a terminal, else None."""
+    if not sys.stderr.isatty():
+        return None
+
+    def show(p: Progress) -> None:
+        rate = p.states / p.elapsed_s if p.elapsed_s else 0.0
+        click.echo(
+            f"\r{p.states:,} states, {p.expanded:,} expanded, {p.edges:,} edges, "
+            f"{rate:,.0f} states/s, {p.bytes_used / 2**20:,.0f} MiB",
+            err=True, nl=False,
+        )
+
+    return show
+
+
+@click.group(context_settings={"help_option_names": ["-h", "--help"]})
+@click.version_option(package_name="eventplan")
+def main() -> None:
+    """Verify Place/Transition nets: bounds, deadlocks, liveness, invariants, queries."""
+
+
+@main.command("mcc")
+@click.argument("model_dir", type=click.Path(file_okay=False, path_type=Path))
+@click.option("--examination", "-e", "examinations", multiple=True,
+              help="MCC examination (repeatable); default: $BK_EXAMINATION.")
+@limit_options
+@fail_cleanly
+def mcc_command(model_dir: Path, examinations: tuple[str, ...], max_states: int,
+                max_memory_mb: int, max_seconds: float) -> None:
+    """Answer MCC examinations for MODEL_DIR/model.pnml in the contest's format."""
+    from petrikit.mcc.examinations import ExaminationError, answer_examinations
+    from petrikit.pnml import read_pnml
+
+    if not examinations:
+        from_env = os.environ.get("BK_EXAMINATION")
+        if not from_env:
+            raise ExaminationError("no examination: give --examination or set BK_EXAMINATION")
+        examinations = (from_env,)
+    net = read_pnml(model_dir / "model.pnml")
+    limits = make_limits(max_states, max_memory_mb, max_seconds)
+    progress = terminal_progress()
+    answers = answer_examinations(net, examinations, model_dir, limits, progress)
+    if progress is not None:
+        click.echo("", err=True)
+    for answer in answers:
+        click.echo(answer.line())
+
+
+@main.command("export-model")
+@click.argument("name")
+@fail_cleanly
+def export_model_command(name: str) -> None:
+    """Print a built-in net (carry-printed, carry-no-feedback, carry-feedback) as PNML."""
+    from petrikit.models import carry_model
+    from petrikit.pnml import write_pnml
+
+    sys.stdout.buffer.write(write_pnml(carry_model(name)))
+
+
+@main.command("verify")
+@click.argument("net_file", type=click.Path(dir_okay=False, path_type=Path))
+@click.option("--query", "-q", "queries", multiple=True,
+              help="Reachability query, e.g. 'EF P6 >= 1 and P2 = 0' (repeatable).")
+@click.option("--json", "as_json", is_flag=True, help="Print the report as JSON.")
+@limit_options
+@fail_cleanly
+def verify_command(net_file: Path, queries: tuple[str, ...], as_json: bool, max_states: int,
+                   max_memory_mb: int, max_seconds: float) -> None:
+    """Verify NET_FILE (PNML): boundedness, safety, deadlocks, liveness, invariants."""
+    from petrikit.pnml import read_pnml
+
+    net = read_pnml(net_file)
+    _print_report(net, queries, as_json, make_limits(max_states, max_memory_mb, max_seconds))
+
+
+def _print_report(net, queries, as_json: bool, limits: ExplorationLimits) -> None:
+    from petrikit.verify import format_report, verify_net
+
+    report = verify_net(net, queries, limits, terminal_progress())
+    if as_json:
+        click.echo(json.dumps(report.to_dict(), indent=2))
+    else:
+        click.echo(format_report(report))
+
+
+@click.command("nets")
+@click.option("--json", "as_json", is_flag=True, help="Print the reports as JSON.")
+@fail_cleanly
+def verify_carry_command(as_json: bool) -> None:
+    """Verify the three built-in carry-task nets of SPEC §3 and print the verdicts."""
+    from petrikit.models import CARRY_MODELS
+    from petrikit.verify import format_report, verify_net
+
+    limits = ExplorationLimits(max_states=100_000)
+    reports = {name: verify_net(make(), (), limits) for name, make in CARRY_MODELS.items()}
+    if as_json:
+        click.echo(json.dumps({n: r.to_dict() for n, r in reports.items()}, indent=2))
+        return
+    for report in reports.values():
+        click.echo(format_report(report))
+        click.echo("")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,268 @@
+"""Answers to the Model Checking Contest examinations, exact or honestly undecided.
+
+The main route is the explicit state space. When a limit stops it, each examination falls
+back to what can still be proved: witnesses from the explored part and from random walks
+(they prove reachability), and the state equation or place invariants (they prove
+unreachability and upper bounds). What neither settles is answered ``None`` and printed
+as ``CANNOT_COMPUTE``.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from functools import cached_property
+from pathlib import Path
+
+import numpy as np
+
+from petrikit.analysis.bounds import StateSpaceBounds, state_space_bounds
+from petrikit.analysis.liveness import LivenessResult, Verdict, liveness
+from petrikit.analysis.reachability import (
+    ExplorationLimits,
+    Progress,
+    ReachabilityGraph,
+    explore,
+)
+from petrikit.analysis.simulation import WalkSample, random_walks
+from petrikit.errors import PetriKitError
+from petrikit.net import PetriNet
+
+EXAMINATIONS: tuple[str, ...] = (
+    "StateSpace",
+    "ReachabilityDeadlock",
+    "OneSafe",
+    "QuasiLiveness",
+    "Liveness",
+    "StableMarking",
+    "UpperBounds",
+    "ReachabilityCardinality",
+    "ReachabilityFireability",
+)
+FORMULA_EXAMINATIONS = ("UpperBounds", "ReachabilityCardinality", "ReachabilityFireability")
+
+
+class ExaminationError(PetriKitError, ValueError):
+    """An unknown examination or a missing examination file."""
+
+
+@dataclass(frozen=True)
+class Answer:
+    """One answer line of an examination.
+
+    Attributes
+    ----------
+    examination : str
+    key : str
+        The formula id, the examination name for global properties, or the StateSpace
+        figure (``STATES``, ``TRANSITIONS``, ``MAX_TOKEN_IN_PLACE``,
+        ``MAX_TOKEN_PER_MARKING``).
+    value : bool, int or None
+        None when the limits did not allow a decision.
+    techniques : tuple of str
+        How the answer was obtained.
+    """
+
+    examination: str
+    key: str
+    value: bool | int | None
+    techniques: tuple[str, ...] = ()
+
+    def line(self) -> str:
+        """The answer in the contest's output format."""
+        techniques = " ".join(self.techniques)
+        if self.examination == "StateSpace":
+            if self.value is None:
+                return f"STATE_SPACE {self.key} CANNOT_COMPUTE"
+            return f"STATE_SPACE {self.key} {self.value} TECHNIQUES {techniques}"
+        if self.value is None:
+            return f"FORMULA {self.key} CANNOT_COMPUTE"
+        if isinstance(self.value, bool):
+            word = "TRUE" if self.value else "FALSE"
+        else:
+            word = str(int(self.value))
+        return f"FORMULA {self.key} {word} TECHNIQUES {techniques}"
+
+
+@dataclass
+class ModelContext:
+    """One net and the analyses shared by all its examinations, computed at most once."""
+
+    net: PetriNet
+    model_dir: Path | None = None
+    limits: ExplorationLimits = field(default_factory=ExplorationLimits)
+    progress: Callable[[Progress], None] | None = None
+    walk_count: int = 400
+    walk_depth: int = 2000
+
+    @cached_property
+    def graph(self) -> ReachabilityGraph:
+        """The reachability graph, complete or stopped by the limits."""
+        return explore(self.net, self.limits, self.progress)
+
+    @cached_property
+    def bounds(self) -> StateSpaceBounds:
+        """Token maxima over the explored markings."""
+        return state_space_bounds(self.graph)
+
+    @cached_property
+    def liveness(self) -> LivenessResult:
+        """Liveness verdicts of the explored graph."""
+        return liveness(self.graph)
+
+    @cached_property
+    def walks(self) -> WalkSample:
+        """Random and deadlock-directed walks, for witnesses beyond the explored part."""
+        return random_walks(self.net, self.walk_count, self.walk_depth)
+
+    @property
+    def complete(self) -> bool:
+        """Whether the explicit state space is complete."""
+        return self.graph.is_complete
+
+    def samples(self) -> list[np.ndarray]:
+        """Marking sets known to be reachable: the explored part, then the walks."""
+        found = [self.graph.markings]
+        if not self.complete:
+            found.append(self.walks.markings)
+        return found
+
+    @cached_property
+    def structural_place_bounds(self) -> list[int | None] | None:
+        """Per-place upper bounds from the state-equation LP (None where unbounded)."""
+        from petrikit.analysis.structural import lp_place_bounds
+
+        result = lp_place_bounds(self.net, max_seconds=60.0)
+        if result.status != "complete":
+            return None
+        return [result.bounds[p] for p in self.net.place_ids]
+
+
+EXPLICIT = ("EXPLICIT",)
+PARTIAL = ("EXPLICIT_PARTIAL", "RANDOM_WALK")
+
+
+def answer_examination(context: ModelContext, examination: str) -> list[Answer]:
+    """All answer lines of one examination for the context's net.
+
+    Raises
+    ------
+    ExaminationError
+        For an unknown examination or a missing formula file.
+    """
+    if examination not in EXAMINATIONS:
+        raise ExaminationError(
+            f"unknown examination '{examination}'; known: {', '.join(EXAMINATIONS)}"
+        )
+    if examination in FORMULA_EXAMINATIONS:
+        from petrikit.mcc.formula_answers import answer_formulas
+
+        return answer_formulas(context, examination)
+    return _GLOBAL[examination](context)
+
+
+def _state_space(context: ModelContext) -> list[Answer]:
+    keys = ("STATES", "TRANSITIONS", "MAX_TOKEN_IN_PLACE", "MAX_TOKEN_PER_MARKING")
+    if not context.complete:
+        return [Answer("StateSpace", key, None) for key in keys]
+    graph, bounds = context.graph, context.bounds
+    values = (graph.n_states, graph.n_edges, bounds.max_tokens_in_place,
+              bounds.max_tokens_per_marking)
+    return [Answer("StateSpace", key, int(v), EXPLICIT) for key, v in zip(keys, values,
+                                                                         strict=True)]
+
+
+def _deadlock(context: ModelContext) -> list[Answer]:
+    name = "ReachabilityDeadlock"
+    graph = context.graph
+    if graph.n_dead:
+        return [Answer(name, name, True, EXPLICIT)]
+    if context.complete:
+        return [Answer(name, name, False, EXPLICIT)]
+    if len(context.walks.dead_rows()):
+        return [Answer(name, name, True, ("RANDOM_WALK",))]
+    return [Answer(name, name, None)]
+
+
+def _one_safe(context: ModelContext) -> list[Answer]:
+    name = "OneSafe"
+    if context.bounds.max_tokens_in_place > 1:
+        return [Answer(name, name, False, EXPLICIT)]
+    if context.complete:
+        return [Answer(name, name, True, EXPLICIT)]
+    if context.walks.markings.max(initial=0) > 1:
+        return [Answer(name, name, False, ("RANDOM_WALK",))]
+    structural = context.structural_place_bounds
+    if structural is not None and all(b is not None and b <= 1 for b in structural):
+        return [Answer(name, name, True, ("STATE_EQUATION",))]
+    return [Answer(name, name, None)]
+
+
+def _quasi_liveness(context: ModelContext) -> list[Answer]:
+    name = "QuasiLiveness"
+    verdict = context.liveness.is_quasi_live
+    if verdict is not Verdict.UNKNOWN:
+        return [Answer(name, name, verdict is Verdict.TRUE, EXPLICIT)]
+    if (context.graph.fired | context.walks.fired()).all():
+        return [Answer(name, name, True, PARTIAL)]
+    return [Answer(name, name, None)]
+
+
+def _liveness(context: ModelContext) -> list[Answer]:
+    name = "Liveness"
+    verdict = context.liveness.is_live
+    if verdict is not Verdict.UNKNOWN:
+        return [Answer(name, name, verdict is Verdict.TRUE, EXPLICIT)]
+    # A reachable deadlock makes every transition non-live.
+    if len(context.walks.dead_rows()):
+        return [Answer(name, name, False, ("RANDOM_WALK",))]
+    return [Answer(name, name, None)]
+
+
+def _stable_marking(context: ModelContext) -> list[Answer]:
+    name = "StableMarking"
+    if context.complete:
+        return [Answer(name, name, bool(len(context.bounds.stable_places)), EXPLICIT)]
+    # A place that changes in the known reachable markings is not stable; if every place
+    # changes, no place is.
+    samples = context.samples()
+    varies = np.zeros(context.net.n_places, dtype=bool)
+    m0 = context.net.initial_marking
+    for sample in samples:
+        varies |= np.any(sample != m0, axis=0)
+    if varies.all():
+        return [Answer(name, name, False, PARTIAL)]
+    # A place untouched by every transition's net effect keeps its initial marking.
+    if np.any(np.all(context.net.incidence == 0, axis=1)):
+        return [Answer(name, name, True, ("STRUCTURAL",))]
+    return [Answer(name, name, None)]
+
+
+_GLOBAL: dict[str, Callable[[ModelContext], list[Answer]]] = {
+    "StateSpace": _state_space,
+    "ReachabilityDeadlock": _deadlock,
+    "OneSafe": _one_safe,
+    "QuasiLiveness": _quasi_liveness,
+    "Liveness": _liveness,
+    "StableMarking": _stable_marking,
+}
+
+
+def answer_examinations(
+    net: PetriNet,
+    examinations: Sequence[str],
+    model_dir: Path | None = None,
+    limits: ExplorationLimits | None = None,
+    progress: Callable[[Progress], None] | None = None,
+) -> list[Answer]:
+    """Answer several examinations of one net, sharing one exploration."""
+    needs_edges = "Liveness" in examinations
+    limits = limits or ExplorationLimits(store_edges=needs_edges)
+    if limits.store_edges != needs_edges:
+        limits = ExplorationLimits(limits.max_states, limits.max_bytes, limits.max_seconds,
+                                   needs_edges)
+    context = ModelContext(net, model_dir, limits, progress)
+    answers: list[Answer] = []
+    for examination in examinations:
+        answers.extend(answer_examination(context, examination))
+    return answers

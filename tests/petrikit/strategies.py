@@ -1,0 +1,85 @@
+"""Hypothesis strategies for random P/T nets and markings, shared by the petrikit tests.
+
+``nets()`` draws small nets (weights 1..max_weight, small initial markings, optional
+self-loops and nodes without arcs); ``markings(net)`` draws markings of a given net;
+``marking_matrices(net)`` draws an (n_states, n_places) batch of markings.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from hypothesis import strategies as st
+
+from petrikit.net import TOKEN_DTYPE, PetriNet
+
+# Names that exercise the XML escaper; no leading/trailing blanks since importers strip them.
+_NAME_ALPHABET = "abcXYZ019_-.&<>\"' é"
+names = st.text(alphabet=_NAME_ALPHABET, min_size=1, max_size=8).map(str.strip).filter(bool)
+
+
+@st.composite
+def nets(
+    draw,
+    min_places: int = 1,
+    max_places: int = 5,
+    min_transitions: int = 1,
+    max_transitions: int = 5,
+    max_weight: int = 3,
+    max_tokens: int = 3,
+    with_names: bool = False,
+) -> PetriNet:
+    """A small random P/T net.
+
+    Parameters
+    ----------
+    min_places, max_places, min_transitions, max_transitions : int
+        Size ranges.
+    max_weight : int
+        Arc weights are drawn from 1..max_weight.
+    max_tokens : int
+        Initial tokens per place are drawn from 0..max_tokens.
+    with_names : bool
+        Draw names distinct from the ids (with XML special characters).
+    """
+    n_p = draw(st.integers(min_places, max_places))
+    n_t = draw(st.integers(min_transitions, max_transitions))
+    shape = (n_p, n_t)
+
+    # About two cells in three are empty; shrinking goes towards no arc.
+    cell = st.one_of(st.just(0), st.just(0), st.integers(1, max_weight))
+
+    def matrix() -> np.ndarray:
+        values = draw(st.lists(cell, min_size=n_p * n_t, max_size=n_p * n_t))
+        return np.array(values, dtype=TOKEN_DTYPE).reshape(shape)
+
+    pre, post = matrix(), matrix()
+    m0 = np.array(draw(st.lists(st.integers(0, max_tokens), min_size=n_p, max_size=n_p)),
+                  dtype=TOKEN_DTYPE)
+    place_ids = tuple(f"p{i}" for i in range(n_p))
+    transition_ids = tuple(f"t{j}" for j in range(n_t))
+    if with_names:
+        place_names = tuple(draw(st.lists(names, min_size=n_p, max_size=n_p)))
+        transition_names = tuple(draw(st.lists(names, min_size=n_t, max_size=n_t)))
+    else:
+        place_names, transition_names = place_ids, transition_ids
+    return PetriNet(
+        place_ids=place_ids, transition_ids=transition_ids, pre=pre, post=post,
+        initial_marking=m0, place_names=place_names, transition_names=transition_names,
+        name=draw(names) if with_names else "random",
+    )
+
+
+def markings(net: PetriNet, max_tokens: int = 4) -> st.SearchStrategy[np.ndarray]:
+    """One marking of ``net``: np.ndarray, shape (n_places,), int64 tokens."""
+    return st.lists(
+        st.integers(0, max_tokens), min_size=net.n_places, max_size=net.n_places
+    ).map(lambda v: np.array(v, dtype=TOKEN_DTYPE))
+
+
+def marking_matrices(
+    net: PetriNet, max_states: int = 20, max_tokens: int = 4
+) -> st.SearchStrategy[np.ndarray]:
+    """A batch of markings: np.ndarray, shape (n_states, n_places), uint32 tokens."""
+    return st.lists(markings(net, max_tokens), min_size=1, max_size=max_states).map(
+        lambda rows: np.array(rows, dtype=np.uint32).reshape(len(rows), net.n_places)
+    )

@@ -1,0 +1,217 @@
+"""Karp-Miller coverability: boundedness, exact bounds and pumping witnesses."""
+
+from __future__ import annotations
+
+from collections import deque
+
+import numpy as np
+import pytest
+from hypothesis import given
+from hypothesis import strategies as st
+
+from petrikit.analysis.coverability import (
+    PumpingWitness,
+    check_pumping_witness,
+    coverability,
+)
+from petrikit.errors import NetDefinitionError
+from petrikit.models import carry_feedback, carry_no_feedback, carry_printed
+from petrikit.net import NetBuilder, PetriNet
+
+
+# -- helpers written for these tests ----------------------------------------------------
+@st.composite
+def small_nets(draw, max_places: int = 4, max_transitions: int = 4) -> PetriNet:
+    """Random nets: weights 1..3 on about a third of the cells, markings 0..3."""
+    n_p = draw(st.integers(1, max_places))
+    n_t = draw(st.integers(1, max_transitions))
+    cell = st.one_of(st.just(0), st.just(0), st.integers(1, 3))
+    pre = np.array(draw(st.lists(cell, min_size=n_p * n_t, max_size=n_p * n_t)))
+    post = np.array(draw(st.lists(cell, min_size=n_p * n_t, max_size=n_p * n_t)))
+    m0 = draw(st.lists(st.integers(0, 3), min_size=n_p, max_size=n_p))
+    return PetriNet(
+        place_ids=tuple(f"p{i}" for i in range(n_p)),
+        transition_ids=tuple(f"t{j}" for j in range(n_t)),
+        pre=pre.reshape(n_p, n_t), post=post.reshape(n_p, n_t), initial_marking=m0,
+    )
+
+
+def brute_force_reachable(net: PetriNet, cap: int = 50_000) -> tuple[set[tuple], bool]:
+    """Breadth-first reachability: (markings seen, whether the search finished under cap)."""
+    start = tuple(int(v) for v in net.initial_marking)
+    seen = {start}
+    queue = deque([start])
+    while queue:
+        m = np.array(queue.popleft())
+        for t in range(net.n_transitions):
+            if np.all(net.pre[:, t] <= m):
+                nxt = tuple(int(v) for v in m + net.post[:, t] - net.pre[:, t])
+                if nxt not in seen:
+                    if len(seen) >= cap:
+                        return seen, False
+                    seen.add(nxt)
+                    queue.append(nxt)
+    return seen, True
+
+
+def fire_ids(net: PetriNet, sequence, marking=None) -> np.ndarray:
+    m = net.initial_marking.copy() if marking is None else np.array(marking)
+    for t_id in sequence:
+        t = net.transition_ids.index(t_id)
+        assert np.all(net.pre[:, t] <= m), f"{t_id} not enabled in {m.tolist()}"
+        m = m - net.pre[:, t] + net.post[:, t]
+    return m
+
+
+def assert_witness_pumps(net: PetriNet, w: PumpingWitness, rounds: int = 4) -> None:
+    """Fire prefix then the pump several times; the place must grow every round."""
+    p = net.place_ids.index(w.place)
+    m1 = fire_ids(net, w.prefix)
+    assert tuple(m1.tolist()) == w.m1
+    m = m1
+    for _ in range(rounds):
+        nxt = fire_ids(net, w.pump, m)
+        assert np.all(nxt >= m) and nxt[p] > m[p]
+        m = nxt
+    assert tuple(fire_ids(net, w.pump, m1).tolist()) == w.m2
+    assert check_pumping_witness(net, w)
+
+
+# -- the carry-task nets ----------------------------------------------------------------
+def test_carry_printed_is_bounded_and_safe():
+    net = carry_printed()
+    r = coverability(net)
+    reach, done = brute_force_reachable(net)
+    assert done and r.status == "complete" and r.is_bounded is True
+    assert r.unbounded_places == () and r.witnesses == {}
+    assert r.bounds == {p: max(m[i] for m in reach) for i, p in enumerate(net.place_ids)}
+    assert r.is_k_bounded(1) is True
+
+
+def test_carry_no_feedback_p1_unbounded_with_pump_t0():
+    net = carry_no_feedback()
+    r = coverability(net)
+    assert r.status == "complete" and r.is_bounded is False
+    assert r.unbounded_places == ("P1",)
+    assert r.bounds["P1"] is None
+    assert all(r.bounds[p] == 1 for p in net.place_ids if p != "P1")
+    w = r.witnesses["P1"]
+    assert w.pump == ("t0",)
+    assert_witness_pumps(net, w)
+    assert r.is_k_bounded(1) is False
+
+
+def test_carry_feedback_is_one_safe():
+    net = carry_feedback()
+    r = coverability(net)
+    reach, done = brute_force_reachable(net)
+    assert done and r.is_bounded is True and r.is_k_bounded(1) is True
+    assert set(r.coverability_set) == reach
+
+
+# -- hand-made nets with known answers --------------------------------------------------
+def test_place_unbounded_only_through_another_pump():
+    # t0 fills q from nothing; t1 moves q -> p. p grows only after q has been pumped.
+    net = (NetBuilder("chain").place("q").place("p")
+           .transition("t0", outputs={"q": 1})
+           .transition("t1", inputs={"q": 1}, outputs={"p": 1}).build())
+    r = coverability(net)
+    assert r.unbounded_places == ("q", "p") and r.missing_witnesses == ()
+    for w in r.witnesses.values():
+        assert_witness_pumps(net, w)
+
+
+def test_weighted_pump_and_weighted_dead_net():
+    grow = (NetBuilder("grow").place("p", tokens=2)
+            .transition("t", inputs={"p": 2}, outputs={"p": 3}).build())
+    r = coverability(grow)
+    assert r.unbounded_places == ("p",)
+    assert_witness_pumps(grow, r.witnesses["p"])
+    stuck = (NetBuilder("stuck").place("p", tokens=1)
+             .transition("t", inputs={"p": 2}, outputs={"p": 3}).build())
+    r = coverability(stuck)
+    assert r.is_bounded is True and r.bounds == {"p": 1} and r.n_nodes == 1
+
+
+def test_draining_pump_needs_repeated_inner_pump():
+    # q is pumped by t0 (+1 per round) but t1 takes 2 from q for each token of r, and t2
+    # needs r to add to s: every witness for s must repeat t0 more often than t1.
+    net = (NetBuilder("drain").place("q").place("r").place("s")
+           .transition("t0", outputs={"q": 1})
+           .transition("t1", inputs={"q": 2}, outputs={"r": 1})
+           .transition("t2", inputs={"r": 1}, outputs={"s": 1}).build())
+    r = coverability(net)
+    assert set(r.unbounded_places) == {"q", "r", "s"} and r.missing_witnesses == ()
+    for w in r.witnesses.values():
+        assert_witness_pumps(net, w)
+
+
+def test_bounded_places_of_an_unbounded_net_are_exact():
+    # p circulates one token between a and b, and feeds c each time: c unbounded, a, b safe.
+    net = (NetBuilder("feed").place("a", tokens=1).place("b").place("c")
+           .transition("ab", inputs={"a": 1}, outputs={"b": 1, "c": 1})
+           .transition("ba", inputs={"b": 1}, outputs={"a": 1}).build())
+    r = coverability(net)
+    assert r.unbounded_places == ("c",)
+    assert r.bounds == {"a": 1, "b": 1, "c": None}
+    assert_witness_pumps(net, r.witnesses["c"])
+
+
+def test_limits_give_partial_results():
+    net = carry_feedback()
+    r = coverability(net, max_nodes=3)
+    assert r.status == "partial_max_nodes" and r.is_bounded is None and r.n_nodes == 3
+    assert r.is_k_bounded(1) is None
+    # A partial run that already met an omega still proves unboundedness.
+    r = coverability(carry_no_feedback(), max_nodes=3)
+    assert r.status == "partial_max_nodes" and r.is_bounded is False
+    assert_witness_pumps(carry_no_feedback(), r.witnesses["P1"])
+    with pytest.raises(NetDefinitionError, match="max_nodes is 0"):
+        coverability(net, max_nodes=0)
+    with pytest.raises(NetDefinitionError, match="max_seconds is -1"):
+        coverability(net, max_seconds=-1)
+
+
+def test_time_limit_reports_partial():
+    # A net with a large bounded state space: 4 places sharing 12 tokens in every way.
+    b = NetBuilder("ring").place("p0", tokens=12).place("p1").place("p2").place("p3")
+    for i in range(4):
+        b.transition(f"t{i}", inputs={f"p{i}": 1}, outputs={f"p{(i + 1) % 4}": 1})
+    r = coverability(b.build(), max_seconds=1e-9)
+    assert r.status == "partial_max_seconds" and r.is_bounded is None
+
+
+def test_bad_witness_is_rejected():
+    net = carry_no_feedback()
+    w = coverability(net).witnesses["P1"]
+    fake = PumpingWitness("checked", "P1", w.prefix, ("t1",), w.m1, w.m2)
+    assert check_pumping_witness(net, fake) is False
+
+
+# -- properties on random nets ----------------------------------------------------------
+@given(small_nets())
+def test_coverability_agrees_with_brute_force(net):
+    r = coverability(net, max_nodes=5_000)
+    if r.status != "complete":
+        return
+    if r.is_bounded:
+        reach, done = brute_force_reachable(net)
+        assert done, "a net the tree calls bounded must have a finite state space"
+        for i, p in enumerate(net.place_ids):
+            assert r.bounds[p] == max(m[i] for m in reach)
+        # On a bounded net the labels are exactly the reachable markings.
+        assert set(r.coverability_set) == reach
+    else:
+        assert r.missing_witnesses == ()
+        assert set(r.witnesses) == set(r.unbounded_places)
+        for w in r.witnesses.values():
+            assert_witness_pumps(net, w, rounds=2)
+        reach, _ = brute_force_reachable(net, cap=2_000)
+        for i, p in enumerate(net.place_ids):
+            if r.bounds[p] is not None:
+                assert max(m[i] for m in reach) <= r.bounds[p]
+        # The coverability set covers every reachable marking found.
+        labels = np.array([[2**40 if v is None else v for v in lab] for lab in
+                           r.coverability_set])
+        for m in reach:
+            assert np.any(np.all(labels >= np.array(m), axis=1))
