@@ -6,6 +6,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from petrikit.analysis.queries import state_equation_refutes
 from petrikit.errors import QueryError
 from petrikit.mcc.formulas import (
     AllGlobally,
@@ -15,7 +16,6 @@ from petrikit.mcc.formulas import (
     evaluate,
     evaluate_int,
     read_properties,
-    to_linear_dnf,
 )
 
 if TYPE_CHECKING:
@@ -65,23 +65,9 @@ def _reachability(context: ModelContext, examination: str, prop: Property) -> An
         return Answer(examination, prop.id, found_in_graph != universal, EXPLICIT)
     if evaluate(target, context.net, context.walks.markings).any():
         return Answer(examination, prop.id, not universal, ("RANDOM_WALK",))
-    if _state_equation_refutes(context, target):
+    if state_equation_refutes(context.net, target):
         return Answer(examination, prop.id, universal, ("STATE_EQUATION",))
     return Answer(examination, prop.id, None)
-
-
-def _state_equation_refutes(context: ModelContext, formula) -> bool:
-    """Whether no solution of the state equation satisfies ``formula``."""
-    from petrikit.analysis.state_equation import state_equation_feasible
-
-    dnf = to_linear_dnf(formula, context.net)
-    if dnf is None:
-        return False
-    for conjunction in dnf:
-        constraints = [(c.vector, c.comparison, c.constant) for c in conjunction]
-        if state_equation_feasible(context.net, constraints).status != "infeasible":
-            return False
-    return True
 
 
 def _state_equation_max(context: ModelContext, places: tuple[str, ...]) -> int | None:

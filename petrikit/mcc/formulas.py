@@ -33,6 +33,11 @@ from petrikit.errors import QueryError
 from petrikit.net import PetriNet
 
 MCC_NAMESPACE = "http://mcc.lip6.fr/"
+EXAMINATION_FILES = {
+    "UpperBounds": "UpperBounds.xml",
+    "ReachabilityCardinality": "ReachabilityCardinality.xml",
+    "ReachabilityFireability": "ReachabilityFireability.xml",
+}
 COMPARISONS = ("<=", "<", ">=", ">", "=", "!=")
 _NEGATED = {"<=": ">", "<": ">=", ">=": "<", ">": "<=", "=": "!=", "!=": "="}
 
@@ -206,6 +211,31 @@ def read_properties(path: str | Path) -> tuple[Property, ...]:
     except OSError as err:
         raise QueryError(f"{source}: cannot read the file: {err.strerror or err}") from None
     return parse_properties(data, source)
+
+
+def read_examination(model_dir: str | Path, examination: str) -> tuple[Property, ...]:
+    """Read the formulas of one formula examination from an MCC model folder.
+
+    Parameters
+    ----------
+    model_dir : str or Path
+        The folder holding ``model.pnml`` and the examination files.
+    examination : str
+        ``'UpperBounds'``, ``'ReachabilityCardinality'`` or ``'ReachabilityFireability'``.
+
+    Raises
+    ------
+    QueryError
+        If the examination has no formula file, or as :func:`read_properties`.
+    """
+    try:
+        name = EXAMINATION_FILES[examination]
+    except KeyError:
+        raise QueryError(
+            f"examination '{examination}' has no formula file; expected one of "
+            f"{', '.join(EXAMINATION_FILES)}"
+        ) from None
+    return read_properties(Path(model_dir) / name)
 
 
 def parse_properties(data: bytes | str, source: str = "<input>") -> tuple[Property, ...]:
@@ -409,29 +439,34 @@ def compile_state_formula(formula: StateFormula, net: PetriNet) -> Evaluator:
     inner = _compile(formula, net)
 
     def run(markings: np.ndarray) -> np.ndarray:
-        return inner(_as_matrix(markings, net))
+        # One cache per call: atoms M(p) >= w and enabledness of each transition are
+        # computed once even when many is-fireable atoms share them (MCC formulas do).
+        return inner(_as_matrix(markings, net), {})
 
     return run
 
 
-def _compile(formula: StateFormula, net: PetriNet) -> Evaluator:
+_Compiled = Callable[[np.ndarray, dict], np.ndarray]
+
+
+def _compile(formula: StateFormula, net: PetriNet) -> _Compiled:
     if isinstance(formula, BoolConstant):
         value = formula.value
-        return lambda m: np.full(m.shape[0], value, dtype=bool)
+        return lambda m, cache: np.full(m.shape[0], value, dtype=bool)
     if isinstance(formula, Not):
         inner = _compile(formula.operand, net)
-        return lambda m: ~inner(m)
+        return lambda m, cache: ~inner(m, cache)
     if isinstance(formula, (And, Or)):
         parts = [_compile(op, net) for op in formula.operands]
         is_and = isinstance(formula, And)
 
-        def combine(m: np.ndarray) -> np.ndarray:
+        def combine(m: np.ndarray, cache: dict) -> np.ndarray:
             out = np.full(m.shape[0], is_and, dtype=bool)
             for part in parts:
                 if is_and:
-                    out &= part(m)
+                    out &= part(m, cache)
                 else:
-                    out |= part(m)
+                    out |= part(m, cache)
             return out
 
         return combine
@@ -439,14 +474,23 @@ def _compile(formula: StateFormula, net: PetriNet) -> Evaluator:
         tests = []
         for t in _transition_indices(net, formula.transitions):
             rows = np.flatnonzero(net.pre[:, t])
-            tests.append((rows, net.pre[rows, t]))
+            tests.append((t, [(int(p), int(net.pre[p, t])) for p in rows]))
 
-        def fireable(m: np.ndarray) -> np.ndarray:
+        def fireable(m: np.ndarray, cache: dict) -> np.ndarray:
             out = np.zeros(m.shape[0], dtype=bool)
-            for rows, weights in tests:
-                if rows.size == 0:  # no input place: always enabled
-                    return np.ones(m.shape[0], dtype=bool)
-                out |= np.all(m[:, rows] >= weights, axis=1)
+            for t, arcs in tests:
+                enabled = cache.get(t)
+                if enabled is None:
+                    enabled = np.ones(m.shape[0], dtype=bool)
+                    if arcs and "columns" not in cache:
+                        cache["columns"] = np.ascontiguousarray(m.T)
+                    for arc in arcs:
+                        atom = cache.get(arc)
+                        if atom is None:
+                            atom = cache[arc] = cache["columns"][arc[0]] >= arc[1]
+                        enabled &= atom
+                    cache[t] = enabled
+                out |= enabled
             return out
 
         return fireable
@@ -456,7 +500,7 @@ def _compile(formula: StateFormula, net: PetriNet) -> Evaluator:
         weights = coefficients[support]
         op = formula.op
 
-        def compare(m: np.ndarray) -> np.ndarray:
+        def compare(m: np.ndarray, cache: dict) -> np.ndarray:
             lhs = (m[:, support].astype(np.int64) @ weights if support.size
                    else np.zeros(m.shape[0], dtype=np.int64))
             return _apply(lhs, op, -constant)

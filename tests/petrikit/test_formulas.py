@@ -34,6 +34,7 @@ from petrikit.mcc.formulas import (
     evaluate_dnf,
     evaluate_int,
     parse_properties,
+    read_examination,
     read_properties,
     to_linear_dnf,
 )
@@ -87,7 +88,7 @@ def test_every_examination_file_parses_with_the_oracle_ids(model):
     net = read_pnml(MCC / model / "model.pnml")
     answers = oracle(model)
     for examination, key in EXAMINATIONS.items():
-        properties = read_properties(MCC / model / f"{examination}.xml")
+        properties = read_examination(MCC / model, examination)
         assert [p.id for p in properties] == list(answers[key])
         for prop in properties:
             check_names(prop.formula, net)
@@ -164,6 +165,16 @@ def test_entity_attacks_and_malformed_formula_files_are_refused():
         parse_properties(xxe, "x.xml")
     with pytest.raises(QueryError, match=r"x.xml:1: malformed XML"):
         parse_properties("<property-set><property></property-set>", "x.xml")
+
+
+def test_unknown_examination_and_missing_file(tmp_path):
+    with pytest.raises(QueryError) as info:
+        read_examination(tmp_path, "Liveness")
+    assert str(info.value) == (
+        "examination 'Liveness' has no formula file; expected one of UpperBounds, "
+        "ReachabilityCardinality, ReachabilityFireability")
+    with pytest.raises(QueryError, match=r"UpperBounds.xml: cannot read the file"):
+        read_examination(tmp_path, "UpperBounds")
 
 
 def test_unknown_names_are_query_errors():

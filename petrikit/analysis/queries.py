@@ -1,0 +1,108 @@
+"""EF / AG reachability queries over linear predicates, with a witness or counterexample.
+
+The state equation M = M0 + C x (x >= 0 integer) refutes a query before any search: if no
+solution satisfies the target predicate, no reachable marking does. Otherwise the
+reachability graph decides, and a TRUE EF (or FALSE AG) comes with a shortest firing
+sequence to a marking that shows it.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from petrikit.analysis.liveness import Verdict
+from petrikit.analysis.reachability import ReachabilityGraph
+from petrikit.analysis.state_equation import state_equation_feasible
+from petrikit.mcc.formulas import (
+    AllGlobally,
+    Not,
+    StateFormula,
+    evaluate,
+    to_linear_dnf,
+)
+from petrikit.net import PetriNet
+from petrikit.query import format_predicate, parse_query
+
+
+@dataclass(frozen=True)
+class QueryResult:
+    """The verdict of one query.
+
+    Attributes
+    ----------
+    query : str
+        The query as parsed, re-printed.
+    verdict : Verdict
+        TRUE / FALSE, or UNKNOWN when a partial graph and the state equation do not settle it.
+    technique : str
+        ``"state_equation"`` or ``"explicit"`` (or ``"none"`` for UNKNOWN).
+    trace : tuple of str
+        Witness (EF TRUE) or counterexample (AG FALSE) firing sequence; empty otherwise.
+    marking : np.ndarray or None, shape (n_places,), tokens
+        The marking at the end of ``trace``.
+    """
+
+    query: str
+    verdict: Verdict
+    technique: str
+    trace: tuple[str, ...]
+    marking: np.ndarray | None
+
+
+# The formula module writes equality as "=", the solver interface as "==".
+_SOLVER_COMPARISON = {"=": "=="}
+
+
+def state_equation_refutes(net: PetriNet, predicate: StateFormula) -> bool:
+    """Whether no solution of the state equation satisfies ``predicate`` (a proof)."""
+    dnf = to_linear_dnf(predicate, net)
+    if dnf is None:
+        return False
+    for conjunction in dnf:
+        constraints = [(c.vector, _SOLVER_COMPARISON.get(c.comparison, c.comparison),
+                        c.constant) for c in conjunction]
+        if state_equation_feasible(net, constraints).status != "infeasible":
+            return False
+    return True
+
+
+def check_query(net: PetriNet, query: str, graph: ReachabilityGraph | None) -> QueryResult:
+    """Decide ``EF pred`` or ``AG pred`` (see :func:`petrikit.query.parse_query`).
+
+    Parameters
+    ----------
+    net : PetriNet
+    query : str
+        E.g. ``"EF P6 >= 1 and P2 = 0"``.
+    graph : ReachabilityGraph or None
+        The explored state space, if any; partial graphs give witnesses only.
+
+    Examples
+    --------
+    >>> from petrikit.analysis.reachability import explore
+    >>> from petrikit.models import carry_feedback
+    >>> net = carry_feedback()
+    >>> check_query(net, "AG P0 + P1 = 1", explore(net)).verdict.value
+    'true'
+    >>> result = check_query(net, "EF P4 >= 1 and P8 >= 1", explore(net))
+    >>> result.verdict.value, result.trace
+    ('true', ('t1', 't2', 't3', 't4', 't6', 't0', 't1'))
+    """
+    parsed = parse_query(query, net)
+    universal = isinstance(parsed, AllGlobally)
+    shown = ("AG " if universal else "EF ") + format_predicate(parsed.formula)
+    target = Not(parsed.formula) if universal else parsed.formula
+    if state_equation_refutes(net, target):
+        return QueryResult(shown, Verdict.of(universal), "state_equation", (), None)
+    if graph is not None:
+        hits = np.flatnonzero(evaluate(target, net, graph.markings))
+        if hits.size:
+            # BFS numbering: the lowest index is nearest M0.
+            state = int(hits[0])
+            return QueryResult(shown, Verdict.of(not universal), "explicit",
+                               graph.trace(state), graph.marking(state))
+        if graph.is_complete:
+            return QueryResult(shown, Verdict.of(universal), "explicit", (), None)
+    return QueryResult(shown, Verdict.UNKNOWN, "none", (), None)

@@ -1,0 +1,149 @@
+"""The petrikit and eventplan command lines: output, JSON keys, exit codes, error lines."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+from click.testing import CliRunner
+
+from petrikit.cli import main as petrikit_main
+from petrikit.models import CARRY_MODELS
+from verification.cli import main as eventplan_main
+
+MCC = Path(__file__).resolve().parents[2].parent / "shared" / "mcc"
+
+
+@pytest.fixture
+def runner():
+    return CliRunner()
+
+
+def _export(runner, tmp_path, name):
+    result = runner.invoke(petrikit_main, ["export-model", name])
+    assert result.exit_code == 0, result.output
+    path = tmp_path / f"{name}.pnml"
+    path.write_text(result.stdout)
+    return path
+
+
+@pytest.mark.parametrize("name", list(CARRY_MODELS))
+def test_export_model_reimports_to_the_same_net(runner, tmp_path, name):
+    from petrikit.pnml import read_pnml
+
+    assert read_pnml(_export(runner, tmp_path, name)) == CARRY_MODELS[name]()
+
+
+def test_verify_json_tells_the_three_nets_apart(runner, tmp_path):
+    reports = {}
+    for name in CARRY_MODELS:
+        path = _export(runner, tmp_path, name)
+        result = runner.invoke(petrikit_main, ["verify", str(path), "--json"])
+        assert result.exit_code == 0, result.output
+        reports[name] = json.loads(result.stdout)
+    for report in reports.values():
+        for key in ("bounded", "bounds", "deadlock", "deadlock_trace", "quasi_live", "live",
+                    "reversible", "states", "edges"):
+            assert key in report
+    printed, open_loop, feedback = (reports[n] for n in CARRY_MODELS)
+    assert printed["bounded"] is True and printed["deadlock"] is True
+    assert printed["deadlock_trace"] == ["t1", "t2", "t3", "t4", "t5", "t6", "t7"]
+    assert open_loop["bounded"] is False and open_loop["bounds"]["P1"] is None
+    assert open_loop["pumping"]["P1"]["pump"] == ["t0"]
+    assert feedback["safe"] is True and feedback["live"] is True
+    assert feedback["reversible"] is True and feedback["deadlock"] is False
+    assert {"P0": 1, "P1": 1} in feedback["invariants"]["p_semiflows"]
+    assert feedback["states"] == 26 and feedback["edges"] == 48
+
+
+def test_verify_queries_with_traces(runner, tmp_path):
+    path = _export(runner, tmp_path, "carry-feedback")
+    result = runner.invoke(petrikit_main, [
+        "verify", str(path), "--json", "-q", "EF P6 >= 1 and P2 = 0", "-q", "AG P1 <= 1",
+        "-q", "EF P1 >= 2",
+    ])
+    assert result.exit_code == 0, result.output
+    queries = json.loads(result.stdout)["queries"]
+    ef, ag, refuted = queries
+    assert ef["verdict"] is True and ef["trace"][-1] == "t3"
+    assert ag["verdict"] is True
+    assert refuted["verdict"] is False and refuted["technique"] == "state_equation"
+
+
+BAD_PNML = {
+    "missing.pnml": (
+        '<pnml><net id="n" type="http://www.pnml.org/version-2009/grammar/ptnet"><page id="g">\n'
+        '<place id="p"/>\n<arc id="a1" source="p" target="ghost"/>\n</page></net></pnml>',
+        "missing.pnml:3: element 'a1': arc target 'ghost' is not a place or transition",
+    ),
+    "negative.pnml": (
+        '<pnml><net id="n" type="http://www.pnml.org/version-2009/grammar/ptnet"><page id="g">\n'
+        '<place id="p"/><transition id="t"/>\n<arc id="a1" source="p" target="t">'
+        "<inscription><text>-2</text></inscription></arc>\n</page></net></pnml>",
+        "negative.pnml:3: element 'a1': inscription (arc weight) '-2' is negative",
+    ),
+    "malformed.pnml": ("<pnml><net id='n'\n<page>", "malformed.pnml:2: malformed XML"),
+    "laughs.pnml": (
+        '<?xml version="1.0"?>\n<!DOCTYPE l [<!ENTITY a "x"><!ENTITY b "&a;&a;&a;&a;">]>\n'
+        "<pnml>&b;</pnml>",
+        "laughs.pnml:2: XML entity declaration 'a' refused",
+    ),
+    "xxe.pnml": (
+        '<?xml version="1.0"?>\n<!DOCTYPE x [<!ENTITY e SYSTEM "file:///etc/passwd">]>\n'
+        "<pnml>&e;</pnml>",
+        "xxe.pnml:2: XML external entity declaration 'e' refused",
+    ),
+}
+
+
+@pytest.mark.parametrize("name", list(BAD_PNML))
+def test_bad_input_is_one_clear_line_and_exit_1(runner, tmp_path, name):
+    text, message = BAD_PNML[name]
+    path = tmp_path / name
+    path.write_text(text)
+    result = runner.invoke(petrikit_main, ["verify", str(path)])
+    assert result.exit_code == 1
+    assert result.stdout == ""
+    assert len(result.stderr.strip().splitlines()) == 1
+    assert result.stderr.startswith("error: ") and message in result.stderr
+    assert "Traceback" not in result.stderr
+
+
+def test_unknown_examination_and_missing_option(runner, monkeypatch):
+    model = str(MCC / "Eratosthenes-PT-010")
+    result = runner.invoke(petrikit_main, ["mcc", model, "-e", "Foo"])
+    assert result.exit_code == 1
+    assert result.stderr.startswith("error: unknown examination 'Foo'; known: StateSpace")
+    monkeypatch.delenv("BK_EXAMINATION", raising=False)
+    result = runner.invoke(petrikit_main, ["mcc", model])
+    assert result.exit_code == 1
+    assert "give --examination or set BK_EXAMINATION" in result.stderr
+
+
+def test_mcc_reads_bk_examination(runner, monkeypatch):
+    monkeypatch.setenv("BK_EXAMINATION", "ReachabilityDeadlock")
+    result = runner.invoke(petrikit_main, ["mcc", str(MCC / "Eratosthenes-PT-010")])
+    assert result.exit_code == 0
+    assert result.stdout == "FORMULA ReachabilityDeadlock TRUE TECHNIQUES EXPLICIT\n"
+
+
+def test_bad_query_names_the_column(runner, tmp_path):
+    path = _export(runner, tmp_path, "carry-feedback")
+    result = runner.invoke(petrikit_main, ["verify", str(path), "-q", "EF P99 > 1"])
+    assert result.exit_code == 1
+    assert result.stderr == (
+        "error: query 'EF P99 > 1': column 4: unknown place 'P99' in net 'carry-feedback'\n"
+    )
+
+
+def test_usage_errors_exit_2(runner):
+    assert runner.invoke(petrikit_main, ["verify"]).exit_code == 2
+    assert runner.invoke(petrikit_main, ["mcc", "x", "--max-states", "0"]).exit_code == 2
+
+
+def test_eventplan_demo_verifies_the_carry_nets(runner):
+    result = runner.invoke(eventplan_main, ["demo"])
+    assert result.exit_code == 0, result.output
+    assert "all verdicts as SPEC §3 requires" in result.stdout
+    assert "deadlock:     yes after [t1 t2 t3 t4 t5 t6 t7]" in result.stdout

@@ -1,0 +1,207 @@
+"""Structural boundedness by LP, state-equation LP bounds and net classification."""
+
+from __future__ import annotations
+
+import json
+import time
+from collections import deque
+from pathlib import Path
+
+import numpy as np
+import pytest
+from hypothesis import given
+from hypothesis import strategies as st
+
+from petrikit.analysis.coverability import coverability
+from petrikit.analysis.structural import (
+    classify,
+    is_conservative_lp,
+    is_consistent_lp,
+    lp_place_bounds,
+    structural_boundedness,
+)
+from petrikit.models import carry_feedback, carry_no_feedback, carry_printed
+from petrikit.net import NetBuilder, PetriNet
+
+SHARED = Path(__file__).resolve().parents[2].parent / "shared"
+
+
+# -- helpers written for these tests ----------------------------------------------------
+@st.composite
+def small_nets(draw, max_places: int = 4, max_transitions: int = 4) -> PetriNet:
+    """Random nets: weights 1..3 on about a third of the cells, markings 0..3."""
+    n_p = draw(st.integers(1, max_places))
+    n_t = draw(st.integers(1, max_transitions))
+    cell = st.one_of(st.just(0), st.just(0), st.integers(1, 3))
+    pre = np.array(draw(st.lists(cell, min_size=n_p * n_t, max_size=n_p * n_t)))
+    post = np.array(draw(st.lists(cell, min_size=n_p * n_t, max_size=n_p * n_t)))
+    m0 = draw(st.lists(st.integers(0, 3), min_size=n_p, max_size=n_p))
+    return PetriNet(
+        place_ids=tuple(f"p{i}" for i in range(n_p)),
+        transition_ids=tuple(f"t{j}" for j in range(n_t)),
+        pre=pre.reshape(n_p, n_t), post=post.reshape(n_p, n_t), initial_marking=m0,
+    )
+
+
+def brute_force_reachable(net: PetriNet, cap: int = 5_000) -> tuple[set[tuple], bool]:
+    """Breadth-first reachability: (markings seen, whether it finished under ``cap``)."""
+    start = tuple(int(v) for v in net.initial_marking)
+    seen = {start}
+    queue = deque([start])
+    while queue:
+        m = np.array(queue.popleft())
+        for t in range(net.n_transitions):
+            if np.all(net.pre[:, t] <= m):
+                nxt = tuple(int(v) for v in m + net.post[:, t] - net.pre[:, t])
+                if nxt not in seen:
+                    if len(seen) >= cap:
+                        return seen, False
+                    seen.add(nxt)
+                    queue.append(nxt)
+    return seen, True
+
+
+def shared_model(name: str) -> Path:
+    path = SHARED / "mcc" / name / "model.pnml"
+    if not path.exists():
+        pytest.fail(f"{path} is missing: the MCC models must be in ../shared/mcc", pytrace=False)
+    return path
+
+
+# -- structural boundedness -------------------------------------------------------------
+def test_carry_nets_structural_boundedness():
+    fb = structural_boundedness(carry_feedback())
+    assert fb.status == "structurally_bounded" and fb.is_structurally_bounded
+    net = carry_feedback()
+    y = np.array([fb.certificate[p] for p in net.place_ids])
+    assert (y >= 1).all() and (y @ net.incidence <= 0).all()
+    assert all(fb.bounds[p] >= 1 for p in net.place_ids)
+    for make in (carry_printed, carry_no_feedback):
+        r = structural_boundedness(make())
+        # In the printed net P1 only loses tokens, so it is structurally bounded; the net
+        # with the unguarded source t0 is not.
+        expected = make is carry_printed
+        assert r.is_structurally_bounded is expected, make.__name__
+
+
+def test_structural_boundedness_is_not_behavioural():
+    # Bounded for M0 = 0 (nothing ever fires) but unbounded once p holds a token.
+    net = (NetBuilder("latent").place("p").transition("t", {"p": 1}, {"p": 2}).build())
+    assert structural_boundedness(net).status == "not_structurally_bounded"
+    assert coverability(net).is_bounded is True
+
+
+def test_conservative_and_consistent_by_lp():
+    assert is_conservative_lp(carry_feedback()).holds is True
+    r = is_consistent_lp(carry_feedback())
+    assert r.status == "found" and set(r.vector.values()) == {1}
+    assert is_conservative_lp(carry_no_feedback()).holds is False
+    assert is_consistent_lp(carry_printed()).status == "none"
+
+
+# -- state-equation LP bounds -----------------------------------------------------------
+def test_lp_bounds_of_carry_nets():
+    net = carry_feedback()
+    b = lp_place_bounds(net)
+    assert b.status == "complete" and b.bounds == dict.fromkeys(net.place_ids, 1)
+    b = lp_place_bounds(carry_no_feedback())
+    assert b.bounds["P1"] is None and b.bounds["P9"] == 1
+    one = lp_place_bounds(net, places=["P0"])
+    assert one.bounds == {"P0": 1}
+
+
+def test_lp_bound_can_exceed_the_true_bound():
+    # u: 2a -> b with one token in a never fires; the LP allows x_u = 1/2, b = 1/2, whose
+    # floor is the true bound 0.
+    net = (NetBuilder("half").place("a", 1).place("b")
+           .transition("u", {"a": 2}, {"b": 1}).transition("v", {"b": 1}, {"a": 2}).build())
+    assert lp_place_bounds(net).bounds == {"a": 1, "b": 0}
+    # Self-loop guard: t needs g (never marked) and moves a -> c. The LP ignores the guard.
+    net = (NetBuilder("guard").place("a", 3).place("c").place("g")
+           .transition("t", {"a": 1, "g": 1}, {"c": 1, "g": 1}).build())
+    assert lp_place_bounds(net).bounds["c"] == 3
+    assert coverability(net).bounds["c"] == 0
+
+
+def test_time_limit_on_lp_bounds():
+    r = lp_place_bounds(carry_feedback(), max_seconds=1e-9)
+    assert r.status == "partial_max_seconds" and len(r.bounds) < 10
+
+
+# -- classification ---------------------------------------------------------------------
+def test_classification_of_known_nets():
+    sm = (NetBuilder("sm").place("a", 1).place("b")
+          .transition("t", {"a": 1}, {"b": 1}).transition("u", {"b": 1}, {"a": 1}).build())
+    c = classify(sm)
+    assert c.state_machine.holds and c.marked_graph.holds and c.free_choice.holds
+    assert c.extended_free_choice.holds and c.pure.holds and c.ordinary.holds
+    fb = classify(carry_feedback())
+    assert fb.marked_graph.holds and not fb.state_machine.holds
+    assert fb.free_choice.holds and fb.pure.holds
+    # Confusion: p feeds t and u; u also needs q: not free choice, not extended free choice.
+    conf = (NetBuilder("conf").place("p", 1).place("q", 1).place("r")
+            .transition("t", {"p": 1}, {"r": 1}).transition("u", {"p": 1, "q": 1}, {"r": 1})
+            .build())
+    c = classify(conf)
+    assert not c.free_choice.holds and c.free_choice.offending_node == "p"
+    assert not c.extended_free_choice.holds and c.extended_free_choice.offending_node == "u"
+    assert not c.marked_graph.holds and c.marked_graph.offending_node == "p"
+    # Extended free choice but not free choice: p, q both feed exactly t and u.
+    efc = (NetBuilder("efc").place("p", 1).place("q", 1).place("r")
+           .transition("t", {"p": 1, "q": 1}, {"r": 1})
+           .transition("u", {"p": 1, "q": 1}, {"r": 1}).build())
+    c = classify(efc)
+    assert c.extended_free_choice.holds and not c.free_choice.holds
+    loop = (NetBuilder("loop").place("p", 1).transition("t", {"p": 1}, {"p": 1}).build())
+    assert classify(loop).pure.offending_node == "t"
+    weighted = (NetBuilder("w").place("p", 2).transition("t", {"p": 2}).build())
+    c = classify(weighted)
+    assert not c.ordinary.holds and not c.state_machine.holds
+    assert "not ordinary" in c.state_machine.reason
+    assert c.as_dict()["ordinary"] is False
+
+
+# -- properties on random nets ----------------------------------------------------------
+@given(small_nets())
+def test_lp_bounds_are_sound(net):
+    reach, done = brute_force_reachable(net)
+    lp = lp_place_bounds(net)
+    assert lp.status == "complete"
+    sb = structural_boundedness(net)
+    for i, p in enumerate(net.place_ids):
+        seen_max = max(m[i] for m in reach)
+        if lp.bounds[p] is not None:
+            assert seen_max <= lp.bounds[p]
+        if sb.is_structurally_bounded:
+            assert seen_max <= sb.bounds[p]
+    if sb.is_structurally_bounded:
+        assert done, "a structurally bounded net has a finite state space"
+        assert all(v is not None for v in lp.bounds.values())
+    cov = coverability(net, max_nodes=5_000)
+    if cov.status == "complete":
+        for p in cov.unbounded_places:
+            assert lp.bounds[p] is None  # the LP bound is an upper bound of infinity
+        for p, b in cov.bounds.items():
+            if b is not None and lp.bounds[p] is not None:
+                assert b <= lp.bounds[p]
+
+
+# -- MCC nets (timing) ------------------------------------------------------------------
+@pytest.mark.slow
+@pytest.mark.parametrize("model", ["TokenRing-PT-010", "Peterson-PT-3"])
+def test_structural_checks_on_mcc_nets(model):
+    from petrikit.pnml import read_pnml
+
+    path = shared_model(model)
+    oracle = json.loads((path.parent / "oracle.json").read_text())
+    net = read_pnml(path)
+    start = time.perf_counter()
+    sb = structural_boundedness(net)
+    lp = lp_place_bounds(net)
+    seconds = time.perf_counter() - start
+    assert sb.is_structurally_bounded is True
+    assert lp.status == "complete" and len(lp.bounds) == net.n_places
+    true_max = oracle["state_space"]["max_token_in_place"]
+    assert max(lp.bounds.values()) >= true_max
+    assert max(sb.bounds.values()) >= true_max
+    assert seconds < 30, f"LP pre-pass took {seconds:.1f} s on {model}"

@@ -1,0 +1,44 @@
+"""``eventplan demo``: the main job on its built-in default, the two-arm carry task.
+
+Until the closed-loop carry task lands, the demo verifies the three carry-task nets of
+SPEC §3 and checks that the analyses tell them apart as the method requires.
+"""
+
+from __future__ import annotations
+
+import sys
+
+import click
+
+from petrikit.analysis.reachability import ExplorationLimits
+from petrikit.models import CARRY_MODELS
+from petrikit.verify import format_report, verify_net
+
+# What SPEC §3 says each variant must show, as (report key, expected value).
+EXPECTED: dict[str, tuple[tuple[str, object], ...]] = {
+    "carry-printed": (("bounded", True), ("deadlock", True), ("live", False)),
+    "carry-no-feedback": (("bounded", False), ("unbounded_places", ["P1"])),
+    "carry-feedback": (("bounded", True), ("safe", True), ("deadlock", False),
+                       ("live", True), ("reversible", True)),
+}
+QUERIES = {"carry-feedback": ("AG P0 + P1 = 1", "EF P4 >= 1 and P8 >= 1")}
+
+
+@click.command("demo")
+def demo_command() -> None:
+    """Verify the carry-task nets (SPEC §3) and print the verdicts."""
+    failures = []
+    for name, make in CARRY_MODELS.items():
+        report = verify_net(make(), QUERIES.get(name, ()), ExplorationLimits(max_states=10**5))
+        click.echo(format_report(report))
+        data = report.to_dict()
+        for key, expected in EXPECTED[name]:
+            if data[key] != expected:
+                failures.append(f"{name}: {key} is {data[key]!r}, SPEC §3 expects {expected!r}")
+        click.echo("")
+    if failures:
+        for failure in failures:
+            click.echo(f"error: {failure}", err=True)
+        sys.exit(1)
+    click.echo("carry-task nets: all verdicts as SPEC §3 requires "
+               "(printed deadlocks, no-feedback unbounded, feedback safe/live/reversible)")
