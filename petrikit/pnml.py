@@ -350,7 +350,8 @@ class _PNMLBuilder:
             return default
         rule = f"it must be an integer >= {minimum}"
         if _INTEGER.fullmatch(text):
-            value = int(text)
+            # Cap the digits first: int() of a huge literal is slow or refused by Python.
+            value = int(text) if len(text) <= 20 else _MAX_TOKENS + 1
             if value < minimum:
                 self._fail(f"{what} '{text}' is zero; {rule}", line=line, element_id=node_id)
             if value > _MAX_TOKENS:

@@ -77,4 +77,4 @@ def _state_equation_max(context: ModelContext, places: tuple[str, ...]) -> int |
     for place in places:
         coefficients[context.net.place_index(place)] += 1
     result = max_linear(context.net, coefficients, integer=True)
-    return int(result.value) if result.status == "bounded" else None
+    return int(result.bound) if result.status == "bounded" else None

@@ -496,13 +496,22 @@ def _compile(formula: StateFormula, net: PetriNet) -> _Compiled:
         return fireable
     if isinstance(formula, Comparison):
         coefficients, constant = _linear(Sum((formula.left, Scaled(-1, formula.right))), net)
-        support = np.flatnonzero(coefficients)
-        weights = coefficients[support]
+        # Places grouped by coefficient: integer matmul has no BLAS, summing rows does.
+        groups = [(int(w), np.flatnonzero(coefficients == w))
+                  for w in np.unique(coefficients[coefficients != 0])]
         op = formula.op
 
+        n_support = int(np.count_nonzero(coefficients))
+
         def compare(m: np.ndarray, cache: dict) -> np.ndarray:
-            lhs = (m[:, support].astype(np.int64) @ weights if support.size
-                   else np.zeros(m.shape[0], dtype=np.int64))
+            lhs = np.zeros(m.shape[0], dtype=np.int64)
+            if n_support > 8 and "columns" not in cache:  # long sums: transpose once
+                cache["columns"] = np.ascontiguousarray(m.T)
+            columns = cache.get("columns")
+            for weight, places in groups:
+                part = (columns[places].sum(axis=0, dtype=np.int64) if columns is not None
+                        else m[:, places].sum(axis=1, dtype=np.int64))
+                lhs += part if weight == 1 else weight * part
             return _apply(lhs, op, -constant)
 
         return compare

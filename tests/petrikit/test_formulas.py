@@ -283,9 +283,11 @@ def test_most_mcc_formulas_have_a_bounded_dnf():
         for examination in ("ReachabilityCardinality", "ReachabilityFireability"):
             for prop in read_properties(MCC / model / f"{examination}.xml"):
                 total += 1
-                with_dnf += to_linear_dnf(prop.state_formula, net, max_disjuncts=256) is not None
+                # what the state equation refutes: EF phi, or EF not phi for AG phi
+                target = prop.state_formula if prop.kind == "EF" else Not(prop.state_formula)
+                with_dnf += to_linear_dnf(target, net, max_disjuncts=256) is not None
     assert total == 26 * 32
-    assert with_dnf >= 0.8 * total
+    assert with_dnf >= 0.85 * total
 
 
 # -- DNF -------------------------------------------------------------------------------

@@ -9,6 +9,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 from hypothesis import given
+from hypothesis import strategies as st
 
 from petrikit.errors import PNMLError
 from petrikit.net import NetBuilder
@@ -253,6 +254,12 @@ BAD_INPUTS = {
         "f.pnml:4: element 'a1': arc type 'inhibitor' is not supported; "
         "only normal P/T arcs are",
     ),
+    "huge marking": (
+        doc('<place id="p1"><initialMarking><text>' + "9" * 5000 + "</text></initialMarking>"
+            "</place>"),
+        "f.pnml:3: element 'p1': initial marking '" + "9" * 5000 + "' exceeds the limit "
+        "4611686018427387904",
+    ),
     "no net": (b"<pnml/>", "f.pnml:1: the document holds no <net> element"),
     "wrong root": (b"<petrinet/>", "f.pnml:1: root element is <petrinet>, expected <pnml>"),
     "empty": (b"", "f.pnml:1: malformed XML: no element found (column 0)"),
@@ -355,6 +362,29 @@ def test_round_trip_on_random_nets(net):
     assert again.place_names == net.place_names
     assert again.transition_names == net.transition_names
     assert again.name == net.name
+
+
+SEED = doc(
+    '<place id="p"><name><text>p</text></name><initialMarking><text>2</text></initialMarking>'
+    '</place>\n<transition id="t"/>\n<arc id="a" source="p" target="t"><inscription>'
+    "<text>3</text></inscription></arc>"
+)
+SNIPPETS = [b"<", b">", b"&", b'"', b"</place>", b"<place id='p'/>", b"-1", b"0", b"1.5",
+            b"x", b"<!ENTITY e 'v'>", b"&e;", b"]]>", b"\x00", b"\xff", b"<page>", b""]
+
+
+@given(st.lists(st.tuples(st.integers(0, len(SEED)), st.integers(0, 6),
+                          st.sampled_from(SNIPPETS)), min_size=1, max_size=3))
+def test_mangled_documents_give_a_net_or_a_pnml_error_never_another_exception(edits):
+    data = SEED
+    for at, cut, snippet in edits:
+        data = data[:at] + snippet + data[at + cut:]
+    try:
+        net = parse_pnml(data, "m.pnml")
+    except PNMLError as err:
+        assert str(err).startswith("m.pnml")
+    else:
+        assert (net.pre >= 0).all() and (net.initial_marking >= 0).all()
 
 
 @given(nets(max_places=4, max_transitions=4))

@@ -188,25 +188,60 @@ def test_state_equation_is_a_sound_over_approximation(net, data):
         assert bound.status == "unbounded"
 
 
-# -- MCC nets (timing) ------------------------------------------------------------------
+# -- MCC nets: UpperBounds soundness against the contest oracle --------------------------
+def mcc_models() -> list[str]:
+    root = SHARED / "mcc"
+    return sorted(d.name for d in root.iterdir() if (d / "UpperBounds.xml").exists()) \
+        if root.exists() else ["<../shared/mcc missing>"]
+
+
 @pytest.mark.slow
-@pytest.mark.parametrize("model", ["TokenRing-PT-010", "Peterson-PT-3"])
-def test_state_equation_on_mcc_nets(model):
+@pytest.mark.parametrize("model", mcc_models())
+def test_upper_bounds_are_sound_on_mcc_nets(model):
+    import defusedxml.ElementTree as ElementTree
+
     from petrikit.pnml import read_pnml
 
-    path = SHARED / "mcc" / model / "model.pnml"
+    folder = SHARED / "mcc" / model
+    if not (folder / "model.pnml").exists():
+        pytest.fail(f"{folder} is missing: the MCC models must be in ../shared/mcc",
+                    pytrace=False)
+    oracle = json.loads((folder / "oracle.json").read_text())
+    net = read_pnml(folder / "model.pnml")
+    ns = "{http://mcc.lip6.fr/}"
+    start = time.perf_counter()
+    checked = 0
+    for prop in ElementTree.parse(folder / "UpperBounds.xml").getroot().iter(ns + "property"):
+        formula_id = prop.find(ns + "id").text
+        if formula_id not in oracle["upper_bounds"]:
+            continue
+        a = np.zeros(net.n_places, dtype=np.int64)
+        for place in prop.iter(ns + "place"):
+            a[net.place_index(place.text)] += 1
+        r = max_linear(net, a, time_limit=20)
+        # Every bounded answer must be at least the true bound (and is exact in most cases).
+        assert r.status in ("bounded", "unbounded"), (formula_id, r.message)
+        if r.status == "bounded":
+            assert r.bound >= oracle["upper_bounds"][formula_id], formula_id
+        checked += 1
+    assert checked > 0
+    total = max_linear(net, np.ones(net.n_places, dtype=np.int64), time_limit=20)
+    if total.status == "bounded":
+        assert total.bound >= oracle["state_space"]["max_token_per_marking"]
+    assert time.perf_counter() - start < 60
+
+
+@pytest.mark.slow
+def test_solver_time_limit_gives_unknown():
+    from petrikit.pnml import read_pnml
+
+    path = SHARED / "mcc" / "Railroad-PT-010" / "model.pnml"
     if not path.exists():
         pytest.fail(f"{path} is missing: the MCC models must be in ../shared/mcc", pytrace=False)
-    oracle = json.loads((path.parent / "oracle.json").read_text())
     net = read_pnml(path)
-    start = time.perf_counter()
-    total = max_linear(net, np.ones(net.n_places, dtype=int), time_limit=20)
-    assert total.status == "bounded"
-    assert total.bound >= oracle["state_space"]["max_token_per_marking"]
-    # More tokens in one place than the net's 1-safety allows is refuted.
-    first = np.zeros(net.n_places, dtype=int)
-    first[0] = 1
-    safe = oracle["state_space"]["max_token_in_place"]
-    r = state_equation_feasible(net, [(first, ">", max(safe, total.bound))], time_limit=20)
-    assert r.status == "infeasible"
-    assert time.perf_counter() - start < 60
+    a = np.zeros(net.n_places, dtype=np.int64)
+    a[:5] = 1
+    assert state_equation_feasible(net, [(a, "==", 3)], time_limit=1e-6).status == "unknown"
+    assert max_linear(net, np.ones(net.n_places, dtype=np.int64),
+                      time_limit=1e-6).status == "unknown"
+    assert state_equation_feasible(net, [(a, "==", 3)]).status == "feasible"
