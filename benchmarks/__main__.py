@@ -1,0 +1,14 @@
+"""``python -m benchmarks``: run every benchmark script in turn."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+from pathlib import Path
+
+HERE = Path(__file__).resolve().parent
+
+if __name__ == "__main__":
+    for script in sorted(HERE.glob("bench_*.py")):
+        print(f"\n=== {script.name} ===", flush=True)
+        subprocess.run([sys.executable, str(script)], check=False)
