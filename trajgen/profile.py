@@ -418,6 +418,8 @@ def evaluate(profile: Profile, s: np.ndarray | float) -> Samples:
     [0.5, 2.0]
     """
     s = np.asarray(s, dtype=np.float64)
+    shape = s.shape
+    s = s.reshape(-1)
     starts, lengths, w_k, a_k, u_k = _tables(profile)
     k = np.searchsorted(starts, s, side="right")
     k -= 1
@@ -438,7 +440,8 @@ def evaluate(profile: Profile, s: np.ndarray | float) -> Samples:
         u = np.where(outside, 0.0, u)
         a[outside] = 0.0
         w[outside] = profile.arc_w[0]
-    return Samples(w=w, v=np.sqrt(w), a=a, u=u)
+    return Samples(w=w.reshape(shape), v=np.sqrt(w).reshape(shape), a=a.reshape(shape),
+                   u=u.reshape(shape))
 
 
 # --------------------------------------------------------------------------- time along s
