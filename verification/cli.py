@@ -14,6 +14,7 @@ import click
 SUBCOMMANDS: dict[str, str] = {
     "demo": "verification.demo:demo_command",
     "nets": "petrikit.cli:verify_carry_command",
+    "profile": "trajgen.cli:profile_command",
 }
 
 
