@@ -313,8 +313,19 @@ def plan_profile(length: float, v_max: float, a_max: float, u_max: float, *,
         h1 = h2 + _bias_back_time_arc2(0.0, h, w1, w2, a_p, bias)
         h0 = h1 + _bias_back_time_arc1(0.0, r, u_max, bias)
     if delta > 0.0:
-        t_mid = float(_time_to_mid(np.array([delta]), r, h, 0.5 * length, w0, w1, w2, w_peak,
-                                   a_p, u_max, (h0, h1, h2, h3), 0.0)[0])
+        # Time from s0 + delta to the midpoint, on the arc that holds s0 + delta.
+        if delta < r:
+            t_mid = h1 + _back_time_arc1(delta, r, w0, u_max)
+        elif delta < r + h:
+            x = delta - r
+            t_mid = h2 + 2.0 * (h - x) / (math.sqrt(w1 + 2.0 * a_p * x) + math.sqrt(w2))
+        elif delta < 2.0 * r + h:
+            x = delta - r - h
+            t_mid = h3 + _back_time_arc3(a_p - u_max * x,
+                                         max(w2 + x * (2.0 * a_p - u_max * x), 0.0),
+                                         w_peak, u_max)
+        else:
+            t_mid = (0.5 * length - delta) / q_p
         t0 = -_INF
     else:
         t_mid = h0

@@ -363,3 +363,11 @@ def test_record_is_json_ready():
     assert json.loads(text)["case"] == "C"
     assert rec["regularisation"] == {"kind": "bias", "bias": 0.1}
     assert len(rec["switch_points"]) == 6 and len(rec["arc_times"]) == 7
+
+
+@pytest.mark.parametrize("delta", [0.5, 1.5, 2.5, 4.0], ids=["arc1", "arc2", "arc3", "cruise"])
+def test_truncation_starting_on_every_arc(delta):
+    p = plan_profile(*EXAMPLES[Case.A], regularisation=Truncation(delta))
+    assert p.duration == pytest.approx(_quad_time(p, delta, p.s_f - delta), rel=1e-11)
+    assert float(time_at(p, delta)) == pytest.approx(0.0, abs=1e-14)
+    assert sum(p.arc_times) == pytest.approx(p.duration, rel=1e-13)

@@ -1,0 +1,29 @@
+"""The profile benchmark runs end to end and reports every row it promises."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+@pytest.mark.slow
+@pytest.mark.casadi
+def test_benchmark_runs_and_reports_targets():
+    out = subprocess.run([sys.executable, str(ROOT / "benchmarks" / "bench_profile.py"),
+                          "--json", "--points", "20000"], capture_output=True, text=True,
+                         check=True, timeout=300)
+    report = json.loads(out.stdout)
+    times = report["seconds_per_call"]
+    for key in ("plan_profile (w0)", "plan_jerk_limited", "state_at (one s)",
+                "CasADi/ipopt solve (N = 200)", "ruckig calculate (j = u v)"):
+        assert times[key] > 0.0
+    assert set(report["targets_met"]) == {"planning under 5 us", "evaluation over 1e7 points/s"}
+    assert report["ratios"]["CasADi solve / plan_profile"] > 100.0
+    checks = report["checks"]
+    assert abs(checks["jerk_duration_s"] - checks["ruckig_duration_s"]) < 1e-6
