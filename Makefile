@@ -4,7 +4,7 @@ PY ?= python3
 VENV := .venv
 STAMP := $(VENV)/.installed
 
-.PHONY: demo test lint bench clean
+.PHONY: demo test test-fast bench clean
 
 $(STAMP): pyproject.toml
 	@command -v gcc >/dev/null 2>&1 && $(PY) -c "import venv, ensurepip" 2>/dev/null || \
@@ -22,7 +22,12 @@ test: $(STAMP)
 	$(VENV)/bin/ruff check .
 	$(VENV)/bin/python -m pytest
 
+# The default suite without the tests marked slow (what a developer runs while working).
+test-fast: $(STAMP)
+	$(VENV)/bin/python -m pytest -m "not slow"
+
 bench: $(STAMP)
+	$(VENV)/bin/python -m pip install -q -e '.[test,bench]'
 	$(VENV)/bin/python -m benchmarks
 
 clean:

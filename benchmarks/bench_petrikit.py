@@ -12,6 +12,7 @@ then computed over the states they reached. The ratio column is petrikit's state
 from __future__ import annotations
 
 import argparse
+import importlib.util
 import json
 import resource
 import subprocess
@@ -37,8 +38,12 @@ def worker(tool: str, model: str, cap: float) -> None:
     path = MCC / model / "model.pnml"
     if tool == "petrikit":
         from petrikit.analysis.reachability import ExplorationLimits, explore
+        from petrikit.models import carry_feedback
         from petrikit.pnml import read_pnml
 
+        # numba initialises LLVM on the first compiled call (0.3-0.8 s here): start-up,
+        # paid once per process, so it is kept out of the exploration time.
+        explore(carry_feedback())
         net = read_pnml(path)
         explore_started = time.perf_counter()
         graph = explore(net, ExplorationLimits(store_edges=False))
@@ -90,12 +95,8 @@ def main() -> None:
     if args.worker:
         worker(args.worker[0], args.worker[1], args.plain_cap)
         return
-    try:
-        import pm4py  # noqa: F401
-
-        have_pm4py = True
-    except ImportError:
-        have_pm4py = False
+    # find_spec, not import: importing pm4py prints a banner on stdout.
+    have_pm4py = importlib.util.find_spec("pm4py") is not None
     header = (f"{'model':32s} {'states':>11s} {'petrikit s':>10s} {'states/s':>11s} "
               f"{'B/state':>8s} {'peak MB':>8s} {'plain s':>9s} {'plain st/s':>10s} "
               f"{'ratio':>7s} {'wall':>6s} {'pm4py st/s':>10s}")

@@ -96,10 +96,15 @@ def expand(
     markings, store_words, n_states, head, budget, max_states,
     table, randoms, parent,
     pre_ptr, pre_place, pre_weight, delta_ptr, delta_place, delta_value,
+    filed_ptr, filed_transition, n_places,
     store_edges, edge_offsets, edge_targets, edge_labels, n_edges,
     fired, dead_info, scratch, scratch_words, token_max,
 ):
     """Breadth-first expansion from ``head`` (see the module docstring).
+
+    Each transition is filed under one of its input places (``filed_ptr`` /
+    ``filed_transition``, CSR by place; transitions without inputs under the extra row
+    ``n_places``), so only the transitions filed under a marked place are tested.
 
     Returns
     -------
@@ -124,56 +129,60 @@ def expand(
         h0 = row_hash(scratch, randoms)
         edges_at_start = n_edges
         n_enabled = 0
-        for t in range(n_transitions):
-            enabled = True
-            for a in range(pre_ptr[t], pre_ptr[t + 1]):
-                if scratch[pre_place[a]] < pre_weight[a]:
-                    enabled = False
-                    break
-            if not enabled:
+        for p in range(n_places + 1):
+            if p < n_places and scratch[p] == 0:
                 continue
-            n_enabled += 1
-            h = h0
-            overflow = False
-            for a in range(delta_ptr[t], delta_ptr[t + 1]):
-                value = np.int64(scratch[delta_place[a]]) + delta_value[a]
-                if value > token_max:
-                    overflow = True
-                    break
-            if overflow:
-                if store_edges:
-                    n_edges = edges_at_start
-                return OVERFLOW, n_states, head, n_edges
-            for a in range(delta_ptr[t], delta_ptr[t + 1]):
-                p = delta_place[a]
-                scratch[p] = scratch[p] + delta_value[a]
-                h += np.uint64(delta_value[a]) * randoms[p]
-            target, inserted, slot = _lookup_or_insert(
-                table, mask, h, scratch_words, store_words, n_states
-            )
-            if inserted:
-                if n_states >= max_states:
-                    # Undo the insertion: nothing was inserted after it, so emptying its
-                    # slot restores the table exactly.
-                    table[slot] = EMPTY
-                    for a in range(delta_ptr[t], delta_ptr[t + 1]):
-                        p = delta_place[a]
-                        scratch[p] = scratch[p] - delta_value[a]
+            for f in range(filed_ptr[p], filed_ptr[p + 1]):
+                t = filed_transition[f]
+                enabled = True
+                for a in range(pre_ptr[t], pre_ptr[t + 1]):
+                    if scratch[pre_place[a]] < pre_weight[a]:
+                        enabled = False
+                        break
+                if not enabled:
+                    continue
+                n_enabled += 1
+                h = h0
+                overflow = False
+                for a in range(delta_ptr[t], delta_ptr[t + 1]):
+                    value = np.int64(scratch[delta_place[a]]) + delta_value[a]
+                    if value > token_max:
+                        overflow = True
+                        break
+                if overflow:
                     if store_edges:
                         n_edges = edges_at_start
-                    return STATE_LIMIT, n_states, head, n_edges
-                for k in range(scratch_words.shape[0]):
-                    store_words[n_states, k] = scratch_words[k]
-                parent[n_states] = head
-                n_states += 1
-            fired[t] = True
-            if store_edges:
-                edge_targets[n_edges] = target
-                edge_labels[n_edges] = t
-            n_edges += 1
-            for a in range(delta_ptr[t], delta_ptr[t + 1]):
-                p = delta_place[a]
-                scratch[p] = scratch[p] - delta_value[a]
+                    return OVERFLOW, n_states, head, n_edges
+                for a in range(delta_ptr[t], delta_ptr[t + 1]):
+                    q = delta_place[a]
+                    scratch[q] = scratch[q] + delta_value[a]
+                    h += np.uint64(delta_value[a]) * randoms[q]
+                target, inserted, slot = _lookup_or_insert(
+                    table, mask, h, scratch_words, store_words, n_states
+                )
+                if inserted:
+                    if n_states >= max_states:
+                        # Undo the insertion: nothing was inserted after it, so emptying its
+                        # slot restores the table exactly.
+                        table[slot] = EMPTY
+                        for a in range(delta_ptr[t], delta_ptr[t + 1]):
+                            q = delta_place[a]
+                            scratch[q] = scratch[q] - delta_value[a]
+                        if store_edges:
+                            n_edges = edges_at_start
+                        return STATE_LIMIT, n_states, head, n_edges
+                    for k in range(scratch_words.shape[0]):
+                        store_words[n_states, k] = scratch_words[k]
+                    parent[n_states] = head
+                    n_states += 1
+                fired[t] = True
+                if store_edges:
+                    edge_targets[n_edges] = target
+                    edge_labels[n_edges] = t
+                n_edges += 1
+                for a in range(delta_ptr[t], delta_ptr[t + 1]):
+                    q = delta_place[a]
+                    scratch[q] = scratch[q] - delta_value[a]
         if n_enabled == 0:
             if dead_info[0] == 0:
                 dead_info[1] = head

@@ -94,11 +94,15 @@ class CoverabilityResult:
         Unbounded place id -> :class:`PumpingWitness`.
     missing_witnesses : tuple of str
         Unbounded places for which no witness was constructed within the witness limits
-        (empty in every case the test-suite exercises; see the docs).
+        (``witness_max_length``, ``witness_max_seconds``); empty in every case the test-suite
+        exercises (see the docs). Such a place is still proven unbounded by the tree.
     coverability_set : tuple of tuple
         The distinct node labels; entries are ints, or None for omega.
     n_nodes : int
-        Tree nodes created.
+        Tree nodes stored: one per distinct label, plus leaves where an acceleration led to a
+        label already seen (``max_nodes`` limits this number).
+    n_edges : int
+        Tree edges (transition firings from expanded nodes), repeated labels included.
     seconds : float
         Wall time [s].
     """
@@ -111,6 +115,7 @@ class CoverabilityResult:
     missing_witnesses: tuple[str, ...]
     coverability_set: tuple[tuple[int | None, ...], ...]
     n_nodes: int
+    n_edges: int
     seconds: float
 
     @property
@@ -170,6 +175,7 @@ def coverability(
     max_nodes: int = 200_000,
     max_seconds: float | None = None,
     witness_max_length: int = 20_000,
+    witness_max_seconds: float = 30.0,
 ) -> CoverabilityResult:
     """Build the Karp-Miller coverability tree and decide boundedness.
 
@@ -182,6 +188,9 @@ def coverability(
         Wall-time limit [s]; when hit the result is ``'partial_max_seconds'``.
     witness_max_length : int
         Longest concrete firing sequence tried when building a witness.
+    witness_max_seconds : float
+        Wall-time budget [s] for building all witnesses (on top of ``max_seconds``); places
+        not reached in time are listed in ``missing_witnesses`` (0 builds none).
 
     Returns
     -------
@@ -205,10 +214,14 @@ def coverability(
         raise NetDefinitionError(f"max_nodes is {max_nodes}; must be >= 1")
     if max_seconds is not None and max_seconds <= 0:
         raise NetDefinitionError(f"max_seconds is {max_seconds} s; must be > 0")
+    if witness_max_seconds < 0:
+        raise NetDefinitionError(f"witness_max_seconds is {witness_max_seconds} s; must be >= 0")
     start = time.perf_counter()
     pre = net.pre
     c = net.incidence
     n_t = net.n_transitions
+    arc_place, arc_transition = np.nonzero(pre)
+    arc_weight = pre[arc_place, arc_transition]
     root = _Node(net.initial_marking.copy(), -1, -1, 0, [], [])
     nodes = [root]
     seen: set[bytes] = {root.label.tobytes()}
@@ -216,6 +229,7 @@ def coverability(
     status = COMPLETE
     omega_seen = np.zeros(net.n_places, dtype=bool)
     max_seen = root.label.copy()
+    n_edges = 0
     while queue:
         if max_seconds is not None and time.perf_counter() - start > max_seconds:
             status = PARTIAL_TIME
@@ -223,9 +237,13 @@ def coverability(
         k = queue.popleft()
         node = nodes[k]
         label = node.label
-        enabled = np.flatnonzero(np.all(pre <= label[:, None], axis=0)) if n_t else []
+        # t is disabled iff one of its input arcs asks for more than the label holds.
+        short = label[arc_place] < arc_weight
+        enabled = np.flatnonzero(np.bincount(arc_transition[short], minlength=n_t) == 0)
         omega = label >= _OMEGA
         stop = False
+        path_idx: list[int] | None = None
+        path_labels = np.zeros((0, net.n_places), dtype=label.dtype)
         for t in enabled:
             if len(nodes) >= max_nodes:
                 status = PARTIAL_NODES
@@ -235,26 +253,36 @@ def coverability(
             m[omega] = _OMEGA
             accelerations: list[int] = []
             new_omega: list[np.ndarray] = []
-            changed = True
-            while changed:
-                changed = False
-                a = k
-                while a >= 0:
-                    anc = nodes[a].label
-                    if np.all(anc <= m):
-                        grow = (anc < m) & (m < _OMEGA)
-                        if grow.any():
-                            m[grow] = _OMEGA
-                            accelerations.append(a)
-                            new_omega.append(grow)
-                            changed = True
-                    a = nodes[a].parent
-            child = _Node(m, k, int(t), node.depth + 1, accelerations, new_omega)
-            nodes.append(child)
+            # A label already in the tree makes a leaf; its covering is expanded elsewhere, so
+            # accelerating it would add nothing the coverability set needs.
+            if m.tobytes() not in seen:
+                if path_idx is None:
+                    # Ancestors of the child, nearest first (the nearest gives the shortest pump).
+                    path_idx = []
+                    a = k
+                    while a >= 0:
+                        path_idx.append(a)
+                        a = nodes[a].parent
+                    path_labels = np.stack([nodes[a].label for a in path_idx])
+                while True:
+                    covers = np.all(path_labels <= m, axis=1)
+                    grows = covers[:, None] & (path_labels < m) & (m < _OMEGA)
+                    hits = np.flatnonzero(grows.any(axis=1))
+                    if not len(hits):
+                        break
+                    grow = grows[hits[0]]
+                    m[grow] = _OMEGA
+                    accelerations.append(path_idx[hits[0]])
+                    new_omega.append(grow)
+            n_edges += 1
+            key = m.tobytes()
+            if key in seen and not accelerations:
+                # A repeated label: a leaf that adds nothing; not stored.
+                continue
+            nodes.append(_Node(m, k, int(t), node.depth + 1, accelerations, new_omega))
             finite = m < _OMEGA
             omega_seen |= ~finite
             np.maximum(max_seen, np.where(finite, m, 0), out=max_seen)
-            key = m.tobytes()
             if key not in seen:
                 seen.add(key)
                 queue.append(len(nodes) - 1)
@@ -266,7 +294,11 @@ def coverability(
     }
     witnesses: dict[str, PumpingWitness] = {}
     missing: list[str] = []
+    witness_start = time.perf_counter()
     for p in unbounded:
+        if time.perf_counter() - witness_start >= witness_max_seconds:
+            missing.append(p)
+            continue
         w = _witness_for(net, nodes, net.place_index(p), witness_max_length)
         if w is None:
             missing.append(p)
@@ -279,7 +311,10 @@ def coverability(
         if key in seen_out:
             continue
         seen_out.add(key)
-        labels.append(tuple(None if v >= _OMEGA else int(v) for v in node.label))
+        if np.any(node.label >= _OMEGA):
+            labels.append(tuple(None if v >= _OMEGA else int(v) for v in node.label))
+        else:
+            labels.append(tuple(node.label.tolist()))
     if unbounded:
         is_bounded: bool | None = False
     else:
@@ -293,6 +328,7 @@ def coverability(
         missing_witnesses=tuple(missing),
         coverability_set=tuple(labels),
         n_nodes=len(nodes),
+        n_edges=n_edges,
         seconds=time.perf_counter() - start,
     )
 
@@ -321,10 +357,10 @@ def _concrete_word(
         word.append(node.transition)
         for a in node.accelerations:
             segment = word[pos[a]:]
+            if len(word) + len(segment) * (reps[q] - 1) > max_length:
+                return None
             word.extend(segment * (reps[q] - 1))
             q += 1
-            if len(word) > max_length:
-                return None
         pos[k] = len(word)
     return word, pos
 
@@ -353,7 +389,7 @@ def _witness_for(
     origins.sort(key=lambda k: nodes[k].depth)
     schedules = [(1, 1)] + [(k, g) for g in (1, 2, 4, 8) for k in (2, 3, 4, 6, 8)]
     best: PumpingWitness | None = None
-    for k in origins[:20]:
+    for rank, k in enumerate(origins[:20]):
         path = _path(nodes, k)
         n_acc = sum(len(nodes[i].accelerations) for i in path)
         for base, growth in schedules:
@@ -369,16 +405,20 @@ def _witness_for(
             if marks is None:
                 continue
             found = _split(net, word[:end], marks, p, [pos[i] for i in path[:-1]])
-            if found is not None and (best is None or len(found.prefix) + len(found.pump)
-                                      < len(best.prefix) + len(best.pump)):
-                best = found
             if found is not None:
+                if best is None or _length(found) < _length(best):
+                    best = found
                 break
-        if best is not None and origins.index(k) >= 2:
+        # The shallowest origins give the shortest witnesses; look a little further only.
+        if best is not None and rank >= 2:
             break
     if best is None:
         best = _search_witness(net, p)
     return best
+
+
+def _length(w: PumpingWitness) -> int:
+    return len(w.prefix) + len(w.pump)
 
 
 def _search_witness(net: PetriNet, p: int, max_nodes: int = 20_000) -> PumpingWitness | None:
@@ -437,15 +477,14 @@ def _split(
     net: PetriNet, word: list[int], marks: np.ndarray, p: int, ends: list[int]
 ) -> PumpingWitness | None:
     """Find b < e <= len(word) with marks[b] <= marks[e] and marks[b, p] < marks[e, p]."""
-    candidates_e = sorted({len(word), *[e for e in ends if 0 < e <= len(word)]})
     best = None
-    for e in candidates_e:
+    # Ends in increasing order: the first hit gives the shortest prefix + pump.
+    for e in sorted({len(word), *[e for e in ends if 0 < e <= len(word)]}):
         ok = np.all(marks[:e] <= marks[e], axis=1) & (marks[:e, p] < marks[e, p])
         bs = np.flatnonzero(ok)
         if len(bs):
-            b = int(bs[-1])  # the shortest pump ending at e
-            if best is None or (e - b) + b < best[1] - best[0] + best[0]:
-                best = (b, e)
+            best = (int(bs[-1]), e)  # the latest start: the shortest pump ending at e
+            break
     if best is None:
         return None
     b, e = best

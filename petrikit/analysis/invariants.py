@@ -20,6 +20,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from petrikit.analysis.structural import is_conservative_lp, is_consistent_lp
 from petrikit.errors import NetDefinitionError
 from petrikit.net import PetriNet
 
@@ -56,7 +57,8 @@ class SemiflowSet:
     vectors : tuple of tuple of int
         The semiflows, each with non-negative integer entries of gcd 1, in a canonical order.
     max_rows_seen : int
-        Largest number of rows the elimination held at once.
+        Largest number of rows the elimination held at once (when the limit stopped it: the
+        candidate count of the refused step).
     seconds : float
         Wall time spent [s].
     """
@@ -114,11 +116,13 @@ class InvariantResult:
     invariant_values : tuple of int
         y . M0 for each P-semiflow y (the constant of the invariant y . M = y . M0).
     is_conservative : bool or None
-        Whether a P-semiflow with every entry positive exists (every place covered); None when
-        the P-semiflow set is partial and does not cover every place.
+        Whether a P-semiflow with every entry positive exists (every place covered). When the
+        P-semiflow set is partial and does not cover every place, decided by the LP of
+        :func:`petrikit.analysis.structural.is_conservative_lp`; None if that LP fails.
     is_consistent : bool or None
-        Whether a T-semiflow with every entry positive exists; None when partial and not
-        covering every transition.
+        Whether a T-semiflow with every entry positive exists; decided like
+        ``is_conservative`` (by :func:`petrikit.analysis.structural.is_consistent_lp` when the
+        T-semiflow set is partial).
     covered_places : frozenset of str
         Places in the support of some P-semiflow (structurally bounded places).
     uncovered_places : tuple of str
@@ -186,8 +190,9 @@ def farkas_semiflows(
     kind : str
         Label stored in the result (``'P'`` or ``'T'``).
     max_rows : int
-        Largest number of intermediate rows allowed; beyond it the elimination stops with
-        status ``'partial_max_rows'``.
+        Largest number of rows one elimination step may produce, counted before pruning
+        (pairs of opposite sign plus untouched rows); beyond it the elimination stops before
+        that column with status ``'partial_max_rows'``.
     max_seconds : float, optional
         Wall-time limit [s]; when hit the status is ``'partial_max_seconds'``.
 
@@ -271,18 +276,20 @@ def farkas_semiflows(
         # Minimal-support filter (double-description adjacency): a combination survives iff
         # no other row of the new matrix has a support contained in its support.
         order = sorted(range(len(new_s)), key=lambda k: new_s[k].bit_count())
-        keep_sorted = sorted(keep_s, key=int.bit_count)
+        # Supports indexed by their lowest element: a support contained in s has its lowest
+        # element in s, so only those buckets need a subset test.
+        index: dict[int, list[int]] = {}
+        for ks in keep_s:
+            index.setdefault((ks & -ks).bit_length(), []).append(ks)
         accepted: list[int] = []
         accepted_s: list[int] = []
         for k in order:
             s = new_s[k]
-            size = s.bit_count()
-            if any(ks & s == ks for ks in keep_sorted if ks.bit_count() < size):
-                continue
-            if any(ms & s == ms for ms in accepted_s):
+            if _contains_indexed(s, index):
                 continue
             accepted.append(k)
             accepted_s.append(s)
+            index.setdefault((s & -s).bit_length(), []).append(s)
         if accepted:
             ip = np.array([pairs_p[k] for k in accepted])
             i_n = np.array([pairs_n[k] for k in accepted])
@@ -318,6 +325,18 @@ def farkas_semiflows(
         max_rows_seen=max_seen,
         seconds=time.perf_counter() - start,
     )
+
+
+def _contains_indexed(s: int, index: dict[int, list[int]]) -> bool:
+    """Whether some indexed support (all different from s) is a subset of s."""
+    rest = s
+    while rest:
+        low = rest & -rest
+        for other in index.get(low.bit_length(), ()):
+            if other & s == other:
+                return True
+        rest ^= low
+    return False
 
 
 def _minimal_only(vectors: list[tuple[int, ...]]) -> list[tuple[int, ...]]:
@@ -443,14 +462,19 @@ def invariant_analysis(
     values = tuple(sum(v * m for v, m in zip(vec, m0, strict=True)) for vec in ps.vectors)
     covered = ps.covered()
     covered_t = ts.covered()
+    # A partial set that does not cover everything cannot decide; the LP can (exactly).
     if len(covered) == net.n_places:
         conservative: bool | None = True
+    elif ps.is_complete:
+        conservative = False
     else:
-        conservative = False if ps.is_complete else None
+        conservative = is_conservative_lp(net).holds
     if len(covered_t) == net.n_transitions:
         consistent: bool | None = True
+    elif ts.is_complete:
+        consistent = False
     else:
-        consistent = False if ts.is_complete else None
+        consistent = is_consistent_lp(net).holds
     return InvariantResult(
         status=COMPLETE if ps.is_complete and ts.is_complete else "partial",
         p_semiflows=ps,

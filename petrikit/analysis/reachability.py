@@ -190,10 +190,17 @@ class CompiledNet:
     delta_ptr: np.ndarray
     delta_place: np.ndarray
     delta_value: np.ndarray
+    filed_ptr: np.ndarray
+    filed_transition: np.ndarray
 
 
 def compile_net(net: PetriNet) -> CompiledNet:
-    """The per-transition input arcs and non-zero token changes in CSR form."""
+    """The per-transition input arcs and non-zero token changes in CSR form.
+
+    Each transition is also filed under one input place (the one whose tokens it needs
+    most, ties to the first), so the explorer tests only transitions filed under a marked
+    place; transitions without input places go in an extra last row.
+    """
     def csr(matrix: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         columns = matrix.T
         ptr = np.zeros(net.n_transitions + 1, dtype=np.int64)
@@ -203,7 +210,13 @@ def compile_net(net: PetriNet) -> CompiledNet:
 
     pre_ptr, pre_place, pre_weight = csr(net.pre)
     delta_ptr, delta_place, delta_value = csr(net.incidence)
-    return CompiledNet(pre_ptr, pre_place, pre_weight, delta_ptr, delta_place, delta_value)
+    has_input = net.pre.any(axis=0)
+    filed_under = np.where(has_input, np.argmax(net.pre, axis=0), net.n_places)
+    order = np.argsort(filed_under, kind="stable")
+    filed_ptr = np.zeros(net.n_places + 2, dtype=np.int64)
+    filed_ptr[1:] = np.cumsum(np.bincount(filed_under, minlength=net.n_places + 1))
+    return CompiledNet(pre_ptr, pre_place, pre_weight, delta_ptr, delta_place, delta_value,
+                       filed_ptr, order.astype(np.int64))
 
 
 def _row_width(n_places: int, itemsize: int) -> int:
@@ -347,6 +360,7 @@ def explore(
             limits.max_states, store.table, store.randoms, store.parent,
             compiled.pre_ptr, compiled.pre_place, compiled.pre_weight,
             compiled.delta_ptr, compiled.delta_place, compiled.delta_value,
+            compiled.filed_ptr, compiled.filed_transition, net.n_places,
             limits.store_edges, store.edge_offsets, store.edge_targets, store.edge_labels,
             n_edges, fired, dead_info, store.scratch, store.scratch.view(np.uint64),
             np.int64(min(np.iinfo(store.dtype).max, np.iinfo(np.int64).max)),

@@ -178,7 +178,7 @@ def _options(time_limit: float | None) -> dict:
 def state_equation_feasible(
     net: PetriNet,
     constraints: Sequence[ConstraintLike],
-    time_limit: float | None = None,
+    time_limit: float | None = 30.0,
     max_subproblems: int = 64,
 ) -> StateEquationResult:
     """Whether M = M0 + C x, x >= 0 integer, M >= 0 can meet linear constraints on M.
@@ -190,8 +190,9 @@ def state_equation_feasible(
         ``coefficients`` is an integer np.ndarray of shape (n_places,); strict comparisons
         become ``<= constant - 1`` / ``>= constant + 1``, and each ``'!='`` splits the problem
         into a ``'<'`` and a ``'>'`` one (feasible iff one of them is).
-    time_limit : float, optional
-        Solver time limit per subproblem [s]; hitting it gives ``'unknown'``.
+    time_limit : float or None
+        Solver time limit per subproblem [s] (default 30; None for none); hitting it gives
+        ``'unknown'``.
     max_subproblems : int
         Limit on 2**(number of '!=' constraints).
 
@@ -297,7 +298,7 @@ def max_linear(
     net: PetriNet,
     coefficients: np.ndarray | Sequence[int],
     integer: bool = True,
-    time_limit: float | None = None,
+    time_limit: float | None = 30.0,
 ) -> LinearBoundResult:
     """Upper bound of a . M over the state equation M = M0 + C x >= 0, x >= 0.
 
@@ -313,8 +314,9 @@ def max_linear(
         Weights a of the token sum a . M; may be negative.
     integer : bool
         Require integer x (tighter, slower).
-    time_limit : float, optional
-        Solver time limit [s] per solve.
+    time_limit : float or None
+        Solver time limit [s] per solve (default 30; None for none). On a MILP time limit the
+        solver's dual bound is returned (``is_optimal=False``).
 
     Returns
     -------
@@ -347,7 +349,8 @@ def max_linear(
     lp_opts = {"time_limit": options["time_limit"]} if options else {}
     lp = linprog(c=objective, A_ub=-incidence, b_ub=m0, bounds=(0, None), method="highs",
                  options=lp_opts)
-    if lp.status == 3:
+    if lp.status in (2, 3):
+        # x = 0 is feasible, so HiGHS's "infeasible or unbounded" can only mean unbounded.
         return LinearBoundResult("unbounded", None, True, integer, lp.message)
     if lp.status != 0:
         return LinearBoundResult("unknown", None, False, integer, lp.message)

@@ -350,7 +350,8 @@ def lp_place_bounds(
             bounds[pid] = int(net.initial_marking[p])
             continue
         res = linprog(c=-c[p], A_ub=-c, b_ub=m0, bounds=(0, None), method="highs")
-        if res.status == 3:
+        if res.status in (2, 3):
+            # x = 0 is feasible, so HiGHS's "infeasible or unbounded" can only mean unbounded.
             bounds[pid] = None
         elif res.status == 0:
             bounds[pid] = int(math.floor(m0[p] - res.fun + _TOL))

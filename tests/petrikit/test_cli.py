@@ -48,7 +48,10 @@ def test_verify_json_tells_the_three_nets_apart(runner, tmp_path):
             assert key in report
     printed, open_loop, feedback = (reports[n] for n in CARRY_MODELS)
     assert printed["bounded"] is True and printed["deadlock"] is True
-    assert printed["deadlock_trace"] == ["t1", "t2", "t3", "t4", "t5", "t6", "t7"]
+    # One carry cycle: each of t1..t7 once (t5 and t6 may come in either order).
+    assert len(printed["deadlock_trace"]) == 7
+    assert sorted(printed["deadlock_trace"]) == ["t1", "t2", "t3", "t4", "t5", "t6", "t7"]
+    assert printed["deadlock_marking"] == "{P2: 1, P3: 1}"
     assert open_loop["bounded"] is False and open_loop["bounds"]["P1"] is None
     assert open_loop["pumping"]["P1"]["pump"] == ["t0"]
     assert feedback["safe"] is True and feedback["live"] is True
@@ -146,4 +149,5 @@ def test_eventplan_demo_verifies_the_carry_nets(runner):
     result = runner.invoke(eventplan_main, ["demo"])
     assert result.exit_code == 0, result.output
     assert "all verdicts as SPEC §3 requires" in result.stdout
-    assert "deadlock:     yes after [t1 t2 t3 t4 t5 t6 t7]" in result.stdout
+    assert "deadlock:     yes after [t1 t2 t3 t4 " in result.stdout
+    assert "t7] -> {P2: 1, P3: 1}" in result.stdout

@@ -215,3 +215,49 @@ def test_coverability_agrees_with_brute_force(net):
                            r.coverability_set])
         for m in reach:
             assert np.any(np.all(labels >= np.array(m), axis=1))
+
+
+# -- MCC nets: coverability equals reachability on bounded nets -------------------------
+def _small_mcc_models(max_states: int = 25_000) -> list[str]:
+    import json
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[2].parent / "shared" / "mcc"
+    if not root.exists():
+        return ["<../shared/mcc missing>"]
+    out = []
+    for d in sorted(p for p in root.iterdir() if (p / "oracle.json").exists()):
+        if json.loads((d / "oracle.json").read_text())["state_space"]["states"] <= max_states:
+            out.append(d.name)
+    return out
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("model", _small_mcc_models())
+def test_coverability_matches_mcc_state_space(model):
+    import json
+    from pathlib import Path
+
+    from petrikit.pnml import read_pnml
+
+    folder = Path(__file__).resolve().parents[2].parent / "shared" / "mcc" / model
+    if not (folder / "model.pnml").exists():
+        pytest.fail(f"{folder} is missing: the MCC models must be in ../shared/mcc",
+                    pytrace=False)
+    oracle = json.loads((folder / "oracle.json").read_text())["state_space"]
+    r = coverability(read_pnml(folder / "model.pnml"), max_seconds=120)
+    assert r.status == "complete" and r.is_bounded is True
+    # On a bounded net the tree's labels are the reachable markings and its edges the
+    # reachability graph's edges.
+    assert len(r.coverability_set) == oracle["states"]
+    assert r.n_edges == oracle["transitions"]
+    assert max(r.bounds.values()) == oracle["max_token_in_place"]
+    assert max(sum(m) for m in r.coverability_set) == oracle["max_token_per_marking"]
+
+
+def test_witness_budget_lists_missing_witnesses():
+    net = carry_no_feedback()
+    r = coverability(net, witness_max_seconds=0)
+    assert r.is_bounded is False and r.missing_witnesses == ("P1",) and r.witnesses == {}
+    with pytest.raises(NetDefinitionError, match="witness_max_seconds is -1"):
+        coverability(net, witness_max_seconds=-1)

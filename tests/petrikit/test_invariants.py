@@ -160,6 +160,10 @@ def test_row_limit_gives_partial_but_genuine_semiflows():
     assert timed.status == "partial_max_seconds"
     result = invariant_analysis(net, max_rows=100)
     assert result.status == "partial"
+    # Decided by LP although the partial T-semiflows do not cover every transition.
+    result = invariant_analysis(net, max_rows=20)
+    assert len(result.t_semiflows.covered()) < net.n_transitions
+    assert result.t_semiflows.status == "partial_max_rows" and result.is_consistent is True
 
 
 def test_bad_arguments_are_refused():
@@ -227,3 +231,36 @@ def test_place_invariants_hold_on_reachable_markings(net):
     lp = linprog(np.ones(net.n_places), A_eq=net.incidence.T.astype(float),
                  b_eq=np.zeros(net.n_transitions), bounds=(1, None), method="highs")
     assert r.is_conservative == (lp.status == 0)
+
+
+# -- MCC nets (timing of the pre-pass) --------------------------------------------------
+@pytest.mark.slow
+@pytest.mark.parametrize("model", ["TokenRing-PT-010", "Peterson-PT-3", "Railroad-PT-010"])
+def test_farkas_on_mcc_nets_ends_within_limits(model):
+    import json
+    import time
+    from pathlib import Path
+
+    from petrikit.pnml import read_pnml
+
+    folder = Path(__file__).resolve().parents[2].parent / "shared" / "mcc" / model
+    if not (folder / "model.pnml").exists():
+        pytest.fail(f"{folder} is missing: the MCC models must be in ../shared/mcc",
+                    pytrace=False)
+    net = read_pnml(folder / "model.pnml")
+    oracle = json.loads((folder / "oracle.json").read_text())
+    start = time.perf_counter()
+    r = invariant_analysis(net, max_seconds=20)
+    seconds = time.perf_counter() - start
+    assert seconds < 60, f"Farkas took {seconds:.1f} s on {model}"
+    for vectors, matrix in ((r.p_semiflows.vectors, net.incidence.T),
+                            (r.t_semiflows.vectors, net.incidence)):
+        if vectors:
+            v = np.array(vectors, dtype=object)
+            # Exact products: int64 when the entries are small enough, Python ints otherwise.
+            dtype = np.int64 if max(map(max, vectors)) < 2**31 else object
+            assert not (matrix.astype(dtype) @ v.T.astype(dtype)).any()
+    bounds = [b for b in r.structural_bounds.values() if b is not None]
+    assert bounds and max(bounds) >= oracle["state_space"]["max_token_in_place"]
+    if r.p_semiflows.is_complete:
+        assert r.is_conservative is (len(r.uncovered_places) == 0)

@@ -80,8 +80,11 @@ def test_carry_printed_deadlocks_after_one_cycle():
     graph = explore(carry_printed())
     result = deadlocks(graph)
     assert result.has_deadlock is Verdict.TRUE
-    assert result.trace == ("t1", "t2", "t3", "t4", "t5", "t6", "t7")
-    assert carry_printed().format_marking(result.marking) == "{P2: 1, P3: 1}"
+    # Shortest: one carry cycle, each transition once (t5 and t6 are concurrent).
+    assert len(result.trace) == 7 and sorted(result.trace) == [f"t{i}" for i in range(1, 8)]
+    net = carry_printed()
+    assert np.array_equal(net.fire_sequence(result.trace), result.marking)
+    assert net.format_marking(result.marking) == "{P2: 1, P3: 1}"
     assert liveness(graph).is_live is Verdict.FALSE
 
 
