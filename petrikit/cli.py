@@ -130,21 +130,28 @@ def export_model_command(name: str) -> None:
 @click.option("--query", "-q", "queries", multiple=True,
               help="Reachability query, e.g. 'EF P6 >= 1 and P2 = 0' (repeatable).")
 @click.option("--json", "as_json", is_flag=True, help="Print the report as JSON.")
+@click.option("--dot", "dot_file", type=click.Path(dir_okay=False, path_type=Path),
+              help="Also write the reachability graph as Graphviz DOT to this file.")
 @limit_options
 @fail_cleanly
-def verify_command(net_file: Path, queries: tuple[str, ...], as_json: bool, max_states: int,
-                   max_memory_mb: int, max_seconds: float) -> None:
+def verify_command(net_file: Path, queries: tuple[str, ...], as_json: bool,
+                   dot_file: Path | None, max_states: int, max_memory_mb: int,
+                   max_seconds: float) -> None:
     """Verify NET_FILE (PNML): boundedness, safety, deadlocks, liveness, invariants."""
+    from petrikit.analysis.graph_export import to_dot
     from petrikit.pnml import read_pnml
-
-    net = read_pnml(net_file)
-    _print_report(net, queries, as_json, make_limits(max_states, max_memory_mb, max_seconds))
-
-
-def _print_report(net, queries, as_json: bool, limits: ExplorationLimits) -> None:
     from petrikit.verify import format_report, verify_net
 
+    net = read_pnml(net_file)
+    limits = make_limits(max_states, max_memory_mb, max_seconds)
     report = verify_net(net, queries, limits, terminal_progress())
+    if dot_file is not None:
+        if report.graph is None:
+            raise PetriKitError("--dot: the net is unbounded, its reachability graph is infinite")
+        try:
+            dot_file.write_text(to_dot(report.graph))
+        except ValueError as err:
+            raise PetriKitError(f"--dot: {err}") from None
     if as_json:
         click.echo(json.dumps(report.to_dict(), indent=2))
     else:

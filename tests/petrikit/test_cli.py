@@ -151,3 +151,22 @@ def test_eventplan_demo_verifies_the_carry_nets(runner):
     assert "all verdicts as SPEC §3 requires" in result.stdout
     assert "deadlock:     yes after [t1 t2 t3 t4 " in result.stdout
     assert "t7] -> {P2: 1, P3: 1}" in result.stdout
+
+
+def test_verify_writes_dot(runner, tmp_path):
+    path = _export(runner, tmp_path, "carry-printed")
+    dot = tmp_path / "graph.dot"
+    result = runner.invoke(petrikit_main, ["verify", str(path), "--dot", str(dot)])
+    assert result.exit_code == 0, result.output
+    text = dot.read_text()
+    assert text.startswith('digraph "carry-printed" {')
+    assert text.count(" -> ") == 11
+
+
+def test_dot_of_an_unbounded_net_is_refused(runner, tmp_path):
+    path = _export(runner, tmp_path, "carry-no-feedback")
+    result = runner.invoke(petrikit_main, ["verify", str(path), "--dot", str(tmp_path / "g")])
+    assert result.exit_code == 1
+    assert result.stderr == (
+        "error: --dot: the net is unbounded, its reachability graph is infinite\n"
+    )

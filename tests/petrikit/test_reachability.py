@@ -141,3 +141,39 @@ def test_edges_optional(store_edges):
     graph = explore(carry_feedback(), ExplorationLimits(store_edges=store_edges))
     assert graph.has_edges is store_edges
     assert graph.n_edges == 48
+
+
+def test_networkx_export_has_every_state_and_edge():
+    from petrikit.analysis.graph_export import to_networkx
+
+    graph = explore(carry_feedback())
+    g = to_networkx(graph)
+    assert g.number_of_nodes() == graph.n_states and g.number_of_edges() == graph.n_edges
+    for source, target, data in g.edges(data=True):
+        fired = graph.net.fire(graph.marking(source), data["transition"])
+        assert np.array_equal(fired, graph.marking(target))
+
+
+@settings(max_examples=80)
+@given(small_nets())
+def test_coverability_and_reachability_agree_on_bounded_nets(net):
+    from petrikit.analysis.coverability import coverability
+    from petrikit.analysis.invariants import p_semiflows
+
+    cover = coverability(net, max_nodes=3000)
+    graph = explore(net, ExplorationLimits(max_states=3000))
+    if cover.status != "complete" or not graph.is_complete:
+        # Unbounded, or too large to compare: coverability must then not claim a bound the
+        # explored part already exceeds.
+        if cover.is_bounded:
+            maxima = state_space_bounds(graph).place_bounds
+            assert all(cover.bounds[p] >= maxima[i] for i, p in enumerate(net.place_ids))
+        return
+    assert cover.is_bounded
+    maxima = state_space_bounds(graph).place_bounds
+    assert {p: int(maxima[i]) for i, p in enumerate(net.place_ids)} == cover.bounds
+    # Every place invariant is conserved on every reachable marking.
+    flows = p_semiflows(net)
+    for vector in flows.vectors:
+        y = np.array(vector)
+        assert np.all(graph.markings.astype(np.int64) @ y == y @ net.initial_marking)
