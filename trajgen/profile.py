@@ -674,8 +674,6 @@ def _sigma_from_time_to_mid(tau: np.ndarray, half: _Half) -> np.ndarray:
 def _sigma_from_time_to_mid_bias(tau: np.ndarray, half: _Half) -> np.ndarray:
     """The same under a velocity bias, by safeguarded Newton steps on the closed-form t(s)."""
     args = half[:-1]
-    lo = np.zeros_like(tau)
-    hi = np.full_like(tau, half.half)
     knots = np.array([0.0, half.r, half.r + half.h, 2.0 * half.r + half.h, half.half])
     knot_t = np.array([*half.hs, 0.0])
     k = np.clip(np.searchsorted(-knot_t, -tau, side="left") - 1, 0, 3)
@@ -689,19 +687,19 @@ def _sigma_from_time_to_mid_bias(tau: np.ndarray, half: _Half) -> np.ndarray:
         f = _time_to_mid(sigma, *args) - tau          # decreasing in sigma
         lo = np.where(f > 0.0, sigma, lo)
         hi = np.where(f <= 0.0, sigma, hi)
-        q = np.sqrt(np.maximum(evaluate_first_half_w(sigma, half), 0.0))
+        q = np.sqrt(np.maximum(_first_half_w(sigma, half), 0.0))
         step = f * (q + half.bias)                    # f / (-dt/ds)
         new = sigma + step
         bad = (new <= lo) | (new >= hi) | ~np.isfinite(new)
         new = np.where(bad, 0.5 * (lo + hi), new)
-        if np.all(np.abs(new - sigma) <= tol):
-            sigma = new
-            break
+        converged = np.all(np.abs(new - sigma) <= tol)
         sigma = new
+        if converged:
+            break
     return sigma
 
 
-def evaluate_first_half_w(sigma: np.ndarray, half: _Half) -> np.ndarray:
+def _first_half_w(sigma: np.ndarray, half: _Half) -> np.ndarray:
     """w at sigma = s - s0 on the first half (arcs 1-3 and the half cruise)."""
     r, h, a_p, u = half.r, half.h, half.a_p, half.u_max
     x3 = sigma - (r + h)

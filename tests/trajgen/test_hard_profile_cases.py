@@ -8,7 +8,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 import yaml
-from ruckig import InputParameter, Result, Ruckig, Trajectory
+from ruckig_oracle import ruckig_trajectory
 
 from trajgen.jerk import jerk_evaluate, jerk_s_at_time, jerk_time_at, plan_jerk_limited
 from trajgen.profile import evaluate, plan_profile, s_at_time, time_at
@@ -16,15 +16,6 @@ from trajgen.regularisation import StartSpeed, Truncation, VelocityBias
 
 CASES = yaml.safe_load((Path(__file__).parent / "hard_profile_cases.yaml").read_text())
 REGULARISATIONS = {"w0": StartSpeed, "delta": Truncation, "bias": VelocityBias}
-
-
-def ruckig_duration(length, v_max, a_max, j_max):
-    otg, inp, trajectory = Ruckig(1), InputParameter(1), Trajectory(1)
-    inp.current_position, inp.current_velocity, inp.current_acceleration = [0.0], [0.0], [0.0]
-    inp.target_position, inp.target_velocity, inp.target_acceleration = [length], [0.0], [0.0]
-    inp.max_velocity, inp.max_acceleration, inp.max_jerk = [v_max], [a_max], [j_max]
-    assert otg.calculate(inp, trajectory) == Result.Working
-    return trajectory.duration
 
 
 def test_the_file_covers_every_case_and_both_bounds():
@@ -43,7 +34,8 @@ def test_hard_case(spec):
     if spec["bound"] == "jerk":
         p = plan_jerk_limited(length, v_max, a_max, spec["j_max"])
         x = jerk_evaluate(p, np.linspace(0.0, length, 1001)[1:-1])
-        assert p.duration == pytest.approx(ruckig_duration(length, v_max, a_max, spec["j_max"]),
+        assert p.duration == pytest.approx(ruckig_trajectory(length, v_max, a_max,
+                                                             spec["j_max"]).duration,
                                            rel=1e-6)
         s = np.linspace(0.0, length, 201)
         assert np.allclose(jerk_s_at_time(p, jerk_time_at(p, s)), s, rtol=0,

@@ -9,7 +9,7 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 from profile_strategies import log_uniform
-from ruckig import InputParameter, Result, Ruckig, Trajectory
+from ruckig_oracle import ruckig_trajectory
 from scipy.integrate import quad
 
 from trajgen import derivation
@@ -24,16 +24,6 @@ from trajgen.jerk import (
     plan_jerk_limited,
 )
 from trajgen.profile import Case
-
-
-def ruckig_trajectory(length, v_max, a_max, j_max):
-    otg, inp, trajectory = Ruckig(1), InputParameter(1), Trajectory(1)
-    inp.current_position, inp.current_velocity, inp.current_acceleration = [0.0], [0.0], [0.0]
-    inp.target_position, inp.target_velocity, inp.target_acceleration = [length], [0.0], [0.0]
-    inp.max_velocity, inp.max_acceleration, inp.max_jerk = [v_max], [a_max], [j_max]
-    assert otg.calculate(inp, trajectory) == Result.Working
-    return trajectory
-
 
 jerk_limits = st.tuples(log_uniform(-2, 2), log_uniform(-1, 1), log_uniform(-1, 1),
                         log_uniform(-1, 2))
