@@ -11,6 +11,7 @@ import enum
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
@@ -156,21 +157,24 @@ class ReachabilityGraph:
 
     def successors(self, state: int) -> list[tuple[str, int]]:
         """``(transition id, target state)`` for each edge out of an expanded state."""
-        if not self.has_edges:
+        offsets, targets, labels = self.edge_offsets, self.edge_targets, self.edge_labels
+        if offsets is None or targets is None or labels is None:
             raise ValueError("this exploration did not store edges")
-        lo, hi = self.edge_offsets[state], self.edge_offsets[state + 1]
+        lo, hi = offsets[state], offsets[state + 1]
         return [
             (self.net.transition_ids[t], int(s))
-            for t, s in zip(self.edge_labels[lo:hi], self.edge_targets[lo:hi], strict=True)
+            for t, s in zip(labels[lo:hi], targets[lo:hi], strict=True)
         ]
 
     def index_of(self, marking: np.ndarray) -> int | None:
         """The state index of a marking, or None if it was not reached."""
-        if self._index is None:
+        index = self._index
+        if index is None:
             rows = self.markings
-            object.__setattr__(self, "_index", {rows[i].tobytes(): i for i in range(len(rows))})
+            index = {rows[i].tobytes(): i for i in range(len(rows))}
+            object.__setattr__(self, "_index", index)
         key = np.asarray(marking).astype(self.markings.dtype).tobytes()
-        return self._index.get(key)
+        return index.get(key)
 
 
 def _transition_between(net: PetriNet, source: np.ndarray, delta: np.ndarray) -> str:
@@ -229,7 +233,7 @@ class _Store:
     """The growing arrays of one exploration."""
 
     def __init__(self, net: PetriNet, dtype: type, capacity: int, store_edges: bool) -> None:
-        self.dtype = np.dtype(dtype)
+        self.dtype: np.dtype[Any] = np.dtype(dtype)
         self.n_places = net.n_places
         self.width = _row_width(net.n_places, self.dtype.itemsize)
         self.markings = np.zeros((capacity, self.width), dtype=self.dtype)
