@@ -94,6 +94,8 @@ class ModelContext:
     progress: Callable[[Progress], None] | None = None
     walk_count: int = 400
     walk_depth: int = 2000
+    # Shared by every formula evaluated on ``graph.markings`` (see formulas.evaluate).
+    formula_cache: dict = field(default_factory=dict)
 
     @cached_property
     def graph(self) -> ReachabilityGraph:

@@ -60,7 +60,8 @@ def _reachability(context: ModelContext, examination: str, prop: Property) -> An
     universal = isinstance(prop.formula, AllGlobally)
     # AG phi is decided as not EF (not phi).
     target = Not(prop.state_formula) if universal else prop.state_formula
-    found_in_graph = bool(evaluate(target, context.net, context.graph.markings).any())
+    found_in_graph = bool(evaluate(target, context.net, context.graph.markings,
+                                   context.formula_cache).any())
     if found_in_graph or context.complete:
         return Answer(examination, prop.id, found_in_graph != universal, EXPLICIT)
     if evaluate(target, context.net, context.walks.markings).any():

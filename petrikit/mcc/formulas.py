@@ -438,10 +438,12 @@ def compile_state_formula(formula: StateFormula, net: PetriNet) -> Evaluator:
     """
     inner = _compile(formula, net)
 
-    def run(markings: np.ndarray) -> np.ndarray:
-        # One cache per call: atoms M(p) >= w and enabledness of each transition are
-        # computed once even when many is-fireable atoms share them (MCC formulas do).
-        return inner(_as_matrix(markings, net), {})
+    def run(markings: np.ndarray, cache: dict | None = None) -> np.ndarray:
+        # Atoms M(p) >= w, the enabledness of each transition and the transposed matrix
+        # are computed once per cache, even when many is-fireable atoms share them (MCC
+        # formulas do). A caller evaluating several formulas on the same markings passes
+        # one cache to all of them.
+        return inner(_as_matrix(markings, net), {} if cache is None else cache)
 
     return run
 
@@ -532,7 +534,8 @@ def _apply(lhs: np.ndarray, op: str, rhs: int) -> np.ndarray:
     return lhs != rhs
 
 
-def evaluate(formula: StateFormula, net: PetriNet, markings: np.ndarray) -> np.ndarray:
+def evaluate(formula: StateFormula, net: PetriNet, markings: np.ndarray,
+             cache: dict | None = None) -> np.ndarray:
     """Truth of a state formula in each of many markings.
 
     Parameters
@@ -541,6 +544,9 @@ def evaluate(formula: StateFormula, net: PetriNet, markings: np.ndarray) -> np.n
     net : PetriNet
     markings : np.ndarray, shape (n_states, n_places), unsigned or signed int, tokens
         One marking per row (a single marking of shape (n_places,) is taken as one row).
+    cache : dict, optional
+        Intermediate results for these ``markings``; pass the same dict when evaluating
+        several formulas on the same array (never on a different one).
 
     Returns
     -------
@@ -561,7 +567,7 @@ def evaluate(formula: StateFormula, net: PetriNet, markings: np.ndarray) -> np.n
     >>> evaluate(Comparison(TokenCount(("p", "q")), "<=", IntConstant(2)), net, m).tolist()
     [True, True, False]
     """
-    return compile_state_formula(formula, net)(markings)
+    return compile_state_formula(formula, net)(markings, cache)
 
 
 def evaluate_int(expr: IntExpr, net: PetriNet, markings: np.ndarray) -> np.ndarray:
