@@ -1,0 +1,284 @@
+"""The two-arm PyBullet world: layout, torque control, grasp/handover, stick, vision, log."""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import numpy as np
+import pybullet as p
+import pytest
+
+from verification.robot import ikine_all
+from verification.robot.kinematics import point_jacobian
+from verification.robot.urdf import COLLISION_RADII
+from verification.sim.config import StickConfig, WorldConfig
+from verification.sim.errors import SimConfigError
+from verification.sim.logger import FIELDS, load_log
+from verification.sim.scenarios import computed_torque, run_hold
+from verification.sim.world import StickPush, TwoArmWorld
+
+pytestmark = pytest.mark.sim
+
+DOWN = np.diag([1.0, -1.0, -1.0])
+ZERO = np.zeros(6)
+
+
+def _pose(R: np.ndarray, pos) -> np.ndarray:
+    T = np.eye(4)
+    T[:3, :3] = R
+    T[:3, 3] = pos
+    return T
+
+
+def _ik(model, T) -> np.ndarray:
+    sols = [s for s in ikine_all(model, T).values() if s.success and s.within_limits]
+    assert sols, f"no IK solution within limits for {T[:3, 3]}"
+    # the solution closest to the idle pose family (elbow up, right shoulder)
+    return min(sols, key=lambda s: np.abs(s.q - np.array([0, 1.28, -3.52, 0, -0.9, 0])).sum()).q
+
+
+def _min_jerk(q0, q1, t, t0, duration):
+    s = np.clip((t - t0) / duration, 0.0, 1.0)
+    shape = 10 * s**3 - 15 * s**4 + 6 * s**5
+    dshape = (30 * s**2 - 60 * s**3 + 30 * s**4) / duration if 0 < s < 1 else 0.0
+    ddshape = (60 * s - 180 * s**2 + 120 * s**3) / duration**2 if 0 < s < 1 else 0.0
+    return q0 + shape * (q1 - q0), dshape * (q1 - q0), ddshape * (q1 - q0)
+
+
+@pytest.fixture()
+def world():
+    w = TwoArmWorld(log_steps=5000)
+    yield w
+    w.close()
+
+
+def test_layout_reachable_and_collision_free(world):
+    c = world.client
+    gap = min(pt[8] for pt in p.getClosestPoints(world.arms[0].body, world.arms[1].body, 2.0,
+                                                 physicsClientId=c))
+    assert gap > 0.3
+    for arm in world.arms:
+        for other in (world.table, world.workpiece):
+            pts = p.getClosestPoints(arm.body, other, 2.0, physicsClientId=c)
+            assert min(pt[8] for pt in pts) > 0.05
+    cfg = world.config
+    _ik(world.models[0], _pose(DOWN, cfg.workpiece_start))
+    _ik(world.models[1], _pose(DOWN, cfg.place_position))
+    # handover: arm 1 reaches it pointing +x, arm 2 pointing -x (grippers face each other)
+    towards_x = np.array([[0, 0, 1.0], [0, 1.0, 0], [-1.0, 0, 0]])
+    _ik(world.models[0], _pose(towards_x, cfg.handover_position))
+    _ik(world.models[1], _pose(-towards_x * [1, -1, 1], cfg.handover_position))
+
+
+def test_torques_saturate_and_config_is_validated(world):
+    world.step([np.full(6, 1e4), -np.full(6, 1e4)])
+    data = world.log.arrays()
+    np.testing.assert_array_equal(data["tau_applied"][0, 0], world.models[0].tau_max)
+    np.testing.assert_array_equal(data["tau_applied"][0, 1], -world.models[1].tau_max)
+    np.testing.assert_array_equal(data["tau_cmd"][0, 0], np.full(6, 1e4))
+    with pytest.raises(SimConfigError, match="torque command"):
+        world.step([np.full(5, 1.0), ZERO])
+    with pytest.raises(SimConfigError, match=r"dt_s = 0.5 s should be between"):
+        WorldConfig(dt_s=0.5)
+    with pytest.raises(SimConfigError, match="contact_filter_steps = 4 should be odd"):
+        WorldConfig(contact_filter_steps=4)
+
+
+def _grasp_and_lift(use_payload: bool) -> tuple[float, np.ndarray, np.ndarray, object]:
+    """Arm 1 grasps the workpiece, lifts it 12 cm and holds it; max joint error after 0.2 s."""
+    with TwoArmWorld() as world:
+        cfg = world.config
+        q_grasp = _ik(world.models[0], _pose(DOWN, cfg.workpiece_start))
+        lift = np.asarray(cfg.workpiece_start) + [0.0, 0.0, 0.12]
+        q_lift = _ik(world.models[0], _pose(DOWN, lift))
+        world.arms[0].reset(q_grasp)
+        event = world.grasp(0)
+        model = world.models[0] if use_payload else world.models[0].with_payload(None)
+        errors = []
+        for k in range(1500):
+            t = k * cfg.dt_s
+            q_ref, qd_ref, qdd_ref = _min_jerk(q_grasp, q_lift, t, 0.0, 0.7)
+            q, qd = world.state(0)
+            if t > 0.2:
+                errors.append(np.abs(q - q_ref).max())
+            tau1 = computed_torque(model, q, qd, q_ref, qd_ref, qdd_ref, 900.0, 60.0)
+            q2, qd2 = world.state(1)
+            tau2 = computed_torque(world.models[1], q2, qd2, cfg.idle_poses[1], ZERO, ZERO,
+                                   900.0, 60.0)
+            world.step([tau1, tau2])
+        return max(errors), world.workpiece_pose()[:3, 3], lift, event
+
+
+def test_computed_torque_hold_with_workpiece_grasped():
+    error, position, lift, event = _grasp_and_lift(use_payload=True)
+    assert event.status == "grasped" and event.distance_m < 1e-6
+    assert event.payload.mass == WorldConfig().workpiece_mass_kg
+    assert error < 1e-3
+    np.testing.assert_allclose(position, lift, atol=2e-3)  # the workpiece came along
+    # the same move with the payload left out of the controller's model tracks worse
+    error_without, _, _, _ = _grasp_and_lift(use_payload=False)
+    assert error_without > 3 * error
+
+
+def test_payload_models_follow_grasp_and_release(world):
+    cfg = world.config
+    world.arms[0].reset(_ik(world.models[0], _pose(DOWN, cfg.workpiece_start)))
+    world.grasp(0)
+    assert world.models[0].mass[5] == pytest.approx(0.09 + cfg.workpiece_mass_kg)
+    world.release(0)
+    assert world.models[0].payload is None and world.models[0].mass[5] == 0.09
+
+
+def test_stick_stops_moving_arm_and_force_balances_torque():
+    cfg = WorldConfig(stick=StickConfig(max_force_n=2000.0))
+    with TwoArmWorld(cfg, log_steps=2500) as world:
+        model = world.models[0]
+        q0 = np.asarray(cfg.idle_poses[0])
+        axis_point = world.link_point(0, 3, 0.6)
+        # the elbow (joint 3) moves this forearm point in the arm's plane, across the
+        # forearm: a stick pointing against that motion blocks it head-on
+        v = point_jacobian(model, q0, axis_point, 3)[:3, 2]
+        d = -v / np.linalg.norm(v)
+        target = axis_point - (COLLISION_RADII["forearm"] + 0.05) * d
+        world.push_stick(StickPush(tuple(target), tuple(d), 0.0, 10.0, depth_m=0.0))
+        q1 = q0 + [0, 0, 0.4, 0, 0, 0]
+        for k in range(2500):
+            t = k * cfg.dt_s
+            q_ref, qd_ref, qdd_ref = _min_jerk(q0, q1, t, 0.4, 1.2)
+            q, qd = world.state(0)
+            tau1 = computed_torque(model, q, qd, q_ref, qd_ref, qdd_ref, 400.0, 40.0)
+            q2, qd2 = world.state(1)
+            tau2 = computed_torque(world.models[1], q2, qd2, cfg.idle_poses[1], ZERO, ZERO,
+                                   400.0, 40.0)
+            world.step([tau1, tau2])
+        data = world.log.arrays()
+    moved = data["q"][-1, 0, 2] - q0[2]
+    # blocked: the elbow stopped well short of the reference's +0.4 rad
+    assert 0.05 < moved < 0.3
+    assert data["stick_force"][-1, 0] > 50.0
+    assert np.abs(data["stick_tip"][-1] - target).max() < 0.01  # the stick held its ground
+    # quasi-static balance M qdd + C qd + g = tau + J^T F over the last 0.5 s
+    dt = cfg.dt_s
+    for k in range(2000, 2490, 35):
+        q, qd = data["q"][k, 0], data["qd"][k, 0]
+        qdd = (data["qd"][k + 1, 0] - data["qd"][k - 1, 0]) / (2 * dt)
+        needed = model.rne(q, qd, qdd) - data["tau_applied"][k + 1, 0]
+        contact = data["contact_torque_filtered"][k, 0]
+        assert np.linalg.norm(contact) > 10.0
+        assert np.linalg.norm(contact - needed) < 1e-6 * np.linalg.norm(contact), k
+
+
+def test_grasp_handover_release(world):
+    cfg = world.config
+    centre = np.asarray(cfg.handover_position)
+    towards_x = np.array([[0, 0, 1.0], [0, 1.0, 0], [-1.0, 0, 0]])
+    q1 = _ik(world.models[0], _pose(towards_x, centre - [0.008, 0, 0]))
+    q2 = _ik(world.models[1], _pose(-towards_x * [1, -1, 1], centre + [0.008, 0, 0]))
+    assert world.grasp(1).status == "out_of_tolerance"
+    p.resetBasePositionAndOrientation(world.workpiece, list(centre), [0, 0, 0, 1],
+                                      physicsClientId=world.client)
+    world.arms[0].reset(q1)
+    world.arms[1].reset(q2)
+    assert world.grasp(0).status == "grasped"
+    ev2 = world.grasp(1)
+    assert ev2.status == "grasped" and world.holds(0) and world.holds(1)
+    # during the handover each model carries half the workpiece
+    assert world.models[0].mass[5] == pytest.approx(0.09 + 0.5 * cfg.workpiece_mass_kg)
+    refs = [q1, q2]
+
+    def hold(n):
+        for _ in range(n):
+            taus = []
+            for i in range(2):
+                q, qd = world.state(i)
+                taus.append(computed_torque(world.models[i], q, qd, refs[i], ZERO, ZERO,
+                                            900.0, 60.0))
+            world.step(taus)
+
+    hold(100)
+    assert world.release(0).status == "released"
+    assert world.models[1].mass[5] == pytest.approx(0.09 + cfg.workpiece_mass_kg)
+    assert world.release(0).status == "not_held"
+    hold(300)
+    offset = world.workpiece_pose()[:3, 3] - world.tool_pose(1)[:3, 3]
+    assert np.linalg.norm(offset) < 0.0085 + 1e-3
+    assert not world.holds(0) and world.holds(1)
+    world.release(1)
+    z_before = world.workpiece_pose()[2, 3]
+    hold(200)
+    assert world.workpiece_pose()[2, 3] < z_before - 0.1  # let go: it falls
+    kinds = [e["event"] for e in world.log.events]
+    assert kinds == ["grasp_failed", "grasp", "grasp", "release", "release"]
+
+
+@pytest.mark.parametrize("noise_m", [0.0, 0.002])
+def test_vision_locates_workpiece_within_stated_noise(noise_m):
+    cfg = WorldConfig(camera=replace(WorldConfig().camera, noise_m=noise_m), seed=3)
+    with TwoArmWorld(cfg) as world:
+        for position in (cfg.workpiece_start, cfg.place_position, (0.62, -0.38, 0.325)):
+            p.resetBasePositionAndOrientation(world.workpiece, list(position), [0, 0, 0, 1],
+                                              physicsClientId=world.client)
+            ev = world.locate_workpiece()
+            assert ev.status == "located" and ev.n_pixels > 50
+            bound = 4 * noise_m + 0.5 * ev.pixel_footprint_m
+            err = np.abs(ev.position - np.asarray(position))
+            assert np.all(err <= bound + 1e-3), (err, bound)
+        p.resetBasePositionAndOrientation(world.workpiece, [5.0, 5.0, 0.3], [0, 0, 0, 1],
+                                          physicsClientId=world.client)
+        assert world.locate_workpiece().status == "not_visible"
+
+
+def test_same_scenario_same_log(tmp_path):
+    kwargs = {"stick_start_s": 0.02, "stick_hold_s": 0.2}
+    a = run_hold(0.4, log_path=tmp_path / "a.npz", **kwargs)
+    b = run_hold(0.4, log_path=tmp_path / "b.npz", **kwargs)
+    la, ea = load_log(a.log_path)
+    lb, eb = load_log(b.log_path)
+    assert set(la) == set(FIELDS)
+    for name in FIELDS:
+        np.testing.assert_array_equal(la[name], lb[name], err_msg=name)
+    assert ea == eb and ea[0]["event"] == "stick_in"
+    assert la["stick_force"][:, 0].max() > 10.0  # the stick really touched arm 1
+
+
+def test_seeded_measurement_noise():
+    def measured(seed):
+        with TwoArmWorld(WorldConfig(joint_noise_rad=1e-4, seed=seed)) as world:
+            return world.state(0)[0]
+
+    np.testing.assert_array_equal(measured(1), measured(1))
+    assert not np.array_equal(measured(1), measured(2))
+
+
+@pytest.mark.parametrize("rotor", ["reflected", "none"])
+def test_plant_accelerates_as_its_model(rotor):
+    """One step from rest: PyBullet's dq/dt equals the forward dynamics of world.models."""
+    with TwoArmWorld(WorldConfig(rotor_inertia=rotor)) as world:
+        q0 = np.asarray(world.config.idle_poses[0]) + [0.1, -0.2, 0.3, 0.4, 0.2, -0.3]
+        world.arms[0].reset(q0)
+        tau = world.models[0].gravload(q0) + [20.0, -30.0, 10.0, 2.0, -1.5, 1.0]
+        expected = world.models[0].accel(q0, ZERO, tau)
+        world.step([tau, world.models[1].gravload(world.config.idle_poses[1])])
+        qdd = world.state(0, noisy=False)[1] / world.config.dt_s
+        np.testing.assert_allclose(qdd, expected, rtol=1e-6, atol=1e-6)
+        assert world.models[0].motor_inertia == (rotor == "reflected")
+        rigid = world.models[0].with_options(motor_inertia=rotor != "reflected")
+        assert np.abs(rigid.accel(q0, ZERO, tau) - expected).max() > 1.0
+
+
+def test_logged_tool_pose_and_twist_match_the_model(world):
+    q = np.asarray(world.config.idle_poses[0]) + [0.2, -0.1, 0.2, 0.3, -0.4, 0.5]
+    qd = np.array([0.3, -0.2, 0.5, 1.0, -1.0, 0.7])
+    world.arms[0].reset(q, qd)
+    world.step([world.models[0].gravload(q),
+                world.models[1].gravload(world.config.idle_poses[1])])
+    data = world.log.arrays()
+    q1, qd1 = data["q"][0, 0], data["qd"][0, 0]
+    np.testing.assert_allclose(data["tool_vel"][0, 0], world.models[0].jacob0(q1) @ qd1,
+                               atol=1e-12)
+    T = world.models[0].fkine(q1)
+    np.testing.assert_allclose(data["tool_pos"][0, 0], T[:3, 3], atol=1e-12)
+    from verification.sim.arm import matrix_from_quaternion
+
+    np.testing.assert_allclose(matrix_from_quaternion(data["tool_quat"][0, 0]), T[:3, :3],
+                               atol=1e-12)

@@ -1,0 +1,115 @@
+"""Contact forces on the arms: per-link sums, their joint-torque equivalent, filtering.
+
+PyBullet's first contact between two bodies resolves the penetration with an impulse that
+shows up as a one-step spike in ``normalForce``; a sliding median over an odd number of
+steps removes such spikes without delaying a sustained force by more than half its width.
+
+Only the normal part of each contact force is used: PyBullet reports the lateral-friction
+directions in the solver's internal body order, which ``getContactPoints`` does not
+expose, so their sign on a given body is ambiguous. The stick is frictionless by default
+(docs/plant.md) so that the logged force is the whole contact force.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import pybullet as p
+
+from verification.robot.kinematics import point_jacobian
+from verification.sim.arm import PyBulletArm
+
+#: Links per arm in the contact arrays: base (index 0) and links 1..6 (URDF link index + 1).
+N_LINK_SLOTS = 7
+
+
+@dataclass(frozen=True, eq=False)
+class ContactSample:
+    """Contact on one arm during one step.
+
+    Attributes
+    ----------
+    force : np.ndarray, shape (7, 3), N
+        Net normal contact force on the base and on links 1..6 (world frame).
+    torque : np.ndarray, shape (6,), N m
+        Joint torques those forces exert, ``sum J_c(q, point)^T F``.
+    n_points : int
+    """
+
+    force: np.ndarray
+    torque: np.ndarray
+    n_points: int
+
+
+NO_CONTACT = ContactSample(np.zeros((N_LINK_SLOTS, 3)), np.zeros(6), 0)
+
+
+def contact_on_arm(arm: PyBulletArm, q: np.ndarray, other: int | None = None,
+                   points: tuple | None = None) -> ContactSample:
+    """Normal contact forces on ``arm`` from ``other`` (a body id) or from every body.
+
+    Parameters
+    ----------
+    arm : PyBulletArm
+    q : np.ndarray, shape (6,), rad
+        The arm's current joint angles (for the contact Jacobians).
+    other : int, optional
+        Restrict to contacts with this body.
+    points : tuple, optional
+        ``getContactPoints(bodyA=arm.body)`` of this step, if already queried.
+    """
+    if points is None:
+        points = p.getContactPoints(bodyA=arm.body, physicsClientId=arm.client)
+    if not points:
+        return NO_CONTACT
+    force = np.zeros((N_LINK_SLOTS, 3))
+    torque = np.zeros(6)
+    count = 0
+    for pt in points:
+        if pt[2] == arm.body or (other is not None and pt[2] != other):
+            continue
+        link = pt[3]
+        if link > 5:  # the massless frame links carry no geometry
+            link = 5
+        f = pt[9] * np.asarray(pt[7])  # force on A (the arm): normalForce * normal on B
+        force[link + 1] += f
+        if link >= 0:
+            J = point_jacobian(arm.model, q, np.asarray(pt[5]), link + 1)
+            torque += J[:3].T @ f
+        count += 1
+    return ContactSample(force, torque, count)
+
+
+class MedianFilter:
+    """Sliding median over the last ``width`` samples of an array (odd width).
+
+    A state holder at the I/O edge of the simulation (not a value object). The window
+    starts filled with zeros; while it holds only zeros the median is returned without
+    sorting (the common no-contact case costs nothing).
+    """
+
+    def __init__(self, width: int, shape: tuple[int, ...]) -> None:
+        self.width = width
+        self.shape = shape
+        self._buffer = np.zeros((width, *shape))
+        self._nonzero = np.zeros(width, dtype=bool)
+        self._next = 0
+
+    def __call__(self, x: np.ndarray, is_zero: bool = False) -> np.ndarray:
+        """Push a sample (``is_zero``: the caller knows it is all zeros) and return the median."""
+        k = self._next
+        self._next = (k + 1) % self.width
+        if is_zero:
+            if self._nonzero[k]:
+                self._buffer[k] = 0.0
+                self._nonzero[k] = False
+        else:
+            x = np.asarray(x, dtype=float)
+            self._buffer[k] = x
+            self._nonzero[k] = bool(np.any(x))
+        if not self._nonzero.any():
+            return np.zeros(self.shape)
+        if self.width == 1:
+            return x.copy()
+        return np.partition(self._buffer, self.width // 2, axis=0)[self.width // 2]

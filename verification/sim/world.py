@@ -1,0 +1,489 @@
+"""The PyBullet world of the two-arm carry task: arms, table, workpiece, stick, camera.
+
+:class:`TwoArmWorld` is the plant every controller drives: call :meth:`TwoArmWorld.step`
+once per 1 ms control period with both arms' torque commands. It saturates them at
+``tau_max``, sends them (PyBullet keeps a torque for one step only), steps the physics,
+moves the stick along its schedule, and logs the step. Grasp and release are events
+(:meth:`grasp`, :meth:`release`); the vision system is :meth:`locate_workpiece`.
+
+PyBullet simulates the rigid links; the motors' reflected inertia ``Jm G^2`` (which PyBullet
+cannot represent) is added through the torques when ``config.rotor_inertia`` is
+``"reflected"`` (the default; docs/plant.md). :attr:`TwoArmWorld.models` is the matching
+controller model (motor inertia as the plant has it, the same inertia policy, the payload
+while grasped). Friction is not simulated.
+"""
+
+from __future__ import annotations
+
+import tempfile
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+import pybullet as p
+
+from verification.robot import Payload, Puma560, puma560
+from verification.robot.dynamics import rigid_link_torque
+from verification.sim.arm import LINKS, PyBulletArm, load_arm, quaternion_from_matrix
+from verification.sim.config import WorldConfig
+from verification.sim.contacts import (
+    N_LINK_SLOTS,
+    NO_CONTACT,
+    ContactSample,
+    MedianFilter,
+    contact_on_arm,
+)
+from verification.sim.errors import SimConfigError, SimStateError
+from verification.sim.logger import StepLog
+
+
+@dataclass(frozen=True)
+class GraspEvent:
+    """Outcome of :meth:`TwoArmWorld.grasp` or :meth:`TwoArmWorld.release`.
+
+    Attributes
+    ----------
+    status : str
+        ``"grasped"``, ``"released"``, ``"out_of_tolerance"`` or ``"not_held"``.
+    arm : int
+        0 or 1.
+    t : float, s
+    distance_m : float, m
+        Tool point to workpiece centre when the gripper closed.
+    payload : Payload or None
+        The workpiece as a link-6 payload (for the controller's model) when grasped.
+    """
+
+    status: str
+    arm: int
+    t: float
+    distance_m: float
+    payload: Payload | None
+
+
+@dataclass(frozen=True)
+class StickPush:
+    """A scenario's use of the stick: push into a point, hold, withdraw.
+
+    The stick's tip approaches ``target`` along ``direction`` from ``approach_m`` away,
+    moves ``depth_m`` beyond it (so it presses on whatever is there), stays for
+    ``hold_s``, then withdraws and is parked.
+
+    Attributes
+    ----------
+    target : tuple of float, m
+        World point (a point on an arm link at the scenario's start).
+    direction : tuple of float
+        Push direction (normalised here).
+    t_start_s, hold_s : float, s
+    depth_m, approach_m : float, m
+    """
+
+    target: tuple[float, float, float]
+    direction: tuple[float, float, float]
+    t_start_s: float
+    hold_s: float
+    depth_m: float = 0.03
+    approach_m: float = 0.15
+
+    def __post_init__(self) -> None:
+        if np.linalg.norm(self.direction) < 1e-9:
+            raise SimConfigError(f"stick direction {self.direction} should be non-zero")
+        if self.t_start_s < 0 or self.hold_s < 0 or self.approach_m <= 0 or self.depth_m < 0:
+            raise SimConfigError(
+                f"stick push times (t_start_s = {self.t_start_s} s, hold_s = {self.hold_s} s) "
+                f"and distances (depth_m = {self.depth_m} m, approach_m = {self.approach_m} m) "
+                "should be >= 0 (approach_m > 0)")
+
+
+def _rotation_z_to(direction: np.ndarray) -> np.ndarray:
+    z = direction / np.linalg.norm(direction)
+    helper = np.array([0.0, 0.0, 1.0]) if abs(z[2]) < 0.9 else np.array([1.0, 0.0, 0.0])
+    x = np.cross(helper, z)
+    x /= np.linalg.norm(x)
+    return np.column_stack([x, np.cross(z, x), z])
+
+
+class TwoArmWorld:
+    """Two PUMA 560s, a table, a workpiece, a stick and a camera in one PyBullet client.
+
+    Parameters
+    ----------
+    config : WorldConfig, optional
+    gui : bool
+        Open PyBullet's GUI (needs a display) instead of ``p.DIRECT``.
+    log_steps : int
+        Capacity of the step log (0: no logging).
+
+    Notes
+    -----
+    A stateful simulator (the I/O edge of the toolkit); close it with :meth:`close` or use
+    it as a context manager.
+    """
+
+    def __init__(self, config: WorldConfig | None = None, *, gui: bool = False,
+                 log_steps: int = 0) -> None:
+        self.config = config or WorldConfig()
+        cfg = self.config
+        self.client = p.connect(p.GUI if gui else p.DIRECT)
+        if self.client < 0:
+            raise SimStateError("PyBullet could not connect (GUI needs a display)")
+        c = self.client
+        p.resetSimulation(physicsClientId=c)
+        p.setGravity(*cfg.gravity, physicsClientId=c)
+        p.setTimeStep(cfg.dt_s, physicsClientId=c)
+        p.setPhysicsEngineParameter(numSolverIterations=cfg.solver_iterations,
+                                    numSubSteps=0, deterministicOverlappingPairs=1,
+                                    physicsClientId=c)
+        self.rng = np.random.default_rng(cfg.seed)
+        self._urdf_dir = tempfile.TemporaryDirectory(prefix="eventplan_puma_")
+        self.arms: list[PyBulletArm] = []
+        for i in range(2):
+            model = puma560(tool=cfg.tool, base=cfg.bases[i], motor_inertia=False,
+                            inertia_policy=cfg.inertia_policy)  # PyBullet's rigid links
+            arm = load_arm(c, model, inertia_policy=cfg.inertia_policy,
+                           urdf_dir=self._urdf_dir.name, name=f"puma560_arm{i + 1}")
+            arm.reset(cfg.idle_poses[i])
+            self.arms.append(arm)
+        self._base_models = [arm.model for arm in self.arms]
+        self._plant_models: list[Puma560] = list(self._base_models)
+        reflected = cfg.rotor_inertia == "reflected"
+        self._controller_base = [m.with_options(motor_inertia=reflected)
+                                 for m in self._base_models]
+        self.models: list[Puma560] = list(self._controller_base)
+        self._jm_g2 = [m.with_options(motor_inertia=True).jm_g2 for m in self._base_models]
+        self._contact_torque = [np.zeros(6), np.zeros(6)]
+        self.table = self._box(cfg.table_size, cfg.table_centre, mass=0.0,
+                               rgba=(0.55, 0.4, 0.25, 1.0))
+        self.workpiece = self._box((cfg.workpiece_size_m,) * 3, cfg.workpiece_start,
+                                   mass=cfg.workpiece_mass_kg, rgba=(0.1, 0.5, 0.9, 1.0))
+        p.changeDynamics(self.workpiece, -1, lateralFriction=0.8, physicsClientId=c)
+        for arm in self.arms:  # the gripper's fingers are not modelled: no gripper contact
+            for link in (4, 5):
+                p.setCollisionFilterPair(arm.body, self.workpiece, link, -1, 0,
+                                         physicsClientId=c)
+        self._make_stick()
+        self.t = 0.0
+        self.step_count = 0
+        self._grasps: dict[int, int] = {}
+        self._payloads: dict[int, Payload] = {}
+        self._pushes: list[StickPush] = []
+        self._filters = [MedianFilter(cfg.contact_filter_steps, (N_LINK_SLOTS, 3)),
+                         MedianFilter(cfg.contact_filter_steps, (N_LINK_SLOTS, 3))]
+        self._torque_filters = [MedianFilter(cfg.contact_filter_steps, (6,)),
+                                MedianFilter(cfg.contact_filter_steps, (6,))]
+        self.log = StepLog(log_steps) if log_steps else None
+        self.last_contacts: list[ContactSample] = [NO_CONTACT, NO_CONTACT]
+
+    # ------------------------------------------------------------------ building
+    def _box(self, size, centre, mass: float, rgba) -> int:
+        half = [0.5 * float(s) for s in size]
+        col = p.createCollisionShape(p.GEOM_BOX, halfExtents=half, physicsClientId=self.client)
+        vis = p.createVisualShape(p.GEOM_BOX, halfExtents=half, rgbaColor=list(rgba),
+                                  physicsClientId=self.client)
+        return p.createMultiBody(baseMass=float(mass), baseCollisionShapeIndex=col,
+                                 baseVisualShapeIndex=vis,
+                                 basePosition=[float(v) for v in centre],
+                                 physicsClientId=self.client)
+
+    def _make_stick(self) -> None:
+        s = self.config.stick
+        c = self.client
+        col = p.createCollisionShape(p.GEOM_CAPSULE, radius=s.radius_m, height=s.length_m,
+                                     physicsClientId=c)
+        vis = p.createVisualShape(p.GEOM_CAPSULE, radius=s.radius_m, length=s.length_m,
+                                  rgbaColor=[0.6, 0.45, 0.2, 1.0], physicsClientId=c)
+        self.stick = p.createMultiBody(baseMass=s.mass_kg, baseCollisionShapeIndex=col,
+                                       baseVisualShapeIndex=vis,
+                                       basePosition=[float(v) for v in s.parked],
+                                       physicsClientId=c)
+        p.changeDynamics(self.stick, -1, lateralFriction=s.friction, linearDamping=0.0,
+                         angularDamping=0.0, physicsClientId=c)
+        self._stick_hand = p.createConstraint(self.stick, -1, -1, -1, p.JOINT_FIXED, [0, 0, 0],
+                                              [0, 0, 0], [float(v) for v in s.parked],
+                                              physicsClientId=c)
+        p.changeConstraint(self._stick_hand, maxForce=s.max_force_n, physicsClientId=c)
+        self._stick_pose = (np.asarray(s.parked, dtype=float), np.eye(3))
+        self._stick_active: StickPush | None = None
+        self._stick_parked = True
+
+    # ------------------------------------------------------------------ queries
+    def state(self, arm: int, noisy: bool = True) -> tuple[np.ndarray, np.ndarray]:
+        """Measured joint angles (rad) and rates (rad/s) of an arm.
+
+        With ``noisy`` and ``config.joint_noise_rad > 0`` the angles carry seeded Gaussian
+        noise (what a controller sees); the log always holds the true values.
+        """
+        q, qd = self.arms[arm].state()
+        if noisy and self.config.joint_noise_rad > 0:
+            q = q + self.rng.normal(0.0, self.config.joint_noise_rad, 6)
+        return q, qd
+
+    def tool_pose(self, arm: int) -> np.ndarray:
+        """World pose (4, 4) of an arm's tool frame (from PyBullet)."""
+        return self.arms[arm].link_pose(LINKS.tool_index)
+
+    def workpiece_pose(self) -> np.ndarray:
+        """True world pose (4, 4) of the workpiece."""
+        pos, quat = p.getBasePositionAndOrientation(self.workpiece, physicsClientId=self.client)
+        T = np.eye(4)
+        T[:3, :3] = np.array(p.getMatrixFromQuaternion(quat)).reshape(3, 3)
+        T[:3, 3] = pos
+        return T
+
+    def holds(self, arm: int) -> bool:
+        """Whether ``arm`` holds the workpiece."""
+        return arm in self._grasps
+
+    # ------------------------------------------------------------------ events
+    def grasp(self, arm: int) -> GraspEvent:
+        """Close arm's gripper: a fixed constraint if the tool is within tolerance.
+
+        The constraint freezes the relative pose at the moment of closing (no snap), and
+        the event carries the workpiece as a link-6 :class:`Payload` so the controller can
+        switch to ``model.with_payload(event.payload)``; :attr:`models` is updated too.
+        """
+        self._check_arm(arm)
+        if arm in self._grasps:
+            raise SimStateError(f"arm {arm + 1} already holds the workpiece")
+        T_tool = self.tool_pose(arm)
+        T_wp = self.workpiece_pose()
+        dist = float(np.linalg.norm(T_tool[:3, 3] - T_wp[:3, 3]))
+        if dist > self.config.grasp_tolerance_m:
+            ev = GraspEvent("out_of_tolerance", arm, self.t, dist, None)
+            self._event("grasp_failed", arm=arm, distance_m=dist)
+            return ev
+        rel = np.linalg.inv(T_tool) @ T_wp
+        cid = p.createConstraint(self.arms[arm].body, LINKS.tool_index, self.workpiece, -1,
+                                 p.JOINT_FIXED, [0, 0, 0], [float(v) for v in rel[:3, 3]],
+                                 [0, 0, 0], quaternion_from_matrix(rel[:3, :3]),
+                                 physicsClientId=self.client)
+        p.changeConstraint(cid, maxForce=1e4, physicsClientId=self.client)
+        self._grasps[arm] = cid
+        payload = self._payload_of(arm, rel)
+        self._payloads[arm] = payload
+        self._update_models()
+        self._event("grasp", arm=arm, distance_m=dist)
+        return GraspEvent("grasped", arm, self.t, dist, payload)
+
+    def release(self, arm: int) -> GraspEvent:
+        """Open arm's gripper (remove its constraint)."""
+        self._check_arm(arm)
+        if arm not in self._grasps:
+            return GraspEvent("not_held", arm, self.t, float("nan"), None)
+        p.removeConstraint(self._grasps.pop(arm), physicsClientId=self.client)
+        self._payloads.pop(arm, None)
+        self._update_models()
+        self._event("release", arm=arm)
+        return GraspEvent("released", arm, self.t, 0.0, None)
+
+    def _payload_of(self, arm: int, rel: np.ndarray) -> Payload:
+        """The workpiece in DH frame {6} (tool offset, then the pose at grasp time)."""
+        T6_wp = self.config.tool @ rel
+        return self._payload_share(T6_wp[:3, 3].copy(), 1.0)
+
+    def _payload_share(self, com: np.ndarray, share: float) -> Payload:
+        s = self.config.workpiece_size_m
+        m = share * self.config.workpiece_mass_kg
+        # a solid cube's central inertia is isotropic, so its orientation does not matter
+        return Payload(m, com, np.eye(3) * m * s * s / 6.0)
+
+    def _update_models(self) -> None:
+        """Each holding arm's model carries the workpiece; during a handover, half each."""
+        share = 0.5 if len(self._grasps) == 2 else 1.0
+        for i in range(2):
+            held = self._payloads.get(i)
+            payload = None if held is None else self._payload_share(held.com, share)
+            self._plant_models[i] = self._base_models[i].with_payload(payload)
+            self.models[i] = self._controller_base[i].with_payload(payload)
+
+    def locate_workpiece(self):
+        """Run the vision system once (see :func:`verification.sim.vision.locate`)."""
+        from verification.sim.vision import locate
+
+        ev = locate(self.client, self.config.camera, self.workpiece, self.rng, self.t)
+        self._event("workpiece_located" if ev.status == "located" else "workpiece_not_seen",
+                    position=None if ev.position is None else ev.position.tolist())
+        return ev
+
+    def push_stick(self, push: StickPush) -> None:
+        """Schedule a stick push (one at a time; a later push waits for the earlier one)."""
+        self._pushes.append(push)
+        self._pushes.sort(key=lambda s: s.t_start_s)
+
+    def link_point(self, arm: int, link: int, fraction: float = 0.5) -> np.ndarray:
+        """A world point on the axis of a link's main segment at the current pose.
+
+        Link 2: the upper arm (o1 to o2); link 3: the forearm (o3 to the wrist centre);
+        others: the link's frame origin. ``fraction`` runs from the proximal end (0) to the
+        distal end (1).
+        """
+        self._check_arm(arm)
+        q, _ = self.arms[arm].state()
+        frames = self.models[arm].fkine_all(q)
+        if link == 2:
+            a, b = frames[1][:3, 3], frames[2][:3, 3]
+        elif link == 3:
+            a, b = frames[3][:3, 3], frames[4][:3, 3]
+        elif 1 <= link <= 6:
+            return frames[link][:3, 3].copy()
+        else:
+            raise SimConfigError(f"link {link} should be between 1 and 6")
+        return a + fraction * (b - a)
+
+    # ------------------------------------------------------------------ stepping
+    def step(self, tau_cmd: tuple[np.ndarray, np.ndarray] | list[np.ndarray]) -> None:
+        """Advance one period with both arms' torque commands (N m, each shape (6,))."""
+        if len(tau_cmd) != 2:
+            raise SimConfigError(f"step needs 2 torque vectors, got {len(tau_cmd)}")
+        applied: list[np.ndarray] = []
+        links: list[np.ndarray] = []
+        for arm, tau in zip(self.arms, tau_cmd, strict=True):
+            tau = np.asarray(tau, dtype=float)
+            if tau.shape != (6,) or not np.isfinite(tau).all():
+                raise SimConfigError(f"torque command {tau.tolist()} should be 6 finite N m")
+            sat = np.minimum(np.maximum(tau, arm.neg_tau_max), arm.model.tau_max)
+            links.append(self._rotor_compensated(len(applied), sat))
+            arm.send_torques(links[-1])
+            applied.append(sat)
+        self._move_stick()
+        p.stepSimulation(physicsClientId=self.client)
+        self.t = (self.step_count + 1) * self.config.dt_s
+        self.step_count += 1
+        self._after_step(tau_cmd, applied, links)
+
+    def _rotor_compensated(self, i: int, tau: np.ndarray) -> np.ndarray:
+        """Torque for PyBullet's rigid links so that the arm moves as if it had rotors.
+
+        The arm with rotors obeys ``(M + D) qdd = tau - h + tau_c`` (D = diag(Jm G^2),
+        tau_c the contact torque); PyBullet integrates ``M qdd = tau_links - h + tau_c``.
+        With the predicted ``qdd* = (M + D)^-1 (tau - h + tau_c)``,
+        ``tau_links = tau - D qdd*`` makes the two agree. tau_c is the previous step's
+        (the current one is known only after the step); at a blocked, quasi-static state
+        the prediction converges to qdd = 0 and the contact balance is exact.
+        """
+        if self.config.rotor_inertia == "none":
+            return tau
+        q, qd = self.arms[i].state()
+        return rigid_link_torque(self._plant_models[i], q, qd, tau, self._jm_g2[i],
+                                 self._contact_torque[i])
+
+    def _after_step(self, tau_cmd, applied, links) -> None:
+        states: list[Any] = [None, None]
+        filtered = []
+        raw = []
+        stick_force = np.zeros(2)
+        torques = []
+        for i, arm in enumerate(self.arms):
+            points = p.getContactPoints(bodyA=arm.body, physicsClientId=self.client)
+            if points or self.log is not None:
+                states[i] = arm.state()
+            if points:
+                sample = contact_on_arm(arm, states[i][0], points=points)
+                stick = contact_on_arm(arm, states[i][0], other=self.stick, points=points)
+                stick_force[i] = float(np.linalg.norm(stick.force.sum(axis=0)))
+            else:
+                sample = NO_CONTACT
+            none = sample.n_points == 0
+            self._contact_torque[i] = sample.torque
+            raw.append(sample.force)
+            filtered.append(self._filters[i](sample.force, is_zero=none))
+            torques.append(self._torque_filters[i](sample.torque, is_zero=none))
+            self.last_contacts[i] = sample
+        if self.log is None:
+            return
+        # the massless tool link's centre-of-mass frame is the tool frame (exact, see arm.py)
+        tool = [p.getLinkState(arm.body, LINKS.tool_index, computeLinkVelocity=1,
+                               computeForwardKinematics=1, physicsClientId=self.client)
+                for arm in self.arms]
+        wp = self.workpiece_pose()[:3, 3]
+        pos, quat = p.getBasePositionAndOrientation(self.stick, physicsClientId=self.client)
+        axis = np.array(p.getMatrixFromQuaternion(quat)).reshape(3, 3)[:, 2]
+        tip = np.asarray(pos) + axis * (0.5 * self.config.stick.length_m
+                                         + self.config.stick.radius_m)
+        self.log.record(
+            t=self.t, q=np.array([s[0] for s in states]), qd=np.array([s[1] for s in states]),
+            tau_cmd=np.array(tau_cmd, dtype=float), tau_applied=np.array(applied),
+            tau_links=np.array(links),
+            tool_pos=np.array([st[0] for st in tool]), tool_quat=np.array([st[1] for st in tool]),
+            tool_vel=np.array([st[6] + st[7] for st in tool]), contact_force=np.array(raw),
+            contact_force_filtered=np.array(filtered),
+            contact_torque_filtered=np.array(torques), stick_force=stick_force,
+            grasp=np.array([float(self.holds(0)), float(self.holds(1))]),
+            workpiece_pos=wp, stick_tip=tip)
+
+    def _move_stick(self) -> None:
+        if not self._pushes and self._stick_active is None and self._stick_parked:
+            return
+        s = self.config.stick
+        t = self.t
+        while self._pushes and self._stick_active is None and t >= self._pushes[0].t_start_s:
+            starting = self._pushes.pop(0)
+            self._stick_active = starting
+            d = np.asarray(starting.direction, float) / np.linalg.norm(starting.direction)
+            start = np.asarray(starting.target, float) - starting.approach_m * d
+            R = _rotation_z_to(d)
+            centre = start - R[:, 2] * (0.5 * s.length_m + s.radius_m)
+            p.resetBasePositionAndOrientation(self.stick, [float(v) for v in centre],
+                                              quaternion_from_matrix(R),
+                                              physicsClientId=self.client)
+            p.resetBaseVelocity(self.stick, [0, 0, 0], [0, 0, 0], physicsClientId=self.client)
+            self._event("stick_in", target=list(starting.target), direction=d.tolist())
+        push = self._stick_active
+        if push is None:
+            self._hold_stick(np.asarray(s.parked, float), np.eye(3))
+            self._stick_parked = True
+            return
+        self._stick_parked = False
+        d = np.asarray(push.direction, float) / np.linalg.norm(push.direction)
+        travel = push.approach_m + push.depth_m
+        t_in = travel / s.speed_m_s
+        tau = t - push.t_start_s
+        if tau <= t_in:
+            x = tau * s.speed_m_s
+        elif tau <= t_in + push.hold_s:
+            x = travel
+        elif tau <= 2 * t_in + push.hold_s:
+            x = travel - (tau - t_in - push.hold_s) * s.speed_m_s
+        else:
+            self._stick_active = None
+            p.resetBasePositionAndOrientation(self.stick, [float(v) for v in s.parked],
+                                              [0, 0, 0, 1], physicsClientId=self.client)
+            p.resetBaseVelocity(self.stick, [0, 0, 0], [0, 0, 0], physicsClientId=self.client)
+            self._event("stick_out")
+            self._hold_stick(np.asarray(s.parked, float), np.eye(3))
+            return
+        tip = np.asarray(push.target, float) + (x - push.approach_m) * d
+        R = _rotation_z_to(d)
+        self._hold_stick(tip - R[:, 2] * (0.5 * s.length_m + s.radius_m), R)
+
+    def _hold_stick(self, centre: np.ndarray, R: np.ndarray) -> None:
+        last_centre, last_R = self._stick_pose
+        if np.array_equal(centre, last_centre) and np.array_equal(R, last_R):
+            return
+        self._stick_pose = (centre, R)
+        p.changeConstraint(self._stick_hand, jointChildPivot=[float(v) for v in centre],
+                           jointChildFrameOrientation=quaternion_from_matrix(R),
+                           maxForce=self.config.stick.max_force_n, physicsClientId=self.client)
+
+    # ------------------------------------------------------------------ misc
+    def _event(self, kind: str, **info) -> None:
+        if self.log is not None:
+            self.log.event(self.t, kind, **info)
+
+    def _check_arm(self, arm: int) -> None:
+        if arm not in (0, 1):
+            raise SimConfigError(f"arm index {arm} should be 0 (arm 1) or 1 (arm 2)")
+
+    def close(self) -> None:
+        """Disconnect the PyBullet client."""
+        if self.client is not None and p.isConnected(self.client):
+            p.disconnect(self.client)
+        self.client = None
+        self._urdf_dir.cleanup()
+
+    def __enter__(self) -> TwoArmWorld:
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
