@@ -1,0 +1,114 @@
+"""``eventplan stability``: exit codes, exact error lines, JSON keys, the plot; and doctests."""
+
+from __future__ import annotations
+
+import doctest
+import importlib
+import json
+
+import pytest
+from click.testing import CliRunner
+
+from verification.cli import main
+from verification.stability.report import DEFAULTS, analyse
+
+GAINS = ["--kp", str(DEFAULTS["k_p"]), "--kv", str(DEFAULTS["k_v"])]
+
+
+def _run(args):
+    return CliRunner().invoke(main, ["stability", *args])
+
+
+def test_json_has_the_keys_the_issue_lists_and_equals_the_api():
+    result = _run([*GAINS, "--json"])
+    assert result.exit_code == 0, result.output
+    data = json.loads(result.stdout)
+    for section, keys in {
+        "continuous": ["poles", "stable", "damping", "natural_frequency"],
+        "discrete": ["poles", "stable", "gain_margin", "phase_margin_deg"],
+        "event_based": ["kv_min", "goal_condition", "stable"],
+        "stall": ["force_bound_event_based", "force_growth_time_based"],
+    }.items():
+        assert set(keys) <= set(data[section]), section
+    api = json.loads(json.dumps(analyse(DEFAULTS["k_p"], DEFAULTS["k_v"]).to_dict()))
+    assert data == api
+    assert data["status"] == "stable" and data["discrete"]["stable"] is True
+    assert data["event_based"]["kv_min"] == pytest.approx(4.0)
+
+
+def test_an_unstable_verdict_still_exits_zero():
+    result = _run(["--kp", "1e6", "--kv", "10", "--json"])
+    assert result.exit_code == 0
+    data = json.loads(result.stdout)
+    assert data["discrete"]["stable"] is False and data["discrete"]["gain_margin"] is None
+    assert data["continuous"]["stable"] is True
+
+
+def test_text_output_names_the_verdicts():
+    result = _run([*GAINS, "--period", "0.002", "--delay", "2"])
+    assert result.exit_code == 0
+    assert "sampled (T=0.002 s, d=2): stable (Schur-Cohn: stable)" in result.stdout
+    assert "kv_min 4 1/s (met)" in result.stdout
+
+
+BASE = ["--kp", "1", "--kv", "2"]
+
+
+@pytest.mark.parametrize(
+    ("args", "line"),
+    [
+        (["--kp", "-1", "--kv", "2"], "k_p -1.0 1/s^2 should be larger than or equal to zero"),
+        (["--kp", "1", "--kv", "-2"], "k_v -2.0 1/s should be larger than or equal to zero"),
+        ([*BASE, "--period", "-0.1"], "period -0.1 s should be larger than zero"),
+        ([*BASE, "--delay", "1.5"],
+         "delay '1.5' samples should be a non-negative integer number of samples"),
+        ([*BASE, "--delay", "-1"], "delay -1 samples should be larger than or equal to zero"),
+        ([*BASE, "--k0", "-0.5"], "k0 -0.5 m/s^2 should be larger than or equal to zero"),
+    ],
+)  # fmt: skip
+def test_bad_input_exits_one_with_one_line(args, line):
+    result = _run(args)
+    assert result.exit_code == 1
+    assert result.stderr.strip().splitlines() == [f"Error: {line}"]
+    assert "Traceback" not in result.output
+
+
+def test_missing_gain_is_bad_usage():
+    result = _run(["--kv", "3"])
+    assert result.exit_code == 2
+    assert "Missing option '--kp'" in result.stderr
+
+
+def test_plot_writes_a_png(tmp_path):
+    path = tmp_path / "region.png"
+    result = _run([*GAINS, "--plot", str(path)])
+    assert result.exit_code == 0
+    assert path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert result.stderr.strip() == f"wrote {path}"
+
+
+def test_plot_to_a_missing_folder_is_one_line(tmp_path):
+    result = _run([*GAINS, "--plot", str(tmp_path / "no" / "such" / "r.png")])
+    assert result.exit_code == 1
+    assert len(result.stderr.strip().splitlines()) == 1
+    assert result.stderr.startswith("Error: cannot write plot")
+
+
+@pytest.mark.parametrize(
+    "module",
+    [
+        "continuous",
+        "sampled",
+        "profile",
+        "path_tracking",
+        "stall",
+        "synchronised",
+        "simulate",
+        "report",
+        "errors",
+    ],
+)
+def test_docstring_examples(module):
+    mod = importlib.import_module(f"verification.stability.{module}")
+    failures, tried = doctest.testmod(mod, optionflags=doctest.ELLIPSIS)
+    assert tried > 0 and failures == 0

@@ -1,0 +1,77 @@
+"""Stability analysis of the time-based (eq. 5) and non-time-based (eq. 6-7) control laws.
+
+Topic modules: :mod:`.continuous` (eq. 5 in continuous time), :mod:`.sampled` (eq. 5 sampled
+with hold and delay: eigenvalues, symbolic Schur-Cohn, margins), :mod:`.profile` (the s-domain
+profile's ``w(s)``), :mod:`.path_tracking` (eq. 6-7 along the path: k_v condition, goal,
+Lyapunov region), :mod:`.stall` (blocked-arm forces), :mod:`.synchronised` (SPEC §2.4),
+:mod:`.simulate` (sampled simulations for the checks), :mod:`.report` (everything for one gain
+set) and :mod:`.cli` (``eventplan stability``). See docs/stability.md.
+"""
+
+from verification.stability.continuous import ContinuousAnalysis, analyse_continuous
+from verification.stability.errors import (
+    GainSelectionError,
+    InvalidParameterError,
+    StabilityError,
+)
+from verification.stability.path_tracking import (
+    EventBasedAnalysis,
+    GoalAnalysis,
+    LyapunovCertificate,
+    analyse_event_based,
+    goal_linearisation,
+    kv_min,
+    lyapunov_certificate,
+)
+from verification.stability.profile import Profile, plan_profile
+from verification.stability.report import (
+    DEFAULTS,
+    SYNC_DEFAULTS,
+    GainChoice,
+    StabilityReport,
+    analyse,
+    recommend_gains,
+)
+from verification.stability.sampled import (
+    SampledAnalysis,
+    analyse_sampled,
+    gain_interval,
+    is_stable_eigen,
+    is_stable_jury,
+    jury_conditions,
+)
+from verification.stability.stall import stall_force_event_based, stall_force_time_based
+from verification.stability.synchronised import common_reference, simulate_synchronised
+
+__all__ = [
+    "DEFAULTS",
+    "SYNC_DEFAULTS",
+    "GainChoice",
+    "ContinuousAnalysis",
+    "EventBasedAnalysis",
+    "GainSelectionError",
+    "GoalAnalysis",
+    "InvalidParameterError",
+    "LyapunovCertificate",
+    "Profile",
+    "SampledAnalysis",
+    "StabilityError",
+    "StabilityReport",
+    "analyse",
+    "analyse_continuous",
+    "analyse_event_based",
+    "analyse_sampled",
+    "common_reference",
+    "gain_interval",
+    "goal_linearisation",
+    "is_stable_eigen",
+    "is_stable_jury",
+    "jury_conditions",
+    "kv_min",
+    "lyapunov_certificate",
+    "plan_profile",
+    "recommend_gains",
+    "simulate_synchronised",
+    "stall_force_event_based",
+    "stall_force_time_based",
+]

@@ -1,0 +1,452 @@
+"""The non-time-based law (eq. 6, bias of eq. 7) along a straight path segment.
+
+Reading of eq. 6 along the path (derived in docs/stability.md §3): with the unit direction
+``n`` of the segment ``P0 P1``, the travelled length ``s = n . (X - P0)`` and
+``X_d(s) = P0 + s n``, ``V_d(s) = v_d(s) n``, ``A_d(s) = a(s) n``, ``v_d = sqrt(w)``, the
+along-path part of eq. 6-7 is
+
+    s'' = a(s) + k_v (v_d(s) - s') + b(s),      b(s) = k0 f(s_f - s),
+
+because ``n . (X_d(s) - X) = 0`` by the definition of ``s``. Since ``a = v_d v_d'``, the
+tracking error ``e = v_d(s) - s'`` obeys ``e' = -(k_v + v_d'(s)) e - b(s)``: SPEC §2.3's
+expression. The cross-path error ``x_perp = (I - n n^T)(X - P0)`` obeys
+``x_perp'' + k_v x_perp' + k_p x_perp = 0``, the eq. 5 error dynamics.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+
+from verification.stability.errors import check_nonnegative
+from verification.stability.profile import Profile, evaluate
+
+__all__ = [
+    "BiasShape",
+    "EventBasedAnalysis",
+    "GoalAnalysis",
+    "LyapunovCertificate",
+    "analyse_event_based",
+    "bias",
+    "default_bias_shape",
+    "goal_linearisation",
+    "kv_min",
+    "lyapunov_certificate",
+    "max_negative_speed_slope",
+    "path_force",
+]
+
+BiasShape = Callable[[np.ndarray, float, float], np.ndarray]
+
+
+def default_bias_shape(delta: np.ndarray | float, k1: float, k2: float) -> np.ndarray:
+    """``f(D) = sign(D) (1 - exp(-k1 |k2 D|))``: SPEC's [reconstructed] default for eq. 7.
+
+    Parameters
+    ----------
+    delta : float or np.ndarray, m
+        Remaining length ``s_f - s``.
+    k1 : float
+        Shape gain [-].
+    k2 : float
+        Length weight [1/m].
+
+    Returns
+    -------
+    np.ndarray, dimensionless; slope ``k1 k2`` at ``D = 0``.
+
+    Examples
+    --------
+    >>> float(default_bias_shape(0.0, 5.0, 10.0)), float(default_bias_shape(10.0, 5.0, 10.0))
+    (0.0, 1.0)
+    """
+    d = np.asarray(delta, dtype=float)
+    return np.sign(d) * -np.expm1(-k1 * np.abs(k2 * d))
+
+
+def bias(
+    profile: Profile,
+    s: np.ndarray | float,
+    k0: float,
+    k1: float,
+    k2: float,
+    shape: BiasShape = default_bias_shape,
+) -> np.ndarray:
+    """The along-path magnitude of eq. 7, ``k0 f(s_f - s)`` [m/s²].
+
+    Examples
+    --------
+    >>> from verification.stability.profile import plan_profile
+    >>> float(bias(plan_profile(1.0, 0.5, 1.0, 20.0), 1.0, 0.2, 5.0, 10.0))
+    0.0
+    """
+    return k0 * shape(profile.length_m - np.asarray(s, dtype=float), k1, k2)
+
+
+def path_force(
+    profile: Profile,
+    s: np.ndarray | float,
+    k_v: float,
+    k0: float,
+    k1: float,
+    k2: float,
+    shape: BiasShape = default_bias_shape,
+) -> np.ndarray:
+    """``F(s) = a(s) + k_v v_d(s) + b(s)``: the along-path law is ``s'' = F(s) - k_v s'``.
+
+    Examples
+    --------
+    >>> from verification.stability.profile import plan_profile
+    >>> float(path_force(plan_profile(1.0, 0.5, 1.0, 20.0), 0.5, 10.0, 0.0, 1.0, 1.0))
+    5.0
+    """
+    w, a = evaluate(profile, s)
+    return a + k_v * np.sqrt(w) + bias(profile, s, k0, k1, k2, shape)
+
+
+def max_negative_speed_slope(profile: Profile) -> tuple[float, tuple[float, float]]:
+    """The largest ``-v_d'(s)`` over the profile, in closed form, and where it is attained.
+
+    For every case A-D it is ``sqrt(u_m)``, attained on the whole final arc (docs §3.2): the
+    quantity ``g = u_m w - a**2`` has ``dg/ds = 2 a (u_m - u) <= 0`` while ``a <= 0``, and
+    ``g = 0`` on the final ``+u_m`` arc, so ``a**2 <= u_m w``, i.e. ``-v_d' <= sqrt(u_m)``, on
+    the whole deceleration phase, with equality exactly on the final arc.
+
+    Parameters
+    ----------
+    profile : Profile
+
+    Returns
+    -------
+    value : float
+        ``max(-v_d')`` [1/s].
+    where : tuple of float
+        The interval of ``s`` on which it is attained [m].
+
+    Examples
+    --------
+    >>> from verification.stability.profile import plan_profile
+    >>> value, where = max_negative_speed_slope(plan_profile(1.0, 0.5, 1.0, 16.0))
+    >>> value, where
+    (4.0, (0.9375, 1.0))
+    """
+    return math.sqrt(profile.u_max), (profile.arc_starts[6], profile.length_m)
+
+
+def kv_min(profile: Profile) -> float:
+    """The k_v condition: ``e`` decays over the whole profile iff ``k_v > kv_min`` [1/s].
+
+    Examples
+    --------
+    >>> from verification.stability.profile import plan_profile
+    >>> kv_min(plan_profile(1.0, 0.5, 1.0, 16.0))
+    4.0
+    """
+    return max_negative_speed_slope(profile)[0]
+
+
+@dataclass(frozen=True)
+class GoalAnalysis:
+    """The goal equilibrium ``(s, s') = (s_f, 0)`` with the bias, linearised on each side.
+
+    With ``sigma = s_f - s``: approaching (``sigma > 0``, final arc) the law linearises to
+    ``sigma'' + k_v sigma' + (k_v sqrt(u_m) - u_m + k0 k1 k2) sigma = 0``; past the goal
+    (``sigma < 0``, reference at rest) to ``sigma'' + k_v sigma' + k0 k1 k2 sigma = 0``.
+
+    Attributes
+    ----------
+    status : str
+        ``"stable"``, ``"unstable"`` or ``"marginal"``.
+    condition : float
+        ``k_v sqrt(u_m) + k0 k1 k2 - u_m`` [1/s²]; the goal is asymptotically stable iff it is
+        > 0 (with ``k_v > 0`` and ``k0 k1 k2 > 0``).
+    stiffness_approach, stiffness_overshoot : float
+        The two one-sided spring constants [1/s²].
+    eigenvalues_approach, eigenvalues_overshoot : tuple of complex
+        Eigenvalues of the two one-sided linearisations [1/s].
+    """
+
+    status: str
+    condition: float
+    stiffness_approach: float
+    stiffness_overshoot: float
+    eigenvalues_approach: tuple[complex, ...]
+    eigenvalues_overshoot: tuple[complex, ...]
+
+    @property
+    def is_stable(self) -> bool:
+        """True when the goal is asymptotically stable."""
+        return self.status == "stable"
+
+
+def goal_linearisation(
+    u_max: float, k_v: float, k0: float, k1: float, k2: float, bias_slope: float | None = None
+) -> GoalAnalysis:
+    """Linearise the along-path law at the goal (both sides) and give the stability condition.
+
+    Parameters
+    ----------
+    u_max : float
+        Profile limit u_m [1/s²], > 0.
+    k_v : float
+        Velocity gain [1/s], >= 0.
+    k0 : float
+        Bias size [m/s²], >= 0.
+    k1 : float
+        Bias shape gain [-], >= 0.
+    k2 : float
+        Bias length weight [1/m], >= 0.
+    bias_slope : float, optional
+        ``f'(0)`` of a custom bias shape [1/m]; default ``k1 k2`` (the default shape).
+
+    Returns
+    -------
+    GoalAnalysis
+
+    Examples
+    --------
+    >>> g = goal_linearisation(16.0, 3.0, 1.0, 2.0, 3.0)
+    >>> g.status, g.condition
+    ('stable', 2.0)
+    """
+    u_m = check_nonnegative("u_max", u_max, "1/s^2")
+    k_v = check_nonnegative("k_v", k_v, "1/s")
+    k0 = check_nonnegative("k0", k0, "m/s^2")
+    k1 = check_nonnegative("k1", k1)
+    k2 = check_nonnegative("k2", k2, "1/m")
+    slope = k1 * k2 if bias_slope is None else check_nonnegative("bias_slope", bias_slope, "1/m")
+    k_bias = k0 * slope
+    condition = k_v * math.sqrt(u_m) + k_bias - u_m
+    stiff_plus, stiff_minus = condition, k_bias
+    eig_plus = np.roots([1.0, k_v, stiff_plus]).astype(complex)
+    eig_minus = np.roots([1.0, k_v, stiff_minus]).astype(complex)
+    if k_v > 0.0 and stiff_plus > 0.0 and stiff_minus > 0.0:
+        status = "stable"
+    elif stiff_plus < 0.0:
+        status = "unstable"  # a saddle on the approach side
+    else:
+        status = "marginal"
+    return GoalAnalysis(
+        status=status,
+        condition=condition,
+        stiffness_approach=stiff_plus,
+        stiffness_overshoot=stiff_minus,
+        eigenvalues_approach=tuple(complex(e) for e in eig_plus),
+        eigenvalues_overshoot=tuple(complex(e) for e in eig_minus),
+    )
+
+
+@dataclass(frozen=True)
+class LyapunovCertificate:
+    """``E(s, s') = s'**2 / 2 + Phi(s)`` with ``Phi(s) = -int_{s_f}^{s} F``, and its region.
+
+    Along the law ``s'' = F(s) - k_v s'`` one has ``dE/dt = -k_v s'**2 <= 0``; by LaSalle every
+    trajectory in the connected component of ``{E < level}`` that contains the goal converges
+    to the goal, when the goal is the only zero of ``F`` there.
+
+    Attributes
+    ----------
+    status : str
+        ``"global"`` (F vanishes only at the goal: the whole (s, s') plane is certified),
+        ``"local"`` (certified below ``level``) or ``"none"`` (nothing certified: the goal is
+        not an isolated zero of F, e.g. without bias).
+    level : float
+        The certified level of E [m²/s²]; ``inf`` when global, 0 when none.
+    s_interval : tuple of float
+        The ``s`` range of the certified component [m].
+    spurious_equilibria : tuple of float
+        Zeros of F other than the goal, on the grid [m]: rest points short of (or past) it.
+    s_grid : np.ndarray, shape (n,), m
+    potential : np.ndarray, shape (n,), m²/s²
+        ``Phi`` on ``s_grid``.
+    """
+
+    status: str
+    level: float
+    s_interval: tuple[float, float]
+    spurious_equilibria: tuple[float, ...]
+    s_grid: np.ndarray
+    potential: np.ndarray
+
+    def contains(self, s: float, s_dot: float) -> bool:
+        """True when ``(s [m], s' [m/s])`` lies in the certified region.
+
+        Examples
+        --------
+        >>> from verification.stability.profile import plan_profile
+        >>> cert = lyapunov_certificate(plan_profile(1.0, 0.5, 1.0, 16.0), 3.0, 0.2, 5.0, 10.0)
+        >>> cert.contains(0.999, 0.0), cert.contains(0.5, 0.0)
+        (True, False)
+        """
+        if self.status == "global":
+            return True
+        if not self.s_interval[0] < s < self.s_interval[1]:
+            return False
+        phi = float(np.interp(s, self.s_grid, self.potential))
+        return 0.5 * s_dot * s_dot + phi < self.level
+
+
+def lyapunov_certificate(
+    profile: Profile,
+    k_v: float,
+    k0: float,
+    k1: float,
+    k2: float,
+    shape: BiasShape = default_bias_shape,
+    n_grid: int = 20001,
+) -> LyapunovCertificate:
+    """The energy-like Lyapunov function of the along-path motion with bias, and its region.
+
+    Parameters
+    ----------
+    profile : Profile
+    k_v : float
+        Velocity gain [1/s], >= 0.
+    k0, k1, k2 : float
+        Bias gains [m/s², -, 1/m], >= 0.
+    shape : callable, optional
+        Bias shape ``f(D, k1, k2)``.
+    n_grid : int
+        Grid points on ``[-L/2, 3L/2]``; beyond it ``F = b(s)`` keeps the sign it has at the
+        grid's ends, so no zero of F is missed (for a shape that keeps its sign, like the
+        default).
+
+    Returns
+    -------
+    LyapunovCertificate
+
+    Examples
+    --------
+    >>> from verification.stability.profile import plan_profile
+    >>> lyapunov_certificate(plan_profile(1.0, 0.5, 1.0, 16.0), 5.0, 0.2, 5.0, 10.0).status
+    'global'
+    """
+    k_v = check_nonnegative("k_v", k_v, "1/s")
+    for name, value in (("k0", k0), ("k1", k1), ("k2", k2)):
+        check_nonnegative(name, value)
+    length = profile.length_m
+    s_grid = np.linspace(-0.5 * length, 1.5 * length, n_grid)
+    goal_index = int(np.argmin(np.abs(s_grid - length)))
+    s_grid[goal_index] = length
+    force = path_force(profile, s_grid, k_v, k0, k1, k2, shape)
+    steps = np.diff(s_grid)
+    work = np.concatenate([[0.0], np.cumsum(0.5 * (force[1:] + force[:-1]) * steps)])
+    potential = -(work - work[goal_index])
+    tol = 1e-9 * max(profile.a_max, k_v * profile.v_max, k0, 1e-12)
+    zero = np.abs(force) <= tol
+    sign_change = np.zeros_like(zero)
+    sign_change[:-1] = np.sign(force[:-1]) * np.sign(force[1:]) < 0
+    candidates = np.flatnonzero(zero | sign_change)
+    others = [int(i) for i in candidates if abs(i - goal_index) > 2]
+    if not others:
+        return LyapunovCertificate(
+            status="global",
+            level=math.inf,
+            s_interval=(-math.inf, math.inf),
+            spurious_equilibria=(),
+            s_grid=s_grid,
+            potential=potential,
+        )
+    # Between the goal and its nearest other zero of F on each side, F keeps its sign and Phi
+    # is monotone, so the lower of the two potentials bounds the goal's component.
+    nearest = [
+        max((i for i in others if i < goal_index), default=None),
+        min((i for i in others if i > goal_index), default=None),
+    ]
+    level = float(min(potential[i] for i in nearest if i is not None))
+    spurious = tuple(float(s_grid[i]) for i in others)
+    if level <= tol * length:
+        return LyapunovCertificate(
+            status="none",
+            level=0.0,
+            s_interval=(length, length),
+            spurious_equilibria=spurious,
+            s_grid=s_grid,
+            potential=potential,
+        )
+    above = potential >= level
+    left = np.flatnonzero(above[:goal_index])
+    right = np.flatnonzero(above[goal_index:])
+    s_lo = float(s_grid[left[-1]]) if left.size else -math.inf
+    s_hi = float(s_grid[goal_index + right[0]]) if right.size else math.inf
+    return LyapunovCertificate(
+        status="local",
+        level=level,
+        s_interval=(s_lo, s_hi),
+        spurious_equilibria=spurious,
+        s_grid=s_grid,
+        potential=potential,
+    )
+
+
+@dataclass(frozen=True)
+class EventBasedAnalysis:
+    """Verdicts for eq. 6-7 along the path.
+
+    Attributes
+    ----------
+    status : str
+        ``"stable"`` when the k_v condition and the goal condition both hold, else
+        ``"unstable"``.
+    kv_min : float
+        ``max(-v_d') = sqrt(u_m)`` [1/s]; the tracking error decays iff ``k_v > kv_min``.
+    kv_condition : bool
+        ``k_v > kv_min``.
+    goal : GoalAnalysis
+    certificate : LyapunovCertificate
+    cruise_speed_excess : float
+        Steady ``s' - v_d`` on the cruise arc where the bias is ~k0: ``k0 / k_v`` [m/s].
+    """
+
+    status: str
+    kv_min: float
+    kv_condition: bool
+    goal: GoalAnalysis
+    certificate: LyapunovCertificate
+    cruise_speed_excess: float
+
+    @property
+    def is_stable(self) -> bool:
+        """True when both conditions hold."""
+        return self.status == "stable"
+
+
+def analyse_event_based(
+    profile: Profile, k_v: float, k0: float, k1: float, k2: float
+) -> EventBasedAnalysis:
+    """The k_v condition, the goal condition and the Lyapunov region of eq. 6-7.
+
+    Parameters
+    ----------
+    profile : Profile
+    k_v : float
+        Velocity gain [1/s], >= 0.
+    k0, k1, k2 : float
+        Bias gains [m/s², -, 1/m], >= 0.
+
+    Returns
+    -------
+    EventBasedAnalysis
+
+    Examples
+    --------
+    >>> from verification.stability.profile import plan_profile
+    >>> r = analyse_event_based(plan_profile(1.0, 0.5, 1.0, 16.0), 5.0, 0.2, 5.0, 10.0)
+    >>> r.status, r.kv_min, r.goal.condition
+    ('stable', 4.0, 14.0)
+    """
+    bound = kv_min(profile)
+    goal = goal_linearisation(profile.u_max, k_v, k0, k1, k2)
+    certificate = lyapunov_certificate(profile, k_v, k0, k1, k2)
+    ok = bool(k_v > bound) and goal.is_stable
+    return EventBasedAnalysis(
+        status="stable" if ok else "unstable",
+        kv_min=bound,
+        kv_condition=bool(k_v > bound),
+        goal=goal,
+        certificate=certificate,
+        cruise_speed_excess=k0 / k_v if k_v > 0 else math.inf,
+    )
