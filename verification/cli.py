@@ -15,6 +15,8 @@ SUBCOMMANDS: dict[str, str] = {
     "demo": "verification.demo:demo_command",
     "nets": "petrikit.cli:verify_carry_command",
     "profile": "trajgen.cli:profile_command",
+    "sim": "verification.sim.cli:sim_command",
+    "stability": "verification.stability.cli:stability_command",
 }
 
 

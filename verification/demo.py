@@ -6,6 +6,7 @@ SPEC §3 and checks that the analyses tell them apart as the method requires.
 
 from __future__ import annotations
 
+import json
 import sys
 
 import click
@@ -25,20 +26,26 @@ QUERIES = {"carry-feedback": ("AG P0 + P1 = 1", "EF P4 >= 1 and P8 >= 1")}
 
 
 @click.command("demo")
-def demo_command() -> None:
+@click.option("--json", "as_json", is_flag=True, help="Print the reports as JSON.")
+def demo_command(as_json: bool) -> None:
     """Verify the carry-task nets (SPEC §3) and print the verdicts."""
     failures = []
+    reports = {}
     for name, make in CARRY_MODELS.items():
         report = verify_net(make(), QUERIES.get(name, ()), ExplorationLimits(max_states=10**5))
-        click.echo(format_report(report))
-        data = report.to_dict()
+        data = reports[name] = report.to_dict()
         for key, expected in EXPECTED[name]:
             if data[key] != expected:
                 failures.append(f"{name}: {key} is {data[key]!r}, SPEC §3 expects {expected!r}")
-        click.echo("")
+        if not as_json:
+            click.echo(format_report(report))
+            click.echo("")
+    if as_json:
+        click.echo(json.dumps({"nets": reports, "as_spec_requires": not failures}, indent=2))
     if failures:
         for failure in failures:
             click.echo(f"error: {failure}", err=True)
         sys.exit(1)
-    click.echo("carry-task nets: all verdicts as SPEC §3 requires "
-               "(printed deadlocks, no-feedback unbounded, feedback safe/live/reversible)")
+    if not as_json:
+        click.echo("carry-task nets: all verdicts as SPEC §3 requires "
+                   "(printed deadlocks, no-feedback unbounded, feedback safe/live/reversible)")

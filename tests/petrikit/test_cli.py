@@ -170,3 +170,11 @@ def test_dot_of_an_unbounded_net_is_refused(runner, tmp_path):
     assert result.stderr == (
         "error: --dot: the net is unbounded, its reachability graph is infinite\n"
     )
+
+
+def test_eventplan_demo_json(runner):
+    result = runner.invoke(eventplan_main, ["demo", "--json"])
+    assert result.exit_code == 0, result.output
+    data = json.loads(result.stdout)
+    assert data["as_spec_requires"] is True
+    assert data["nets"]["carry-feedback"]["live"] is True
