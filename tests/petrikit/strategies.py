@@ -7,6 +7,8 @@ self-loops and nodes without arcs); ``markings(net)`` draws markings of a given 
 
 from __future__ import annotations
 
+from collections import deque
+
 import numpy as np
 from hypothesis import strategies as st
 
@@ -83,3 +85,57 @@ def marking_matrices(
     return st.lists(markings(net, max_tokens), min_size=1, max_size=max_states).map(
         lambda rows: np.array(rows, dtype=np.uint32).reshape(len(rows), net.n_places)
     )
+
+
+@st.composite
+def matrix_nets(draw, max_places: int = 4, max_transitions: int = 4) -> PetriNet:
+    """Random nets built from matrices: weights 1..3 on about a third of the cells,
+    markings 0..3 (transitions without input or output arcs included)."""
+    n_p = draw(st.integers(1, max_places))
+    n_t = draw(st.integers(1, max_transitions))
+    cell = st.one_of(st.just(0), st.just(0), st.integers(1, 3))
+    pre = np.array(draw(st.lists(cell, min_size=n_p * n_t, max_size=n_p * n_t)))
+    post = np.array(draw(st.lists(cell, min_size=n_p * n_t, max_size=n_p * n_t)))
+    m0 = draw(st.lists(st.integers(0, 3), min_size=n_p, max_size=n_p))
+    return PetriNet(
+        place_ids=tuple(f"p{i}" for i in range(n_p)),
+        transition_ids=tuple(f"t{j}" for j in range(n_t)),
+        pre=pre.reshape(n_p, n_t), post=post.reshape(n_p, n_t), initial_marking=m0,
+    )
+
+
+def brute_force_graph(net: PetriNet, cap: int = 5_000):
+    """Reference reachability by a textbook BFS over tuples (nothing compiled).
+
+    Returns
+    -------
+    index : dict of tuple -> int
+        Every marking found, numbered in BFS order.
+    edges : list of (int, int, int)
+        ``(source, transition, target)`` for every expanded state.
+    finished : bool
+        False when ``cap`` markings were found before the search ended.
+    """
+    start = tuple(int(v) for v in net.initial_marking)
+    index = {start: 0}
+    queue = deque([start])
+    edges = []
+    while queue:
+        m = np.array(queue.popleft())
+        source = index[tuple(int(v) for v in m)]
+        for t in range(net.n_transitions):
+            if np.all(net.pre[:, t] <= m):
+                successor = tuple(int(v) for v in m + net.post[:, t] - net.pre[:, t])
+                if successor not in index:
+                    if len(index) >= cap:
+                        return index, edges, False
+                    index[successor] = len(index)
+                    queue.append(successor)
+                edges.append((source, t, index[successor]))
+    return index, edges, True
+
+
+def brute_force_reachable(net: PetriNet, cap: int = 5_000) -> tuple[set[tuple], bool]:
+    """The markings found by :func:`brute_force_graph`, and whether the search finished."""
+    index, _, finished = brute_force_graph(net, cap)
+    return set(index), finished

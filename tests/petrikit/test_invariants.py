@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import itertools
 import math
-from collections import deque
 
 import numpy as np
 import pytest
@@ -21,40 +20,15 @@ from petrikit.analysis.invariants import (
 )
 from petrikit.errors import NetDefinitionError
 from petrikit.models import carry_feedback, carry_no_feedback, carry_printed
-from petrikit.net import NetBuilder, PetriNet
+from petrikit.net import NetBuilder
+
+try:
+    from tests.petrikit.strategies import brute_force_reachable, matrix_nets
+except ModuleNotFoundError:  # pytest's rootdir-less import mode
+    from strategies import brute_force_reachable, matrix_nets
 
 
 # -- helpers written for these tests ----------------------------------------------------
-@st.composite
-def small_nets(draw, max_places: int = 4, max_transitions: int = 4) -> PetriNet:
-    """Random nets: weights 1..3 on about a third of the cells, markings 0..3."""
-    n_p = draw(st.integers(1, max_places))
-    n_t = draw(st.integers(1, max_transitions))
-    cell = st.one_of(st.just(0), st.just(0), st.integers(1, 3))
-    pre = np.array(draw(st.lists(cell, min_size=n_p * n_t, max_size=n_p * n_t)))
-    post = np.array(draw(st.lists(cell, min_size=n_p * n_t, max_size=n_p * n_t)))
-    m0 = draw(st.lists(st.integers(0, 3), min_size=n_p, max_size=n_p))
-    return PetriNet(
-        place_ids=tuple(f"p{i}" for i in range(n_p)),
-        transition_ids=tuple(f"t{j}" for j in range(n_t)),
-        pre=pre.reshape(n_p, n_t), post=post.reshape(n_p, n_t), initial_marking=m0,
-    )
-
-
-def brute_force_reachable(net: PetriNet, cap: int = 5_000) -> set[tuple]:
-    """Breadth-first reachability, stopping after ``cap`` markings."""
-    start = tuple(int(v) for v in net.initial_marking)
-    seen = {start}
-    queue = deque([start])
-    while queue and len(seen) < cap:
-        m = np.array(queue.popleft())
-        for t in range(net.n_transitions):
-            if np.all(net.pre[:, t] <= m):
-                nxt = tuple(int(v) for v in m + net.post[:, t] - net.pre[:, t])
-                if nxt not in seen:
-                    seen.add(nxt)
-                    queue.append(nxt)
-    return seen
 
 
 def in_cone(vector, generators) -> bool:
@@ -213,13 +187,13 @@ def test_farkas_matches_exhaustive_enumeration(n_rows, n_cols, data):
             assert s in supports
 
 
-@given(small_nets())
+@given(matrix_nets())
 def test_place_invariants_hold_on_reachable_markings(net):
     r = invariant_analysis(net)
     assert r.status == "complete"
     check_minimal_semiflows(net.incidence, r.p_semiflows.vectors)
     check_minimal_semiflows(net.incidence.T, r.t_semiflows.vectors)
-    reach = brute_force_reachable(net)
+    reach, _ = brute_force_reachable(net)
     for m in reach:
         m = np.array(m)
         for y, value in zip(r.p_semiflows.vectors, r.invariant_values, strict=True):

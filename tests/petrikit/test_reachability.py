@@ -2,12 +2,9 @@
 
 from __future__ import annotations
 
-from collections import deque
-
 import numpy as np
 import pytest
 from hypothesis import given, settings
-from hypothesis import strategies as st
 
 from petrikit import NetBuilder
 from petrikit.analysis.bounds import state_space_bounds
@@ -16,53 +13,21 @@ from petrikit.analysis.liveness import Verdict, liveness
 from petrikit.analysis.reachability import ExplorationLimits, ExplorationStatus, explore
 from petrikit.models import carry_feedback, carry_no_feedback, carry_printed
 
-
-def plain_bfs(net, max_states=5000):
-    """Reference: a textbook BFS over tuples (no compiled code, no tricks)."""
-    m0 = tuple(int(x) for x in net.initial_marking)
-    seen = {m0: 0}
-    queue = deque([m0])
-    edges = []
-    while queue:
-        m = queue.popleft()
-        arr = np.array(m)
-        for t in range(net.n_transitions):
-            if net.is_enabled(arr, t):
-                m2 = tuple(int(x) for x in net.fire(arr, t))
-                if m2 not in seen:
-                    if len(seen) >= max_states:
-                        return None
-                    seen[m2] = len(seen)
-                    queue.append(m2)
-                edges.append((seen[m], t, seen[m2]))
-    return seen, edges
-
-
-@st.composite
-def small_nets(draw):
-    n_p = draw(st.integers(1, 5))
-    n_t = draw(st.integers(1, 5))
-    b = NetBuilder("random")
-    for p in range(n_p):
-        b.place(f"p{p}", tokens=draw(st.integers(0, 3)))
-    for t in range(n_t):
-        ins = draw(st.dictionaries(st.sampled_from(range(n_p)), st.integers(1, 3), max_size=3))
-        outs = draw(st.dictionaries(st.sampled_from(range(n_p)), st.integers(1, 3), max_size=3))
-        b.transition(f"t{t}", {f"p{p}": w for p, w in ins.items()},
-                     {f"p{p}": w for p, w in outs.items()})
-    return b.build()
+try:
+    from tests.petrikit.strategies import brute_force_graph, matrix_nets
+except ModuleNotFoundError:  # pytest's rootdir-less import mode
+    from strategies import brute_force_graph, matrix_nets
 
 
 @settings(max_examples=150)
-@given(small_nets())
+@given(matrix_nets(max_places=5, max_transitions=5))
 def test_explorer_matches_plain_bfs(net):
-    reference = plain_bfs(net)
+    seen, edges, finished = brute_force_graph(net, cap=5000)
     graph = explore(net, ExplorationLimits(max_states=5000))
-    if reference is None:
+    if not finished:
         assert graph.status is ExplorationStatus.STATE_LIMIT
         assert graph.n_states == 5000
         return
-    seen, edges = reference
     assert graph.is_complete
     assert graph.n_states == len(seen)
     assert graph.n_edges == len(edges)
@@ -155,7 +120,7 @@ def test_networkx_export_has_every_state_and_edge():
 
 
 @settings(max_examples=80)
-@given(small_nets())
+@given(matrix_nets(max_places=5, max_transitions=5))
 def test_coverability_and_reachability_agree_on_bounded_nets(net):
     from petrikit.analysis.coverability import coverability
     from petrikit.analysis.invariants import p_semiflows

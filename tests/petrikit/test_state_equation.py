@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import json
 import time
-from collections import deque
 from pathlib import Path
 
 import numpy as np
@@ -23,40 +22,15 @@ from petrikit.errors import NetDefinitionError
 from petrikit.models import carry_feedback, carry_no_feedback, carry_printed
 from petrikit.net import NetBuilder, PetriNet
 
+try:
+    from tests.petrikit.strategies import brute_force_reachable, matrix_nets
+except ModuleNotFoundError:  # pytest's rootdir-less import mode
+    from strategies import brute_force_reachable, matrix_nets
+
 SHARED = Path(__file__).resolve().parents[2].parent / "shared"
 
 
 # -- helpers written for these tests ----------------------------------------------------
-@st.composite
-def small_nets(draw, max_places: int = 4, max_transitions: int = 4) -> PetriNet:
-    """Random nets: weights 1..3 on about a third of the cells, markings 0..3."""
-    n_p = draw(st.integers(1, max_places))
-    n_t = draw(st.integers(1, max_transitions))
-    cell = st.one_of(st.just(0), st.just(0), st.integers(1, 3))
-    pre = np.array(draw(st.lists(cell, min_size=n_p * n_t, max_size=n_p * n_t)))
-    post = np.array(draw(st.lists(cell, min_size=n_p * n_t, max_size=n_p * n_t)))
-    m0 = draw(st.lists(st.integers(0, 3), min_size=n_p, max_size=n_p))
-    return PetriNet(
-        place_ids=tuple(f"p{i}" for i in range(n_p)),
-        transition_ids=tuple(f"t{j}" for j in range(n_t)),
-        pre=pre.reshape(n_p, n_t), post=post.reshape(n_p, n_t), initial_marking=m0,
-    )
-
-
-def brute_force_reachable(net: PetriNet, cap: int = 5_000) -> set[tuple]:
-    """Breadth-first reachability, stopping after ``cap`` markings."""
-    start = tuple(int(v) for v in net.initial_marking)
-    seen = {start}
-    queue = deque([start])
-    while queue and len(seen) < cap:
-        m = np.array(queue.popleft())
-        for t in range(net.n_transitions):
-            if np.all(net.pre[:, t] <= m):
-                nxt = tuple(int(v) for v in m + net.post[:, t] - net.pre[:, t])
-                if nxt not in seen:
-                    seen.add(nxt)
-                    queue.append(nxt)
-    return seen
 
 
 def satisfies(marking, constraint: MarkingConstraint) -> bool:
@@ -115,7 +89,7 @@ def test_feasible_is_not_reachable():
            .transition("t", {"g": 1}, {"g": 1, "c": 1}).build())
     r = state_equation_feasible(net, [(weights(net, c=1), ">=", 1)])
     assert r.status == "feasible" and r.firing_counts.tolist() == [1]
-    assert brute_force_reachable(net) == {(0, 0)}
+    assert brute_force_reachable(net)[0] == {(0, 0)}
 
 
 def test_integer_bound_is_tighter_than_lp():
@@ -126,7 +100,7 @@ def test_integer_bound_is_tighter_than_lp():
     assert max_linear(net, a, integer=False).bound == 3
     r = max_linear(net, a, integer=True)
     assert r.status == "bounded" and r.bound == 2 and r.is_optimal
-    assert max(m[1] for m in brute_force_reachable(net)) == 2
+    assert max(m[1] for m in brute_force_reachable(net)[0]) == 2
     # Integer solutions of the state equation: b can be 0 or 2, never 1 or 3.
     assert state_equation_feasible(net, [(a, "==", 1)]).status == "infeasible"
     assert state_equation_feasible(net, [(a, "<", 3), (a, ">", 1)]).status == "feasible"
@@ -160,13 +134,13 @@ def test_bad_constraints_are_refused():
 
 
 # -- properties on random nets ----------------------------------------------------------
-@given(small_nets(), st.data())
+@given(matrix_nets(), st.data())
 def test_state_equation_is_a_sound_over_approximation(net, data):
     coef = np.array(data.draw(st.lists(st.integers(-1, 2), min_size=net.n_places,
                                        max_size=net.n_places)))
     constraint = MarkingConstraint(coef, data.draw(st.sampled_from(COMPARISONS)),
                                    data.draw(st.integers(0, 4)))
-    reach = brute_force_reachable(net)
+    reach, _ = brute_force_reachable(net)
     r = state_equation_feasible(net, [constraint])
     hit = any(satisfies(m, constraint) for m in reach)
     if r.status == "infeasible":

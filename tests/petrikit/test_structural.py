@@ -4,13 +4,11 @@ from __future__ import annotations
 
 import json
 import time
-from collections import deque
 from pathlib import Path
 
 import numpy as np
 import pytest
 from hypothesis import given
-from hypothesis import strategies as st
 
 from petrikit.analysis.coverability import coverability
 from petrikit.analysis.structural import (
@@ -21,44 +19,17 @@ from petrikit.analysis.structural import (
     structural_boundedness,
 )
 from petrikit.models import carry_feedback, carry_no_feedback, carry_printed
-from petrikit.net import NetBuilder, PetriNet
+from petrikit.net import NetBuilder
+
+try:
+    from tests.petrikit.strategies import brute_force_reachable, matrix_nets
+except ModuleNotFoundError:  # pytest's rootdir-less import mode
+    from strategies import brute_force_reachable, matrix_nets
 
 SHARED = Path(__file__).resolve().parents[2].parent / "shared"
 
 
 # -- helpers written for these tests ----------------------------------------------------
-@st.composite
-def small_nets(draw, max_places: int = 4, max_transitions: int = 4) -> PetriNet:
-    """Random nets: weights 1..3 on about a third of the cells, markings 0..3."""
-    n_p = draw(st.integers(1, max_places))
-    n_t = draw(st.integers(1, max_transitions))
-    cell = st.one_of(st.just(0), st.just(0), st.integers(1, 3))
-    pre = np.array(draw(st.lists(cell, min_size=n_p * n_t, max_size=n_p * n_t)))
-    post = np.array(draw(st.lists(cell, min_size=n_p * n_t, max_size=n_p * n_t)))
-    m0 = draw(st.lists(st.integers(0, 3), min_size=n_p, max_size=n_p))
-    return PetriNet(
-        place_ids=tuple(f"p{i}" for i in range(n_p)),
-        transition_ids=tuple(f"t{j}" for j in range(n_t)),
-        pre=pre.reshape(n_p, n_t), post=post.reshape(n_p, n_t), initial_marking=m0,
-    )
-
-
-def brute_force_reachable(net: PetriNet, cap: int = 5_000) -> tuple[set[tuple], bool]:
-    """Breadth-first reachability: (markings seen, whether it finished under ``cap``)."""
-    start = tuple(int(v) for v in net.initial_marking)
-    seen = {start}
-    queue = deque([start])
-    while queue:
-        m = np.array(queue.popleft())
-        for t in range(net.n_transitions):
-            if np.all(net.pre[:, t] <= m):
-                nxt = tuple(int(v) for v in m + net.post[:, t] - net.pre[:, t])
-                if nxt not in seen:
-                    if len(seen) >= cap:
-                        return seen, False
-                    seen.add(nxt)
-                    queue.append(nxt)
-    return seen, True
 
 
 def shared_model(name: str) -> Path:
@@ -162,7 +133,7 @@ def test_classification_of_known_nets():
 
 
 # -- properties on random nets ----------------------------------------------------------
-@given(small_nets())
+@given(matrix_nets())
 def test_lp_bounds_are_sound(net):
     reach, done = brute_force_reachable(net)
     lp = lp_place_bounds(net)
