@@ -14,7 +14,7 @@ from __future__ import annotations
 import argparse
 import importlib.util
 import json
-import resource
+import re
 import subprocess
 import sys
 import time
@@ -65,7 +65,9 @@ def worker(tool: str, model: str, cap: float) -> None:
         result = {"states": len(graph.states), "edges": len(graph.transitions),
                   "complete": True}
     result["wall"] = time.perf_counter() - started
-    result["rss_kb"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+    # VmHWM resets at exec, unlike ru_maxrss, which a forked child inherits.
+    status = Path("/proc/self/status").read_text()
+    result["rss_kb"] = int(re.search(r"VmHWM:\s+(\d+)", status).group(1))
     print(json.dumps(result))
 
 

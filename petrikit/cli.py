@@ -46,7 +46,8 @@ def fail_cleanly(command: Callable[..., Any]) -> Callable[..., Any]:
 def limit_options(command: Callable[..., Any]) -> Callable[..., Any]:
     """The exploration limits shared by the analysis commands."""
     options = [
-        click.option("--max-states", type=click.IntRange(min=1), default=50_000_000,
+        click.option("--max-states", type=click.IntRange(min=1, max=2**31 - 1),
+                     default=50_000_000,
                      show_default=True, help="Largest number of markings to store."),
         click.option("--max-memory", "max_memory_mb", type=click.IntRange(min=1),
                      default=4096, show_default=True,

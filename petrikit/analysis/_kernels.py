@@ -200,18 +200,19 @@ def strongly_connected_components(n_states, edge_offsets, edge_targets):
 
     Returns
     -------
-    component : np.ndarray, shape (n_states,), int64
+    component : np.ndarray, shape (n_states,), int32
         Component id of each state; ids are in reverse topological order (a component's
         successors have smaller ids), so bottom components are the ones with no edge to a
         smaller id.
     n_components : int
     """
-    index = np.full(n_states, -1, dtype=np.int64)
-    low = np.zeros(n_states, dtype=np.int64)
+    # int32 state numbers (the edge targets are int32 too); edge positions stay int64.
+    index = np.full(n_states, -1, dtype=np.int32)
+    low = np.zeros(n_states, dtype=np.int32)
     on_stack = np.zeros(n_states, dtype=np.bool_)
-    component = np.full(n_states, -1, dtype=np.int64)
-    stack = np.empty(n_states, dtype=np.int64)
-    call_node = np.empty(n_states, dtype=np.int64)
+    component = np.full(n_states, -1, dtype=np.int32)
+    stack = np.empty(n_states, dtype=np.int32)
+    call_node = np.empty(n_states, dtype=np.int32)
     call_edge = np.empty(n_states, dtype=np.int64)
     stack_top = 0
     counter = 0

@@ -37,7 +37,7 @@ class ComponentStructure:
 
     Attributes
     ----------
-    component : np.ndarray, shape (n_states,), int64
+    component : np.ndarray, shape (n_states,), int32
         Component id of each state.
     n_components : int
     is_bottom : np.ndarray, shape (n_components,), bool

@@ -19,6 +19,7 @@ from petrikit.analysis import _kernels as k
 from petrikit.net import PetriNet
 
 _DTYPES = (np.uint8, np.uint16, np.uint32, np.uint64)
+MAX_STATES = 2**31 - 1
 _CHUNK_STATES = 1 << 17
 
 
@@ -58,6 +59,17 @@ class ExplorationLimits:
     max_seconds: float = 600.0
     store_edges: bool = True
 
+    def __post_init__(self) -> None:
+        if not 1 <= self.max_states <= MAX_STATES:
+            raise ValueError(
+                f"max_states {self.max_states} must be between 1 and {MAX_STATES} "
+                "(states are numbered with 32-bit integers)"
+            )
+        if self.max_bytes <= 0:
+            raise ValueError(f"max_bytes {self.max_bytes} must be positive")
+        if self.max_seconds < 0:
+            raise ValueError(f"max_seconds {self.max_seconds} must be >= 0")
+
 
 @dataclass(frozen=True)
 class Progress:
@@ -80,7 +92,7 @@ class ReachabilityGraph:
     status : ExplorationStatus
     markings : np.ndarray, shape (n_states, n_places), unsigned int, tokens
         State ``i`` is ``markings[i]``; state 0 is the initial marking.
-    parent : np.ndarray, shape (n_states,), int64
+    parent : np.ndarray, shape (n_states,), int32
         BFS-tree parent of each state (-1 for state 0): following it gives a shortest
         firing sequence.
     n_expanded : int
@@ -237,7 +249,7 @@ class _Store:
         self.n_places = net.n_places
         self.width = _row_width(net.n_places, self.dtype.itemsize)
         self.markings = np.zeros((capacity, self.width), dtype=self.dtype)
-        self.parent = np.full(capacity, -1, dtype=np.int64)
+        self.parent = np.full(capacity, -1, dtype=np.int32)
         self.table = np.full(_pow2(4 * capacity), k.EMPTY, dtype=np.int64)
         self.store_edges = store_edges
         label_dtype = np.int16 if net.n_transitions < 2**15 else np.int32

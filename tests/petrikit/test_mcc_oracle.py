@@ -20,8 +20,8 @@ MCC = Path(__file__).resolve().parents[2].parent / "shared" / "mcc"
 SUFFIX = {"StateSpace": "SS", "ReachabilityDeadlock": "RD", "OneSafe": "OS",
           "QuasiLiveness": "QL", "Liveness": "L", "StableMarking": "SM", "UpperBounds": "UB",
           "ReachabilityCardinality": "RC", "ReachabilityFireability": "RF"}
-# Beyond explicit enumeration or the CI budget; tested separately below.
-SCALE_LIMIT = {"SwimmingPool-PT-03", "Philosophers-PT-000020"}
+# Beyond explicit enumeration: answered from structure and walks in test_mcc_scale.py.
+SCALE_LIMIT = {"Philosophers-PT-000020"}
 
 
 def _models() -> list[str]:
@@ -51,6 +51,7 @@ def _params() -> list:
 
 
 def test_the_oracle_set_is_complete():
+    # 26 models, all but Philosophers-PT-000020 explored exactly here.
     assert len(_models()) == 26
 
 

@@ -37,14 +37,17 @@ def _oracle_lines(model: Path) -> dict[tuple[str, str], str]:
 def test_swimming_pool_03_is_explored_exactly_in_under_4_gb():
     model = _model("SwimmingPool-PT-03")
     oracle = json.loads((model / "oracle.json").read_text())["state_space"]
+    # VmHWM, not ru_maxrss: a forked child inherits the parent's ru_maxrss, and this
+    # pytest process may hold gigabytes from an earlier test.
     script = (
-        "import resource, sys\n"
+        "import re, sys\n"
         "from petrikit.cli import main\n"
         "try:\n"
         f"    main(['mcc', {str(model)!r}, '-e', 'StateSpace'])\n"
         "except SystemExit:\n"
         "    pass\n"
-        "print('RSS_KB', resource.getrusage(resource.RUSAGE_SELF).ru_maxrss, file=sys.stderr)\n"
+        "status = open('/proc/self/status').read()\n"
+        "print('RSS_KB', re.search(r'VmHWM:\\s+(\\d+)', status).group(1), file=sys.stderr)\n"
     )
     done = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True,
                           timeout=600, check=True)

@@ -142,3 +142,15 @@ def test_coverability_and_reachability_agree_on_bounded_nets(net):
     for vector in flows.vectors:
         y = np.array(vector)
         assert np.all(graph.markings.astype(np.int64) @ y == y @ net.initial_marking)
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "message"),
+    [({"max_states": 0}, "max_states 0 must be between 1"),
+     ({"max_states": 2**31}, "32-bit"),
+     ({"max_bytes": 0}, "max_bytes 0 must be positive"),
+     ({"max_seconds": -1.0}, "max_seconds -1.0 must be >= 0")],
+)
+def test_limits_are_validated(kwargs, message):
+    with pytest.raises(ValueError, match=message):
+        ExplorationLimits(**kwargs)
