@@ -12,6 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from petrikit.analysis.directed import directed_witness, is_propositionally_unsatisfiable
 from petrikit.analysis.liveness import Verdict
 from petrikit.analysis.reachability import ReachabilityGraph
 from petrikit.analysis.state_equation import state_equation_feasible
@@ -37,7 +38,10 @@ class QueryResult:
     verdict : Verdict
         TRUE / FALSE, or UNKNOWN when a partial graph and the state equation do not settle it.
     technique : str
-        ``"state_equation"`` or ``"explicit"`` (or ``"none"`` for UNKNOWN).
+        ``"boolean_skeleton"`` (the predicate is false whatever its atoms are),
+        ``"state_equation"``, ``"explicit"`` or ``"directed_walk"`` (a witness found by
+        :func:`petrikit.analysis.directed.directed_witness` beyond a partial graph), or
+        ``"none"`` for UNKNOWN.
     trace : tuple of str
         Witness (EF TRUE) or counterexample (AG FALSE) firing sequence; empty otherwise.
     marking : np.ndarray or None, shape (n_places,), tokens
@@ -94,6 +98,8 @@ def check_query(net: PetriNet, query: str, graph: ReachabilityGraph | None) -> Q
     universal = isinstance(parsed, AllGlobally)
     shown = ("AG " if universal else "EF ") + format_predicate(parsed.formula)
     target = Not(parsed.formula) if universal else parsed.formula
+    if is_propositionally_unsatisfiable(target):
+        return QueryResult(shown, Verdict.of(universal), "boolean_skeleton", (), None)
     if state_equation_refutes(net, target):
         return QueryResult(shown, Verdict.of(universal), "state_equation", (), None)
     if graph is not None:
@@ -105,4 +111,8 @@ def check_query(net: PetriNet, query: str, graph: ReachabilityGraph | None) -> Q
                                graph.trace(state), graph.marking(state))
         if graph.is_complete:
             return QueryResult(shown, Verdict.of(universal), "explicit", (), None)
+    witness = directed_witness(net, target)
+    if witness is not None:
+        return QueryResult(shown, Verdict.of(not universal), "directed_walk", witness.trace,
+                           witness.marking)
     return QueryResult(shown, Verdict.UNKNOWN, "none", (), None)

@@ -94,6 +94,8 @@ class ModelContext:
     progress: Callable[[Progress], None] | None = None
     walk_count: int = 400
     walk_depth: int = 2000
+    # Budget of the distance-guided search, per undecided formula [s].
+    directed_seconds: float = 20.0
     # Shared by every formula evaluated on ``graph.markings`` (see formulas.evaluate).
     formula_cache: dict = field(default_factory=dict)
 

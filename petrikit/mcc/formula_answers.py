@@ -6,6 +6,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from petrikit.analysis.directed import directed_witness, is_propositionally_unsatisfiable
 from petrikit.analysis.queries import state_equation_refutes
 from petrikit.errors import QueryError
 from petrikit.mcc.formulas import (
@@ -66,8 +67,12 @@ def _reachability(context: ModelContext, examination: str, prop: Property) -> An
         return Answer(examination, prop.id, found_in_graph != universal, EXPLICIT)
     if evaluate(target, context.net, context.walks.markings).any():
         return Answer(examination, prop.id, not universal, ("RANDOM_WALK",))
+    if is_propositionally_unsatisfiable(target):
+        return Answer(examination, prop.id, universal, ("SAT_SMT",))
     if state_equation_refutes(context.net, target):
         return Answer(examination, prop.id, universal, ("STATE_EQUATION",))
+    if directed_witness(context.net, target, max_seconds=context.directed_seconds) is not None:
+        return Answer(examination, prop.id, not universal, ("DIRECTED_WALK",))
     return Answer(examination, prop.id, None)
 
 

@@ -86,7 +86,7 @@ def test_philosophers_20_answers_what_structure_and_walks_can_prove():
                 "ReachabilityCardinality", "ReachabilityFireability")]
     assert all(a.value is not None for a in formulas if a.examination == "UpperBounds")
     undecided_formulas = [a for a in undecided if a.examination != "StateSpace"]
-    # Measured: 2 of 48 formulas stay undecided with these limits.
-    assert len(undecided_formulas) <= 4, [a.key for a in undecided_formulas]
+    # Measured: every one of the 48 formulas is decided (seeded walks, so deterministic).
+    assert not undecided_formulas, [a.key for a in undecided_formulas]
     assert {a.key for a in undecided if a.examination == "StateSpace"} == {
         "STATES", "TRANSITIONS", "MAX_TOKEN_IN_PLACE", "MAX_TOKEN_PER_MARKING"}

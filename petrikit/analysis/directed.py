@@ -1,0 +1,149 @@
+"""Two cheap ways past a state space too large to enumerate, for EF targets.
+
+* :func:`is_propositionally_unsatisfiable` asks sympy whether the formula's boolean skeleton
+  (each atom a free variable) has a model. If not, no marking satisfies the formula: a proof.
+* :func:`directed_witness` fires sequences that greedily reduce a distance to the target
+  (tokens missing for ``fireable``, the violation of a comparison, sums over ``and``, minima
+  over ``or``). What it finds is a real firing sequence: a proof of reachability; what it
+  misses proves nothing.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+
+import numpy as np
+import sympy
+
+from petrikit.mcc.formulas import (
+    And,
+    BoolConstant,
+    Comparison,
+    Fireable,
+    Not,
+    Or,
+    StateFormula,
+    evaluate,
+    evaluate_int,
+)
+from petrikit.net import PetriNet
+
+
+def _skeleton(formula: StateFormula, atoms: dict) -> sympy.Basic:
+    if isinstance(formula, BoolConstant):
+        return sympy.true if formula.value else sympy.false
+    if isinstance(formula, Not):
+        return sympy.Not(_skeleton(formula.operand, atoms))
+    if isinstance(formula, And):
+        return sympy.And(*(_skeleton(op, atoms) for op in formula.operands))
+    if isinstance(formula, Or):
+        return sympy.Or(*(_skeleton(op, atoms) for op in formula.operands))
+    if formula not in atoms:
+        atoms[formula] = sympy.Symbol(f"a{len(atoms)}")
+    return atoms[formula]
+
+
+def is_propositionally_unsatisfiable(formula: StateFormula) -> bool:
+    """Whether the formula is false whatever truth its atoms take (so in every marking).
+
+    Examples
+    --------
+    >>> x = Fireable(("t",))
+    >>> is_propositionally_unsatisfiable(And((x, Not(x))))
+    True
+    >>> is_propositionally_unsatisfiable(Or((x, Not(x))))
+    False
+    """
+    return sympy.logic.inference.satisfiable(_skeleton(formula, {})) is False
+
+
+def _distance(formula: StateFormula, net: PetriNet, markings: np.ndarray,
+              negate: bool = False) -> np.ndarray:
+    """How far each marking is from satisfying the formula (0 where it holds)."""
+    if isinstance(formula, Not):
+        return _distance(formula.operand, net, markings, not negate)
+    if isinstance(formula, (And, Or)):
+        parts = [_distance(op, net, markings, negate) for op in formula.operands]
+        if not parts:
+            empty_true = isinstance(formula, And) != negate
+            return np.zeros(len(markings)) if empty_true else np.full(len(markings), np.inf)
+        conjunctive = isinstance(formula, And) != negate
+        return np.sum(parts, axis=0) if conjunctive else np.min(parts, axis=0)
+    if isinstance(formula, Fireable) and not negate:
+        best = np.full(len(markings), np.inf)
+        for tid in formula.transitions:
+            t = net.transition_index(tid)
+            inputs = np.flatnonzero(net.pre[:, t])
+            missing = np.maximum(net.pre[inputs, t] - markings[:, inputs], 0).sum(axis=1)
+            best = np.minimum(best, missing)
+        return best
+    if isinstance(formula, Comparison):
+        left = evaluate_int(formula.left, net, markings).astype(float)
+        right = evaluate_int(formula.right, net, markings).astype(float)
+        op = formula.op if not negate else {"<=": ">", "<": ">=", ">=": "<", ">": "<=",
+                                            "=": "!=", "!=": "="}[formula.op]
+        gap = {"<=": left - right, "<": left - right + 1, ">=": right - left,
+               ">": right - left + 1, "=": np.abs(left - right),
+               "!=": (left == right).astype(float)}[op]
+        return np.maximum(gap, 0.0)
+    holds = evaluate(Not(formula) if negate else formula, net, markings)
+    return (~holds).astype(float)
+
+
+@dataclass(frozen=True)
+class Witness:
+    """A marking satisfying a target and the firing sequence from M0 that reaches it."""
+
+    marking: np.ndarray
+    trace: tuple[str, ...]
+
+
+def directed_witness(
+    net: PetriNet,
+    target: StateFormula,
+    n_walks: int = 40,
+    max_depth: int = 400,
+    greediness: float = 0.9,
+    seed: int = 0,
+    max_seconds: float = 30.0,
+) -> Witness | None:
+    """Search for a reachable marking satisfying ``target`` by distance-guided walks.
+
+    Each step takes, with probability ``greediness``, a successor of least distance to the
+    target (ties at random), else a random successor. Seeded: the same call gives the same
+    answer.
+
+    Examples
+    --------
+    >>> from petrikit.models import carry_feedback
+    >>> from petrikit.query import parse_predicate
+    >>> net = carry_feedback()
+    >>> w = directed_witness(net, parse_predicate("P4 >= 1 and P8 >= 1", net))
+    >>> net.format_marking(w.marking), net.format_marking(net.fire_sequence(w.trace))
+    ('{P4: 1, P8: 1, P0: 1}', '{P4: 1, P8: 1, P0: 1}')
+    """
+    rng = np.random.default_rng(seed)
+    started = time.perf_counter()
+    pre, change = net.pre, net.incidence
+    for _ in range(n_walks):
+        marking = net.initial_marking.copy()
+        trace: list[int] = []
+        for _ in range(max_depth + 1):
+            if _distance(target, net, marking[None, :])[0] == 0:
+                return Witness(marking, tuple(net.transition_ids[t] for t in trace))
+            enabled = np.flatnonzero(np.all(pre <= marking[:, None], axis=0))
+            if enabled.size == 0 or time.perf_counter() - started > max_seconds:
+                break
+            successors = marking[None, :] + change[:, enabled].T
+            if rng.random() < greediness:
+                distance = _distance(target, net, successors)
+                candidates = np.flatnonzero(distance == distance.min())
+                choice = int(rng.choice(candidates))
+            else:
+                choice = int(rng.integers(enabled.size))
+            trace.append(int(enabled[choice]))
+            marking = successors[choice]
+        if time.perf_counter() - started > max_seconds:
+            break
+    return None
