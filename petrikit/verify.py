@@ -34,6 +34,10 @@ from petrikit.analysis.structural import (
 )
 from petrikit.net import PetriNet
 
+# Share of the time budget for coverability when the structural LP does not prove
+# boundedness [s].
+COVERABILITY_SECONDS = 30.0
+
 
 @dataclass(frozen=True)
 class VerificationReport:
@@ -61,8 +65,13 @@ class VerificationReport:
         if self.graph is not None and self.graph.is_complete:
             maxima = state_space_bounds(self.graph).place_bounds
             return {p: int(maxima[i]) for i, p in enumerate(net.place_ids)}
-        if self.coverability is not None:
-            return dict(self.coverability.bounds)
+        cover = self.coverability
+        if cover is not None and (cover.status == "complete" or cover.is_bounded is False):
+            # A partial tree still proves its omega places unbounded; other entries are
+            # then lower bounds, so they are reported only from a complete tree.
+            if cover.status == "complete":
+                return dict(cover.bounds)
+            return dict.fromkeys(net.place_ids)
         return dict.fromkeys(net.place_ids)
 
     def to_dict(self) -> dict[str, Any]:
@@ -170,9 +179,13 @@ def verify_net(
     if structural.is_structurally_bounded:
         bounded: bool | None = True
     else:
-        cover = coverability(net, max_seconds=limits.max_seconds)
+        # Karp-Miller runs in Python: give it a share of the budget, and let the compiled
+        # explorer settle a bounded net that it could not finish.
+        cover = coverability(net, max_seconds=min(COVERABILITY_SECONDS, limits.max_seconds))
         bounded = cover.is_bounded
-    graph = explore(net, limits, progress) if bounded else None
+    graph = explore(net, limits, progress) if bounded is not False else None
+    if bounded is None and graph is not None and graph.is_complete:
+        bounded = True  # a finite reachability graph
     if graph is not None:
         report_deadlock, report_liveness = deadlocks(graph), liveness(graph)
     else:

@@ -178,3 +178,19 @@ def test_eventplan_demo_json(runner):
     data = json.loads(result.stdout)
     assert data["as_spec_requires"] is True
     assert data["nets"]["carry-feedback"]["live"] is True
+
+
+def test_verify_settles_boundedness_by_exploration_when_coverability_runs_out(monkeypatch):
+    import petrikit.verify as verify
+    from petrikit import NetBuilder
+
+    # Not structurally bounded (t would pump q), but t is dead, so the net is bounded.
+    net = (NetBuilder("dead-pump").place("a").place("q").place("p", tokens=1)
+           .transition("t", {"a": 1}, {"a": 1, "q": 1}).transition("u", {"p": 1}, {"p": 1})
+           .build())
+    monkeypatch.setattr(verify, "COVERABILITY_SECONDS", 1e-9)
+    assert verify.coverability(net, max_seconds=1e-9).is_bounded is None  # really undecided
+    report = verify.verify_net(net).to_dict()
+    assert report["structurally_bounded"] is False
+    assert report["bounded"] is True and report["states"] == 1
+    assert report["bounds"] == {"a": 0, "q": 0, "p": 1}
