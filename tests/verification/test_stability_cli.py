@@ -112,3 +112,13 @@ def test_docstring_examples(module):
     mod = importlib.import_module(f"verification.stability.{module}")
     failures, tried = doctest.testmod(mod, optionflags=doctest.ELLIPSIS)
     assert tried > 0 and failures == 0
+
+
+def test_every_verification_error_shares_one_root():
+    from verification.errors import VerificationError
+    from verification.robot.errors import RobotError
+    from verification.sim.errors import SimError
+    from verification.stability.errors import StabilityError
+
+    for error in (RobotError, SimError, StabilityError):
+        assert issubclass(error, VerificationError)

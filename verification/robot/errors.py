@@ -2,8 +2,10 @@
 
 from __future__ import annotations
 
+from verification.errors import VerificationError
 
-class RobotError(Exception):
+
+class RobotError(VerificationError):
     """Root of every error raised by :mod:`verification.robot`."""
 
 

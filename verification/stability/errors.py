@@ -2,8 +2,10 @@
 
 from __future__ import annotations
 
+from verification.errors import VerificationError
 
-class StabilityError(Exception):
+
+class StabilityError(VerificationError):
     """Root of every error :mod:`verification.stability` raises on purpose."""
 
 

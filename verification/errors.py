@@ -1,0 +1,11 @@
+"""The root of the verification package's exception tree.
+
+Each subpackage (``robot``, ``sim``, ``stability``) roots its own errors here, so a caller can
+catch every deliberate error of the package with one ``except VerificationError``.
+"""
+
+from __future__ import annotations
+
+
+class VerificationError(Exception):
+    """Root of every error the verification package raises on purpose."""
