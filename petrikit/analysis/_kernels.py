@@ -42,7 +42,7 @@ def _mix(h):
     return h
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def row_hash(row, randoms):
     """Linear hash of one marking row (before mixing)."""
     h = np.uint64(0)
@@ -51,7 +51,7 @@ def row_hash(row, randoms):
     return h
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _lookup_or_insert(table, mask, h, words, store_words, n_states):
     """Find ``words`` in the table; insert it as state ``n_states`` if absent.
 
@@ -143,19 +143,18 @@ def expand(
                     continue
                 n_enabled += 1
                 h = h0
-                overflow = False
-                for a in range(delta_ptr[t], delta_ptr[t + 1]):
-                    value = np.int64(scratch[delta_place[a]]) + delta_value[a]
-                    if value > token_max:
-                        overflow = True
-                        break
-                if overflow:
-                    if store_edges:
-                        n_edges = edges_at_start
-                    return OVERFLOW, n_states, head, n_edges
                 for a in range(delta_ptr[t], delta_ptr[t + 1]):
                     q = delta_place[a]
-                    scratch[q] = scratch[q] + delta_value[a]
+                    value = np.int64(scratch[q]) + delta_value[a]
+                    if value > token_max:
+                        # Undo what this transition changed so far, drop this state's
+                        # edges: the caller widens the store and expands it again.
+                        for b in range(delta_ptr[t], a):
+                            scratch[delta_place[b]] -= delta_value[b]
+                        if store_edges:
+                            n_edges = edges_at_start
+                        return OVERFLOW, n_states, head, n_edges
+                    scratch[q] = value
                     h += np.uint64(delta_value[a]) * randoms[q]
                 target, inserted, slot = _lookup_or_insert(
                     table, mask, h, scratch_words, store_words, n_states

@@ -154,3 +154,19 @@ def test_coverability_and_reachability_agree_on_bounded_nets(net):
 def test_limits_are_validated(kwargs, message):
     with pytest.raises(ValueError, match=message):
         ExplorationLimits(**kwargs)
+
+
+@pytest.mark.parametrize("start", [250, 254, 255, 65_530])
+def test_widening_mid_transition_keeps_the_state_space_exact(start):
+    # t moves a token from "a" into both "b" and "c" (a + b and a + c are invariant);
+    # "b" or "c" crosses the dtype limit after "a" was already updated in the same firing.
+    net = (NetBuilder("widen").place("a", tokens=6).place("b", tokens=start)
+           .place("c", tokens=start - 3)
+           .transition("t", {"a": 1}, {"b": 1, "c": 1})
+           .transition("u", {"b": 1, "c": 1}, {"a": 1}).build())
+    seen, edges, finished = brute_force_graph(net, cap=100_000)
+    graph = explore(net)
+    assert finished and graph.is_complete
+    assert graph.n_states == len(seen) and graph.n_edges == len(edges)
+    found = {tuple(int(x) for x in graph.markings[i]) for i in range(graph.n_states)}
+    assert found == set(seen)
