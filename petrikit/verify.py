@@ -280,6 +280,8 @@ def format_report(report: VerificationReport) -> str:
         lines.append(f"  P-invariant:  {terms} = {value}")
     lines.append(f"  conservative: {_word(inv['conservative'])}; "
                  f"consistent: {_word(inv['consistent'])}")
+    classes = [name.replace("_", " ") for name, holds in d["classification"].items() if holds]
+    lines.append(f"  net class:    {', '.join(classes) if classes else 'none of the listed'}")
     for q in d["queries"]:
         verdict = {True: "TRUE", False: "FALSE", None: "UNKNOWN"}[q["verdict"]]
         trace = f" via [{' '.join(q['trace'])}] -> {q['marking']}" if q["trace"] or q[

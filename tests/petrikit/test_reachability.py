@@ -170,3 +170,15 @@ def test_widening_mid_transition_keeps_the_state_space_exact(start):
     assert graph.n_states == len(seen) and graph.n_edges == len(edges)
     found = {tuple(int(x) for x in graph.markings[i]) for i in range(graph.n_states)}
     assert found == set(seen)
+
+
+def test_progress_is_reported_during_a_long_exploration():
+    from petrikit.analysis.reachability import Progress
+
+    seen: list[Progress] = []
+    graph = explore(carry_no_feedback(), ExplorationLimits(max_states=300_000),
+                    progress=seen.append, progress_every_s=0.0)
+    assert seen, "no progress report"
+    assert all(isinstance(p, Progress) for p in seen)
+    assert [p.states for p in seen] == sorted(p.states for p in seen)
+    assert seen[-1].states <= graph.n_states and seen[-1].bytes_used > 0
