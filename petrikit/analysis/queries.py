@@ -15,6 +15,7 @@ import numpy as np
 from petrikit.analysis.directed import directed_witness, is_propositionally_unsatisfiable
 from petrikit.analysis.liveness import Verdict
 from petrikit.analysis.reachability import ReachabilityGraph
+from petrikit.analysis.simulation import WalkSample
 from petrikit.analysis.state_equation import state_equation_feasible
 from petrikit.mcc.formulas import (
     AllGlobally,
@@ -72,6 +73,80 @@ def state_equation_refutes(net: PetriNet, predicate: StateFormula) -> bool:
     return True
 
 
+@dataclass(frozen=True)
+class ReachabilityVerdict:
+    """Whether some reachable marking satisfies a target predicate, and how it was decided.
+
+    Attributes
+    ----------
+    reachable : bool or None
+        None when nothing below settles it.
+    technique : str
+        ``"explicit"``, ``"random_walk"``, ``"boolean_skeleton"``, ``"state_equation"``,
+        ``"directed_walk"`` or ``"none"``.
+    trace : tuple of str
+        A firing sequence to a satisfying marking (when reachable and asked for).
+    marking : np.ndarray or None, shape (n_places,), tokens
+    """
+
+    reachable: bool | None
+    technique: str
+    trace: tuple[str, ...] = ()
+    marking: np.ndarray | None = None
+
+
+def decide_reachable(
+    net: PetriNet,
+    target: StateFormula,
+    graph: ReachabilityGraph | None,
+    walks: WalkSample | None = None,
+    refute_first: bool = False,
+    with_trace: bool = True,
+    cache: dict | None = None,
+    directed_seconds: float = 30.0,
+) -> ReachabilityVerdict:
+    """EF ``target``, decided by every means petrikit has, cheapest sound step first.
+
+    The graph decides when a marking in it satisfies the target, or when it is complete;
+    random walks give witnesses; the boolean skeleton and the state equation refute; a
+    distance-guided walk searches for a witness last. ``refute_first`` runs the two
+    refutations before looking at the graph (``verify`` reports them as such); ``cache`` is
+    the evaluation cache for ``graph.markings`` (see :func:`petrikit.mcc.formulas.evaluate`).
+    """
+    def refuted() -> ReachabilityVerdict | None:
+        if is_propositionally_unsatisfiable(target):
+            return ReachabilityVerdict(False, "boolean_skeleton")
+        if state_equation_refutes(net, target):
+            return ReachabilityVerdict(False, "state_equation")
+        return None
+
+    if refute_first and (verdict := refuted()) is not None:
+        return verdict
+    if graph is not None:
+        hits = np.flatnonzero(evaluate(target, net, graph.markings, cache))
+        if hits.size:
+            # BFS numbering: the lowest index is nearest M0.
+            state = int(hits[0])
+            if not with_trace:
+                return ReachabilityVerdict(True, "explicit")
+            return ReachabilityVerdict(True, "explicit", graph.trace(state),
+                                       graph.marking(state))
+        if graph.is_complete:
+            return ReachabilityVerdict(False, "explicit")
+    if walks is not None:
+        rows = np.flatnonzero(evaluate(target, net, walks.markings))
+        if rows.size:
+            row = int(rows[0])
+            return ReachabilityVerdict(True, "random_walk", walks.trace(row),
+                                       walks.markings[row].copy())
+    if not refute_first and (verdict := refuted()) is not None:
+        return verdict
+    witness = directed_witness(net, target, max_seconds=directed_seconds)
+    if witness is not None:
+        return ReachabilityVerdict(True, "directed_walk", witness.trace, witness.marking)
+    return ReachabilityVerdict(None, "none")
+
+
 def check_query(net: PetriNet, query: str, graph: ReachabilityGraph | None) -> QueryResult:
     """Decide ``EF pred`` or ``AG pred`` (see :func:`petrikit.query.parse_query`).
 
@@ -98,21 +173,7 @@ def check_query(net: PetriNet, query: str, graph: ReachabilityGraph | None) -> Q
     universal = isinstance(parsed, AllGlobally)
     shown = ("AG " if universal else "EF ") + format_predicate(parsed.formula)
     target = Not(parsed.formula) if universal else parsed.formula
-    if is_propositionally_unsatisfiable(target):
-        return QueryResult(shown, Verdict.of(universal), "boolean_skeleton", (), None)
-    if state_equation_refutes(net, target):
-        return QueryResult(shown, Verdict.of(universal), "state_equation", (), None)
-    if graph is not None:
-        hits = np.flatnonzero(evaluate(target, net, graph.markings))
-        if hits.size:
-            # BFS numbering: the lowest index is nearest M0.
-            state = int(hits[0])
-            return QueryResult(shown, Verdict.of(not universal), "explicit",
-                               graph.trace(state), graph.marking(state))
-        if graph.is_complete:
-            return QueryResult(shown, Verdict.of(universal), "explicit", (), None)
-    witness = directed_witness(net, target)
-    if witness is not None:
-        return QueryResult(shown, Verdict.of(not universal), "directed_walk", witness.trace,
-                           witness.marking)
-    return QueryResult(shown, Verdict.UNKNOWN, "none", (), None)
+    decided = decide_reachable(net, target, graph, refute_first=True)
+    verdict = Verdict.UNKNOWN if decided.reachable is None else Verdict.of(
+        decided.reachable != universal)
+    return QueryResult(shown, verdict, decided.technique, decided.trace, decided.marking)

@@ -6,15 +6,13 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from petrikit.analysis.directed import directed_witness, is_propositionally_unsatisfiable
-from petrikit.analysis.queries import state_equation_refutes
+from petrikit.analysis.queries import decide_reachable
 from petrikit.errors import QueryError
 from petrikit.mcc.formulas import (
     AllGlobally,
     Not,
     Property,
     check_names,
-    evaluate,
     evaluate_int,
     read_properties,
 )
@@ -55,25 +53,28 @@ def _upper_bound(context: ModelContext, examination: str, prop: Property) -> Ans
     return Answer(examination, prop.id, None)
 
 
+# How each route of decide_reachable is named in the contest's TECHNIQUES field.
+_TECHNIQUES = {"explicit": ("EXPLICIT",), "random_walk": ("RANDOM_WALK",),
+               "boolean_skeleton": ("SAT_SMT",), "state_equation": ("STATE_EQUATION",),
+               "directed_walk": ("DIRECTED_WALK",)}
+
+
 def _reachability(context: ModelContext, examination: str, prop: Property) -> Answer:
-    from petrikit.mcc.examinations import EXPLICIT, Answer
+    from petrikit.mcc.examinations import Answer
 
     universal = isinstance(prop.formula, AllGlobally)
     # AG phi is decided as not EF (not phi).
     target = Not(prop.state_formula) if universal else prop.state_formula
-    found_in_graph = bool(evaluate(target, context.net, context.graph.markings,
-                                   context.formula_cache).any())
-    if found_in_graph or context.complete:
-        return Answer(examination, prop.id, found_in_graph != universal, EXPLICIT)
-    if evaluate(target, context.net, context.walks.markings).any():
-        return Answer(examination, prop.id, not universal, ("RANDOM_WALK",))
-    if is_propositionally_unsatisfiable(target):
-        return Answer(examination, prop.id, universal, ("SAT_SMT",))
-    if state_equation_refutes(context.net, target):
-        return Answer(examination, prop.id, universal, ("STATE_EQUATION",))
-    if directed_witness(context.net, target, max_seconds=context.directed_seconds) is not None:
-        return Answer(examination, prop.id, not universal, ("DIRECTED_WALK",))
-    return Answer(examination, prop.id, None)
+    decided = decide_reachable(
+        context.net, target, context.graph,
+        walks=None if context.complete else context.walks,
+        with_trace=False, cache=context.formula_cache,
+        directed_seconds=context.directed_seconds,
+    )
+    if decided.reachable is None:
+        return Answer(examination, prop.id, None)
+    return Answer(examination, prop.id, decided.reachable != universal,
+                  _TECHNIQUES[decided.technique])
 
 
 def _state_equation_max(context: ModelContext, places: tuple[str, ...]) -> int | None:
