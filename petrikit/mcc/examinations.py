@@ -10,7 +10,7 @@ as ``CANNOT_COMPUTE``.
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from functools import cached_property
 from pathlib import Path
 
@@ -119,6 +119,11 @@ class ModelContext:
         """Random and deadlock-directed walks, for witnesses beyond the explored part."""
         return random_walks(self.net, self.walk_count, self.walk_depth)
 
+    @cached_property
+    def walks_reach_deadlock(self) -> bool:
+        """Whether some random walk ended in a dead marking (shared by two examinations)."""
+        return bool(len(self.walks.dead_rows()))
+
     @property
     def complete(self) -> bool:
         """Whether the explicit state space is complete."""
@@ -183,7 +188,7 @@ def _deadlock(context: ModelContext) -> list[Answer]:
         return [Answer(name, name, True, EXPLICIT)]
     if context.complete:
         return [Answer(name, name, False, EXPLICIT)]
-    if len(context.walks.dead_rows()):
+    if context.walks_reach_deadlock:
         return [Answer(name, name, True, ("RANDOM_WALK",))]
     return [Answer(name, name, None)]
 
@@ -218,7 +223,7 @@ def _liveness(context: ModelContext) -> list[Answer]:
     if verdict is not Verdict.UNKNOWN:
         return [Answer(name, name, verdict is Verdict.TRUE, EXPLICIT)]
     # A reachable deadlock makes every transition non-live.
-    if len(context.walks.dead_rows()):
+    if context.walks_reach_deadlock:
         return [Answer(name, name, False, ("RANDOM_WALK",))]
     return [Answer(name, name, None)]
 
@@ -263,8 +268,7 @@ def answer_examinations(
     needs_edges = "Liveness" in examinations
     limits = limits or ExplorationLimits(store_edges=needs_edges)
     if limits.store_edges != needs_edges:
-        limits = ExplorationLimits(limits.max_states, limits.max_bytes, limits.max_seconds,
-                                   needs_edges)
+        limits = replace(limits, store_edges=needs_edges)
     context = ModelContext(net, model_dir, limits, progress)
     answers: list[Answer] = []
     for examination in examinations:
