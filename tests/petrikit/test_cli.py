@@ -8,9 +8,9 @@ from pathlib import Path
 import pytest
 from click.testing import CliRunner
 
+from eventplan.cli import main as eventplan_main
 from petrikit.cli import main as petrikit_main
 from petrikit.models import CARRY_MODELS
-from verification.cli import main as eventplan_main
 
 MCC = Path(__file__).resolve().parents[2].parent / "shared" / "mcc"
 

@@ -12,11 +12,7 @@ from petrikit.analysis.reachability import ExplorationLimits, explore
 from petrikit.mcc.formulas import And, Fireable, Not, Or, evaluate
 from petrikit.models import carry_feedback, carry_no_feedback
 from petrikit.query import parse_predicate
-
-try:
-    from tests.petrikit.strategies import matrix_nets
-except ModuleNotFoundError:  # pytest's rootdir-less import mode
-    from strategies import matrix_nets
+from tests.petrikit.strategies import matrix_nets
 
 
 def test_contradictions_are_refuted_and_tautologies_are_not():

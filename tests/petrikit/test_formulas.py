@@ -40,11 +40,7 @@ from petrikit.mcc.formulas import (
 )
 from petrikit.net import NetBuilder, PetriNet
 from petrikit.pnml import read_pnml
-
-try:  # `python -m pytest` from the repository root (the Makefile's way)
-    from tests.petrikit.strategies import marking_matrices, nets
-except ModuleNotFoundError:  # a bare `pytest`, which puts only this folder on sys.path
-    from strategies import marking_matrices, nets
+from tests.petrikit.strategies import marking_matrices, nets
 
 MCC = Path(__file__).resolve().parents[2].parent / "shared" / "mcc"
 if not MCC.is_dir():  # never skip: the oracle suite is the point

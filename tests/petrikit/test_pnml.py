@@ -21,11 +21,7 @@ from petrikit.pnml import (
     write_pnml,
     write_pnml_file,
 )
-
-try:  # `python -m pytest` from the repository root (the Makefile's way)
-    from tests.petrikit.strategies import nets
-except ModuleNotFoundError:  # a bare `pytest`, which puts only this folder on sys.path
-    from strategies import nets
+from tests.petrikit.strategies import nets
 
 SHARED = Path(__file__).resolve().parents[2].parent / "shared"
 MCC = SHARED / "mcc"

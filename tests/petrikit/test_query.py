@@ -31,11 +31,7 @@ from petrikit.models import carry_feedback
 from petrikit.net import NetBuilder
 from petrikit.pnml import read_pnml
 from petrikit.query import format_predicate, format_query, parse_predicate, parse_query
-
-try:  # `python -m pytest` from the repository root (the Makefile's way)
-    from tests.petrikit.strategies import marking_matrices, nets
-except ModuleNotFoundError:  # a bare `pytest`, which puts only this folder on sys.path
-    from strategies import marking_matrices, nets
+from tests.petrikit.strategies import marking_matrices, nets
 
 MCC = Path(__file__).resolve().parents[2].parent / "shared" / "mcc"
 if not MCC.is_dir():

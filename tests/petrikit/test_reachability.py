@@ -12,11 +12,7 @@ from petrikit.analysis.deadlock import deadlocks
 from petrikit.analysis.liveness import Verdict, liveness
 from petrikit.analysis.reachability import ExplorationLimits, ExplorationStatus, explore
 from petrikit.models import carry_feedback, carry_no_feedback, carry_printed
-
-try:
-    from tests.petrikit.strategies import brute_force_graph, matrix_nets
-except ModuleNotFoundError:  # pytest's rootdir-less import mode
-    from strategies import brute_force_graph, matrix_nets
+from tests.petrikit.strategies import brute_force_graph, matrix_nets
 
 
 @settings(max_examples=150)

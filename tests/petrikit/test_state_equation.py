@@ -21,11 +21,7 @@ from petrikit.analysis.state_equation import (
 from petrikit.errors import NetDefinitionError
 from petrikit.models import carry_feedback, carry_no_feedback, carry_printed
 from petrikit.net import NetBuilder, PetriNet
-
-try:
-    from tests.petrikit.strategies import brute_force_reachable, matrix_nets
-except ModuleNotFoundError:  # pytest's rootdir-less import mode
-    from strategies import brute_force_reachable, matrix_nets
+from tests.petrikit.strategies import brute_force_reachable, matrix_nets
 
 SHARED = Path(__file__).resolve().parents[2].parent / "shared"
 

@@ -8,8 +8,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 import yaml
-from ruckig_oracle import ruckig_trajectory
 
+from tests.trajgen.ruckig_oracle import ruckig_trajectory
 from trajgen.jerk import jerk_evaluate, jerk_s_at_time, jerk_time_at, plan_jerk_limited
 from trajgen.profile import evaluate, plan_profile, s_at_time, time_at
 from trajgen.regularisation import StartSpeed, Truncation, VelocityBias

@@ -8,10 +8,10 @@ import numpy as np
 import pytest
 from hypothesis import given
 from hypothesis import strategies as st
-from profile_strategies import log_uniform
-from ruckig_oracle import ruckig_trajectory
 from scipy.integrate import quad
 
+from tests.trajgen.profile_strategies import log_uniform
+from tests.trajgen.ruckig_oracle import ruckig_trajectory
 from trajgen import derivation
 from trajgen.errors import LimitError
 from trajgen.jerk import (

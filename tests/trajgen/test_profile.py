@@ -10,9 +10,9 @@ import numpy as np
 import pytest
 from hypothesis import given
 from hypothesis import strategies as st
-from profile_strategies import limits, regularisations
 from scipy.integrate import quad, solve_ivp
 
+from tests.trajgen.profile_strategies import limits, regularisations
 from trajgen.errors import LimitError
 from trajgen.profile import (
     Case,

@@ -7,10 +7,10 @@ import json
 import pytest
 from click.testing import CliRunner
 
-from trajgen.cli import profile_command
+from eventplan.cli import main
+from eventplan.commands.profile import profile_command
 from trajgen.profile import as_record, plan_profile
 from trajgen.regularisation import StartSpeed
-from verification.cli import main
 
 BASE = ["--length", "10", "--v-max", "2", "--a-max", "1"]
 

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 from click.testing import CliRunner
 
-from verification.cli import main
+from eventplan.cli import main
 from verification.sim.logger import load_log
 from verification.sim.scenarios import HoldResult
 

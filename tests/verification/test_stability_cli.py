@@ -9,7 +9,7 @@ import json
 import pytest
 from click.testing import CliRunner
 
-from verification.cli import main
+from eventplan.cli import main
 from verification.stability.report import DEFAULTS, analyse
 
 GAINS = ["--kp", str(DEFAULTS["k_p"]), "--kv", str(DEFAULTS["k_v"])]

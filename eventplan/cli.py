@@ -1,4 +1,4 @@
-"""``eventplan``: the umbrella command line. Each subcommand lives beside the library it wraps.
+"""``eventplan``: the umbrella command line. Each subcommand is a module of ``eventplan.commands``.
 
 Subcommands are imported lazily so that ``eventplan --help`` stays fast and a heavy
 dependency (PyBullet, CasADi) is loaded only by the command that needs it.
@@ -12,11 +12,11 @@ import click
 
 # name -> "module:attribute" of a click command.
 SUBCOMMANDS: dict[str, str] = {
-    "demo": "verification.demo:demo_command",
+    "demo": "eventplan.commands.demo:demo_command",
     "nets": "petrikit.cli:verify_carry_command",
-    "profile": "trajgen.cli:profile_command",
-    "sim": "verification.sim.cli:sim_command",
-    "stability": "verification.stability.cli:stability_command",
+    "profile": "eventplan.commands.profile:profile_command",
+    "sim": "eventplan.commands.sim:sim_command",
+    "stability": "eventplan.commands.stability:stability_command",
 }
 
 

@@ -1,0 +1,55 @@
+"""The one error style of every ``eventplan`` subcommand.
+
+A user's mistake (bad input, a limit broken, a file that cannot be written) ends in one line
+``error: <what, where, which rule>`` on stderr and exit code 1; bad usage is click's exit 2;
+a genuine bug stays a traceback, so it is never mistaken for an input error.
+"""
+
+from __future__ import annotations
+
+import functools
+import sys
+from collections.abc import Callable
+from typing import Any
+
+import click
+
+from trajgen.errors import TrajgenError
+from verification.errors import VerificationError
+
+__all__ = ["EXIT_INPUT_ERROR", "InputError", "fail", "fail_cleanly"]
+
+EXIT_INPUT_ERROR = 1
+
+
+class InputError(Exception):
+    """An error in what the user gave the application (a file, an option's value)."""
+
+
+# The packages' roots: everything they raise on purpose is an answer for the user.
+USER_ERRORS: tuple[type[BaseException], ...] = (InputError, TrajgenError, VerificationError)
+
+
+def fail(message: str) -> None:
+    """Print ``error: message`` on stderr and exit with code 1."""
+    click.echo(f"error: {message}", err=True)
+    sys.exit(EXIT_INPUT_ERROR)
+
+
+def fail_cleanly(command: Callable[..., Any]) -> Callable[..., Any]:
+    """Turn the errors a user can cause into one line on stderr and exit code 1."""
+
+    @functools.wraps(command)
+    def wrapper(*args: Any, **kwargs: Any) -> Any:
+        try:
+            return command(*args, **kwargs)
+        except USER_ERRORS as err:
+            fail(str(err))
+        except OSError as err:
+            where = f"{err.filename}: " if err.filename else ""
+            fail(f"{where}{err.strerror or err}")
+        except MemoryError:
+            fail("out of memory")
+        return None
+
+    return wrapper

@@ -1,0 +1,1 @@
+"""The ``eventplan`` subcommands, one module each, thin over the libraries they wrap."""

@@ -1,0 +1,1 @@
+"""Tests (a package, so that helpers import by their full name)."""
