@@ -18,6 +18,9 @@ from pathlib import Path
 import pytest
 
 REPO_ROOT = Path(__file__).resolve().parent.parent
+# Violations that predate the rule, one per line; the list may only shrink: a new violation
+# fails, and so does a listed one that has been fixed (delete its line).
+BACKLOG = Path(__file__).with_name("conventions_backlog.txt")
 PACKAGES = ("petrikit", "trajgen", "codegen", "verification", "eventplan")
 
 # The last word of a name that holds a physical quantity; such a name must end in its SI unit
@@ -129,7 +132,35 @@ def test_public_functions_have_numpydoc_docstrings():
             problems += [f"{rel}: {p}" for p in _docstring_problems(node, name)]
         elif not ast.get_docstring(node):
             problems.append(f"{rel}: {name}: no docstring")
-    assert not problems, "\n".join(problems)
+    _check_against_backlog(problems)
+
+
+def _backlog() -> set[str]:
+    lines = BACKLOG.read_text().splitlines() if BACKLOG.exists() else []
+    return {line for line in lines if line and not line.startswith("#")}
+
+
+def _check_against_backlog(problems: list[str]) -> None:
+    backlog = _backlog()
+    new = [p for p in problems if p not in backlog]
+    assert not new, "new convention violations:\n" + "\n".join(new)
+
+
+def test_backlog_lists_only_open_violations():
+    problems = set()
+    for rel, node, name in _public_definitions():
+        if isinstance(node, ast.FunctionDef):
+            problems.update(f"{rel}: {p}" for p in _docstring_problems(node, name))
+            problems.update(f"{rel}: {name}({p})" for p in _parameters(node) if _unit_problem(p))
+        else:
+            if not ast.get_docstring(node):
+                problems.add(f"{rel}: {name}: no docstring")
+            problems.update(f"{rel}: {name}.{item.target.id}" for item in node.body
+                            if isinstance(item, ast.AnnAssign)
+                            and isinstance(item.target, ast.Name)
+                            and _unit_problem(item.target.id))
+    fixed = sorted(_backlog() - problems)
+    assert not fixed, "fixed, delete from the backlog:\n" + "\n".join(fixed)
 
 
 def test_public_names_carry_their_units():
@@ -142,7 +173,7 @@ def test_public_names_carry_their_units():
                 if isinstance(item, ast.AnnAssign) and isinstance(item.target, ast.Name) \
                         and _unit_problem(item.target.id):
                     problems.append(f"{rel}: {name}.{item.target.id}")
-    assert not problems, "\n".join(problems)
+    _check_against_backlog(problems)
 
 
 @pytest.mark.parametrize("word", ["length", "period"])
