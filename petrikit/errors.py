@@ -54,3 +54,17 @@ class QueryError(PetriKitError, ValueError):
 
 class FiringError(PetriKitError, ValueError):
     """A transition was fired in a marking that does not enable it."""
+
+
+class FormulaTooLargeError(PetriKitError, ValueError):
+    """A formula's linear DNF would exceed its cap on the number of disjuncts.
+
+    Parameters
+    ----------
+    max_disjuncts : int
+        The cap that was exceeded.
+    """
+
+    def __init__(self, max_disjuncts: int) -> None:
+        self.max_disjuncts = max_disjuncts
+        super().__init__(f"the linear DNF of the formula exceeds {max_disjuncts} disjuncts")

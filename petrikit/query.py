@@ -27,7 +27,7 @@ import re
 from dataclasses import dataclass
 
 from petrikit.errors import QueryError
-from petrikit.mcc.formulas import (
+from petrikit.formula import (
     AllGlobally,
     And,
     BoolConstant,

@@ -18,7 +18,7 @@ from petrikit.analysis.bounds import state_space_bounds
 from petrikit.analysis.coverability import CoverabilityResult, coverability
 from petrikit.analysis.deadlock import DeadlockResult, deadlocks
 from petrikit.analysis.invariants import InvariantResult, invariant_analysis
-from petrikit.analysis.liveness import LivenessResult, Verdict, liveness
+from petrikit.analysis.liveness import LivenessResult, liveness
 from petrikit.analysis.queries import QueryResult, check_query
 from petrikit.analysis.reachability import (
     ExplorationLimits,
@@ -33,6 +33,7 @@ from petrikit.analysis.structural import (
     structural_boundedness,
 )
 from petrikit.net import PetriNet
+from petrikit.verdict import Verdict
 
 # Share of the time budget for coverability when the structural LP does not prove
 # boundedness [s].

@@ -6,8 +6,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from petrikit.analysis.liveness import Verdict
 from petrikit.analysis.reachability import ReachabilityGraph
+from petrikit.verdict import Verdict
 
 
 @dataclass(frozen=True)

@@ -16,7 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 import sympy
 
-from petrikit.mcc.formulas import (
+from petrikit.formula import (
     And,
     BoolConstant,
     Comparison,

@@ -9,26 +9,13 @@ bottom component when there is exactly one.
 
 from __future__ import annotations
 
-import enum
 from dataclasses import dataclass
 
 import numpy as np
 
 from petrikit.analysis import _kernels as k
 from petrikit.analysis.reachability import ReachabilityGraph
-
-
-class Verdict(enum.Enum):
-    """The answer of a decision procedure; UNKNOWN when its input was partial."""
-
-    TRUE = "true"
-    FALSE = "false"
-    UNKNOWN = "unknown"
-
-    @classmethod
-    def of(cls, value: bool) -> Verdict:
-        """TRUE or FALSE from a bool."""
-        return cls.TRUE if value else cls.FALSE
+from petrikit.verdict import Verdict
 
 
 @dataclass(frozen=True)

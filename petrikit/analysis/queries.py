@@ -13,19 +13,15 @@ from dataclasses import dataclass
 import numpy as np
 
 from petrikit.analysis.directed import directed_witness, is_propositionally_unsatisfiable
-from petrikit.analysis.liveness import Verdict
 from petrikit.analysis.reachability import ReachabilityGraph
 from petrikit.analysis.simulation import WalkSample
 from petrikit.analysis.state_equation import state_equation_feasible
-from petrikit.mcc.formulas import (
-    AllGlobally,
-    Not,
-    StateFormula,
-    evaluate,
-    to_linear_dnf,
-)
+from petrikit.errors import FormulaTooLargeError
+from petrikit.formula import AllGlobally, Not, StateFormula, evaluate
+from petrikit.linear_dnf import to_linear_dnf
 from petrikit.net import PetriNet
 from petrikit.query import format_predicate, parse_query
+from petrikit.verdict import Verdict
 
 
 @dataclass(frozen=True)
@@ -62,9 +58,10 @@ _SOLVER_COMPARISON = {"=": "=="}
 
 def state_equation_refutes(net: PetriNet, predicate: StateFormula) -> bool:
     """Whether no solution of the state equation satisfies ``predicate`` (a proof)."""
-    dnf = to_linear_dnf(predicate, net)
-    if dnf is None:
-        return False
+    try:
+        dnf = to_linear_dnf(predicate, net)
+    except FormulaTooLargeError:
+        return False  # too large to refute this way, which proves nothing
     for conjunction in dnf:
         constraints = [(c.vector, _SOLVER_COMPARISON.get(c.comparison, c.comparison),
                         c.constant) for c in conjunction]

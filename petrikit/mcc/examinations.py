@@ -10,23 +10,22 @@ as ``CANNOT_COMPUTE``.
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass, field, replace
-from functools import cached_property
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
 
-from petrikit.analysis.bounds import StateSpaceBounds, state_space_bounds
-from petrikit.analysis.liveness import LivenessResult, Verdict, liveness
-from petrikit.analysis.reachability import (
-    ExplorationLimits,
-    Progress,
-    ReachabilityGraph,
-    explore,
+from petrikit.analysis.reachability import ExplorationLimits, Progress
+from petrikit.mcc.context import (
+    EXPLICIT,
+    PARTIAL,
+    Answer,
+    ExaminationError,
+    ModelContext,
 )
-from petrikit.analysis.simulation import WalkSample, random_walks
-from petrikit.errors import PetriKitError
+from petrikit.mcc.formula_answers import answer_formulas
 from petrikit.net import PetriNet
+from petrikit.verdict import Verdict
 
 EXAMINATIONS: tuple[str, ...] = (
     "StateSpace",
@@ -42,115 +41,6 @@ EXAMINATIONS: tuple[str, ...] = (
 FORMULA_EXAMINATIONS = ("UpperBounds", "ReachabilityCardinality", "ReachabilityFireability")
 
 
-class ExaminationError(PetriKitError, ValueError):
-    """An unknown examination or a missing examination file."""
-
-
-@dataclass(frozen=True)
-class Answer:
-    """One answer line of an examination.
-
-    Attributes
-    ----------
-    examination : str
-    key : str
-        The formula id, the examination name for global properties, or the StateSpace
-        figure (``STATES``, ``TRANSITIONS``, ``MAX_TOKEN_IN_PLACE``,
-        ``MAX_TOKEN_PER_MARKING``).
-    value : bool, int or None
-        None when the limits did not allow a decision.
-    techniques : tuple of str
-        How the answer was obtained.
-    """
-
-    examination: str
-    key: str
-    value: bool | int | None
-    techniques: tuple[str, ...] = ()
-
-    def line(self) -> str:
-        """The answer in the contest's output format."""
-        techniques = " ".join(self.techniques)
-        if self.examination == "StateSpace":
-            if self.value is None:
-                return f"STATE_SPACE {self.key} CANNOT_COMPUTE"
-            return f"STATE_SPACE {self.key} {self.value} TECHNIQUES {techniques}"
-        if self.value is None:
-            return f"FORMULA {self.key} CANNOT_COMPUTE"
-        if isinstance(self.value, bool):
-            word = "TRUE" if self.value else "FALSE"
-        else:
-            word = str(int(self.value))
-        return f"FORMULA {self.key} {word} TECHNIQUES {techniques}"
-
-
-@dataclass
-class ModelContext:
-    """One net and the analyses shared by all its examinations, computed at most once."""
-
-    net: PetriNet
-    model_dir: Path | None = None
-    limits: ExplorationLimits = field(default_factory=ExplorationLimits)
-    progress: Callable[[Progress], None] | None = None
-    walk_count: int = 400
-    walk_depth: int = 2000
-    # Budget of the distance-guided search, per undecided formula [s].
-    directed_seconds: float = 20.0
-    # Shared by every formula evaluated on ``graph.markings`` (see formulas.evaluate).
-    formula_cache: dict = field(default_factory=dict)
-
-    @cached_property
-    def graph(self) -> ReachabilityGraph:
-        """The reachability graph, complete or stopped by the limits."""
-        return explore(self.net, self.limits, self.progress)
-
-    @cached_property
-    def bounds(self) -> StateSpaceBounds:
-        """Token maxima over the explored markings."""
-        return state_space_bounds(self.graph)
-
-    @cached_property
-    def liveness(self) -> LivenessResult:
-        """Liveness verdicts of the explored graph."""
-        return liveness(self.graph)
-
-    @cached_property
-    def walks(self) -> WalkSample:
-        """Random and deadlock-directed walks, for witnesses beyond the explored part."""
-        return random_walks(self.net, self.walk_count, self.walk_depth)
-
-    @cached_property
-    def walks_reach_deadlock(self) -> bool:
-        """Whether some random walk ended in a dead marking (shared by two examinations)."""
-        return bool(len(self.walks.dead_rows()))
-
-    @property
-    def complete(self) -> bool:
-        """Whether the explicit state space is complete."""
-        return self.graph.is_complete
-
-    def samples(self) -> list[np.ndarray]:
-        """Marking sets known to be reachable: the explored part, then the walks."""
-        found = [self.graph.markings]
-        if not self.complete:
-            found.append(self.walks.markings)
-        return found
-
-    @cached_property
-    def structural_place_bounds(self) -> list[int | None] | None:
-        """Per-place upper bounds from the state-equation LP (None where unbounded)."""
-        from petrikit.analysis.structural import lp_place_bounds
-
-        result = lp_place_bounds(self.net, max_seconds=60.0)
-        if result.status != "complete":
-            return None
-        return [result.bounds[p] for p in self.net.place_ids]
-
-
-EXPLICIT = ("EXPLICIT",)
-PARTIAL = ("EXPLICIT_PARTIAL", "RANDOM_WALK")
-
-
 def answer_examination(context: ModelContext, examination: str) -> list[Answer]:
     """All answer lines of one examination for the context's net.
 
@@ -164,8 +54,6 @@ def answer_examination(context: ModelContext, examination: str) -> list[Answer]:
             f"unknown examination '{examination}'; known: {', '.join(EXAMINATIONS)}"
         )
     if examination in FORMULA_EXAMINATIONS:
-        from petrikit.mcc.formula_answers import answer_formulas
-
         return answer_formulas(context, examination)
     return _GLOBAL[examination](context)
 
@@ -201,8 +89,9 @@ def _one_safe(context: ModelContext) -> list[Answer]:
         return [Answer(name, name, True, EXPLICIT)]
     if context.walks.markings.max(initial=0) > 1:
         return [Answer(name, name, False, ("RANDOM_WALK",))]
-    structural = context.structural_place_bounds
-    if structural is not None and all(b is not None and b <= 1 for b in structural):
+    lp = context.lp_bounds
+    if lp.status == "complete" and all(
+            b is not None and b <= 1 for b in lp.bounds.values()):
         return [Answer(name, name, True, ("STATE_EQUATION",))]
     return [Answer(name, name, None)]
 

@@ -2,29 +2,18 @@
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
-
 import numpy as np
 
 from petrikit.analysis.queries import decide_reachable
+from petrikit.analysis.state_equation import max_linear
 from petrikit.errors import QueryError
-from petrikit.mcc.formulas import (
-    AllGlobally,
-    Not,
-    Property,
-    check_names,
-    evaluate_int,
-    read_properties,
-)
-
-if TYPE_CHECKING:
-    from petrikit.mcc.examinations import Answer, ModelContext
+from petrikit.formula import AllGlobally, Not, check_names, evaluate_int
+from petrikit.mcc.context import EXPLICIT, Answer, ExaminationError, ModelContext
+from petrikit.mcc.formulas import Property, read_properties
 
 
 def answer_formulas(context: ModelContext, examination: str) -> list[Answer]:
     """Answer every property of ``<model_dir>/<examination>.xml``."""
-    from petrikit.mcc.examinations import ExaminationError
-
     if context.model_dir is None:
         raise ExaminationError(f"{examination} needs the model folder with {examination}.xml")
     path = context.model_dir / f"{examination}.xml"
@@ -41,8 +30,6 @@ def answer_formulas(context: ModelContext, examination: str) -> list[Answer]:
 
 
 def _upper_bound(context: ModelContext, examination: str, prop: Property) -> Answer:
-    from petrikit.mcc.examinations import EXPLICIT, Answer
-
     expr_max = max(int(evaluate_int(prop.formula, context.net, s).max(initial=0))
                    for s in context.samples())
     if context.complete:
@@ -60,8 +47,6 @@ _TECHNIQUES = {"explicit": ("EXPLICIT",), "random_walk": ("RANDOM_WALK",),
 
 
 def _reachability(context: ModelContext, examination: str, prop: Property) -> Answer:
-    from petrikit.mcc.examinations import Answer
-
     universal = isinstance(prop.formula, AllGlobally)
     # AG phi is decided as not EF (not phi).
     target = Not(prop.state_formula) if universal else prop.state_formula
@@ -78,8 +63,6 @@ def _reachability(context: ModelContext, examination: str, prop: Property) -> An
 
 
 def _state_equation_max(context: ModelContext, places: tuple[str, ...]) -> int | None:
-    from petrikit.analysis.state_equation import max_linear
-
     coefficients = np.zeros(context.net.n_places, dtype=np.int64)
     for place in places:
         coefficients[context.net.place_index(place)] += 1

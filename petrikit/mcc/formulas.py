@@ -1,36 +1,38 @@
-"""MCC examination formulas: parsing, vectorised evaluation and linear DNF.
+"""MCC examination formula files: reading the contest's XML into the formula AST.
 
 The Model Checking Contest ships its UpperBounds, ReachabilityCardinality and
 ReachabilityFireability formulas as XML (``<property-set>`` of ``<property>``, namespace
-``http://mcc.lip6.fr/``). They parse into an immutable AST of frozen dataclasses, shared with
-the user query language of :mod:`petrikit.query`:
-
-* integer expressions: :class:`TokenCount`, :class:`IntConstant`, :class:`Sum`,
-  :class:`Scaled`;
-* state formulas: :class:`Comparison`, :class:`Fireable`, :class:`And`, :class:`Or`,
-  :class:`Not`, :class:`BoolConstant`;
-* path formulas: :class:`ExistsFinally` (EF), :class:`AllGlobally` (AG) and
-  :class:`PlaceBound` (the UpperBounds examination).
-
-A state formula is evaluated on a whole matrix of markings at once (:func:`evaluate`), and
-rewritten into a disjunction of conjunctions of linear constraints over the marking
-(:func:`to_linear_dnf`) for the state-equation refutation. See docs/pnml_and_queries.md.
+``http://mcc.lip6.fr/``). Each ``<property>`` becomes a :class:`Property` whose formula is
+a path formula of :mod:`petrikit.formula` (evaluation and the linear DNF live there and in
+:mod:`petrikit.linear_dnf`). See docs/pnml_and_queries.md.
 """
 
 from __future__ import annotations
 
-import itertools
-from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from xml.etree.ElementTree import Element, ParseError
 
-import numpy as np
 from defusedxml import DefusedXmlException
 from defusedxml.ElementTree import fromstring
 
 from petrikit.errors import QueryError
-from petrikit.net import PetriNet
+from petrikit.formula import (
+    AllGlobally,
+    And,
+    BoolConstant,
+    Comparison,
+    ExistsFinally,
+    Fireable,
+    IntConstant,
+    IntExpr,
+    Not,
+    Or,
+    PathFormula,
+    PlaceBound,
+    StateFormula,
+    TokenCount,
+)
 
 MCC_NAMESPACE = "http://mcc.lip6.fr/"
 EXAMINATION_FILES = {
@@ -38,116 +40,7 @@ EXAMINATION_FILES = {
     "ReachabilityCardinality": "ReachabilityCardinality.xml",
     "ReachabilityFireability": "ReachabilityFireability.xml",
 }
-COMPARISONS = ("<=", "<", ">=", ">", "=", "!=")
-_NEGATED = {"<=": ">", "<": ">=", ">=": "<", ">": "<=", "=": "!=", "!=": "="}
 
-
-# -- the AST ----------------------------------------------------------------------------
-@dataclass(frozen=True)
-class TokenCount:
-    """Total tokens in the given places: sum of M(p) over ``places``."""
-
-    places: tuple[str, ...]
-
-
-@dataclass(frozen=True)
-class IntConstant:
-    """An integer literal."""
-
-    value: int
-
-
-@dataclass(frozen=True)
-class Sum:
-    """The sum of integer expressions."""
-
-    operands: tuple[IntExpr, ...]
-
-
-@dataclass(frozen=True)
-class Scaled:
-    """An integer coefficient times an integer expression (keeps expressions linear)."""
-
-    coefficient: int
-    operand: IntExpr
-
-
-IntExpr = TokenCount | IntConstant | Sum | Scaled
-
-
-@dataclass(frozen=True)
-class Comparison:
-    """``left op right`` with op one of ``<=, <, >=, >, =, !=``."""
-
-    left: IntExpr
-    op: str
-    right: IntExpr
-
-    def __post_init__(self) -> None:
-        if self.op not in COMPARISONS:
-            raise QueryError(f"comparison '{self.op}' is not one of {', '.join(COMPARISONS)}")
-
-
-@dataclass(frozen=True)
-class Fireable:
-    """True where at least one of ``transitions`` is enabled (MCC ``is-fireable``)."""
-
-    transitions: tuple[str, ...]
-
-
-@dataclass(frozen=True)
-class And:
-    """Conjunction of state formulas (true when empty)."""
-
-    operands: tuple[StateFormula, ...]
-
-
-@dataclass(frozen=True)
-class Or:
-    """Disjunction of state formulas (false when empty)."""
-
-    operands: tuple[StateFormula, ...]
-
-
-@dataclass(frozen=True)
-class Not:
-    """Negation of a state formula."""
-
-    operand: StateFormula
-
-
-@dataclass(frozen=True)
-class BoolConstant:
-    """``true`` or ``false``."""
-
-    value: bool
-
-
-StateFormula = Comparison | Fireable | And | Or | Not | BoolConstant
-
-
-@dataclass(frozen=True)
-class ExistsFinally:
-    """EF φ: some reachable marking satisfies φ."""
-
-    formula: StateFormula
-
-
-@dataclass(frozen=True)
-class AllGlobally:
-    """AG φ: every reachable marking satisfies φ."""
-
-    formula: StateFormula
-
-
-@dataclass(frozen=True)
-class PlaceBound:
-    """UpperBounds: the maximum over reachable markings of the tokens in ``places``."""
-
-    places: tuple[str, ...]
-
-
-PathFormula = ExistsFinally | AllGlobally | PlaceBound
 
 
 @dataclass(frozen=True)
@@ -186,7 +79,8 @@ class Property:
         return self.formula.places if isinstance(self.formula, PlaceBound) else None
 
 
-# -- parsing the MCC XML ----------------------------------------------------------------
+
+# -- parsing the MCC XML -----------------------------------------------------------------
 def read_properties(path: str | Path) -> tuple[Property, ...]:
     """Read an MCC examination file (UpperBounds.xml, Reachability*.xml).
 
@@ -360,413 +254,3 @@ def _int_expr(element: Element, where: str) -> IntExpr:
         except ValueError:
             raise QueryError(f"{where}: integer-constant '{text}' is not an integer") from None
     raise QueryError(f"{where}: unsupported integer expression <{tag}>")
-
-
-# -- names ------------------------------------------------------------------------------
-def _place_indices(net: PetriNet, places: Sequence[str]) -> np.ndarray:
-    try:
-        return np.array([net._place_index[p] for p in places], dtype=np.intp)
-    except KeyError as err:
-        raise QueryError(f"unknown place '{err.args[0]}' in net '{net.name}'") from None
-
-
-def _transition_indices(net: PetriNet, transitions: Sequence[str]) -> list[int]:
-    try:
-        return [net._transition_index[t] for t in transitions]
-    except KeyError as err:
-        raise QueryError(f"unknown transition '{err.args[0]}' in net '{net.name}'") from None
-
-
-def check_names(formula: PathFormula | StateFormula | IntExpr, net: PetriNet) -> None:
-    """Raise QueryError if the formula names a place or transition the net lacks."""
-    if isinstance(formula, (ExistsFinally, AllGlobally)):
-        _compile(formula.formula, net)
-    elif isinstance(formula, PlaceBound):
-        _place_indices(net, formula.places)
-    elif isinstance(formula, (TokenCount, IntConstant, Sum, Scaled)):
-        _linear(formula, net)
-    else:
-        _compile(formula, net)
-
-
-# -- vectorised evaluation --------------------------------------------------------------
-Evaluator = Callable[[np.ndarray], np.ndarray]
-
-
-def _as_matrix(markings: np.ndarray, net: PetriNet) -> np.ndarray:
-    m = np.asarray(markings)
-    if m.ndim == 1:
-        m = m.reshape(1, -1)
-    if m.ndim != 2 or m.shape[1] != net.n_places:
-        raise ValueError(f"markings have shape {np.shape(markings)}, expected "
-                         f"(n_states, {net.n_places})")
-    if m.dtype.kind not in "iu":
-        raise ValueError(f"markings have dtype {m.dtype}, expected an integer dtype")
-    if m.dtype == np.uint64:  # uint64 against int64 would promote to float64
-        m = m.astype(np.int64)
-    return m
-
-
-def compile_int_expr(expr: IntExpr, net: PetriNet) -> Evaluator:
-    """Resolve names once; return ``f(markings) -> int64 array, shape (n_states,)``.
-
-    Raises
-    ------
-    QueryError
-        If the expression names a place the net lacks.
-    """
-    coefficients, constant = _linear(expr, net)
-    support = np.flatnonzero(coefficients)
-    weights = coefficients[support]
-
-    def run(markings: np.ndarray) -> np.ndarray:
-        m = _as_matrix(markings, net)
-        if support.size == 0:
-            return np.full(m.shape[0], constant, dtype=np.int64)
-        return m[:, support].astype(np.int64) @ weights + constant
-
-    return run
-
-
-def compile_state_formula(formula: StateFormula, net: PetriNet) -> Evaluator:
-    """Resolve names once; return ``f(markings) -> bool array, shape (n_states,)``.
-
-    Raises
-    ------
-    QueryError
-        If the formula names a place or transition the net lacks.
-    """
-    inner = _compile(formula, net)
-
-    def run(markings: np.ndarray, cache: dict | None = None) -> np.ndarray:
-        # Atoms M(p) >= w, the enabledness of each transition and the transposed matrix
-        # are computed once per cache, even when many is-fireable atoms share them (MCC
-        # formulas do). A caller evaluating several formulas on the same markings passes
-        # one cache to all of them.
-        return inner(_as_matrix(markings, net), {} if cache is None else cache)
-
-    return run
-
-
-_Compiled = Callable[[np.ndarray, dict], np.ndarray]
-
-
-def _compile(formula: StateFormula, net: PetriNet) -> _Compiled:
-    if isinstance(formula, BoolConstant):
-        value = formula.value
-        return lambda m, cache: np.full(m.shape[0], value, dtype=bool)
-    if isinstance(formula, Not):
-        inner = _compile(formula.operand, net)
-        return lambda m, cache: ~inner(m, cache)
-    if isinstance(formula, (And, Or)):
-        parts = [_compile(op, net) for op in formula.operands]
-        is_and = isinstance(formula, And)
-
-        def combine(m: np.ndarray, cache: dict) -> np.ndarray:
-            out = np.full(m.shape[0], is_and, dtype=bool)
-            for part in parts:
-                if is_and:
-                    out &= part(m, cache)
-                else:
-                    out |= part(m, cache)
-            return out
-
-        return combine
-    if isinstance(formula, Fireable):
-        tests = []
-        for t in _transition_indices(net, formula.transitions):
-            rows = np.flatnonzero(net.pre[:, t])
-            tests.append((t, [(int(p), int(net.pre[p, t])) for p in rows]))
-
-        def fireable(m: np.ndarray, cache: dict) -> np.ndarray:
-            out = np.zeros(m.shape[0], dtype=bool)
-            for t, arcs in tests:
-                enabled = cache.get(t)
-                if enabled is None:
-                    enabled = np.ones(m.shape[0], dtype=bool)
-                    if arcs and "columns" not in cache:
-                        cache["columns"] = np.ascontiguousarray(m.T)
-                    for arc in arcs:
-                        atom = cache.get(arc)
-                        if atom is None:
-                            atom = cache[arc] = cache["columns"][arc[0]] >= arc[1]
-                        enabled &= atom
-                    cache[t] = enabled
-                out |= enabled
-            return out
-
-        return fireable
-    if isinstance(formula, Comparison):
-        coefficients, constant = _linear(Sum((formula.left, Scaled(-1, formula.right))), net)
-        # Places grouped by coefficient: integer matmul has no BLAS, summing rows does.
-        groups = [(int(w), np.flatnonzero(coefficients == w))
-                  for w in np.unique(coefficients[coefficients != 0])]
-        op = formula.op
-
-        n_support = int(np.count_nonzero(coefficients))
-
-        def compare(m: np.ndarray, cache: dict) -> np.ndarray:
-            lhs = np.zeros(m.shape[0], dtype=np.int64)
-            if n_support > 8 and "columns" not in cache:  # long sums: transpose once
-                cache["columns"] = np.ascontiguousarray(m.T)
-            columns = cache.get("columns")
-            for weight, places in groups:
-                part = (columns[places].sum(axis=0, dtype=np.int64) if columns is not None
-                        else m[:, places].sum(axis=1, dtype=np.int64))
-                lhs += part if weight == 1 else weight * part
-            return _apply(lhs, op, -constant)
-
-        return compare
-    raise QueryError(f"not a state formula: {formula!r}")
-
-
-def _apply(lhs: np.ndarray, op: str, rhs: int) -> np.ndarray:
-    if op == "<=":
-        return lhs <= rhs
-    if op == "<":
-        return lhs < rhs
-    if op == ">=":
-        return lhs >= rhs
-    if op == ">":
-        return lhs > rhs
-    if op == "=":
-        return lhs == rhs
-    return lhs != rhs
-
-
-def evaluate(formula: StateFormula, net: PetriNet, markings: np.ndarray,
-             cache: dict | None = None) -> np.ndarray:
-    """Truth of a state formula in each of many markings.
-
-    Parameters
-    ----------
-    formula : StateFormula
-    net : PetriNet
-    markings : np.ndarray, shape (n_states, n_places), unsigned or signed int, tokens
-        One marking per row (a single marking of shape (n_places,) is taken as one row).
-    cache : dict, optional
-        Intermediate results for these ``markings``; pass the same dict when evaluating
-        several formulas on the same array (never on a different one).
-
-    Returns
-    -------
-    np.ndarray, shape (n_states,), bool
-
-    Raises
-    ------
-    QueryError
-        If the formula names a place or transition the net lacks.
-
-    Examples
-    --------
-    >>> from petrikit.net import NetBuilder
-    >>> net = NetBuilder().place("p").place("q").transition("t", inputs={"p": 2}).build()
-    >>> m = np.array([[0, 1], [2, 0], [3, 3]], dtype=np.uint8)
-    >>> evaluate(Fireable(("t",)), net, m).tolist()
-    [False, True, True]
-    >>> evaluate(Comparison(TokenCount(("p", "q")), "<=", IntConstant(2)), net, m).tolist()
-    [True, True, False]
-    """
-    return compile_state_formula(formula, net)(markings, cache)
-
-
-def evaluate_int(expr: IntExpr, net: PetriNet, markings: np.ndarray) -> np.ndarray:
-    """Value of an integer expression (token count, place bound sum) in each marking.
-
-    Parameters
-    ----------
-    expr : IntExpr or PlaceBound
-        A :class:`PlaceBound` evaluates to the tokens in its places.
-    net : PetriNet
-    markings : np.ndarray, shape (n_states, n_places), int, tokens
-
-    Returns
-    -------
-    np.ndarray, shape (n_states,), int64, tokens
-    """
-    if isinstance(expr, PlaceBound):
-        expr = TokenCount(expr.places)
-    return compile_int_expr(expr, net)(markings)
-
-
-def _linear(expr: IntExpr, net: PetriNet) -> tuple[np.ndarray, int]:
-    """Coefficients over places (int64, shape (n_places,)) and constant of an expression."""
-    coefficients = np.zeros(net.n_places, dtype=np.int64)
-    constant = 0
-    stack: list[tuple[int, IntExpr]] = [(1, expr)]
-    while stack:
-        factor, node = stack.pop()
-        if isinstance(node, TokenCount):
-            np.add.at(coefficients, _place_indices(net, node.places), factor)
-        elif isinstance(node, IntConstant):
-            constant += factor * node.value
-        elif isinstance(node, Sum):
-            stack.extend((factor, op) for op in node.operands)
-        elif isinstance(node, Scaled):
-            stack.append((factor * node.coefficient, node.operand))
-        else:
-            raise QueryError(f"not an integer expression: {node!r}")
-    return coefficients, constant
-
-
-# -- linear DNF -------------------------------------------------------------------------
-@dataclass(frozen=True)
-class LinearConstraint:
-    """``coefficients · M  comparison  constant``, with comparison ``<=``, ``>=`` or ``=``.
-
-    Parameters
-    ----------
-    coefficients : tuple of int, length n_places
-        One integer coefficient per place, in the net's place order.
-    comparison : str
-        ``'<='``, ``'>='`` or ``'='``.
-    constant : int
-        Right-hand side, tokens.
-    """
-
-    coefficients: tuple[int, ...]
-    comparison: str
-    constant: int
-
-    @property
-    def vector(self) -> np.ndarray:
-        """The coefficients as an int64 array, shape (n_places,)."""
-        return np.array(self.coefficients, dtype=np.int64)
-
-    def holds(self, markings: np.ndarray) -> np.ndarray:
-        """Truth in each row of an (n_states, n_places) marking matrix."""
-        lhs = np.asarray(markings).astype(np.int64) @ self.vector
-        return _apply(lhs, self.comparison, self.constant)
-
-
-LinearDNF = tuple[tuple[LinearConstraint, ...], ...]
-
-
-class _TooLarge(Exception):
-    pass
-
-
-def to_linear_dnf(formula: StateFormula, net: PetriNet,
-                  max_disjuncts: int = 256) -> LinearDNF | None:
-    """Rewrite a state formula as a disjunction of conjunctions of linear constraints.
-
-    Negations are pushed to the atoms (``not (a <= b)`` is ``a >= b + 1`` over the integers,
-    ``!=`` splits into ``<`` or ``>``); ``fireable(t)`` is the conjunction of
-    ``M(p) >= w`` over t's input arcs, and its negation the disjunction of ``M(p) <= w - 1``.
-    Constant atoms are folded, so ``()`` is false and ``((),)`` is true.
-
-    Parameters
-    ----------
-    formula : StateFormula
-    net : PetriNet
-    max_disjuncts : int
-        Cap on the number of disjuncts at every step of the rewrite.
-
-    Returns
-    -------
-    tuple of tuple of LinearConstraint, or None
-        The disjuncts (each a conjunction), or None when the DNF would exceed
-        ``max_disjuncts``.
-
-    Raises
-    ------
-    QueryError
-        If the formula names a place or transition the net lacks.
-
-    Examples
-    --------
-    >>> from petrikit.net import NetBuilder
-    >>> net = NetBuilder().place("p").place("q").transition("t", inputs={"p": 2}).build()
-    >>> dnf = to_linear_dnf(Not(Fireable(("t",))), net)
-    >>> [(c.coefficients, c.comparison, c.constant) for (c,) in dnf]
-    [((1, 0), '<=', 1)]
-    """
-    try:
-        return _dnf(formula, net, False, max_disjuncts)
-    except _TooLarge:
-        return None
-
-
-def _normalise(disjuncts: list[tuple[LinearConstraint, ...]]) -> LinearDNF:
-    seen: dict[tuple[LinearConstraint, ...], None] = {}
-    for conj in disjuncts:
-        seen.setdefault(tuple(dict.fromkeys(conj)), None)
-    return tuple(seen)
-
-
-def _atom(coefficients: np.ndarray, comparison: str, constant: int) -> LinearDNF:
-    """One constraint as a DNF, folded when it has no variable; ``<``/``>``/``!=`` removed."""
-    if comparison == "<":
-        comparison, constant = "<=", constant - 1
-    elif comparison == ">":
-        comparison, constant = ">=", constant + 1
-    elif comparison == "!=":
-        return _atom(coefficients, "<", constant) + _atom(coefficients, ">", constant)
-    if not coefficients.any():
-        return ((),) if bool(_apply(np.zeros(1, dtype=np.int64), comparison, constant)[0]) \
-            else ()
-    return ((LinearConstraint(tuple(int(c) for c in coefficients), comparison, constant),),)
-
-
-def _dnf(formula: StateFormula, net: PetriNet, negate: bool, cap: int) -> LinearDNF:
-    if isinstance(formula, BoolConstant):
-        return ((),) if formula.value != negate else ()
-    if isinstance(formula, Not):
-        return _dnf(formula.operand, net, not negate, cap)
-    if isinstance(formula, Comparison):
-        coefficients, constant = _linear(Sum((formula.left, Scaled(-1, formula.right))), net)
-        op = _NEGATED[formula.op] if negate else formula.op
-        return _atom(coefficients, op, -constant)
-    if isinstance(formula, Fireable):
-        # fireable(t1, ..., tk) = OR_t AND_{p in pre(t)} M(p) >= w(p, t)
-        enabled = []
-        for t in _transition_indices(net, formula.transitions):
-            conj = []
-            for p in np.flatnonzero(net.pre[:, t]):
-                unit = np.zeros(net.n_places, dtype=np.int64)
-                unit[p] = 1
-                conj.append((unit, int(net.pre[p, t])))
-            enabled.append(conj)
-        if not negate:
-            return _or([_and([_atom(u, ">=", w) for u, w in conj], cap) for conj in enabled],
-                       cap)
-        return _and([_or([_atom(u, "<=", w - 1) for u, w in conj], cap) for conj in enabled],
-                    cap)
-    if isinstance(formula, (And, Or)):
-        parts = [_dnf(op, net, negate, cap) for op in formula.operands]
-        conjunctive = isinstance(formula, And) != negate
-        return _and(parts, cap) if conjunctive else _or(parts, cap)
-    raise QueryError(f"not a state formula: {formula!r}")
-
-
-def _or(parts: list[LinearDNF], cap: int) -> LinearDNF:
-    result = _normalise([conj for part in parts for conj in part])
-    if len(result) > cap:
-        raise _TooLarge
-    return result
-
-
-def _and(parts: list[LinearDNF], cap: int) -> LinearDNF:
-    result: LinearDNF = ((),)
-    for part in sorted(parts, key=len):
-        if len(result) * len(part) > 16 * cap:  # bound the work before deduplication
-            raise _TooLarge
-        result = _normalise([a + b for a, b in itertools.product(result, part)])
-        if len(result) > cap:
-            raise _TooLarge
-        if not result:
-            return ()
-    return result
-
-
-def evaluate_dnf(dnf: LinearDNF, markings: np.ndarray) -> np.ndarray:
-    """Truth of a linear DNF in each row of an (n_states, n_places) marking matrix."""
-    m = np.asarray(markings)
-    m = m.reshape(1, -1) if m.ndim == 1 else m
-    out = np.zeros(m.shape[0], dtype=bool)
-    for conj in dnf:
-        part = np.ones(m.shape[0], dtype=bool)
-        for constraint in conj:
-            part &= constraint.holds(m)
-        out |= part
-    return out

@@ -9,7 +9,7 @@ from hypothesis import strategies as st
 from petrikit.analysis.directed import directed_witness, is_propositionally_unsatisfiable
 from petrikit.analysis.queries import check_query
 from petrikit.analysis.reachability import ExplorationLimits, explore
-from petrikit.mcc.formulas import And, Fireable, Not, Or, evaluate
+from petrikit.formula import And, Fireable, Not, Or, evaluate
 from petrikit.models import carry_feedback, carry_no_feedback
 from petrikit.query import parse_predicate
 from tests.petrikit.strategies import matrix_nets

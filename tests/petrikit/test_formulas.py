@@ -12,8 +12,8 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from petrikit.errors import QueryError
-from petrikit.mcc.formulas import (
+from petrikit.errors import FormulaTooLargeError, QueryError
+from petrikit.formula import (
     AllGlobally,
     And,
     BoolConstant,
@@ -21,7 +21,6 @@ from petrikit.mcc.formulas import (
     ExistsFinally,
     Fireable,
     IntConstant,
-    LinearConstraint,
     Not,
     Or,
     PlaceBound,
@@ -31,13 +30,10 @@ from petrikit.mcc.formulas import (
     check_names,
     compile_state_formula,
     evaluate,
-    evaluate_dnf,
     evaluate_int,
-    parse_properties,
-    read_examination,
-    read_properties,
-    to_linear_dnf,
 )
+from petrikit.linear_dnf import LinearConstraint, evaluate_dnf, to_linear_dnf
+from petrikit.mcc.formulas import parse_properties, read_examination, read_properties
 from petrikit.net import NetBuilder, PetriNet
 from petrikit.pnml import read_pnml
 from tests.petrikit.strategies import marking_matrices, nets
@@ -266,9 +262,11 @@ def test_formula_verdicts_match_the_oracle_on_the_full_state_space(model):
             verdict = bool(truth.any()) if prop.kind == "EF" else bool(truth.all())
             assert verdict == expected[prop.id], prop.id
             target = prop.state_formula if prop.kind == "EF" else Not(prop.state_formula)
-            dnf = to_linear_dnf(target, net)
-            if dnf is not None:
-                assert (evaluate_dnf(dnf, states) == evaluate(target, net, states)).all()
+            try:
+                dnf = to_linear_dnf(target, net)
+            except FormulaTooLargeError:
+                continue
+            assert (evaluate_dnf(dnf, states) == evaluate(target, net, states)).all()
 
 
 def test_most_mcc_formulas_have_a_bounded_dnf():
@@ -281,7 +279,11 @@ def test_most_mcc_formulas_have_a_bounded_dnf():
                 total += 1
                 # what the state equation refutes: EF phi, or EF not phi for AG phi
                 target = prop.state_formula if prop.kind == "EF" else Not(prop.state_formula)
-                with_dnf += to_linear_dnf(target, net, max_disjuncts=256) is not None
+                try:
+                    to_linear_dnf(target, net, max_disjuncts=256)
+                except FormulaTooLargeError:
+                    continue
+                with_dnf += 1
     assert total == 26 * 32
     assert with_dnf >= 0.85 * total
 
@@ -316,8 +318,10 @@ def test_dnf_folds_constants_and_splits_not_equal(small_net):
 def test_dnf_gives_up_beyond_the_cap(small_net):
     atoms = [Or((Comparison(TokenCount(("p",)), "=", IntConstant(k)),
                  Comparison(TokenCount(("q",)), "=", IntConstant(k)))) for k in range(10)]
-    assert to_linear_dnf(And(tuple(atoms)), small_net, max_disjuncts=64) is None
-    assert to_linear_dnf(And(tuple(atoms[:5])), small_net, max_disjuncts=64) is not None
+    with pytest.raises(FormulaTooLargeError, match="exceeds 64 disjuncts") as caught:
+        to_linear_dnf(And(tuple(atoms)), small_net, max_disjuncts=64)
+    assert caught.value.max_disjuncts == 64
+    assert len(to_linear_dnf(And(tuple(atoms[:5])), small_net, max_disjuncts=64)) <= 64
 
 
 def _formulas(net: PetriNet, depth: int = 3):
@@ -346,11 +350,11 @@ def test_dnf_is_equivalent_on_random_markings(data):
     net = data.draw(nets(max_places=4, max_transitions=3))
     formula = data.draw(_formulas(net))
     markings = data.draw(marking_matrices(net, max_states=30))
-    dnf = to_linear_dnf(formula, net, max_disjuncts=512)
-    if dnf is None:  # the random formulas are small; the cap should not be reached
-        pytest.fail(f"DNF exceeded the cap on {formula}")
+    dnf = to_linear_dnf(formula, net, max_disjuncts=512)  # small formulas: under the cap
     expected = compile_state_formula(formula, net)(markings)
     assert (evaluate_dnf(dnf, markings) == expected).all()
-    negated = to_linear_dnf(Not(formula), net, max_disjuncts=4096)
-    if negated is not None:
-        assert (evaluate_dnf(negated, markings) == ~expected).all()
+    try:
+        negated = to_linear_dnf(Not(formula), net, max_disjuncts=4096)
+    except FormulaTooLargeError:
+        return
+    assert (evaluate_dnf(negated, markings) == ~expected).all()

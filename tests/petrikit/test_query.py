@@ -10,7 +10,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from petrikit.errors import QueryError
-from petrikit.mcc.formulas import (
+from petrikit.formula import (
     AllGlobally,
     And,
     BoolConstant,
@@ -24,9 +24,9 @@ from petrikit.mcc.formulas import (
     Sum,
     TokenCount,
     evaluate,
-    read_properties,
-    to_linear_dnf,
 )
+from petrikit.linear_dnf import evaluate_dnf, to_linear_dnf
+from petrikit.mcc.formulas import read_properties
 from petrikit.models import carry_feedback
 from petrikit.net import NetBuilder
 from petrikit.pnml import read_pnml
@@ -126,8 +126,7 @@ def test_queries_evaluate_like_hand_written_truth_tables():
     for text, truth in cases.items():
         formula = parse_predicate(text, net)
         assert evaluate(formula, net, markings).tolist() == truth, text
-        dnf = to_linear_dnf(formula, net)
-        assert dnf is not None
+        assert evaluate_dnf(to_linear_dnf(formula, net), markings).tolist() == truth, text
 
 
 def test_format_round_trips_the_mcc_formulas_of_a_model():

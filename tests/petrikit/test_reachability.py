@@ -9,9 +9,10 @@ from hypothesis import given, settings
 from petrikit import NetBuilder
 from petrikit.analysis.bounds import state_space_bounds
 from petrikit.analysis.deadlock import deadlocks
-from petrikit.analysis.liveness import Verdict, liveness
+from petrikit.analysis.liveness import liveness
 from petrikit.analysis.reachability import ExplorationLimits, ExplorationStatus, explore
 from petrikit.models import carry_feedback, carry_no_feedback, carry_printed
+from petrikit.verdict import Verdict
 from tests.petrikit.strategies import brute_force_graph, matrix_nets
 
 

@@ -1,0 +1,70 @@
+"""The default limits of every long petrikit computation, and how internal budgets derive.
+
+One set of defaults, defined here and nowhere else: the library's
+:class:`~petrikit.analysis.reachability.ExplorationLimits` and the ``petrikit`` command's
+``--max-states``, ``--max-memory`` and ``--max-seconds`` options both take them.
+
+A run is given one wall-clock budget, ``max_seconds``. The analyses that a run performs
+besides the explicit exploration get a fixed *share* of it, never a number of seconds of
+their own, so that ``--max-seconds 60`` makes every step ten times shorter than the
+default 600 s:
+
+=====================================  ========  ===========================
+step                                   share     at the default 600 s
+=====================================  ========  ===========================
+Karp-Miller coverability (``verify``)  1/20      30 s (and as much again for
+                                                 its pumping witnesses)
+semiflows / invariants (``verify``)    1/10      60 s
+LP place bounds (MCC ``OneSafe``)      1/10      60 s
+distance-guided walk, per formula      1/30      20 s
+=====================================  ========  ===========================
+"""
+
+from __future__ import annotations
+
+DEFAULT_MAX_STATES = 50_000_000
+"""Largest number of markings an exploration stores."""
+
+DEFAULT_MAX_MEMORY_MIB = 6144
+"""Memory for the state store, hash table and edges [MiB]."""
+
+DEFAULT_MAX_BYTES = DEFAULT_MAX_MEMORY_MIB * 2**20
+""":data:`DEFAULT_MAX_MEMORY_MIB` in bytes."""
+
+DEFAULT_MAX_SECONDS = 600.0
+"""Wall-clock budget of one run [s]."""
+
+COVERABILITY_SHARE = 1 / 20
+"""Share of ``max_seconds`` for the coverability tree, and again for its witnesses."""
+
+INVARIANTS_SHARE = 1 / 10
+"""Share of ``max_seconds`` for the P- and T-semiflows."""
+
+LP_BOUNDS_SHARE = 1 / 10
+"""Share of ``max_seconds`` for the per-place LP bounds."""
+
+DIRECTED_WALK_SHARE = 1 / 30
+"""Share of ``max_seconds`` for the distance-guided witness search, per undecided formula."""
+
+
+def share_of(max_seconds: float, share: float) -> float:
+    """The budget of one internal step: ``share * max_seconds``.
+
+    Parameters
+    ----------
+    max_seconds : float
+        The run's wall-clock budget [s].
+    share : float
+        One of the ``*_SHARE`` constants of this module.
+
+    Returns
+    -------
+    float
+        The step's budget [s].
+
+    Examples
+    --------
+    >>> share_of(DEFAULT_MAX_SECONDS, COVERABILITY_SHARE)
+    30.0
+    """
+    return max_seconds * share

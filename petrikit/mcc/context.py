@@ -1,0 +1,160 @@
+"""What every MCC examination shares: one net's analyses, computed at most once, and the
+answer line they produce.
+
+:mod:`petrikit.mcc.examinations` (the global properties) and
+:mod:`petrikit.mcc.formula_answers` (the formula examinations) both build on this module,
+and neither imports the other's internals.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from functools import cached_property
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from petrikit.analysis.bounds import StateSpaceBounds, state_space_bounds
+from petrikit.analysis.liveness import LivenessResult, liveness
+from petrikit.analysis.reachability import (
+    ExplorationLimits,
+    Progress,
+    ReachabilityGraph,
+    explore,
+)
+from petrikit.analysis.simulation import WalkSample, random_walks
+from petrikit.analysis.structural import LPBoundsResult, lp_place_bounds
+from petrikit.errors import PetriKitError
+from petrikit.limits import DIRECTED_WALK_SHARE, LP_BOUNDS_SHARE, share_of
+from petrikit.net import PetriNet
+
+
+class ExaminationError(PetriKitError, ValueError):
+    """An unknown examination or a missing examination file."""
+
+
+@dataclass(frozen=True)
+class Answer:
+    """One answer line of an examination.
+
+    Attributes
+    ----------
+    examination : str
+    key : str
+        The formula id, the examination name for global properties, or the StateSpace
+        figure (``STATES``, ``TRANSITIONS``, ``MAX_TOKEN_IN_PLACE``,
+        ``MAX_TOKEN_PER_MARKING``).
+    value : bool, int or None
+        None when the limits did not allow a decision.
+    techniques : tuple of str
+        How the answer was obtained.
+    """
+
+    examination: str
+    key: str
+    value: bool | int | None
+    techniques: tuple[str, ...] = ()
+
+    def line(self) -> str:
+        """The answer in the contest's output format.
+
+        Returns
+        -------
+        str
+            ``FORMULA <key> TRUE TECHNIQUES ...``, ``STATE_SPACE <key> <n> TECHNIQUES ...``
+            or ``... CANNOT_COMPUTE``.
+        """
+        techniques = " ".join(self.techniques)
+        if self.examination == "StateSpace":
+            if self.value is None:
+                return f"STATE_SPACE {self.key} CANNOT_COMPUTE"
+            return f"STATE_SPACE {self.key} {self.value} TECHNIQUES {techniques}"
+        if self.value is None:
+            return f"FORMULA {self.key} CANNOT_COMPUTE"
+        if isinstance(self.value, bool):
+            word = "TRUE" if self.value else "FALSE"
+        else:
+            word = str(int(self.value))
+        return f"FORMULA {self.key} {word} TECHNIQUES {techniques}"
+
+    def to_dict(self) -> dict[str, Any]:
+        """The answer as JSON-ready data (``petrikit mcc --json`` prints a list of these).
+
+        Returns
+        -------
+        dict
+            ``examination``, ``key``, ``value`` (true, false, an integer, or null where the
+            contest line says CANNOT_COMPUTE) and ``techniques`` (a list of str).
+        """
+        return {"examination": self.examination, "key": self.key, "value": self.value,
+                "techniques": list(self.techniques)}
+
+
+@dataclass
+class ModelContext:
+    """One net and the analyses shared by all its examinations, computed at most once."""
+
+    net: PetriNet
+    model_dir: Path | None = None
+    limits: ExplorationLimits = field(default_factory=ExplorationLimits)
+    progress: Callable[[Progress], None] | None = None
+    walk_count: int = 400
+    walk_depth: int = 2000
+    # Shared by every formula evaluated on ``graph.markings`` (see formula.evaluate).
+    formula_cache: dict[Any, np.ndarray] = field(default_factory=dict)
+
+    @property
+    def directed_seconds(self) -> float:
+        """Budget of the distance-guided search, per undecided formula [s]."""
+        return share_of(self.limits.max_seconds, DIRECTED_WALK_SHARE)
+
+    @cached_property
+    def graph(self) -> ReachabilityGraph:
+        """The reachability graph, complete or stopped by the limits."""
+        return explore(self.net, self.limits, self.progress)
+
+    @cached_property
+    def bounds(self) -> StateSpaceBounds:
+        """Token maxima over the explored markings."""
+        return state_space_bounds(self.graph)
+
+    @cached_property
+    def liveness(self) -> LivenessResult:
+        """Liveness verdicts of the explored graph."""
+        return liveness(self.graph)
+
+    @cached_property
+    def walks(self) -> WalkSample:
+        """Random and deadlock-directed walks, for witnesses beyond the explored part."""
+        return random_walks(self.net, self.walk_count, self.walk_depth)
+
+    @cached_property
+    def walks_reach_deadlock(self) -> bool:
+        """Whether some random walk ended in a dead marking (shared by two examinations)."""
+        return bool(len(self.walks.dead_rows()))
+
+    @property
+    def complete(self) -> bool:
+        """Whether the explicit state space is complete."""
+        return self.graph.is_complete
+
+    def samples(self) -> list[np.ndarray]:
+        """Marking sets known to be reachable: the explored part, then the walks."""
+        found = [self.graph.markings]
+        if not self.complete:
+            found.append(self.walks.markings)
+        return found
+
+    @cached_property
+    def lp_bounds(self) -> LPBoundsResult:
+        """Per-place upper bounds from the state-equation LP (its status says if complete)."""
+        return lp_place_bounds(self.net,
+                               max_seconds=share_of(self.limits.max_seconds, LP_BOUNDS_SHARE))
+
+
+EXPLICIT = ("EXPLICIT",)
+PARTIAL = ("EXPLICIT_PARTIAL", "RANDOM_WALK")
+
+
