@@ -1,0 +1,103 @@
+"""The task model: the shipped carry task loads, and every broken rule is named precisely."""
+
+from __future__ import annotations
+
+import re
+
+import numpy as np
+import pytest
+
+from eventplan.task import BUILTIN_TASKS, Motion, TaskError, load_task
+from petrikit.models import carry_feedback
+from petrikit.pnml import write_pnml_file
+
+CARRY = BUILTIN_TASKS["carry"].read_text()
+
+
+def test_the_shipped_carry_task():
+    task = load_task("carry")
+    assert task.name == "carry" and task.source == "builtin:carry"
+    assert [a.name for a in task.arms] == ["arm1", "arm2"]
+    assert set(task.events) == set(carry_feedback().transition_ids)
+    assert [t for t, e in task.events.items() if e.synchronised] == ["t3", "t4"]
+    assert task.events["t3"].steps[0].motion is Motion.CARTESIAN
+    assert task.events["t3"].steps[0].targets == ("handover_1", "handover_2")
+    # a row's own limits override the defaults key by key
+    assert task.events["t2"].limits.v_max == 0.1 and task.events["t2"].limits.u_max == 16.0
+    assert task.events["t1"].limits.v_max == 0.4
+    np.testing.assert_allclose(task.arm("arm2").base[:3, 3], [1.6, 0, 0])
+    np.testing.assert_allclose(task.arm("arm2").base[:3, 0], [-1, 0, 0], atol=1e-15)
+
+
+def test_a_vision_pose_is_filled_from_the_located_workpiece():
+    pose = load_task("carry").poses["above_pick"]
+    T = pose.transform(np.array([0.4, 0.45, 0.3]))
+    np.testing.assert_allclose(T[:3, 3], [0.4, 0.45, 0.4])
+    np.testing.assert_allclose(T[:3, 2], [0, 0, -1], atol=1e-15)  # the tool points down
+    with pytest.raises(TaskError, match="filled from vision"):
+        pose.transform()
+
+
+def _load(tmp_path, text):
+    path = tmp_path / "task.toml"
+    path.write_text(text)
+    return load_task(path)
+
+
+def _replace(old: str, new: str) -> str:
+    assert old in CARRY, old
+    return CARRY.replace(old, new, 1)
+
+
+@pytest.mark.parametrize(("text", "message"), [
+    (_replace('name = "carry"', 'name = "carry"\ncolour = "red"'),
+     "task.colour: unknown key (misspelt?)"),
+    (CARRY[:CARRY.index("[events.t7]")],
+     "events: no row for transition t7 of the net (every transition needs one)"),
+    (_replace("[events.t7]", "[events.t9]"), "events.t9: not a transition of the net"),
+    (_replace("limits = { v_max = 0.4,", "limits = { v_max = -0.4,"),
+     "defaults.limits.v_max: should be > 0, got -0.4"),
+    (_replace("limits = { v_max = 0.4,", "limits = { v_max = nan,"),
+     "defaults.limits.v_max: should be finite, got nan"),
+    (_replace("k_v = 30.0", 'k_v = "fast"'), "defaults.gains.k_v: should be a number, got 'fast'"),
+    (_replace('to = { arm1 = "above_pick" }', 'to = { arm1 = "release" }'),
+     "events.t1.steps[0].to.arm1: pose 'release' belongs to arm2, not arm1"),
+    (_replace('to = { arm1 = "above_pick" }', 'to = { arm1 = "nowhere" }'),
+     "events.t1.steps[0].to.arm1: no pose named 'nowhere' under [poses]"),
+    (_replace('to = { arm1 = "above_pick" }', 'to = { arm2 = "release" }'),
+     "events.t1.steps[0].to.arm2: not an arm of this event (arm1)"),
+    (_replace('[events.t3]   # both arms move to the handover position (synchronised)\n'
+              'arms = ["arm1", "arm2"]\nsynchronised = true',
+              '[events.t3]\narms = ["arm1", "arm2"]\nsynchronised = false'),
+     "events.t3.synchronised: false, but a step moves several arms along paths"),
+    (_replace('{ motion = "vision" }', '{ motion = "teleport" }'),
+     "events.t0.steps[0].motion: 'teleport' is not one of cartesian, joint"),
+    (_replace('net = "carry-feedback"', 'net = "carry-fast"'),
+     "task.net: 'carry-fast' is neither a built-in net"),
+    (_replace('net = "carry-feedback"', 'net = "missing.pnml"'), "missing.pnml: cannot read"),
+    (_replace('ik_config = "run"', 'ik_config = "up"'), "arms[0].ik_config: 'up' should be"),
+    (_replace('arm1 = "idle_1"', 'arm1 = "above_pick"'),
+     "idle.arm1: the idle pose 'above_pick' cannot be filled from vision"),
+    (_replace('base_m = [1.6, 0.0, 0.0]', 'base_m = [1.6, 0.0]'),
+     "arms[1].base_m: should be a list of 3 numbers, got [1.6, 0.0]"),
+    (_replace('name = "arm2"', 'name = "arm1"'), "arms: arm names should be unique"),
+    ("[task\nname = 1", "not valid TOML"),
+])
+def test_a_broken_rule_names_the_key_and_the_rule(tmp_path, text, message):
+    with pytest.raises(TaskError) as caught:
+        _load(tmp_path, text)
+    text = str(caught.value)
+    assert text.startswith(str(tmp_path / "task.toml") + ": ")
+    assert message in text
+    assert "\n" not in text and "Traceback" not in text
+
+
+def test_a_missing_file(tmp_path):
+    with pytest.raises(TaskError, match=re.escape(f"{tmp_path / 'no.toml'}: cannot read")):
+        load_task(tmp_path / "no.toml")
+
+
+def test_the_net_may_be_a_pnml_file_beside_the_task(tmp_path):
+    write_pnml_file(carry_feedback(), tmp_path / "carry.pnml")
+    task = _load(tmp_path, _replace('net = "carry-feedback"', 'net = "carry.pnml"'))
+    assert task.net.transition_ids == carry_feedback().transition_ids
