@@ -23,8 +23,9 @@ import time
 
 import numpy as np
 
+from verification.robot.control import computed_torque, joint_pd_torque
 from verification.sim.config import WorldConfig
-from verification.sim.scenarios import computed_torque
+from verification.sim.scenarios import controller_model
 from verification.sim.world import TwoArmWorld
 
 K_P, K_V = 900.0, 60.0
@@ -44,7 +45,8 @@ def run(dynamics: str, seconds: float, rotor: str = "reflected") -> dict:
         n = int(round(seconds / dt))
         q0 = [np.asarray(q, dtype=float) for q in world.config.idle_poses]
         zero = np.zeros(6)
-        computed_torque(world.models[0], q0[0], zero, q0[0], zero, zero, K_P, K_V)  # warm-up
+        models = [controller_model(world.config, i) for i in range(2)]
+        joint_pd_torque(models[0], q0[0], zero, q0[0], zero, zero, K_P, K_V)  # warm-up
         for i in range(2):  # start on the reference (position and rate)
             q_ref, qd_ref, _ = reference(q0[i], 0.0)
             world.arms[i].reset(q_ref, qd_ref)
@@ -58,10 +60,10 @@ def run(dynamics: str, seconds: float, rotor: str = "reflected") -> dict:
                 q_ref, qd_ref, qdd_ref = reference(q0[i], t)
                 qdd_cmd = qdd_ref + K_V * (qd_ref - qd) + K_P * (q_ref - q)
                 if dynamics == "numpy":
-                    taus.append(world.models[i].rne(q, qd, qdd_cmd))
+                    taus.append(computed_torque(models[i], q, qd, qdd_cmd))
                 else:  # PyBullet knows the rigid links only: add the rotors' Jm G^2 qdd
                     taus.append(world.arms[i].inverse_dynamics(q, qd, qdd_cmd)
-                                + world.models[i].jm_g2 * qdd_cmd)
+                                + models[i].jm_g2 * qdd_cmd)
                 max_err = max(max_err, float(np.abs(q_ref - q).max()))
             world.step(taus)
         wall = time.perf_counter() - t0
@@ -98,12 +100,13 @@ def main() -> None:
             if dyn not in best or r["wall_s"] < best[dyn]["wall_s"]:
                 best[dyn] = r
     with TwoArmWorld() as world:
+        model = controller_model(world.config, 0)
         q = np.asarray(world.config.idle_poses[0])
         qd = np.full(6, 0.3)
         calls = {
-            "numpy_rne_us": time_call(lambda: world.models[0].rne(q, qd, qd)),
+            "numpy_rne_us": time_call(lambda: model.rne(q, qd, qd)),
             "pybullet_id_us": time_call(lambda: world.arms[0].inverse_dynamics(q, qd, qd)),
-            "numpy_inertia_us": time_call(lambda: world.models[0].inertia(q)),
+            "numpy_inertia_us": time_call(lambda: model.inertia(q)),
             "pybullet_mass_matrix_us": time_call(lambda: world.arms[0].mass_matrix(q)),
         }
     ratio = best["numpy"]["real_time_factor"] / best["pybullet"]["real_time_factor"]

@@ -1,22 +1,44 @@
 """``eventplan``: the umbrella command line. Each subcommand is a module of ``eventplan.commands``.
 
-Subcommands are imported lazily so that ``eventplan --help`` stays fast and a heavy
-dependency (PyBullet, CasADi) is loaded only by the command that needs it.
+Subcommands are imported lazily so that ``eventplan --help`` stays fast, imports nothing
+heavy (PyBullet, CasADi) and so prints nothing but the help: its one-line summaries are
+written here, beside the command they name.
 """
 
 from __future__ import annotations
 
 import importlib
+from typing import NamedTuple
 
 import click
 
-# name -> "module:attribute" of a click command.
-SUBCOMMANDS: dict[str, str] = {
-    "demo": "eventplan.commands.demo:demo_command",
-    "nets": "petrikit.cli:verify_carry_command",
-    "profile": "eventplan.commands.profile:profile_command",
-    "sim": "eventplan.commands.sim:sim_command",
-    "stability": "eventplan.commands.stability:stability_command",
+
+class Subcommand(NamedTuple):
+    """Where a subcommand lives and the summary ``eventplan --help`` shows for it.
+
+    Attributes
+    ----------
+    target : str
+        ``"module:attribute"`` of a click command.
+    summary : str
+        One line, shown whole by ``eventplan --help``.
+    """
+
+    target: str
+    summary: str
+
+
+SUBCOMMANDS: dict[str, Subcommand] = {
+    "demo": Subcommand("eventplan.commands.demo:demo_command",
+                       "Verify the carry-task nets (SPEC §3) and print the verdicts."),
+    "profile": Subcommand("eventplan.commands.profile:profile_command",
+                          "Plan the minimum-time s-domain profile of SPEC eq. 4 (cases A-D)."),
+    "sim": Subcommand("eventplan.commands.sim:sim_command",
+                      "Run the two-arm PyBullet plant and report contact force, joint errors "
+                      "and real-time factor."),
+    "stability": Subcommand("eventplan.commands.stability:stability_command",
+                            "Stability of eq. 5 (continuous, sampled) and eq. 6-7 (along the "
+                            "path) for one gain set."),
 }
 
 
@@ -24,14 +46,52 @@ class LazyGroup(click.Group):
     """A click group whose subcommands are imported on first use."""
 
     def list_commands(self, ctx: click.Context) -> list[str]:
+        """The subcommands' names, sorted.
+
+        Parameters
+        ----------
+        ctx : click.Context
+
+        Returns
+        -------
+        list of str
+        """
         return sorted(SUBCOMMANDS)
 
     def get_command(self, ctx: click.Context, cmd_name: str) -> click.Command | None:
-        target = SUBCOMMANDS.get(cmd_name)
-        if target is None:
+        """Import and return the named subcommand (None for an unknown name).
+
+        Parameters
+        ----------
+        ctx : click.Context
+        cmd_name : str
+
+        Returns
+        -------
+        click.Command or None
+        """
+        entry = SUBCOMMANDS.get(cmd_name)
+        if entry is None:
             return None
-        module_name, attribute = target.split(":")
-        return getattr(importlib.import_module(module_name), attribute)
+        module_name, attribute = entry.target.split(":")
+        command: click.Command = getattr(importlib.import_module(module_name), attribute)
+        command.short_help = entry.summary
+        return command
+
+    def format_commands(self, ctx: click.Context, formatter: click.HelpFormatter) -> None:
+        """Write the commands' summaries from :data:`SUBCOMMANDS`, importing none of them.
+
+        Parameters
+        ----------
+        ctx : click.Context
+        formatter : click.HelpFormatter
+        """
+        rows = [(name, SUBCOMMANDS[name].summary) for name in self.list_commands(ctx)]
+        with formatter.section("Commands"):
+            # a summary is one line: never cut it to the terminal's width
+            formatter.width = max(formatter.width or 80,
+                                  max(len(n) + len(s) for n, s in rows) + 8)
+            formatter.write_dl(rows)
 
 
 @click.group(cls=LazyGroup, context_settings={"help_option_names": ["-h", "--help"]})

@@ -10,7 +10,7 @@ from __future__ import annotations
 import functools
 import sys
 from collections.abc import Callable
-from typing import Any
+from typing import Any, NoReturn
 
 import click
 
@@ -30,14 +30,35 @@ class InputError(Exception):
 USER_ERRORS: tuple[type[BaseException], ...] = (InputError, TrajgenError, VerificationError)
 
 
-def fail(message: str) -> None:
-    """Print ``error: message`` on stderr and exit with code 1."""
+def fail(message: str) -> NoReturn:
+    """Print ``error: message`` on stderr and exit with code 1.
+
+    Parameters
+    ----------
+    message : str
+        One line: what is wrong, where, and which rule it breaks.
+    """
     click.echo(f"error: {message}", err=True)
     sys.exit(EXIT_INPUT_ERROR)
 
 
 def fail_cleanly(command: Callable[..., Any]) -> Callable[..., Any]:
-    """Turn the errors a user can cause into one line on stderr and exit code 1."""
+    """Turn the errors a user can cause into one line on stderr and exit code 1.
+
+    Put it under the click decorators (``@click.command`` ... ``@fail_cleanly``).
+
+    Parameters
+    ----------
+    command : callable
+        A click command's function.
+
+    Returns
+    -------
+    callable
+        The same function, which ends in :func:`fail` on an :class:`InputError`, a
+        package's own error (``TrajgenError``, ``VerificationError``), an ``OSError`` or
+        ``MemoryError``; any other exception (a bug) stays a traceback.
+    """
 
     @functools.wraps(command)
     def wrapper(*args: Any, **kwargs: Any) -> Any:
@@ -50,6 +71,5 @@ def fail_cleanly(command: Callable[..., Any]) -> Callable[..., Any]:
             fail(f"{where}{err.strerror or err}")
         except MemoryError:
             fail("out of memory")
-        return None
 
     return wrapper

@@ -51,10 +51,9 @@ def test_packaged_params_identical_to_shared():
 
 def test_params_values_follow_the_file():
     p = load_params()
-    assert p.status == "ok"
     assert p.d[0] == pytest.approx(0.67183)
     assert p.a[1] == 0.4318 and p.d[2] == 0.15005 and p.a[2] == 0.0203 and p.d[3] == 0.4318
-    assert p.mass.tolist() == [0.0, 17.4, 4.8, 0.82, 0.34, 0.09]
+    assert p.mass_kg.tolist() == [0.0, 17.4, 4.8, 0.82, 0.34, 0.09]
     assert ROBOT.jm_g2[0] == pytest.approx(0.0002 * 62.6111**2)
     assert p.tau_max.tolist() == [97.6, 186.4, 89.4, 24.2, 20.1, 21.3]
     assert set(p.simulation_notes) == {1, 3}
@@ -182,9 +181,9 @@ def test_payload_gravity_torque_equals_jacobian_transpose_weight():
     from verification.robot.kinematics import point_jacobian
 
     Jp = point_jacobian(ROBOT, q, p_world, 6)
-    expected = Jp[:3].T @ (-payload.mass * ROBOT.gravity)
+    expected = Jp[:3].T @ (-payload.mass_kg * ROBOT.gravity)
     np.testing.assert_allclose(loaded.gravload(q) - ROBOT.gravload(q), expected, atol=1e-12)
-    assert loaded.with_payload(None).mass[5] == pytest.approx(0.09)
+    assert loaded.with_payload(None).mass_kg[5] == pytest.approx(0.09)
 
 
 @given(angles)
@@ -289,3 +288,62 @@ def test_rigid_link_torque_reproduces_rotor_inertia(q, qd):
     links = rigid_link_torque(rigid, q, qd, tau, ROBOT.jm_g2, tau_ext)
     np.testing.assert_allclose(rigid.accel(q, qd, links + tau_ext),
                                ROBOT.accel(q, qd, tau + tau_ext), rtol=1e-9, atol=1e-9)
+
+
+# ---------------------------------------------------------------- computed torque
+@given(angles, rates, rates)
+def test_computed_torque_is_mass_matrix_times_u_plus_bias(q, qd, u):
+    from verification.robot.control import computed_torque
+
+    expected = ROBOT.inertia(q) @ u + ROBOT.coriolis(q, qd) @ qd + ROBOT.gravload(q)
+    np.testing.assert_allclose(computed_torque(ROBOT, q, qd, u), expected, rtol=1e-9,
+                               atol=1e-9 * max(1.0, np.abs(expected).max()))
+    # the arm it drives is the double integrator qdd = u (feedback linearisation)
+    np.testing.assert_allclose(ROBOT.accel(q, qd, computed_torque(ROBOT, q, qd, u)), u,
+                               atol=1e-7)
+
+
+@given(angles, rates, rates)
+def test_task_space_computed_torque_gives_the_commanded_tool_acceleration(q, qd, u):
+    from verification.robot.control import task_space_computed_torque
+
+    J = ROBOT.jacob0(q)
+    if np.linalg.cond(J) > 1e6:
+        return
+    tau = task_space_computed_torque(ROBOT, q, qd, u)
+    qdd = ROBOT.accel(q, qd, tau)
+    np.testing.assert_allclose(J @ qdd + ROBOT.jacob_dot_qd(q, qd), u, rtol=1e-6, atol=1e-6)
+
+
+def test_task_space_computed_torque_refuses_a_singular_configuration():
+    from verification.robot.control import task_space_computed_torque
+    from verification.robot.errors import SingularConfigurationError
+
+    q = np.array([0.2, 0.5, -1.0, 0.3, 0.0, 0.1])  # wrist singularity (q5 = 0)
+    with pytest.raises(SingularConfigurationError, match="Jacobian is singular"):
+        task_space_computed_torque(ROBOT, q, np.zeros(6), np.zeros(6))
+
+
+def test_joint_pd_torque_is_eq5_in_joint_coordinates():
+    from verification.robot.control import computed_torque, joint_pd_torque
+
+    q, qd = ROBOT.qn, np.full(6, 0.1)
+    q_ref, qd_ref, qdd_ref = q + 0.01, np.zeros(6), np.full(6, 0.5)
+    u = qdd_ref + 60.0 * (qd_ref - qd) + 900.0 * (q_ref - q)
+    np.testing.assert_allclose(joint_pd_torque(ROBOT, q, qd, q_ref, qd_ref, qdd_ref, 900.0, 60.0),
+                               computed_torque(ROBOT, q, qd, u), atol=1e-12)
+
+
+def test_results_serialise_to_json_without_nan():
+    T = np.eye(4)
+    T[:3, 3] = [3.0, 0.0, 0.7]
+    data = ROBOT.ikine_a(T, "run").to_dict()
+    assert data["status"] == "unreachable" and data["residual"] == "inf"
+    assert data["q_rad"] == [None] * 6
+    json.dumps(data, allow_nan=False)
+    wrist = singularity_measures(ROBOT, np.array([0.2, 0.5, -1.0, 0.3, 0.0, 0.1])).to_dict()
+    assert wrist["status"] == "wrist"
+    json.dumps(wrist, allow_nan=False)
+    assert check_inertia(np.diag([0.066, 0.086, 0.0125])).to_dict()["status"] == \
+        "triangle_violated"
+    assert Payload(0.5, np.zeros(3), np.eye(3) * 1e-4).to_dict()["mass_kg"] == 0.5

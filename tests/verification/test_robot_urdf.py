@@ -64,7 +64,7 @@ def test_urdf_loads_without_warnings(client, capfd, tmp_path):
     assert "warning" not in text and "bad inertia" not in text, out + err
     assert p.getNumJoints(arm.body, physicsClientId=client) == 8
     info = [p.getDynamicsInfo(arm.body, i, physicsClientId=client) for i in range(6)]
-    assert [i[0] for i in info] == list(arm.model.mass)
+    assert [i[0] for i in info] == list(arm.model.mass_kg)
     # PyBullet kept every tensor (it zeroes invalid ones)
     for i, row in enumerate(info):
         assert min(row[2][1], max(row[2])) > 0, i

@@ -9,12 +9,13 @@ import pybullet as p
 import pytest
 
 from verification.robot import ikine_all
+from verification.robot.control import joint_pd_torque
 from verification.robot.kinematics import point_jacobian
 from verification.robot.urdf import COLLISION_RADII
 from verification.sim.config import StickConfig, WorldConfig
 from verification.sim.errors import SimConfigError
 from verification.sim.logger import FIELDS, load_log
-from verification.sim.scenarios import computed_torque, run_hold
+from verification.sim.scenarios import HoldStatus, controller_model, run_hold
 from verification.sim.world import StickPush, TwoArmWorld
 
 pytestmark = pytest.mark.sim
@@ -45,6 +46,11 @@ def _min_jerk(q0, q1, t, t0, duration):
     return q0 + shape * (q1 - q0), dshape * (q1 - q0), ddshape * (q1 - q0)
 
 
+def _models(config: WorldConfig) -> list:
+    """The controller's models of both arms (built by the caller, not by the world)."""
+    return [controller_model(config, i) for i in range(2)]
+
+
 @pytest.fixture()
 def world():
     w = TwoArmWorld(log_steps=5000)
@@ -52,7 +58,12 @@ def world():
     w.close()
 
 
-def test_layout_reachable_and_collision_free(world):
+@pytest.fixture()
+def models(world):
+    return _models(world.config)
+
+
+def test_layout_reachable_and_collision_free(world, models):
     c = world.client
     gap = min(pt[8] for pt in p.getClosestPoints(world.arms[0].body, world.arms[1].body, 2.0,
                                                  physicsClientId=c))
@@ -62,19 +73,19 @@ def test_layout_reachable_and_collision_free(world):
             pts = p.getClosestPoints(arm.body, other, 2.0, physicsClientId=c)
             assert min(pt[8] for pt in pts) > 0.05
     cfg = world.config
-    _ik(world.models[0], _pose(DOWN, cfg.workpiece_start))
-    _ik(world.models[1], _pose(DOWN, cfg.place_position))
+    _ik(models[0], _pose(DOWN, cfg.workpiece_start))
+    _ik(models[1], _pose(DOWN, cfg.place_position_m))
     # handover: arm 1 reaches it pointing +x, arm 2 pointing -x (grippers face each other)
     towards_x = np.array([[0, 0, 1.0], [0, 1.0, 0], [-1.0, 0, 0]])
-    _ik(world.models[0], _pose(towards_x, cfg.handover_position))
-    _ik(world.models[1], _pose(-towards_x * [1, -1, 1], cfg.handover_position))
+    _ik(models[0], _pose(towards_x, cfg.handover_position_m))
+    _ik(models[1], _pose(-towards_x * [1, -1, 1], cfg.handover_position_m))
 
 
 def test_torques_saturate_and_config_is_validated(world):
     world.step([np.full(6, 1e4), -np.full(6, 1e4)])
     data = world.log.arrays()
-    np.testing.assert_array_equal(data["tau_applied"][0, 0], world.models[0].tau_max)
-    np.testing.assert_array_equal(data["tau_applied"][0, 1], -world.models[1].tau_max)
+    np.testing.assert_array_equal(data["tau_applied"][0, 0], world.arms[0].model.tau_max)
+    np.testing.assert_array_equal(data["tau_applied"][0, 1], -world.arms[1].model.tau_max)
     np.testing.assert_array_equal(data["tau_cmd"][0, 0], np.full(6, 1e4))
     with pytest.raises(SimConfigError, match="torque command"):
         world.step([np.full(5, 1.0), ZERO])
@@ -88,12 +99,13 @@ def _grasp_and_lift(use_payload: bool) -> tuple[float, np.ndarray, np.ndarray, o
     """Arm 1 grasps the workpiece, lifts it 12 cm and holds it; max joint error after 0.2 s."""
     with TwoArmWorld() as world:
         cfg = world.config
-        q_grasp = _ik(world.models[0], _pose(DOWN, cfg.workpiece_start))
+        models = _models(cfg)
+        q_grasp = _ik(models[0], _pose(DOWN, cfg.workpiece_start))
         lift = np.asarray(cfg.workpiece_start) + [0.0, 0.0, 0.12]
-        q_lift = _ik(world.models[0], _pose(DOWN, lift))
+        q_lift = _ik(models[0], _pose(DOWN, lift))
         world.arms[0].reset(q_grasp)
         event = world.grasp(0)
-        model = world.models[0] if use_payload else world.models[0].with_payload(None)
+        model = models[0].with_payload(world.held_payload(0) if use_payload else None)
         errors = []
         for k in range(1500):
             t = k * cfg.dt_s
@@ -101,9 +113,9 @@ def _grasp_and_lift(use_payload: bool) -> tuple[float, np.ndarray, np.ndarray, o
             q, qd = world.state(0)
             if t > 0.2:
                 errors.append(np.abs(q - q_ref).max())
-            tau1 = computed_torque(model, q, qd, q_ref, qd_ref, qdd_ref, 900.0, 60.0)
+            tau1 = joint_pd_torque(model, q, qd, q_ref, qd_ref, qdd_ref, 900.0, 60.0)
             q2, qd2 = world.state(1)
-            tau2 = computed_torque(world.models[1], q2, qd2, cfg.idle_poses[1], ZERO, ZERO,
+            tau2 = joint_pd_torque(models[1], q2, qd2, cfg.idle_poses[1], ZERO, ZERO,
                                    900.0, 60.0)
             world.step([tau1, tau2])
         return max(errors), world.workpiece_pose()[:3, 3], lift, event
@@ -112,7 +124,7 @@ def _grasp_and_lift(use_payload: bool) -> tuple[float, np.ndarray, np.ndarray, o
 def test_computed_torque_hold_with_workpiece_grasped():
     error, position, lift, event = _grasp_and_lift(use_payload=True)
     assert event.status == "grasped" and event.distance_m < 1e-6
-    assert event.payload.mass == WorldConfig().workpiece_mass_kg
+    assert event.payload.mass_kg == WorldConfig().workpiece_mass_kg
     assert error < 1e-3
     np.testing.assert_allclose(position, lift, atol=2e-3)  # the workpiece came along
     # the same move with the payload left out of the controller's model tracks worse
@@ -120,19 +132,23 @@ def test_computed_torque_hold_with_workpiece_grasped():
     assert error_without > 3 * error
 
 
-def test_payload_models_follow_grasp_and_release(world):
+def test_held_payload_follows_grasp_and_release(world, models):
     cfg = world.config
-    world.arms[0].reset(_ik(world.models[0], _pose(DOWN, cfg.workpiece_start)))
+    world.arms[0].reset(_ik(models[0], _pose(DOWN, cfg.workpiece_start)))
+    assert world.held_payload(0) is None
     world.grasp(0)
-    assert world.models[0].mass[5] == pytest.approx(0.09 + cfg.workpiece_mass_kg)
+    held = world.held_payload(0)
+    assert held.mass_kg == cfg.workpiece_mass_kg
+    assert models[0].with_payload(held).mass_kg[5] == pytest.approx(0.09 + cfg.workpiece_mass_kg)
     world.release(0)
-    assert world.models[0].payload is None and world.models[0].mass[5] == 0.09
+    assert world.held_payload(0) is None
 
 
 def test_stick_stops_moving_arm_and_force_balances_torque():
     cfg = WorldConfig(stick=StickConfig(max_force_n=2000.0))
     with TwoArmWorld(cfg, log_steps=2500) as world:
-        model = world.models[0]
+        models = _models(cfg)
+        model = models[0]
         q0 = np.asarray(cfg.idle_poses[0])
         axis_point = world.link_point(0, 3, 0.6)
         # the elbow (joint 3) moves this forearm point in the arm's plane, across the
@@ -146,9 +162,9 @@ def test_stick_stops_moving_arm_and_force_balances_torque():
             t = k * cfg.dt_s
             q_ref, qd_ref, qdd_ref = _min_jerk(q0, q1, t, 0.4, 1.2)
             q, qd = world.state(0)
-            tau1 = computed_torque(model, q, qd, q_ref, qd_ref, qdd_ref, 400.0, 40.0)
+            tau1 = joint_pd_torque(model, q, qd, q_ref, qd_ref, qdd_ref, 400.0, 40.0)
             q2, qd2 = world.state(1)
-            tau2 = computed_torque(world.models[1], q2, qd2, cfg.idle_poses[1], ZERO, ZERO,
+            tau2 = joint_pd_torque(models[1], q2, qd2, cfg.idle_poses[1], ZERO, ZERO,
                                    400.0, 40.0)
             world.step([tau1, tau2])
         data = world.log.arrays()
@@ -168,12 +184,12 @@ def test_stick_stops_moving_arm_and_force_balances_torque():
         assert np.linalg.norm(contact - needed) < 1e-6 * np.linalg.norm(contact), k
 
 
-def test_grasp_handover_release(world):
+def test_grasp_handover_release(world, models):
     cfg = world.config
-    centre = np.asarray(cfg.handover_position)
+    centre = np.asarray(cfg.handover_position_m)
     towards_x = np.array([[0, 0, 1.0], [0, 1.0, 0], [-1.0, 0, 0]])
-    q1 = _ik(world.models[0], _pose(towards_x, centre - [0.008, 0, 0]))
-    q2 = _ik(world.models[1], _pose(-towards_x * [1, -1, 1], centre + [0.008, 0, 0]))
+    q1 = _ik(models[0], _pose(towards_x, centre - [0.008, 0, 0]))
+    q2 = _ik(models[1], _pose(-towards_x * [1, -1, 1], centre + [0.008, 0, 0]))
     assert world.grasp(1).status == "out_of_tolerance"
     p.resetBasePositionAndOrientation(world.workpiece, list(centre), [0, 0, 0, 1],
                                       physicsClientId=world.client)
@@ -182,8 +198,9 @@ def test_grasp_handover_release(world):
     assert world.grasp(0).status == "grasped"
     ev2 = world.grasp(1)
     assert ev2.status == "grasped" and world.holds(0) and world.holds(1)
-    # during the handover each model carries half the workpiece
-    assert world.models[0].mass[5] == pytest.approx(0.09 + 0.5 * cfg.workpiece_mass_kg)
+    # during the handover each arm carries half the workpiece
+    assert world.held_payload(0).mass_kg == pytest.approx(0.5 * cfg.workpiece_mass_kg)
+    assert world.held_payload(1).mass_kg == pytest.approx(0.5 * cfg.workpiece_mass_kg)
     refs = [q1, q2]
 
     def hold(n):
@@ -191,13 +208,13 @@ def test_grasp_handover_release(world):
             taus = []
             for i in range(2):
                 q, qd = world.state(i)
-                taus.append(computed_torque(world.models[i], q, qd, refs[i], ZERO, ZERO,
-                                            900.0, 60.0))
+                model = models[i].with_payload(world.held_payload(i))
+                taus.append(joint_pd_torque(model, q, qd, refs[i], ZERO, ZERO, 900.0, 60.0))
             world.step(taus)
 
     hold(100)
     assert world.release(0).status == "released"
-    assert world.models[1].mass[5] == pytest.approx(0.09 + cfg.workpiece_mass_kg)
+    assert world.held_payload(1).mass_kg == pytest.approx(cfg.workpiece_mass_kg)
     assert world.release(0).status == "not_held"
     hold(300)
     offset = world.workpiece_pose()[:3, 3] - world.tool_pose(1)[:3, 3]
@@ -215,13 +232,13 @@ def test_grasp_handover_release(world):
 def test_vision_locates_workpiece_within_stated_noise(noise_m):
     cfg = WorldConfig(camera=replace(WorldConfig().camera, noise_m=noise_m), seed=3)
     with TwoArmWorld(cfg) as world:
-        for position in (cfg.workpiece_start, cfg.place_position, (0.62, -0.38, 0.325)):
+        for position in (cfg.workpiece_start, cfg.place_position_m, (0.62, -0.38, 0.325)):
             p.resetBasePositionAndOrientation(world.workpiece, list(position), [0, 0, 0, 1],
                                               physicsClientId=world.client)
             ev = world.locate_workpiece()
             assert ev.status == "located" and ev.n_pixels > 50
             bound = 4 * noise_m + 0.5 * ev.pixel_footprint_m
-            err = np.abs(ev.position - np.asarray(position))
+            err = np.abs(ev.position_m - np.asarray(position))
             assert np.all(err <= bound + 1e-3), (err, bound)
         p.resetBasePositionAndOrientation(world.workpiece, [5.0, 5.0, 0.3], [0, 0, 0, 1],
                                           physicsClientId=world.client)
@@ -234,6 +251,7 @@ def test_same_scenario_same_log(tmp_path):
     b = run_hold(0.4, log_path=tmp_path / "b.npz", **kwargs)
     la, ea = load_log(a.log_path)
     lb, eb = load_log(b.log_path)
+    assert a.status == HoldStatus.OK and a.to_dict()["status"] == "ok"
     assert set(la) == set(FIELDS)
     for name in FIELDS:
         np.testing.assert_array_equal(la[name], lb[name], err_msg=name)
@@ -252,31 +270,32 @@ def test_seeded_measurement_noise():
 
 @pytest.mark.parametrize("rotor", ["reflected", "none"])
 def test_plant_accelerates_as_its_model(rotor):
-    """One step from rest: PyBullet's dq/dt equals the forward dynamics of world.models."""
+    """One step from rest: PyBullet's dq/dt equals the forward dynamics of controller_model."""
     with TwoArmWorld(WorldConfig(rotor_inertia=rotor)) as world:
+        models = _models(world.config)
         q0 = np.asarray(world.config.idle_poses[0]) + [0.1, -0.2, 0.3, 0.4, 0.2, -0.3]
         world.arms[0].reset(q0)
-        tau = world.models[0].gravload(q0) + [20.0, -30.0, 10.0, 2.0, -1.5, 1.0]
-        expected = world.models[0].accel(q0, ZERO, tau)
-        world.step([tau, world.models[1].gravload(world.config.idle_poses[1])])
+        tau = models[0].gravload(q0) + [20.0, -30.0, 10.0, 2.0, -1.5, 1.0]
+        expected = models[0].accel(q0, ZERO, tau)
+        world.step([tau, models[1].gravload(world.config.idle_poses[1])])
         qdd = world.state(0, noisy=False)[1] / world.config.dt_s
         np.testing.assert_allclose(qdd, expected, rtol=1e-6, atol=1e-6)
-        assert world.models[0].motor_inertia == (rotor == "reflected")
-        rigid = world.models[0].with_options(motor_inertia=rotor != "reflected")
+        assert models[0].motor_inertia == (rotor == "reflected")
+        rigid = models[0].with_options(motor_inertia=rotor != "reflected")
         assert np.abs(rigid.accel(q0, ZERO, tau) - expected).max() > 1.0
 
 
-def test_logged_tool_pose_and_twist_match_the_model(world):
+def test_logged_tool_pose_and_twist_match_the_model(world, models):
     q = np.asarray(world.config.idle_poses[0]) + [0.2, -0.1, 0.2, 0.3, -0.4, 0.5]
     qd = np.array([0.3, -0.2, 0.5, 1.0, -1.0, 0.7])
     world.arms[0].reset(q, qd)
-    world.step([world.models[0].gravload(q),
-                world.models[1].gravload(world.config.idle_poses[1])])
+    world.step([models[0].gravload(q),
+                models[1].gravload(world.config.idle_poses[1])])
     data = world.log.arrays()
     q1, qd1 = data["q"][0, 0], data["qd"][0, 0]
-    np.testing.assert_allclose(data["tool_vel"][0, 0], world.models[0].jacob0(q1) @ qd1,
+    np.testing.assert_allclose(data["tool_vel"][0, 0], models[0].jacob0(q1) @ qd1,
                                atol=1e-12)
-    T = world.models[0].fkine(q1)
+    T = models[0].fkine(q1)
     np.testing.assert_allclose(data["tool_pos"][0, 0], T[:3, 3], atol=1e-12)
     from verification.sim.arm import matrix_from_quaternion
 

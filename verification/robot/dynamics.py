@@ -31,7 +31,7 @@ _Arrays8 = tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.
 
 
 def _args(model: Puma560) -> _Arrays8:
-    return (model.a, model.d, model.alpha, model.offset, model.mass, model.com,
+    return (model.a, model.d, model.alpha, model.offset, model.mass_kg, model.com,
             model.inertia_com, model.jm_g2)
 
 
@@ -190,7 +190,7 @@ def rigid_link_torque(model: Puma560, q: np.ndarray, qd: np.ndarray, tau: np.nda
     """
     ext = np.zeros(6) if tau_ext is None else as_joint_vector(tau_ext, "tau_ext")
     return k.rigid_link_torque(
-        model.a, model.d, model.alpha, model.offset, model.mass, model.com, model.inertia_com,
+        model.a, model.d, model.alpha, model.offset, model.mass_kg, model.com, model.inertia_com,
         as_joint_vector(q), as_joint_vector(qd, "qd"), as_joint_vector(tau, "tau"),
         as_joint_vector(rotor_inertia, "rotor_inertia"), ext,
         np.ascontiguousarray(model.gravity_base))

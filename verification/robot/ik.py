@@ -12,11 +12,13 @@ wrist is a ZYZ Euler decomposition. Configuration flags, one letter of each pair
 from __future__ import annotations
 
 from dataclasses import dataclass
+from enum import StrEnum
 from itertools import product
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from trajgen.serialise import json_number, json_numbers
 from verification.robot.errors import ParameterError, ShapeError
 from verification.robot.kinematics import as_joint_vector, fkine, link_frames
 
@@ -28,6 +30,14 @@ CONFIGS = tuple("".join(c) for c in product("lr", "ud", "nf"))
 WRIST_SINGULAR_TOL = 1e-12
 
 
+class IKStatus(StrEnum):
+    """Whether :func:`ikine_a` reached the pose."""
+
+    OK = "ok"
+    UNREACHABLE = "unreachable"
+    RESIDUAL = "residual"
+
+
 @dataclass(frozen=True)
 class IKSolution:
     """Result of :func:`ikine_a`.
@@ -36,10 +46,10 @@ class IKSolution:
     ----------
     q : np.ndarray, shape (6,), rad
         Joint angles in (-pi, pi], or their 2 pi equivalent where only that one lies inside
-        the joint limits; NaN when ``status == "unreachable"``.
-    status : str
-        ``"ok"``, ``"unreachable"`` (no arm solution) or ``"residual"`` (a solution that
-        does not reproduce the pose within ``tol``).
+        the joint limits; NaN when ``status`` is ``UNREACHABLE``.
+    status : IKStatus
+        ``OK``, ``UNREACHABLE`` (no arm solution) or ``RESIDUAL`` (a solution that does not
+        reproduce the pose within ``tol``).
     residual : float
         ``max(|dp| (m), |dR| (rad))`` between the pose of ``q`` and the target; inf when
         unreachable.
@@ -50,15 +60,28 @@ class IKSolution:
     """
 
     q: np.ndarray
-    status: str
+    status: IKStatus
     residual: float
     config: str
     within_limits: bool
 
     @property
     def success(self) -> bool:
-        """True when ``status == "ok"``."""
-        return self.status == "ok"
+        """True when ``status`` is ``OK``."""
+        return self.status == IKStatus.OK
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready data (docs/conventions.md): an unreachable ``q`` is nulls.
+
+        Returns
+        -------
+        dict
+            ``status``, ``q_rad``, ``residual`` (``"inf"`` when unreachable), ``config``,
+            ``within_limits``.
+        """
+        return {"status": str(self.status), "q_rad": json_numbers(self.q.tolist()),
+                "residual": json_number(self.residual), "config": self.config,
+                "within_limits": self.within_limits}
 
 
 def _wrap(x: np.ndarray) -> np.ndarray:
@@ -198,7 +221,7 @@ def ikine_a(model: Puma560, T: np.ndarray, config: str = "lun", tol: float = 1e-
     >>> from verification.robot import puma560
     >>> robot = puma560()
     >>> sol = ikine_a(robot, robot.fkine(robot.qn), "run")
-    >>> sol.status, bool(np.allclose(robot.fkine(sol.q), robot.fkine(robot.qn)))
+    >>> str(sol.status), bool(np.allclose(robot.fkine(sol.q), robot.fkine(robot.qn)))
     ('ok', True)
     """
     config = _validate_config(config)
@@ -206,7 +229,7 @@ def ikine_a(model: Puma560, T: np.ndarray, config: str = "lun", tol: float = 1e-
     T_arm = _arm_pose(model, T)
     theta = _arm_angles(model, _wrist_centre(model, T_arm), config)
     if theta is None:
-        return IKSolution(np.full(6, np.nan), "unreachable", float("inf"), config, False)
+        return IKSolution(np.full(6, np.nan), IKStatus.UNREACHABLE, float("inf"), config, False)
     eul = _zyz(_wrist_rotation(model, theta, T_arm), "f" in config)
     if model.alpha[3] > 0:
         eul[1] = -eul[1]
@@ -214,11 +237,26 @@ def ikine_a(model: Puma560, T: np.ndarray, config: str = "lun", tol: float = 1e-
     dp, dr = pose_error(fkine(model, q), np.asarray(T, dtype=float))
     residual = max(dp, dr)
     within = bool(np.all((q >= model.qlim[:, 0]) & (q <= model.qlim[:, 1])))
-    return IKSolution(q, "ok" if residual <= tol else "residual", residual, config, within)
+    status = IKStatus.OK if residual <= tol else IKStatus.RESIDUAL
+    return IKSolution(q, status, residual, config, within)
 
 
 def ikine_all(model: Puma560, T: np.ndarray, tol: float = 1e-9) -> dict[str, IKSolution]:
-    """All eight analytic solutions, keyed by configuration flags."""
+    """All eight analytic solutions, keyed by configuration flags.
+
+    Parameters
+    ----------
+    model : Puma560
+    T : np.ndarray, shape (4, 4)
+        Target pose of the tool frame in the world (translation in m).
+    tol : float
+        Accepted residual (m and rad), as in :func:`ikine_a`.
+
+    Returns
+    -------
+    dict[str, IKSolution]
+        One solution per configuration of :data:`CONFIGS`.
+    """
     return {c: ikine_a(model, T, c, tol) for c in CONFIGS}
 
 

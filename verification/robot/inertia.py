@@ -16,13 +16,24 @@ permutation. Two published PUMA 560 tensors do not (see ``docs/plant.md``):
 from __future__ import annotations
 
 from dataclasses import dataclass
+from enum import StrEnum
+from typing import Any
 
 import numpy as np
 
+from trajgen.serialise import json_number, json_numbers
 from verification.robot.errors import ParameterError, ShapeError
 
 #: Relative slack accepted in the triangle inequality (rounding of published values).
 TRIANGLE_RTOL = 1e-9
+
+
+class InertiaStatus(StrEnum):
+    """Whether an inertia tensor is that of a real rigid body."""
+
+    OK = "ok"
+    TRIANGLE_VIOLATED = "triangle_violated"
+    NOT_POSITIVE_SEMIDEFINITE = "not_positive_semidefinite"
 
 
 @dataclass(frozen=True, eq=False)
@@ -31,8 +42,8 @@ class InertiaCheck:
 
     Attributes
     ----------
-    status : str
-        ``"ok"``, ``"triangle_violated"`` or ``"not_positive_semidefinite"``.
+    status : InertiaStatus
+        ``OK``, ``TRIANGLE_VIOLATED`` or ``NOT_POSITIVE_SEMIDEFINITE``.
     principal_moments : np.ndarray, shape (3,), kg m^2
     principal_axes : np.ndarray, shape (3, 3)
         Columns are the principal axes in the tensor's frame.
@@ -40,7 +51,7 @@ class InertiaCheck:
         ``max(I_c - I_a - I_b)`` over the permutations (<= 0 when valid).
     """
 
-    status: str
+    status: InertiaStatus
     principal_moments: np.ndarray
     principal_axes: np.ndarray
     violation: float
@@ -48,7 +59,20 @@ class InertiaCheck:
     @property
     def is_valid(self) -> bool:
         """True when the tensor is that of a real rigid body."""
-        return self.status == "ok"
+        return self.status == InertiaStatus.OK
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready data (docs/conventions.md).
+
+        Returns
+        -------
+        dict
+            ``status``, ``principal_moments_kg_m2``, ``principal_axes``, ``violation_kg_m2``.
+        """
+        return {"status": str(self.status),
+                "principal_moments_kg_m2": json_numbers(self.principal_moments.tolist()),
+                "principal_axes": [json_numbers(r) for r in self.principal_axes.tolist()],
+                "violation_kg_m2": json_number(self.violation)}
 
 
 def _as_tensor(inertia: np.ndarray, name: str = "inertia") -> np.ndarray:
@@ -73,7 +97,7 @@ def check_inertia(inertia: np.ndarray) -> InertiaCheck:
 
     Examples
     --------
-    >>> check_inertia(np.diag([0.066, 0.086, 0.0125])).status
+    >>> str(check_inertia(np.diag([0.066, 0.086, 0.0125])).status)
     'triangle_violated'
     """
     tensor = _as_tensor(inertia)
@@ -81,11 +105,11 @@ def check_inertia(inertia: np.ndarray) -> InertiaCheck:
     scale = max(float(np.max(np.abs(moments))), 1e-300)
     violation = float(moments[2] - moments[0] - moments[1])
     if moments[0] < -TRIANGLE_RTOL * scale:
-        status = "not_positive_semidefinite"
+        status = InertiaStatus.NOT_POSITIVE_SEMIDEFINITE
     elif violation > TRIANGLE_RTOL * scale:
-        status = "triangle_violated"
+        status = InertiaStatus.TRIANGLE_VIOLATED
     else:
-        status = "ok"
+        status = InertiaStatus.OK
     return InertiaCheck(status, moments, axes, violation)
 
 
@@ -117,7 +141,7 @@ def correct_inertia(inertia: np.ndarray, axis: np.ndarray | None = None,
     """
     tensor = _as_tensor(inertia)
     check = check_inertia(tensor)
-    if check.status == "not_positive_semidefinite":
+    if check.status == InertiaStatus.NOT_POSITIVE_SEMIDEFINITE:
         raise ParameterError(f"inertia {tensor.tolist()} kg m^2 has a negative principal "
                              f"moment {check.principal_moments[0]}; it cannot be corrected")
     if check.is_valid:

@@ -8,10 +8,12 @@ the ``tool`` applied where the docstring says so).
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
+from enum import StrEnum
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from trajgen.serialise import json_number
 from verification.robot import _kernels as k
 from verification.robot.errors import ShapeError
 
@@ -129,6 +131,15 @@ def tool_velocity(model: Puma560, q: np.ndarray, qd: np.ndarray) -> np.ndarray:
     return jacob0(model, q) @ as_joint_vector(qd, "qd")
 
 
+class SingularityStatus(StrEnum):
+    """Whether a configuration is singular, and which singularity is nearest."""
+
+    OK = "ok"
+    WRIST = "wrist"
+    ELBOW = "elbow"
+    SHOULDER = "shoulder"
+
+
 @dataclass(frozen=True)
 class SingularityMeasures:
     """How close a configuration is to the PUMA 560's singularities.
@@ -149,8 +160,8 @@ class SingularityMeasures:
     shoulder : float, m
         Distance of the wrist centre from the joint-1 axis beyond the shoulder offset,
         ``sqrt(px^2 + py^2 - d3^2)`` in frame {0}: 0 at the shoulder singularity.
-    status : str
-        ``"ok"``, or the name of the nearest singularity when a measure is below 1e-6.
+    status : SingularityStatus
+        ``OK``, or the nearest singularity when a measure is below 1e-6.
     """
 
     manipulability: float
@@ -158,7 +169,20 @@ class SingularityMeasures:
     wrist: float
     elbow: float
     shoulder: float
-    status: str
+    status: SingularityStatus
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready data (docs/conventions.md; an infinite condition number is ``"inf"``).
+
+        Returns
+        -------
+        dict
+            The fields, ``shoulder`` as ``shoulder_m``.
+        """
+        return {"manipulability": json_number(self.manipulability),
+                "condition_number": json_number(self.condition_number),
+                "wrist": json_number(self.wrist), "elbow": json_number(self.elbow),
+                "shoulder_m": json_number(self.shoulder), "status": str(self.status)}
 
 
 def singularity_measures(model: Puma560, q: np.ndarray,
@@ -196,5 +220,5 @@ def singularity_measures(model: Puma560, q: np.ndarray,
     shoulder = float(np.sqrt(max(wc[0] ** 2 + wc[1] ** 2 - model.d[2] ** 2, 0.0)))
     named = {"wrist": wrist, "elbow": elbow, "shoulder": shoulder}
     nearest = min(named, key=lambda name: named[name])
-    status = nearest if named[nearest] < 1e-6 else "ok"
+    status = SingularityStatus(nearest) if named[nearest] < 1e-6 else SingularityStatus.OK
     return SingularityMeasures(manip, cond, wrist, elbow, shoulder, status)

@@ -11,9 +11,11 @@ from __future__ import annotations
 from dataclasses import dataclass, replace
 from functools import cached_property
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
+from trajgen.serialise import json_number, json_numbers
 from verification.robot import dynamics, ik, kinematics
 from verification.robot.errors import ParameterError, ShapeError
 from verification.robot.inertia import correct_inertia, lump
@@ -26,16 +28,29 @@ class Payload:
 
     Attributes
     ----------
-    mass : float, kg
+    mass_kg : float, kg
     com : np.ndarray, shape (3,), m
         Centre of mass in DH frame {6}.
     inertia : np.ndarray, shape (3, 3), kg m^2
         About the centre of mass, axes parallel to frame {6}.
     """
 
-    mass: float
+    mass_kg: float
     com: np.ndarray
     inertia: np.ndarray
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready data (docs/conventions.md).
+
+        Returns
+        -------
+        dict
+            ``{"mass_kg": float, "com_m": [3 floats], "inertia_kg_m2": 3 x 3 nested list}``.
+        """
+        return {"mass_kg": json_number(float(self.mass_kg)),
+                "com_m": json_numbers(np.asarray(self.com, dtype=float).tolist()),
+                "inertia_kg_m2": [json_numbers(row) for row in
+                                  np.asarray(self.inertia, dtype=float).tolist()]}
 
 
 def _frozen(x: np.ndarray) -> np.ndarray:
@@ -55,7 +70,7 @@ class Puma560:
     ----------
     a, d, alpha, offset : np.ndarray, shape (6,)
         DH table (m, m, rad, rad).
-    mass : np.ndarray, shape (6,), kg
+    mass_kg : np.ndarray, shape (6,), kg
         Link masses (link 6 includes the payload, if any).
     com : np.ndarray, shape (6, 3), m
         Centres of mass in DH frames {i}.
@@ -83,15 +98,13 @@ class Puma560:
         :mod:`verification.robot.inertia`).
     params : Puma560Params
         The parameter file the model came from.
-    status : str
-        ``"ok"``.
     """
 
     a: np.ndarray
     d: np.ndarray
     alpha: np.ndarray
     offset: np.ndarray
-    mass: np.ndarray
+    mass_kg: np.ndarray
     com: np.ndarray
     inertia_com: np.ndarray
     jm_g2: np.ndarray
@@ -107,7 +120,6 @@ class Puma560:
     payload: Payload | None
     inertia_policy: str
     params: Puma560Params
-    status: str = "ok"
 
     n = 6
 
@@ -251,7 +263,7 @@ def _build(params: Puma560Params, *, base: np.ndarray, tool: np.ndarray, frictio
     if inertia_policy not in INERTIA_POLICIES:
         raise ParameterError(f"inertia_policy {inertia_policy!r} should be one of "
                              f"{INERTIA_POLICIES}")
-    mass = np.array(params.mass, dtype=float)
+    mass = np.array(params.mass_kg, dtype=float)
     com = np.array(params.com, dtype=float)
     inertias = (physical_inertias(params) if inertia_policy == "physical"
                 else np.array(params.inertia, dtype=float))
@@ -261,18 +273,18 @@ def _build(params: Puma560Params, *, base: np.ndarray, tool: np.ndarray, frictio
         if p_com.shape != (3,) or p_inertia.shape != (3, 3):
             raise ShapeError(f"payload com shape {p_com.shape} and inertia shape "
                              f"{p_inertia.shape} should be (3,) and (3, 3)")
-        if not payload.mass >= 0:
-            raise ParameterError(f"payload mass {payload.mass} kg should be >= 0")
+        if not payload.mass_kg >= 0:
+            raise ParameterError(f"payload mass {payload.mass_kg} kg should be >= 0")
         if np.min(np.linalg.eigvalsh(0.5 * (p_inertia + p_inertia.T))) < -1e-12:
             raise ParameterError(f"payload inertia {p_inertia.tolist()} kg m^2 should be "
                                  "positive semi-definite")
         mass[5], com[5], inertias[5] = lump(mass[5], com[5], inertias[5],
-                                            payload.mass, p_com, p_inertia)
+                                            payload.mass_kg, p_com, p_inertia)
     G = params.gear_ratio
     jm_g2 = params.motor_inertia * G**2 if motor_inertia else np.zeros(6)
     return Puma560(
         a=_frozen(params.a), d=_frozen(params.d), alpha=_frozen(params.alpha),
-        offset=_frozen(params.theta_offset), mass=_frozen(mass), com=_frozen(com),
+        offset=_frozen(params.theta_offset), mass_kg=_frozen(mass), com=_frozen(com),
         inertia_com=_frozen(inertias), jm_g2=_frozen(jm_g2),
         viscous_joint=_frozen(params.viscous_friction * G**2),
         coulomb_joint=_frozen(params.coulomb_friction * np.abs(G)[:, None]),

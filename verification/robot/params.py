@@ -32,7 +32,7 @@ class Puma560Params:
     theta_offset, d, a, alpha : np.ndarray, shape (6,)
         DH row of each joint: offset [rad], d [m], a [m], alpha [rad];
         ``T(i-1,i) = Rz(q_i + theta_offset_i) Tz(d_i) Tx(a_i) Rx(alpha_i)``.
-    mass : np.ndarray, shape (6,), kg
+    mass_kg : np.ndarray, shape (6,), kg
     com : np.ndarray, shape (6, 3), m
         Centre of mass of link i in DH frame {i}.
     inertia : np.ndarray, shape (6, 3, 3), kg m^2
@@ -54,15 +54,13 @@ class Puma560Params:
         The file's notes on tensors PyBullet rejects, keyed by joint number (1-based).
     source : str
         Path of the file read.
-    status : str
-        ``"ok"`` once validated (construction fails otherwise).
     """
 
     theta_offset: np.ndarray
     d: np.ndarray
     a: np.ndarray
     alpha: np.ndarray
-    mass: np.ndarray
+    mass_kg: np.ndarray
     com: np.ndarray
     inertia: np.ndarray
     gear_ratio: np.ndarray
@@ -75,7 +73,6 @@ class Puma560Params:
     poses: dict[str, np.ndarray] = field(default_factory=dict)
     simulation_notes: dict[int, dict] = field(default_factory=dict)
     source: str = ""
-    status: str = "ok"
 
 
 def _value(node: Any, where: str) -> Any:
@@ -182,7 +179,7 @@ def parse_params(data: dict, source: str = "<dict>") -> Puma560Params:
         arr.setflags(write=False)
     return Puma560Params(
         theta_offset=arrays["theta_offset"], d=arrays["d"], a=arrays["a"],
-        alpha=arrays["alpha"], mass=arrays["mass"], com=arrays["com"],
+        alpha=arrays["alpha"], mass_kg=arrays["mass"], com=arrays["com"],
         inertia=arrays["inertia"], gear_ratio=arrays["gear_ratio"],
         motor_inertia=arrays["motor_inertia"], viscous_friction=arrays["viscous_friction"],
         coulomb_friction=arrays["coulomb_friction"], qlim=arrays["qlim"],

@@ -202,7 +202,7 @@ def puma560_urdf(model: Puma560, name: str = "puma560", tool_radius_m: float | N
         T_com = X[i].copy()
         T_com[:3, 3] = X[i][:3, :3] @ model.com[i] + X[i][:3, 3]
         parts.append(f'<link name="link{i + 1}">'
-                     f"{_inertial(model.mass[i], T_com, inertias[i])}{geometry[i]}</link>")
+                     f"{_inertial(model.mass_kg[i], T_com, inertias[i])}{geometry[i]}</link>")
         parent = f"link{i + 1}"
     parts.append(f'<joint name="frame6_joint" type="fixed"><parent link="link6"/>'
                  f'<child link="frame6"/>{_origin(X[5])}</joint>')

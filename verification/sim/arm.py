@@ -13,10 +13,10 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-import pybullet as p
 
 from verification.robot import Puma560
 from verification.robot.urdf import UrdfLinkMap, published_inertia_overrides, puma560_urdf
+from verification.sim._pybullet import pybullet as p
 from verification.sim.errors import SimConfigError
 
 LINKS = UrdfLinkMap()

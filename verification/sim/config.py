@@ -107,9 +107,9 @@ class WorldConfig:
     workpiece_mass_kg : float, kg
     workpiece_start : tuple of float, m
         Centre of the workpiece at the start (in the pick area, resting on the table).
-    place_position : tuple of float, m
+    place_position_m : tuple of float, m
         Centre of the workpiece in the place area (arm 2's side).
-    handover_position : tuple of float, m
+    handover_position_m : tuple of float, m
         Where the workpiece changes hands.
     grasp_tolerance_m : float, m
         A gripper closes on the workpiece only if the tool point is this close to its centre.
@@ -141,8 +141,8 @@ class WorldConfig:
     workpiece_size_m: float = 0.05
     workpiece_mass_kg: float = 0.5
     workpiece_start: tuple[float, float, float] = (0.55, -0.45, 0.325)
-    place_position: tuple[float, float, float] = (0.85, -0.45, 0.325)
-    handover_position: tuple[float, float, float] = (0.7, 0.0, 0.75)
+    place_position_m: tuple[float, float, float] = (0.85, -0.45, 0.325)
+    handover_position_m: tuple[float, float, float] = (0.7, 0.0, 0.75)
     grasp_tolerance_m: float = 0.01
     joint_noise_rad: float = 0.0
     seed: int = 0
@@ -155,6 +155,8 @@ class WorldConfig:
     def __post_init__(self) -> None:
         if not 1e-5 <= self.dt_s <= 1e-2:
             raise SimConfigError(f"dt_s = {self.dt_s} s should be between 1e-5 and 1e-2")
+        if not isinstance(self.seed, int | np.integer) or self.seed < 0:
+            raise SimConfigError(f"seed = {self.seed} should be an integer >= 0")
         if self.solver_iterations < 1:
             raise SimConfigError(f"solver_iterations = {self.solver_iterations} should be >= 1")
         if self.tool_length_m < 0:

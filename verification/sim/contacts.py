@@ -15,9 +15,9 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-import pybullet as p
 
 from verification.robot.kinematics import point_jacobian
+from verification.sim._pybullet import pybullet as p
 from verification.sim.arm import PyBulletArm
 
 #: Links per arm in the contact arrays: base (index 0) and links 1..6 (URDF link index + 1).
@@ -30,15 +30,15 @@ class ContactSample:
 
     Attributes
     ----------
-    force : np.ndarray, shape (7, 3), N
+    force_n : np.ndarray, shape (7, 3), N
         Net normal contact force on the base and on links 1..6 (world frame).
-    torque : np.ndarray, shape (6,), N m
+    torque_n_m : np.ndarray, shape (6,), N m
         Joint torques those forces exert, ``sum J_c(q, point)^T F``.
     n_points : int
     """
 
-    force: np.ndarray
-    torque: np.ndarray
+    force_n: np.ndarray
+    torque_n_m: np.ndarray
     n_points: int
 
 
@@ -58,6 +58,11 @@ def contact_on_arm(arm: PyBulletArm, q: np.ndarray, other: int | None = None,
         Restrict to contacts with this body.
     points : tuple, optional
         ``getContactPoints(bodyA=arm.body)`` of this step, if already queried.
+
+    Returns
+    -------
+    ContactSample
+        :data:`NO_CONTACT` when nothing touches the arm.
     """
     if points is None:
         points = p.getContactPoints(bodyA=arm.body, physicsClientId=arm.client)

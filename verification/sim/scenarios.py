@@ -10,39 +10,59 @@ real-time factor.
 from __future__ import annotations
 
 import time
-from dataclasses import asdict, dataclass, field
+from dataclasses import dataclass, field, fields
+from enum import StrEnum
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
-from verification.robot import Puma560
+from trajgen.serialise import json_number, json_numbers
+from verification.robot import Payload, Puma560, puma560
+from verification.robot.control import joint_pd_torque
 from verification.robot.urdf import COLLISION_RADII
 from verification.sim.config import WorldConfig
 from verification.sim.errors import SimConfigError
 from verification.sim.world import StickPush, TwoArmWorld
 
+__all__ = ["HoldResult", "HoldStatus", "controller_model", "run_hold", "stick_push_on_forearm"]
 
-def computed_torque(model: Puma560, q: np.ndarray, qd: np.ndarray, q_ref: np.ndarray,
-                    qd_ref: np.ndarray, qdd_ref: np.ndarray, k_p: float, k_v: float,
-                    ) -> np.ndarray:
-    """Computed-torque law ``tau = rne(q, qd, qdd_ref + k_v e_dot + k_p e)``.
+#: A hold whose joint error exceeds this has diverged (rad).
+DIVERGED_ERROR_RAD = 0.5
+
+
+def controller_model(config: WorldConfig, arm: int, payload: Payload | None = None) -> Puma560:
+    """The controller's model of one arm of the world that ``config`` describes.
+
+    The same arm as the plant (base, tool, inertia policy), with the motors' reflected
+    inertia exactly when the plant has it (``config.rotor_inertia``), and the payload the
+    arm holds (:meth:`TwoArmWorld.held_payload`). The world builds none of this: the plant
+    does not own the controller's view of the arm (ARCHITECTURE.md).
 
     Parameters
     ----------
-    model : Puma560
-        The controller's model of the arm (payload included when grasped).
-    q, qd : np.ndarray, shape (6,), rad and rad/s
-        Measured state.
-    q_ref, qd_ref, qdd_ref : np.ndarray, shape (6,), rad, rad/s, rad/s^2
-        Reference.
-    k_p : float, 1/s^2
-    k_v : float, 1/s
+    config : WorldConfig
+    arm : int
+        0 (arm 1) or 1 (arm 2).
+    payload : Payload, optional
+        What the arm holds.
 
     Returns
     -------
-    np.ndarray, shape (6,), N m
+    Puma560
     """
-    return model.rne(q, qd, qdd_ref + k_v * (qd_ref - qd) + k_p * (q_ref - q))
+    if arm not in (0, 1):
+        raise SimConfigError(f"arm index {arm} should be 0 (arm 1) or 1 (arm 2)")
+    return puma560(tool=config.tool, base=config.bases[arm],
+                   motor_inertia=config.rotor_inertia == "reflected",
+                   inertia_policy=config.inertia_policy, payload=payload)
+
+
+class HoldStatus(StrEnum):
+    """How a hold scenario ended."""
+
+    OK = "ok"
+    DIVERGED = "diverged"
 
 
 @dataclass(frozen=True)
@@ -51,8 +71,8 @@ class HoldResult:
 
     Attributes
     ----------
-    status : str
-        ``"ok"``, or ``"diverged"`` if a joint error exceeded 0.5 rad.
+    status : HoldStatus
+        ``OK``, or ``DIVERGED`` if a joint error exceeded 0.5 rad.
     scenario : str
     duration_s, dt_s : float, s
     steps : int
@@ -76,7 +96,7 @@ class HoldResult:
     log_path : str or None
     """
 
-    status: str
+    status: HoldStatus
     scenario: str
     duration_s: float
     dt_s: float
@@ -92,14 +112,60 @@ class HoldResult:
     events: list[dict] = field(default_factory=list)
     log_path: str | None = None
 
-    def to_dict(self) -> dict:
-        """Plain JSON-ready data."""
-        return asdict(self)
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready data (docs/conventions.md): what ``eventplan sim --json`` prints.
+
+        Returns
+        -------
+        dict
+            One entry per field; floats by :func:`trajgen.serialise.json_number` (an
+            infinite real-time factor is ``"inf"``, never NaN).
+        """
+        data: dict[str, Any] = {f.name: getattr(self, f.name) for f in fields(self)}
+        data["status"] = str(self.status)
+        for name in ("duration_s", "dt_s", "wall_s", "real_time_factor", "max_stick_force_n",
+                     "peak_raw_stick_force_n"):
+            data[name] = json_number(data[name])
+        for name in ("max_joint_error_rad", "max_joint_error_free_rad", "max_torque_n_m"):
+            data[name] = json_numbers(data[name])
+        data["saturated_steps"] = [int(v) for v in self.saturated_steps]
+        data["events"] = [_json_ready(event) for event in self.events]
+        return data
+
+
+def _json_ready(value: Any) -> Any:
+    """A logged event's data with every float encoded by :func:`json_number`."""
+    if isinstance(value, dict):
+        return {str(k): _json_ready(v) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [_json_ready(v) for v in value]
+    if isinstance(value, np.integer):
+        return int(value)
+    if isinstance(value, float | np.floating):
+        return json_number(float(value))
+    return value
 
 
 def stick_push_on_forearm(world: TwoArmWorld, arm: int = 0, t_start_s: float = 1.0,
                           hold_s: float = 2.0, depth_m: float = 0.03) -> StickPush:
-    """A horizontal push (along +y) into the middle of an arm's forearm."""
+    """A horizontal push (along +y) into the middle of an arm's forearm.
+
+    Parameters
+    ----------
+    world : TwoArmWorld
+    arm : int
+        0 (arm 1) or 1 (arm 2).
+    t_start_s : float, s
+        When the stick starts moving in.
+    hold_s : float, s
+        How long it stays pressed.
+    depth_m : float, m
+        How far beyond the forearm's surface the stick's hand aims.
+
+    Returns
+    -------
+    StickPush
+    """
     d = np.array([0.0, 1.0, 0.0])
     axis_point = world.link_point(arm, 3, 0.5)
     surface = axis_point - COLLISION_RADII["forearm"] * d
@@ -121,6 +187,10 @@ def run_hold(duration_s: float = 5.0, *, config: WorldConfig | None = None,
         Outer-loop gains (default: natural frequency 30 rad/s, critically damped).
     stick : bool
         Push the stick into arm 1's forearm from ``stick_start_s`` for ``stick_hold_s``.
+    stick_start_s : float, s
+        When the stick starts moving in.
+    stick_hold_s : float, s
+        How long it stays pressed.
     log_path : path, optional
         Save the step log there (compressed ``.npz``).
     gui : bool
@@ -131,25 +201,25 @@ def run_hold(duration_s: float = 5.0, *, config: WorldConfig | None = None,
     """
     if not 0 < duration_s <= 3600:
         raise SimConfigError(f"duration {duration_s} s should be in (0, 3600]")
-    if k_p <= 0 or k_v <= 0:
-        raise SimConfigError(f"gains k_p = {k_p}, k_v = {k_v} should be > 0")
+    if not (0 < k_p < np.inf and 0 < k_v < np.inf):
+        raise SimConfigError(f"gains k_p = {k_p}, k_v = {k_v} should be finite and > 0")
     config = config or WorldConfig()
     n_steps = int(round(duration_s / config.dt_s))
     with TwoArmWorld(config, gui=gui, log_steps=n_steps) as world:
         if stick:
             world.push_stick(stick_push_on_forearm(world, 0, stick_start_s, stick_hold_s))
+        models = [controller_model(config, i) for i in range(2)]
         refs = [np.asarray(q, dtype=float) for q in config.idle_poses]
         zero = np.zeros(6)
         # load the compiled kernels before the clock starts (first call reads numba's cache)
-        computed_torque(world.models[0], refs[0], zero, refs[0], zero, zero, k_p, k_v)
-        world.models[0].jacob0(refs[0])
+        joint_pd_torque(models[0], refs[0], zero, refs[0], zero, zero, k_p, k_v)
+        models[0].jacob0(refs[0])
         t0 = time.perf_counter()
         for _ in range(n_steps):
             taus = []
             for i in range(2):
                 q, qd = world.state(i)
-                taus.append(computed_torque(world.models[i], q, qd, refs[i], zero, zero,
-                                            k_p, k_v))
+                taus.append(joint_pd_torque(models[i], q, qd, refs[i], zero, zero, k_p, k_v))
             world.step(taus)
         wall = time.perf_counter() - t0
         assert world.log is not None  # created above with n_steps >= 1
@@ -162,9 +232,11 @@ def run_hold(duration_s: float = 5.0, *, config: WorldConfig | None = None,
     max_err = err.max(axis=(0, 2))
     saturated = np.any(np.abs(data["tau_cmd"]) > np.abs(data["tau_applied"]) + 1e-12, axis=2)
     return HoldResult(
-        status="ok" if max_err.max() < 0.5 else "diverged", scenario="hold",
+        status=HoldStatus.OK if max_err.max() < DIVERGED_ERROR_RAD else HoldStatus.DIVERGED,
+        scenario="hold",
         duration_s=float(n_steps * config.dt_s), dt_s=config.dt_s, steps=n_steps,
-        wall_s=wall, real_time_factor=float(n_steps * config.dt_s / wall),
+        wall_s=wall,
+        real_time_factor=float(n_steps * config.dt_s / wall) if wall > 0 else float("inf"),
         max_joint_error_rad=[float(v) for v in max_err],
         max_joint_error_free_rad=[float(v) for v in err[free].max(axis=(0, 2))]
         if free.any() else [0.0, 0.0],

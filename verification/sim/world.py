@@ -8,22 +8,27 @@ moves the stick along its schedule, and logs the step. Grasp and release are eve
 
 PyBullet simulates the rigid links; the motors' reflected inertia ``Jm G^2`` (which PyBullet
 cannot represent) is added through the torques when ``config.rotor_inertia`` is
-``"reflected"`` (the default; docs/plant.md). :attr:`TwoArmWorld.models` is the matching
-controller model (motor inertia as the plant has it, the same inertia policy, the payload
-while grasped). Friction is not simulated.
+``"reflected"`` (the default; docs/plant.md). Friction is not simulated.
+
+The world builds only the plant (the PyBullet bodies, from the URDF of the rigid links).
+The controller's view of the arms is the caller's: build it with
+:func:`verification.sim.scenarios.controller_model` (the model that matches this plant)
+and give it the payload that :meth:`TwoArmWorld.held_payload` reports after a grasp.
 """
 
 from __future__ import annotations
 
 import tempfile
 from dataclasses import dataclass
+from enum import StrEnum
 from typing import Any
 
 import numpy as np
-import pybullet as p
 
+from trajgen.serialise import json_number
 from verification.robot import Payload, Puma560, puma560
 from verification.robot.dynamics import rigid_link_torque
+from verification.sim._pybullet import pybullet as p
 from verification.sim.arm import LINKS, PyBulletArm, load_arm, quaternion_from_matrix
 from verification.sim.config import WorldConfig
 from verification.sim.contacts import (
@@ -35,6 +40,16 @@ from verification.sim.contacts import (
 )
 from verification.sim.errors import SimConfigError, SimStateError
 from verification.sim.logger import StepLog
+from verification.sim.vision import VisionEvent, VisionStatus, locate
+
+
+class GraspStatus(StrEnum):
+    """What a grasp or release did."""
+
+    GRASPED = "grasped"
+    RELEASED = "released"
+    OUT_OF_TOLERANCE = "out_of_tolerance"
+    NOT_HELD = "not_held"
 
 
 @dataclass(frozen=True)
@@ -43,22 +58,35 @@ class GraspEvent:
 
     Attributes
     ----------
-    status : str
-        ``"grasped"``, ``"released"``, ``"out_of_tolerance"`` or ``"not_held"``.
+    status : GraspStatus
     arm : int
         0 or 1.
-    t : float, s
-    distance_m : float, m
-        Tool point to workpiece centre when the gripper closed.
+    t_s : float, s
+        Simulated time of the event.
+    distance_m : float or None, m
+        Tool point to workpiece centre when the gripper closed (0 for a release, None
+        when nothing was held).
     payload : Payload or None
         The workpiece as a link-6 payload (for the controller's model) when grasped.
     """
 
-    status: str
+    status: GraspStatus
     arm: int
-    t: float
-    distance_m: float
+    t_s: float
+    distance_m: float | None
     payload: Payload | None
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready data (docs/conventions.md).
+
+        Returns
+        -------
+        dict
+            The fields; the payload as ``{"mass_kg", "com_m", "inertia_kg_m2"}`` or None.
+        """
+        return {"status": str(self.status), "arm": self.arm, "t_s": json_number(self.t_s),
+                "distance_m": json_number(self.distance_m),
+                "payload": None if self.payload is None else self.payload.to_dict()}
 
 
 @dataclass(frozen=True)
@@ -146,11 +174,8 @@ class TwoArmWorld:
             arm.reset(cfg.idle_poses[i])
             self.arms.append(arm)
         self._base_models = [arm.model for arm in self.arms]
+        # the plant's own rigid links (payload included while held), for its rotor torques
         self._plant_models: list[Puma560] = list(self._base_models)
-        reflected = cfg.rotor_inertia == "reflected"
-        self._controller_base = [m.with_options(motor_inertia=reflected)
-                                 for m in self._base_models]
-        self.models: list[Puma560] = list(self._controller_base)
         self._jm_g2 = [m.with_options(motor_inertia=True).jm_g2 for m in self._base_models]
         self._contact_torque = [np.zeros(6), np.zeros(6)]
         self.table = self._box(cfg.table_size, cfg.table_centre, mass=0.0,
@@ -232,16 +257,58 @@ class TwoArmWorld:
         return T
 
     def holds(self, arm: int) -> bool:
-        """Whether ``arm`` holds the workpiece."""
+        """Whether ``arm`` holds the workpiece.
+
+        Parameters
+        ----------
+        arm : int
+            0 (arm 1) or 1 (arm 2).
+
+        Returns
+        -------
+        bool
+        """
         return arm in self._grasps
+
+    def held_payload(self, arm: int) -> Payload | None:
+        """The part of the workpiece that ``arm`` carries now, as a link-6 payload.
+
+        The whole workpiece while one arm holds it, half of it each during a handover,
+        None when the arm holds nothing. A controller gives it to its model
+        (``model.with_payload(world.held_payload(arm))``).
+
+        Parameters
+        ----------
+        arm : int
+            0 (arm 1) or 1 (arm 2).
+
+        Returns
+        -------
+        Payload or None
+        """
+        self._check_arm(arm)
+        held = self._payloads.get(arm)
+        if held is None:
+            return None
+        return self._payload_share(held.com, 0.5 if len(self._grasps) == 2 else 1.0)
 
     # ------------------------------------------------------------------ events
     def grasp(self, arm: int) -> GraspEvent:
         """Close arm's gripper: a fixed constraint if the tool is within tolerance.
 
         The constraint freezes the relative pose at the moment of closing (no snap), and
-        the event carries the workpiece as a link-6 :class:`Payload` so the controller can
-        switch to ``model.with_payload(event.payload)``; :attr:`models` is updated too.
+        the event carries the workpiece as a link-6 :class:`Payload`; what each arm carries
+        afterwards (half each during a handover) is :meth:`held_payload`.
+
+        Parameters
+        ----------
+        arm : int
+            0 (arm 1) or 1 (arm 2).
+
+        Returns
+        -------
+        GraspEvent
+            ``GRASPED`` or ``OUT_OF_TOLERANCE``.
         """
         self._check_arm(arm)
         if arm in self._grasps:
@@ -250,7 +317,7 @@ class TwoArmWorld:
         T_wp = self.workpiece_pose()
         dist = float(np.linalg.norm(T_tool[:3, 3] - T_wp[:3, 3]))
         if dist > self.config.grasp_tolerance_m:
-            ev = GraspEvent("out_of_tolerance", arm, self.t, dist, None)
+            ev = GraspEvent(GraspStatus.OUT_OF_TOLERANCE, arm, self.t, dist, None)
             self._event("grasp_failed", arm=arm, distance_m=dist)
             return ev
         rel = np.linalg.inv(T_tool) @ T_wp
@@ -264,18 +331,29 @@ class TwoArmWorld:
         self._payloads[arm] = payload
         self._update_models()
         self._event("grasp", arm=arm, distance_m=dist)
-        return GraspEvent("grasped", arm, self.t, dist, payload)
+        return GraspEvent(GraspStatus.GRASPED, arm, self.t, dist, payload)
 
     def release(self, arm: int) -> GraspEvent:
-        """Open arm's gripper (remove its constraint)."""
+        """Open arm's gripper (remove its constraint).
+
+        Parameters
+        ----------
+        arm : int
+            0 (arm 1) or 1 (arm 2).
+
+        Returns
+        -------
+        GraspEvent
+            ``RELEASED`` or ``NOT_HELD``.
+        """
         self._check_arm(arm)
         if arm not in self._grasps:
-            return GraspEvent("not_held", arm, self.t, float("nan"), None)
+            return GraspEvent(GraspStatus.NOT_HELD, arm, self.t, None, None)
         p.removeConstraint(self._grasps.pop(arm), physicsClientId=self.client)
         self._payloads.pop(arm, None)
         self._update_models()
         self._event("release", arm=arm)
-        return GraspEvent("released", arm, self.t, 0.0, None)
+        return GraspEvent(GraspStatus.RELEASED, arm, self.t, 0.0, None)
 
     def _payload_of(self, arm: int, rel: np.ndarray) -> Payload:
         """The workpiece in DH frame {6} (tool offset, then the pose at grasp time)."""
@@ -289,21 +367,21 @@ class TwoArmWorld:
         return Payload(m, com, np.eye(3) * m * s * s / 6.0)
 
     def _update_models(self) -> None:
-        """Each holding arm's model carries the workpiece; during a handover, half each."""
-        share = 0.5 if len(self._grasps) == 2 else 1.0
+        """Each holding arm's rigid links carry the workpiece; during a handover, half each."""
         for i in range(2):
-            held = self._payloads.get(i)
-            payload = None if held is None else self._payload_share(held.com, share)
-            self._plant_models[i] = self._base_models[i].with_payload(payload)
-            self.models[i] = self._controller_base[i].with_payload(payload)
+            self._plant_models[i] = self._base_models[i].with_payload(self.held_payload(i))
 
-    def locate_workpiece(self):
-        """Run the vision system once (see :func:`verification.sim.vision.locate`)."""
-        from verification.sim.vision import locate
+    def locate_workpiece(self) -> VisionEvent:
+        """Run the vision system once (see :func:`verification.sim.vision.locate`).
 
+        Returns
+        -------
+        VisionEvent
+        """
         ev = locate(self.client, self.config.camera, self.workpiece, self.rng, self.t)
-        self._event("workpiece_located" if ev.status == "located" else "workpiece_not_seen",
-                    position=None if ev.position is None else ev.position.tolist())
+        self._event("workpiece_located" if ev.status == VisionStatus.LOCATED
+                    else "workpiece_not_seen",
+                    position_m=None if ev.position_m is None else ev.position_m.tolist())
         return ev
 
     def push_stick(self, push: StickPush) -> None:
@@ -320,7 +398,7 @@ class TwoArmWorld:
         """
         self._check_arm(arm)
         q, _ = self.arms[arm].state()
-        frames = self.models[arm].fkine_all(q)
+        frames = self._plant_models[arm].fkine_all(q)
         if link == 2:
             a, b = frames[1][:3, 3], frames[2][:3, 3]
         elif link == 3:
@@ -381,14 +459,14 @@ class TwoArmWorld:
             if points:
                 sample = contact_on_arm(arm, states[i][0], points=points)
                 stick = contact_on_arm(arm, states[i][0], other=self.stick, points=points)
-                stick_force[i] = float(np.linalg.norm(stick.force.sum(axis=0)))
+                stick_force[i] = float(np.linalg.norm(stick.force_n.sum(axis=0)))
             else:
                 sample = NO_CONTACT
             none = sample.n_points == 0
-            self._contact_torque[i] = sample.torque
-            raw.append(sample.force)
-            filtered.append(self._filters[i](sample.force, is_zero=none))
-            torques.append(self._torque_filters[i](sample.torque, is_zero=none))
+            self._contact_torque[i] = sample.torque_n_m
+            raw.append(sample.force_n)
+            filtered.append(self._filters[i](sample.force_n, is_zero=none))
+            torques.append(self._torque_filters[i](sample.torque_n_m, is_zero=none))
             self.last_contacts[i] = sample
         if self.log is None:
             return
