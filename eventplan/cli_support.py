@@ -14,6 +14,7 @@ from typing import Any, NoReturn
 
 import click
 
+from petrikit.errors import PetriKitError
 from trajgen.errors import TrajgenError
 from verification.errors import VerificationError
 
@@ -27,7 +28,8 @@ class InputError(Exception):
 
 
 # The packages' roots: everything they raise on purpose is an answer for the user.
-USER_ERRORS: tuple[type[BaseException], ...] = (InputError, TrajgenError, VerificationError)
+USER_ERRORS: tuple[type[BaseException], ...] = (InputError, PetriKitError, TrajgenError,
+                                                VerificationError)
 
 
 def fail(message: str) -> NoReturn:
@@ -56,7 +58,8 @@ def fail_cleanly(command: Callable[..., Any]) -> Callable[..., Any]:
     -------
     callable
         The same function, which ends in :func:`fail` on an :class:`InputError`, a
-        package's own error (``TrajgenError``, ``VerificationError``), an ``OSError`` or
+        package's own error (``PetriKitError``, ``TrajgenError``,
+        ``VerificationError``), an ``OSError`` or
         ``MemoryError``; any other exception (a bug) stays a traceback.
     """
 

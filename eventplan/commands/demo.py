@@ -7,10 +7,10 @@ SPEC §3 and checks that the analyses tell them apart as the method requires.
 from __future__ import annotations
 
 import json
-import sys
 
 import click
 
+from eventplan.cli_support import fail, fail_cleanly
 from petrikit.analysis.reachability import ExplorationLimits
 from petrikit.models import CARRY_MODELS
 from petrikit.verify import format_report, verify_net
@@ -27,6 +27,7 @@ QUERIES = {"carry-feedback": ("AG P0 + P1 = 1", "EF P4 >= 1 and P8 >= 1")}
 
 @click.command("demo")
 @click.option("--json", "as_json", is_flag=True, help="Print the reports as JSON.")
+@fail_cleanly
 def demo_command(as_json: bool) -> None:
     """Verify the carry-task nets (SPEC §3) and print the verdicts."""
     failures = []
@@ -43,9 +44,7 @@ def demo_command(as_json: bool) -> None:
     if as_json:
         click.echo(json.dumps({"nets": reports, "as_spec_requires": not failures}, indent=2))
     if failures:
-        for failure in failures:
-            click.echo(f"error: {failure}", err=True)
-        sys.exit(1)
+        fail("; ".join(failures))
     if not as_json:
         click.echo("carry-task nets: all verdicts as SPEC §3 requires "
                    "(printed deadlocks, no-feedback unbounded, feedback safe/live/reversible)")

@@ -1,1 +1,1 @@
-"""Tests of the application package."""
+"""Tests (a package, so that helpers import by their full name)."""
