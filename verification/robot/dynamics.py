@@ -104,6 +104,11 @@ def rne(model: Puma560, q: np.ndarray, qd: np.ndarray, qdd: np.ndarray,
 def inertia(model: Puma560, q: np.ndarray) -> np.ndarray:
     """Joint-space mass matrix M(q), motor inertia ``Jm G^2`` included if the model has it.
 
+    Parameters
+    ----------
+    model : Puma560
+    q : np.ndarray, shape (6,), rad
+
     Returns
     -------
     np.ndarray, shape (6, 6), kg m^2
@@ -115,6 +120,12 @@ def inertia(model: Puma560, q: np.ndarray) -> np.ndarray:
 def coriolis(model: Puma560, q: np.ndarray, qd: np.ndarray) -> np.ndarray:
     """Coriolis/centrifugal matrix C(q, qd) in Christoffel form (``dM/dt - 2C`` skew).
 
+    Parameters
+    ----------
+    model : Puma560
+    q : np.ndarray, shape (6,), rad
+    qd : np.ndarray, shape (6,), rad/s
+
     Returns
     -------
     np.ndarray, shape (6, 6), N m s/rad
@@ -124,20 +135,50 @@ def coriolis(model: Puma560, q: np.ndarray, qd: np.ndarray) -> np.ndarray:
 
 
 def gravload(model: Puma560, q: np.ndarray, gravity: np.ndarray | None = None) -> np.ndarray:
-    """Gravity torque g(q) (N m, shape (6,)): what the joints must supply to hold still."""
+    """Gravity torque g(q): what the joints must supply to hold still.
+
+    Parameters
+    ----------
+    model : Puma560
+    q : np.ndarray, shape (6,), rad
+    gravity : np.ndarray, shape (3,), m/s^2, optional
+        Gravitational acceleration in the world frame; default the model's.
+
+    Returns
+    -------
+    np.ndarray, shape (6,), N m
+    """
     zero = np.zeros(6)
     return rne(model, q, zero, zero, gravity=gravity, friction="none")
 
 
 def forward_dynamics(model: Puma560, q: np.ndarray, qd: np.ndarray,
                      tau: np.ndarray) -> np.ndarray:
-    """Joint accelerations ``M^-1 (tau - C qd - g - friction)`` (rad/s^2, shape (6,))."""
+    """Forward dynamics: the joint accelerations ``M^-1 (tau - C qd - g - friction)``.
+
+    Parameters
+    ----------
+    model : Puma560
+    q : np.ndarray, shape (6,), rad
+    qd : np.ndarray, shape (6,), rad/s
+    tau : np.ndarray, shape (6,), N m
+        Joint torques.
+
+    Returns
+    -------
+    np.ndarray, shape (6,), rad/s^2
+    """
     bias = rne(model, q, qd, np.zeros(6))
     return np.linalg.solve(inertia(model, q), as_joint_vector(tau, "tau") - bias)
 
 
 def inertia_x(model: Puma560, q: np.ndarray) -> np.ndarray:
     """Task-space (operational-space) inertia ``(J M^-1 J^T)^-1`` of the tool frame.
+
+    Parameters
+    ----------
+    model : Puma560
+    q : np.ndarray, shape (6,), rad
 
     Returns
     -------

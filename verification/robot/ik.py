@@ -177,7 +177,20 @@ def _zyz(R: np.ndarray, flip: bool) -> np.ndarray:
 
 
 def pose_error(T_a: np.ndarray, T_b: np.ndarray) -> tuple[float, float]:
-    """Position error (m) and rotation angle (rad) between two poses."""
+    """Position error and rotation angle between two poses.
+
+    Parameters
+    ----------
+    T_a, T_b : np.ndarray, shape (4, 4)
+        Homogeneous transforms (translation in m).
+
+    Returns
+    -------
+    dp : float, m
+        Distance between the origins.
+    dr : float, rad
+        Angle of the rotation from ``T_a`` to ``T_b``.
+    """
     dp = float(np.linalg.norm(T_a[:3, 3] - T_b[:3, 3]))
     R = T_a[:3, :3].T @ T_b[:3, :3]
     # atan2 of the skew and symmetric parts: accurate near zero, unlike arccos of the trace

@@ -179,6 +179,21 @@ def lump(mass_a: float, com_a: np.ndarray, inertia_a: np.ndarray,
     Both bodies are given in the same frame (centres of mass in m, central inertias in
     kg m^2 with axes parallel to that frame); the result is in that frame too
     (parallel-axis theorem).
+
+    Parameters
+    ----------
+    mass_a, mass_b : float, kg
+    com_a, com_b : np.ndarray, shape (3,), m
+        Centres of mass.
+    inertia_a, inertia_b : np.ndarray, shape (3, 3), kg m^2
+        Inertias about the centres of mass.
+
+    Returns
+    -------
+    mass : float, kg
+    com : np.ndarray, shape (3,), m
+    inertia : np.ndarray, shape (3, 3), kg m^2
+        About the common centre of mass.
     """
     mass = mass_a + mass_b
     if mass <= 0:

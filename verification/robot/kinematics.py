@@ -22,7 +22,25 @@ if TYPE_CHECKING:
 
 
 def as_joint_vector(x: np.ndarray, name: str = "q", n: int = 6) -> np.ndarray:
-    """``x`` as a contiguous float64 array of shape (n,), or :class:`ShapeError`."""
+    """``x`` as a contiguous float64 array of shape (n,).
+
+    Parameters
+    ----------
+    x : array_like
+    name : str
+        What ``x`` is, for the error message.
+    n : int
+        The expected length.
+
+    Returns
+    -------
+    np.ndarray, shape (n,), float64
+
+    Raises
+    ------
+    ShapeError
+        ``x`` does not have shape (n,).
+    """
     arr = np.ascontiguousarray(x, dtype=np.float64)
     if arr.shape != (n,):
         raise ShapeError(f"{name} has shape {arr.shape}, should be ({n},)")
@@ -94,6 +112,11 @@ def point_jacobian(model: Puma560, q: np.ndarray, point: np.ndarray, link: int) 
         The point in world coordinates, at configuration ``q``.
     link : int
         1..6; 0 (the base) gives a zero Jacobian.
+
+    Returns
+    -------
+    np.ndarray, shape (6, 6)
+        Rows ``[v (m/s); omega (rad/s)]`` of the point per unit joint rate (rad/s).
     """
     if not 0 <= link <= 6:
         raise ShapeError(f"link {link} should be between 0 and 6")
@@ -127,7 +150,19 @@ def jacob_dot_qd(model: Puma560, q: np.ndarray, qd: np.ndarray) -> np.ndarray:
 
 
 def tool_velocity(model: Puma560, q: np.ndarray, qd: np.ndarray) -> np.ndarray:
-    """Tool twist ``[v (m/s); omega (rad/s)]`` in world coordinates: ``jacob0(q) qd``."""
+    """Tool twist in world coordinates: ``jacob0(q) qd``.
+
+    Parameters
+    ----------
+    model : Puma560
+    q : np.ndarray, shape (6,), rad
+    qd : np.ndarray, shape (6,), rad/s
+
+    Returns
+    -------
+    np.ndarray, shape (6,)
+        ``[v (m/s); omega (rad/s)]``.
+    """
     return jacob0(model, q) @ as_joint_vector(qd, "qd")
 
 
@@ -195,6 +230,10 @@ def singularity_measures(model: Puma560, q: np.ndarray,
     q : np.ndarray, shape (6,), rad
     characteristic_length_m : float, m
         Scales the linear rows of J for the condition number.
+
+    Returns
+    -------
+    SingularityMeasures
     """
     q = as_joint_vector(q)
     J = jacob0(model, q)

@@ -146,78 +146,252 @@ class Puma560:
 
     @cached_property
     def gravity_base(self) -> np.ndarray:
-        """Gravity in frame {0} (m/s^2)."""
+        """Gravity in frame {0}.
+
+        Returns
+        -------
+        np.ndarray, shape (3,), m/s^2
+        """
         return _frozen(self.base[:3, :3].T @ self.gravity)
 
     # ------------------------------------------------------------ kinematics
     def fkine(self, q: np.ndarray) -> np.ndarray:
-        """Tool pose (4, 4) in the world; the last DH frame when ``tool`` is identity."""
+        """Tool pose in the world; the last DH frame when ``tool`` is identity.
+
+        Parameters
+        ----------
+        q : np.ndarray, shape (6,), rad
+
+        Returns
+        -------
+        np.ndarray, shape (4, 4)
+            Homogeneous transform, translation in m.
+        """
         return kinematics.fkine(self, q)
 
     def fkine_all(self, q: np.ndarray) -> np.ndarray:
-        """World poses of DH frames {0}..{6}, shape (7, 4, 4)."""
+        """World poses of DH frames {0}..{6}.
+
+        Parameters
+        ----------
+        q : np.ndarray, shape (6,), rad
+
+        Returns
+        -------
+        np.ndarray, shape (7, 4, 4)
+        """
         return kinematics.link_frames(self, q)
 
     def jacob0(self, q: np.ndarray) -> np.ndarray:
-        """Geometric Jacobian (6, 6) of the tool frame, world coordinates."""
+        """Geometric Jacobian of the tool frame, world coordinates.
+
+        Parameters
+        ----------
+        q : np.ndarray, shape (6,), rad
+
+        Returns
+        -------
+        np.ndarray, shape (6, 6)
+            Rows ``[v (m/s); omega (rad/s)]`` per unit joint rate (rad/s).
+        """
         return kinematics.jacob0(self, q)
 
     def jacob_dot_qd(self, q: np.ndarray, qd: np.ndarray) -> np.ndarray:
-        """``Jdot qd`` (6,) of :meth:`jacob0` (m/s^2, rad/s^2)."""
+        """``Jdot qd`` of :meth:`jacob0`: the tool's acceleration when qdd = 0.
+
+        Parameters
+        ----------
+        q : np.ndarray, shape (6,), rad
+        qd : np.ndarray, shape (6,), rad/s
+
+        Returns
+        -------
+        np.ndarray, shape (6,)
+            ``[m/s^2; rad/s^2]``.
+        """
         return kinematics.jacob_dot_qd(self, q, qd)
 
     def ikine_a(self, T: np.ndarray, config: str = "lun", tol: float = 1e-9) -> ik.IKSolution:
-        """Analytic inverse kinematics (see :func:`verification.robot.ik.ikine_a`)."""
+        """Analytic inverse kinematics (see :func:`verification.robot.ik.ikine_a`).
+
+        Parameters
+        ----------
+        T : np.ndarray, shape (4, 4)
+            Target pose of the tool frame in the world (translation in m).
+        config : str
+            Configuration flags, one of each pair ``l/r``, ``u/d``, ``n/f``.
+        tol : float
+            Accepted residual (m and rad).
+
+        Returns
+        -------
+        IKSolution
+        """
         return ik.ikine_a(self, T, config, tol)
 
     def manipulability(self, q: np.ndarray) -> float:
-        """Yoshikawa manipulability ``sqrt(det(J J^T))`` of :meth:`jacob0`."""
+        """Yoshikawa manipulability ``sqrt(det(J J^T))`` of :meth:`jacob0`.
+
+        Parameters
+        ----------
+        q : np.ndarray, shape (6,), rad
+
+        Returns
+        -------
+        float
+            Units of m^3.
+        """
         return kinematics.singularity_measures(self, q).manipulability
 
     # -------------------------------------------------------------- dynamics
     def rne(self, q: np.ndarray, qd: np.ndarray, qdd: np.ndarray,
             gravity: np.ndarray | None = None, fext: np.ndarray | None = None) -> np.ndarray:
-        """Inverse dynamics (6,) N m: gravity and ``Jm G^2`` included, friction per option."""
+        """Inverse dynamics: gravity and ``Jm G^2`` included, friction per option.
+
+        Parameters
+        ----------
+        q : np.ndarray, shape (6,), rad
+        qd : np.ndarray, shape (6,), rad/s
+        qdd : np.ndarray, shape (6,), rad/s^2
+        gravity : np.ndarray, shape (3,), m/s^2, optional
+            World-frame gravity; default the model's.
+        fext : np.ndarray, shape (6,), optional
+            Wrench ``[N; N m]`` the last link exerts on its environment, frame {6}.
+
+        Returns
+        -------
+        np.ndarray, shape (6,), N m
+        """
         return dynamics.rne(self, q, qd, qdd, gravity, fext)
 
     def inertia(self, q: np.ndarray) -> np.ndarray:
-        """Joint-space mass matrix (6, 6), kg m^2."""
+        """Joint-space mass matrix.
+
+        Parameters
+        ----------
+        q : np.ndarray, shape (6,), rad
+
+        Returns
+        -------
+        np.ndarray, shape (6, 6), kg m^2
+        """
         return dynamics.inertia(self, q)
 
     def coriolis(self, q: np.ndarray, qd: np.ndarray) -> np.ndarray:
-        """Coriolis matrix (6, 6) in Christoffel form."""
+        """Coriolis matrix in Christoffel form.
+
+        Parameters
+        ----------
+        q : np.ndarray, shape (6,), rad
+        qd : np.ndarray, shape (6,), rad/s
+
+        Returns
+        -------
+        np.ndarray, shape (6, 6), N m s/rad
+        """
         return dynamics.coriolis(self, q, qd)
 
     def gravload(self, q: np.ndarray) -> np.ndarray:
-        """Gravity torque (6,), N m."""
+        """Gravity torque.
+
+        Parameters
+        ----------
+        q : np.ndarray, shape (6,), rad
+
+        Returns
+        -------
+        np.ndarray, shape (6,), N m
+        """
         return dynamics.gravload(self, q)
 
     def inertia_x(self, q: np.ndarray) -> np.ndarray:
-        """Task-space inertia (6, 6) of the tool frame."""
+        """Task-space inertia of the tool frame.
+
+        Parameters
+        ----------
+        q : np.ndarray, shape (6,), rad
+
+        Returns
+        -------
+        np.ndarray, shape (6, 6)
+            kg, kg m and kg m^2 blocks (see :func:`verification.robot.dynamics.inertia_x`).
+        """
         return dynamics.inertia_x(self, q)
 
     def accel(self, q: np.ndarray, qd: np.ndarray, tau: np.ndarray) -> np.ndarray:
-        """Forward dynamics: joint accelerations (6,), rad/s^2."""
+        """Forward dynamics: joint accelerations.
+
+        Parameters
+        ----------
+        q : np.ndarray, shape (6,), rad
+        qd : np.ndarray, shape (6,), rad/s
+        tau : np.ndarray, shape (6,), N m
+
+        Returns
+        -------
+        np.ndarray, shape (6,), rad/s^2
+        """
         return dynamics.forward_dynamics(self, q, qd, tau)
 
     # -------------------------------------------------------------- variants
     def with_payload(self, payload: Payload | None) -> Puma560:
-        """The same arm with ``payload`` fixed to link 6 (None removes it)."""
+        """The same arm with ``payload`` fixed to link 6.
+
+        Parameters
+        ----------
+        payload : Payload or None
+            None removes the payload.
+
+        Returns
+        -------
+        Puma560
+        """
         return _build(self.params, base=self.base, tool=self.tool, friction=self.friction,
                       motor_inertia=self.motor_inertia, payload=payload,
                       inertia_policy=self.inertia_policy)
 
     def with_tool(self, tool: np.ndarray) -> Puma560:
-        """The same arm with tool transform ``tool`` (4, 4) in frame {6}."""
+        """The same arm with another tool transform.
+
+        Parameters
+        ----------
+        tool : np.ndarray, shape (4, 4)
+            Tool frame in frame {6} (translation in m).
+
+        Returns
+        -------
+        Puma560
+        """
         return replace(self, tool=_pose(tool, "tool"))
 
     def with_base(self, base: np.ndarray) -> Puma560:
-        """The same arm with base pose ``base`` (4, 4) in the world."""
+        """The same arm on another base.
+
+        Parameters
+        ----------
+        base : np.ndarray, shape (4, 4)
+            World pose of frame {0} (translation in m).
+
+        Returns
+        -------
+        Puma560
+        """
         return replace(self, base=_pose(base, "base"))
 
     def with_options(self, *, friction: str | None = None, motor_inertia: bool | None = None,
                      inertia_policy: str | None = None) -> Puma560:
-        """The same arm with other modelling options."""
+        """The same arm with other modelling options (None keeps the current one).
+
+        Parameters
+        ----------
+        friction : {"none", "viscous", "full"}, optional
+        motor_inertia : bool, optional
+        inertia_policy : {"published", "physical"}, optional
+
+        Returns
+        -------
+        Puma560
+        """
         return _build(self.params, base=self.base, tool=self.tool,
                       friction=self.friction if friction is None else friction,
                       motor_inertia=self.motor_inertia if motor_inertia is None else motor_inertia,
@@ -246,6 +420,14 @@ def physical_inertias(params: Puma560Params) -> np.ndarray:
 
     Link 1 keeps its axial moment (about y of frame {1}, the joint-1 axis); link 3 has its
     smallest moment raised to satisfy the triangle inequality (docs/plant.md).
+
+    Parameters
+    ----------
+    params : Puma560Params
+
+    Returns
+    -------
+    np.ndarray, shape (6, 3, 3), kg m^2
     """
     out = np.array(params.inertia, dtype=float)
     # joint-1 axis z0 seen in frame {1}: last row of R(0, 1) = [0, sin a1, cos a1]

@@ -20,6 +20,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from verification.robot.errors import ParameterError
 from verification.robot.inertia import check_inertia
 from verification.robot.model import Puma560, physical_inertias
 
@@ -51,7 +52,17 @@ def _dh_fixed(model: Puma560, i: int) -> np.ndarray:
 
 
 def rpy_from_matrix(R: np.ndarray) -> tuple[float, float, float]:
-    """URDF roll-pitch-yaw (rad) with ``R = Rz(yaw) Ry(pitch) Rx(roll)``."""
+    """URDF roll-pitch-yaw angles of a rotation, ``R = Rz(yaw) Ry(pitch) Rx(roll)``.
+
+    Parameters
+    ----------
+    R : np.ndarray, shape (3, 3)
+        Rotation matrix.
+
+    Returns
+    -------
+    roll, pitch, yaw : float, rad
+    """
     pitch = float(np.arctan2(-R[2, 0], np.hypot(R[0, 0], R[1, 0])))
     if np.hypot(R[0, 0], R[1, 0]) < 1e-12:
         return float(np.arctan2(-R[1, 2], R[1, 1])), pitch, 0.0
@@ -105,7 +116,17 @@ def _massless() -> str:
 
 
 def urdf_inertias(model: Puma560) -> np.ndarray:
-    """The tensors the URDF carries: the model's, with invalid ones corrected (6, 3, 3)."""
+    """The tensors the URDF carries: the model's, with invalid ones corrected.
+
+    Parameters
+    ----------
+    model : Puma560
+
+    Returns
+    -------
+    np.ndarray, shape (6, 3, 3), kg m^2
+        About the links' centres of mass.
+    """
     corrected = physical_inertias(model.params)
     out = np.array(model.inertia_com, dtype=float)
     for i in range(6):
@@ -117,9 +138,22 @@ def urdf_inertias(model: Puma560) -> np.ndarray:
 def published_inertia_overrides(model: Puma560) -> dict[int, list[float]]:
     """Diagonals to restore after loading, so PyBullet reproduces ``model`` exactly.
 
-    Returns ``{pybullet_link_index: [Ixx, Iyy, Izz]}`` for every link whose URDF tensor
-    differs from the model's, when the model's tensor is diagonal and not the link-1 case
-    (whose correction changes no joint torque and whose zero moments PyBullet rejects).
+    Parameters
+    ----------
+    model : Puma560
+
+    Returns
+    -------
+    dict[int, list of float]
+        ``{pybullet_link_index: [Ixx, Iyy, Izz]}`` (kg m^2) for every link whose URDF
+        tensor differs from the model's, when the model's tensor is diagonal and not the
+        link-1 case (whose correction changes no joint torque and whose zero moments
+        PyBullet rejects).
+
+    Raises
+    ------
+    ParameterError
+        A tensor to restore is not diagonal.
     """
     written = urdf_inertias(model)
     out: dict[int, list[float]] = {}
@@ -128,7 +162,7 @@ def published_inertia_overrides(model: Puma560) -> dict[int, list[float]]:
         if np.array_equal(written[i], original):
             continue
         if np.count_nonzero(original - np.diag(np.diag(original))):
-            raise ValueError(f"link {i + 1}: cannot restore a non-diagonal inertia "
+            raise ParameterError(f"link {i + 1}: cannot restore a non-diagonal inertia "
                              f"{original.tolist()} through localInertiaDiagonal")
         out[i] = [float(v) for v in np.diag(original)]
     return out

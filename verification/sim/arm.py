@@ -28,7 +28,17 @@ def _floats(x) -> list[float]:
 
 
 def quaternion_from_matrix(R: np.ndarray) -> list[float]:
-    """PyBullet quaternion [x, y, z, w] of a rotation matrix."""
+    """PyBullet quaternion of a rotation matrix.
+
+    Parameters
+    ----------
+    R : np.ndarray, shape (3, 3)
+
+    Returns
+    -------
+    list of float
+        ``[x, y, z, w]``.
+    """
     R = np.asarray(R, dtype=float)
     tr = np.trace(R)
     if tr > 0:
@@ -46,7 +56,17 @@ def quaternion_from_matrix(R: np.ndarray) -> list[float]:
 
 
 def matrix_from_quaternion(quat) -> np.ndarray:
-    """3x3 rotation matrix of a PyBullet quaternion [x, y, z, w]."""
+    """Rotation matrix of a PyBullet quaternion.
+
+    Parameters
+    ----------
+    quat : sequence of float
+        ``[x, y, z, w]``.
+
+    Returns
+    -------
+    np.ndarray, shape (3, 3)
+    """
     x, y, z, w = quat
     return np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
                      [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
@@ -82,19 +102,37 @@ class PyBulletArm:
         return -self.model.tau_max
 
     def state(self) -> tuple[np.ndarray, np.ndarray]:
-        """Joint angles (rad) and rates (rad/s), each shape (6,)."""
+        """The joints' true state.
+
+        Returns
+        -------
+        q : np.ndarray, shape (6,), rad
+        qd : np.ndarray, shape (6,), rad/s
+        """
         states = p.getJointStates(self.body, JOINTS, physicsClientId=self.client)
         return (np.array([s[0] for s in states]), np.array([s[1] for s in states]))
 
     def reset(self, q: np.ndarray, qd: np.ndarray | None = None) -> None:
-        """Teleport the joints to q (rad) with rates qd (rad/s, default zero)."""
+        """Teleport the joints.
+
+        Parameters
+        ----------
+        q : np.ndarray, shape (6,), rad
+        qd : np.ndarray, shape (6,), rad/s, optional
+            Default zero.
+        """
         qd = np.zeros(6) if qd is None else qd
         for j in JOINTS:
             p.resetJointState(self.body, j, float(q[j]), float(qd[j]),
                               physicsClientId=self.client)
 
     def send_torques(self, tau: np.ndarray) -> None:
-        """Joint torques (N m) for the next step only."""
+        """Joint torques for the next step only.
+
+        Parameters
+        ----------
+        tau : np.ndarray, shape (6,), N m
+        """
         p.setJointMotorControlArray(self.body, JOINTS, p.TORQUE_CONTROL,
                                     forces=np.asarray(tau, dtype=float).tolist(),
                                     physicsClientId=self.client)
@@ -104,6 +142,15 @@ class PyBulletArm:
 
         Uses the centre-of-mass frame PyBullet reports (exact for these massless links;
         its ``worldLinkFramePosition`` carries single-precision rounding, ~5e-8 m).
+
+        Parameters
+        ----------
+        link_index : int
+            PyBullet link index (:data:`LINKS`).
+
+        Returns
+        -------
+        np.ndarray, shape (4, 4)
         """
         st = p.getLinkState(self.body, link_index, computeForwardKinematics=True,
                             physicsClientId=self.client)
@@ -113,11 +160,31 @@ class PyBulletArm:
         return T
 
     def mass_matrix(self, q: np.ndarray) -> np.ndarray:
-        """PyBullet's joint-space mass matrix (6, 6), kg m^2 (no motor inertia)."""
+        """PyBullet's joint-space mass matrix (no motor inertia).
+
+        Parameters
+        ----------
+        q : np.ndarray, shape (6,), rad
+
+        Returns
+        -------
+        np.ndarray, shape (6, 6), kg m^2
+        """
         return np.array(p.calculateMassMatrix(self.body, _floats(q), physicsClientId=self.client))
 
     def inverse_dynamics(self, q: np.ndarray, qd: np.ndarray, qdd: np.ndarray) -> np.ndarray:
-        """PyBullet's inverse dynamics (6,), N m, with the world's gravity (no motor inertia)."""
+        """PyBullet's inverse dynamics with the world's gravity (no motor inertia).
+
+        Parameters
+        ----------
+        q : np.ndarray, shape (6,), rad
+        qd : np.ndarray, shape (6,), rad/s
+        qdd : np.ndarray, shape (6,), rad/s^2
+
+        Returns
+        -------
+        np.ndarray, shape (6,), N m
+        """
         return np.array(p.calculateInverseDynamics(self.body, _floats(q), _floats(qd),
                                                    _floats(qdd), physicsClientId=self.client))
 

@@ -65,15 +65,42 @@ class StepLog:
         self.count += 1
 
     def event(self, t: float, kind: str, **info) -> None:
-        """Note a discrete event (grasp, release, vision fix, stick in/out) at time t (s)."""
+        """Note a discrete event (grasp, release, vision fix, stick in/out).
+
+        Parameters
+        ----------
+        t : float, s
+            Simulated time.
+        kind : str
+            What happened (``"grasp"``, ``"stick_in"``, ...).
+        **info
+            JSON-ready details.
+        """
         self.events.append({"t": float(t), "event": kind, **info})
 
     def arrays(self) -> dict[str, np.ndarray]:
-        """The recorded steps, one array per field (first axis: steps)."""
+        """The recorded steps.
+
+        Returns
+        -------
+        dict[str, np.ndarray]
+            One array per field of :data:`FIELDS`, first axis the steps.
+        """
         return {name: arr[: self.count] for name, arr in self._data.items()}
 
     def save(self, path: str | Path) -> Path:
-        """Write the log as a compressed ``.npz`` (events as a JSON string under ``events``)."""
+        """Write the log as a compressed ``.npz`` (events as a JSON string under ``events``).
+
+        Parameters
+        ----------
+        path : str or Path
+            ``.npz`` is appended when the name lacks it (numpy's rule).
+
+        Returns
+        -------
+        Path
+            The file written.
+        """
         import json
 
         path = Path(path)
@@ -83,7 +110,17 @@ class StepLog:
 
 
 def load_log(path: str | Path) -> tuple[dict[str, np.ndarray], list[dict]]:
-    """Read a log written by :meth:`StepLog.save`: (arrays, events)."""
+    """Read a log written by :meth:`StepLog.save`.
+
+    Parameters
+    ----------
+    path : str or Path
+
+    Returns
+    -------
+    arrays : dict[str, np.ndarray]
+    events : list of dict
+    """
     import json
 
     with np.load(Path(path), allow_pickle=False) as data:

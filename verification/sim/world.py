@@ -238,6 +238,18 @@ class TwoArmWorld:
 
         With ``noisy`` and ``config.joint_noise_rad > 0`` the angles carry seeded Gaussian
         noise (what a controller sees); the log always holds the true values.
+
+        Parameters
+        ----------
+        arm : int
+            0 (arm 1) or 1 (arm 2).
+        noisy : bool
+            Add the measurement noise.
+
+        Returns
+        -------
+        q : np.ndarray, shape (6,), rad
+        qd : np.ndarray, shape (6,), rad/s
         """
         q, qd = self.arms[arm].state()
         if noisy and self.config.joint_noise_rad > 0:
@@ -245,11 +257,26 @@ class TwoArmWorld:
         return q, qd
 
     def tool_pose(self, arm: int) -> np.ndarray:
-        """World pose (4, 4) of an arm's tool frame (from PyBullet)."""
+        """World pose of an arm's tool frame (from PyBullet).
+
+        Parameters
+        ----------
+        arm : int
+            0 (arm 1) or 1 (arm 2).
+
+        Returns
+        -------
+        np.ndarray, shape (4, 4)
+        """
         return self.arms[arm].link_pose(LINKS.tool_index)
 
     def workpiece_pose(self) -> np.ndarray:
-        """True world pose (4, 4) of the workpiece."""
+        """True world pose of the workpiece.
+
+        Returns
+        -------
+        np.ndarray, shape (4, 4)
+        """
         pos, quat = p.getBasePositionAndOrientation(self.workpiece, physicsClientId=self.client)
         T = np.eye(4)
         T[:3, :3] = np.array(p.getMatrixFromQuaternion(quat)).reshape(3, 3)
@@ -385,7 +412,12 @@ class TwoArmWorld:
         return ev
 
     def push_stick(self, push: StickPush) -> None:
-        """Schedule a stick push (one at a time; a later push waits for the earlier one)."""
+        """Schedule a stick push (one at a time; a later push waits for the earlier one).
+
+        Parameters
+        ----------
+        push : StickPush
+        """
         self._pushes.append(push)
         self._pushes.sort(key=lambda s: s.t_start_s)
 
@@ -393,8 +425,20 @@ class TwoArmWorld:
         """A world point on the axis of a link's main segment at the current pose.
 
         Link 2: the upper arm (o1 to o2); link 3: the forearm (o3 to the wrist centre);
-        others: the link's frame origin. ``fraction`` runs from the proximal end (0) to the
-        distal end (1).
+        others: the link's frame origin.
+
+        Parameters
+        ----------
+        arm : int
+            0 (arm 1) or 1 (arm 2).
+        link : int
+            1..6.
+        fraction : float
+            From the proximal end (0) to the distal end (1).
+
+        Returns
+        -------
+        np.ndarray, shape (3,), m
         """
         self._check_arm(arm)
         q, _ = self.arms[arm].state()
@@ -411,7 +455,13 @@ class TwoArmWorld:
 
     # ------------------------------------------------------------------ stepping
     def step(self, tau_cmd: tuple[np.ndarray, np.ndarray] | list[np.ndarray]) -> None:
-        """Advance one period with both arms' torque commands (N m, each shape (6,))."""
+        """Advance one period with both arms' torque commands.
+
+        Parameters
+        ----------
+        tau_cmd : pair of np.ndarray, each shape (6,), N m
+            Motor torques of arm 1 and arm 2 (saturated here at ``tau_max``).
+        """
         if len(tau_cmd) != 2:
             raise SimConfigError(f"step needs 2 torque vectors, got {len(tau_cmd)}")
         applied: list[np.ndarray] = []
