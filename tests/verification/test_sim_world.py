@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 from dataclasses import replace
 
 import numpy as np
@@ -198,6 +199,8 @@ def test_grasp_handover_release(world, models):
     assert world.grasp(0).status == "grasped"
     ev2 = world.grasp(1)
     assert ev2.status == "grasped" and world.holds(0) and world.holds(1)
+    assert json.loads(json.dumps(ev2.to_dict(), allow_nan=False))["payload"]["mass_kg"] == \
+        cfg.workpiece_mass_kg
     # during the handover each arm carries half the workpiece
     assert world.held_payload(0).mass_kg == pytest.approx(0.5 * cfg.workpiece_mass_kg)
     assert world.held_payload(1).mass_kg == pytest.approx(0.5 * cfg.workpiece_mass_kg)
@@ -215,7 +218,10 @@ def test_grasp_handover_release(world, models):
     hold(100)
     assert world.release(0).status == "released"
     assert world.held_payload(1).mass_kg == pytest.approx(cfg.workpiece_mass_kg)
-    assert world.release(0).status == "not_held"
+    not_held = world.release(0)
+    assert not_held.status == "not_held"
+    assert not_held.to_dict() == {"status": "not_held", "arm": 0, "t_s": not_held.t_s,
+                                  "distance_m": None, "payload": None}
     hold(300)
     offset = world.workpiece_pose()[:3, 3] - world.tool_pose(1)[:3, 3]
     assert np.linalg.norm(offset) < 0.0085 + 1e-3
@@ -242,7 +248,10 @@ def test_vision_locates_workpiece_within_stated_noise(noise_m):
             assert np.all(err <= bound + 1e-3), (err, bound)
         p.resetBasePositionAndOrientation(world.workpiece, [5.0, 5.0, 0.3], [0, 0, 0, 1],
                                           physicsClientId=world.client)
-        assert world.locate_workpiece().status == "not_visible"
+        unseen = world.locate_workpiece()
+        assert unseen.status == "not_visible"
+        assert unseen.to_dict()["position_m"] is None
+        assert unseen.to_dict()["status"] == "not_visible"
 
 
 def test_same_scenario_same_log(tmp_path):
