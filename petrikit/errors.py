@@ -68,3 +68,24 @@ class FormulaTooLargeError(PetriKitError, ValueError):
     def __init__(self, max_disjuncts: int) -> None:
         self.max_disjuncts = max_disjuncts
         super().__init__(f"the linear DNF of the formula exceeds {max_disjuncts} disjuncts")
+
+
+class LimitError(PetriKitError, ValueError):
+    """A limit (states, bytes, seconds, nodes) is out of its range."""
+
+
+class GraphError(PetriKitError, ValueError):
+    """A reachability graph lacks what an analysis needs (its edges, its completeness), or
+    is too large to export."""
+
+
+class TokenOverflowError(PetriKitError, OverflowError):
+    """A marking or an arc weight does not fit the 64-bit integers of the explorer."""
+
+
+class UnknownModelError(PetriKitError, KeyError):
+    """No built-in model has the given name."""
+
+    def __str__(self) -> str:
+        # KeyError's str() is the repr of its key; this error's argument is a message.
+        return str(self.args[0]) if self.args else ""

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 
+from petrikit.errors import UnknownModelError
 from petrikit.net import NetBuilder, PetriNet
 
 PLACE_MEANINGS: dict[str, str] = {
@@ -98,9 +99,24 @@ CARRY_MODELS: dict[str, Callable[[], PetriNet]] = {
 
 
 def carry_model(name: str) -> PetriNet:
-    """One of the built-in carry-task nets by name (see :data:`CARRY_MODELS`)."""
+    """One of the built-in carry-task nets by name (see :data:`CARRY_MODELS`).
+
+    Parameters
+    ----------
+    name : str
+        ``'carry-printed'``, ``'carry-no-feedback'`` or ``'carry-feedback'``.
+
+    Returns
+    -------
+    PetriNet
+
+    Raises
+    ------
+    UnknownModelError
+        If no built-in model has that name.
+    """
     try:
         return CARRY_MODELS[name]()
     except KeyError:
         known = ", ".join(CARRY_MODELS)
-        raise KeyError(f"unknown model '{name}'; known: {known}") from None
+        raise UnknownModelError(f"unknown model '{name}'; known: {known}") from None

@@ -127,7 +127,7 @@ class PetriNet:
     @cached_property
     def incidence(self) -> np.ndarray:
         """Incidence matrix C = N+ - N-, shape (n_places, n_transitions)."""
-        c = self.post - self.pre
+        c: np.ndarray = self.post - self.pre
         c.setflags(write=False)
         return c
 
@@ -186,7 +186,8 @@ class PetriNet:
         np.ndarray, shape (n_transitions,), bool
         """
         m = np.asarray(marking)
-        return np.all(self.pre <= m[:, None], axis=0)
+        enabled: np.ndarray = np.all(self.pre <= m[:, None], axis=0)
+        return enabled
 
     def is_enabled(self, marking: np.ndarray, transition: str | int) -> bool:
         """Whether one transition is enabled in the marking."""
@@ -205,10 +206,29 @@ class PetriNet:
         m = np.asarray(marking, dtype=TOKEN_DTYPE)
         if not np.all(self.pre[:, t] <= m):
             raise FiringError(f"transition '{self.transition_ids[t]}' is not enabled")
-        return m + self.incidence[:, t]
+        after: np.ndarray = m + self.incidence[:, t]
+        return after
 
-    def fire_sequence(self, sequence: Iterable[str | int], marking: np.ndarray | None = None):
-        """Fire a sequence from ``marking`` (default M0) and return the final marking."""
+    def fire_sequence(self, sequence: Iterable[str | int],
+                      marking: np.ndarray | None = None) -> np.ndarray:
+        """Fire a sequence from ``marking`` (default M0) and return the final marking.
+
+        Parameters
+        ----------
+        sequence : iterable of str or int
+            Transition ids or indices, in firing order.
+        marking : np.ndarray, shape (n_places,), int, optional
+            The marking to start from; default the initial marking.
+
+        Returns
+        -------
+        np.ndarray, shape (n_places,), int64
+
+        Raises
+        ------
+        FiringError
+            If a transition of the sequence is not enabled when its turn comes.
+        """
         m = self.initial_marking if marking is None else np.asarray(marking, dtype=TOKEN_DTYPE)
         for t in sequence:
             m = self.fire(m, t)

@@ -16,6 +16,7 @@ from __future__ import annotations
 import re
 from dataclasses import dataclass
 from pathlib import Path
+from typing import NoReturn
 from xml.etree.ElementTree import ParseError
 from xml.parsers import expat
 from xml.sax.saxutils import escape, quoteattr
@@ -194,7 +195,7 @@ class _PNMLBuilder:
         self._net_id = ""
         self._net_type = ""
         self._net_name: str | None = None
-        self._ids: dict[str, int] = {}
+        self._ids: dict[str, int | None] = {}
         self._node: dict | None = None  # the place/transition/arc/reference being read
         self._node_depth = -1
         self._label: str | None = None
@@ -202,16 +203,18 @@ class _PNMLBuilder:
         self._text_owner: str | None = None
         self.n_pages = 0
         self.tools: set[str] = set()
-        self.places: list[tuple[str, str | None, str | None, int]] = []
-        self.transitions: list[tuple[str, str | None, int]] = []
-        self.arcs: list[tuple[str, str, str, str | None, int]] = []
+        # (id, name, initial tokens, line), (id, name, line), (id, source, target, weight, line)
+        self.places: list[tuple[str, str | None, int, int | None]] = []
+        self.transitions: list[tuple[str, str | None, int | None]] = []
+        self.arcs: list[tuple[str, str, str, int, int | None]] = []
         self.references: dict[str, tuple[str, str, int]] = {}
 
     # -- helpers ----------------------------------------------------------
     def _line(self) -> int | None:
         return self.expat.CurrentLineNumber if self.expat is not None else None
 
-    def _fail(self, message: str, line: int | None = None, element_id: str | None = None):
+    def _fail(self, message: str, line: int | None = None,
+              element_id: str | None = None) -> NoReturn:
         raise PNMLError(message, path=self.source,
                         line=self._line() if line is None else line, element_id=element_id)
 
@@ -389,13 +392,13 @@ class _PNMLBuilder:
                            line=line, element_id=ref_id)
         pre = np.zeros((len(self.places), len(self.transitions)), dtype=TOKEN_DTYPE)
         post = np.zeros_like(pre)
-        for arc_id, source_ref, target_ref, weight, line in self.arcs:
+        for arc_id, source_ref, target_ref, weight, arc_line in self.arcs:
             # References were checked above, so a missing end is a missing id in the file.
             source, target = self._resolve(source_ref), self._resolve(target_ref)
             for end, node, ref in (("source", source, source_ref), ("target", target, target_ref)):
                 if node not in place_index and node not in transition_index:
                     self._fail(f"arc {end} '{ref}' is not a place or transition of the net",
-                               line=line, element_id=arc_id)
+                               line=arc_line, element_id=arc_id)
             if source in place_index and target in transition_index:
                 pre[place_index[source], transition_index[target]] += weight
             elif source in transition_index and target in place_index:
@@ -403,7 +406,7 @@ class _PNMLBuilder:
             else:
                 kind = "places" if source in place_index else "transitions"
                 self._fail(f"arc joins two {kind} '{source}' and '{target}'; an arc must join "
-                           "a place and a transition", line=line, element_id=arc_id)
+                           "a place and a transition", line=arc_line, element_id=arc_id)
         try:
             net = PetriNet(
                 place_ids=tuple(p[0] for p in self.places),

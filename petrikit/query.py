@@ -17,8 +17,9 @@ comparisons over place ids and integers and of ``fireable(...)`` atoms::
 
 Keywords (``and``, ``or``, ``not``, ``true``, ``false``) are case-insensitive; a place whose
 id is a keyword or holds other characters is written in double quotes. The parser is a
-small hand-written recursive descent (never ``eval``) and builds the same AST as the MCC
-formula files (:mod:`petrikit.mcc.formulas`), so evaluation and the linear DNF are shared.
+small hand-written recursive descent (never ``eval``) and builds the formula AST of
+:mod:`petrikit.formula`, the one the MCC formula files are read into too, so evaluation and
+the linear DNF (:mod:`petrikit.linear_dnf`) are shared.
 """
 
 from __future__ import annotations
@@ -79,7 +80,7 @@ def _tokenize(text: str) -> list[_Token]:
         match = _TOKEN.match(text, pos)
         if match is None:
             raise _Fail(pos + 1, f"unexpected character '{text[pos]}'")
-        kind = match.lastgroup
+        kind = match.lastgroup or ""
         value = match.group()
         if kind == "name" and value.lower() in _KEYWORDS:
             tokens.append(_Token("kw", value.lower(), pos + 1))

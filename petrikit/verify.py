@@ -8,6 +8,7 @@ explicitly, within the caller's limits.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import Any
@@ -15,12 +16,13 @@ from typing import Any
 import numpy as np
 
 from petrikit.analysis.bounds import state_space_bounds
-from petrikit.analysis.coverability import CoverabilityResult, coverability
+from petrikit.analysis.coverability import CoverabilityResult, coverability, json_bound
 from petrikit.analysis.deadlock import DeadlockResult, deadlocks
 from petrikit.analysis.invariants import InvariantResult, invariant_analysis
 from petrikit.analysis.liveness import LivenessResult, liveness
 from petrikit.analysis.queries import QueryResult, check_query
 from petrikit.analysis.reachability import (
+    DecisionBasis,
     ExplorationLimits,
     Progress,
     ReachabilityGraph,
@@ -32,26 +34,28 @@ from petrikit.analysis.structural import (
     classify,
     structural_boundedness,
 )
+from petrikit.limits import (
+    COVERABILITY_SHARE,
+    DIRECTED_WALK_SHARE,
+    INVARIANTS_SHARE,
+    share_of,
+)
 from petrikit.net import PetriNet
 from petrikit.verdict import Verdict
-
-# Share of the time budget for coverability when the structural LP does not prove
-# boundedness [s].
-COVERABILITY_SECONDS = 30.0
 
 
 @dataclass(frozen=True)
 class VerificationReport:
     """Everything ``petrikit verify`` reports about one net.
 
-    ``bounded`` is None when neither the LP nor coverability settled it within limits;
+    ``bounded`` is UNKNOWN when neither the LP nor coverability settled it within limits;
     ``graph`` is None when the net is unbounded (its reachability graph is infinite).
     """
 
     net: PetriNet
     structural: StructuralBoundednessResult
     coverability: CoverabilityResult | None
-    bounded: bool | None
+    bounded: Verdict
     graph: ReachabilityGraph | None
     deadlock: DeadlockResult | None
     liveness: LivenessResult | None
@@ -60,93 +64,92 @@ class VerificationReport:
     queries: tuple[QueryResult, ...]
 
     @property
-    def bounds(self) -> dict[str, int | None]:
-        """Per-place bound: exact from the graph, None for unbounded places."""
+    def complete_graph(self) -> ReachabilityGraph | None:
+        """The reachability graph when it is complete, else None."""
+        graph = self.graph
+        return graph if graph is not None and graph.is_complete else None
+
+    @property
+    def bounds(self) -> dict[str, int | float | None]:
+        """Per-place bound [tokens]: exact, ``math.inf`` where unbounded, None where unknown.
+
+        Exact from a complete graph or a complete coverability tree. A partial tree still
+        proves its omega places unbounded; its other entries are only lower bounds, so they
+        are None.
+        """
         net = self.net
-        if self.graph is not None and self.graph.is_complete:
-            maxima = state_space_bounds(self.graph).place_bounds
+        graph = self.complete_graph
+        if graph is not None:
+            maxima = state_space_bounds(graph).place_bounds
             return {p: int(maxima[i]) for i, p in enumerate(net.place_ids)}
         cover = self.coverability
-        if cover is not None and (cover.status == "complete" or cover.is_bounded is False):
-            # A partial tree still proves its omega places unbounded; other entries are
-            # then lower bounds, so they are reported only from a complete tree.
-            if cover.status == "complete":
-                return dict(cover.bounds)
-            return dict.fromkeys(net.place_ids)
-        return dict.fromkeys(net.place_ids)
+        if cover is not None and cover.is_complete:
+            return dict(cover.bounds)
+        bounds: dict[str, int | float | None] = dict.fromkeys(net.place_ids)
+        if cover is not None:
+            bounds.update(dict.fromkeys(cover.unbounded_places, math.inf))
+        return bounds
+
+    @property
+    def is_safe(self) -> Verdict:
+        """Whether every place holds at most one token in every reachable marking."""
+        known = [b for b in self.bounds.values() if b is not None]
+        if self.bounded is Verdict.FALSE or any(b > 1 for b in known):
+            return Verdict.FALSE
+        if self.bounded is Verdict.TRUE and self.complete_graph is not None:
+            return Verdict.TRUE
+        return Verdict.UNKNOWN
 
     def to_dict(self) -> dict[str, Any]:
-        """The report as JSON-ready data (the same data the Python objects hold)."""
-        net, graph = self.net, self.graph
+        """The report as JSON-ready data; ``petrikit verify --json`` prints exactly this.
+
+        Verdicts are true, false or null (unknown); a bound is an integer, ``"inf"`` for an
+        unbounded place, or null where unknown (docs/petrikit.md, "JSON").
+
+        Returns
+        -------
+        dict
+        """
+        net, graph, complete = self.net, self.graph, self.complete_graph
         bounds = self.bounds
-        known = [b for b in bounds.values() if b is not None]
-        complete = graph is not None and graph.is_complete
+        finite = [int(b) for b in bounds.values() if b is not None and b != math.inf]
         live = self.liveness
         cover = self.coverability
+        deadlock = self.deadlock
+        live_data = live.to_dict() if live is not None else None
         return {
             "net": {"name": net.name, "places": net.n_places, "transitions": net.n_transitions,
                     "arcs": net.n_arcs},
             "exploration": graph.status.value if graph is not None else "not_explored",
-            "bounded": self.bounded,
-            "structurally_bounded": self.structural.is_structurally_bounded,
-            "bounds": bounds,
+            "bounded": self.bounded.to_json(),
+            "structurally_bounded": self.structural.is_structurally_bounded.to_json(),
+            "bounds": {p: json_bound(b) for p, b in bounds.items()},
             "unbounded_places": list(cover.unbounded_places) if cover else [],
-            "pumping": {
-                place: {"prefix": list(w.prefix), "pump": list(w.pump)}
-                for place, w in (cover.witnesses.items() if cover else ())
-            },
-            "safe": _is_safe(self.bounded, complete, known),
-            "k_bound": max(known, default=0) if self.bounded and complete else None,
-            "states": graph.n_states if complete else None,
-            "edges": graph.n_edges if complete else None,
-            "deadlock": _verdict(self.deadlock.has_deadlock) if self.deadlock else None,
-            "deadlock_trace": list(self.deadlock.trace) if self.deadlock else [],
-            "deadlock_marking": (net.format_marking(self.deadlock.marking)
-                                 if self.deadlock and self.deadlock.marking is not None
-                                 else None),
-            "quasi_live": _verdict(live.is_quasi_live) if live else None,
-            "live": _verdict(live.is_live) if live else None,
-            "quasi_live_transitions": {t: _verdict(v) for t, v in live.quasi_live.items()}
-            if live else {},
-            "live_transitions": {t: _verdict(v) for t, v in live.live.items()} if live else {},
-            "reversible": _verdict(live.is_reversible) if live else None,
-            "home_markings": len(live.home_states) if live else None,
-            "invariants": {
-                "status": self.invariants.status,
-                "p_semiflows": [_vector(net.place_ids, v)
-                                for v in self.invariants.p_semiflows.vectors],
-                "p_invariant_values": list(self.invariants.invariant_values),
-                "t_semiflows": [_vector(net.transition_ids, v)
-                                for v in self.invariants.t_semiflows.vectors],
-                "conservative": self.invariants.is_conservative,
-                "consistent": self.invariants.is_consistent,
-            },
-            "classification": {
-                name: getattr(self.classification, name).holds
-                for name in ("ordinary", "pure", "state_machine", "marked_graph",
-                             "free_choice", "extended_free_choice")
-            },
+            "pumping": {place: w.to_dict()
+                        for place, w in (cover.witnesses.items() if cover else ())},
+            "safe": self.is_safe.to_json(),
+            "k_bound": (max(finite, default=0)
+                        if self.bounded is Verdict.TRUE and complete is not None else None),
+            "states": complete.n_states if complete is not None else None,
+            "edges": complete.n_edges if complete is not None else None,
+            "deadlock": deadlock.has_deadlock.to_json() if deadlock else None,
+            "deadlock_trace": list(deadlock.trace) if deadlock else [],
+            "deadlock_marking": (net.format_marking(deadlock.marking)
+                                 if deadlock and deadlock.marking is not None else None),
+            "quasi_live": live_data["quasi_live"] if live_data else None,
+            "live": live_data["live"] if live_data else None,
+            "quasi_live_transitions": live_data["quasi_live_transitions"] if live_data else {},
+            "live_transitions": live_data["live_transitions"] if live_data else {},
+            "reversible": live_data["reversible"] if live_data else None,
+            "home_markings": live_data["home_markings"] if live_data else None,
+            "invariants": self.invariants.to_dict(),
+            "classification": self.classification.to_dict(),
             "queries": [
-                {"query": q.query, "verdict": _verdict(q.verdict), "technique": q.technique,
-                 "trace": list(q.trace),
+                {**q.to_dict(),
                  "marking": net.format_marking(q.marking) if q.marking is not None else None}
                 for q in self.queries
             ],
         }
-
-
-def _is_safe(bounded: bool | None, complete: bool, known: list[int]) -> bool | None:
-    if bounded is False or (known and max(known) > 1):
-        return False
-    return max(known, default=0) <= 1 if bounded and complete else None
-
-
-def _verdict(verdict: Verdict) -> bool | None:
-    return None if verdict is Verdict.UNKNOWN else verdict is Verdict.TRUE
-
-
-def _vector(ids: Sequence[str], vector: Sequence[int]) -> dict[str, int]:
-    return {ids[i]: int(c) for i, c in enumerate(vector) if c}
 
 
 def verify_net(
@@ -156,6 +159,24 @@ def verify_net(
     progress: Callable[[Progress], None] | None = None,
 ) -> VerificationReport:
     """Run every analysis on ``net``; see the module docstring for the order.
+
+    Parameters
+    ----------
+    net : PetriNet
+    queries : sequence of str
+        Reachability queries (:func:`petrikit.query.parse_query`).
+    limits : ExplorationLimits, optional
+        The run's limits (default: the defaults of :mod:`petrikit.limits`). The explicit
+        exploration takes them as they are; coverability, the semiflows and each query's
+        distance-guided walk get the shares of ``limits.max_seconds`` that
+        :mod:`petrikit.limits` lists.
+    progress : callable, optional
+        Called with a :class:`~petrikit.analysis.reachability.Progress` during the
+        exploration.
+
+    Returns
+    -------
+    VerificationReport
 
     Raises
     ------
@@ -174,23 +195,26 @@ def verify_net(
 
     for query in queries:
         parse_query(query, net)
-    limits = limits or ExplorationLimits(max_seconds=300.0)
+    limits = limits or ExplorationLimits()
     structural = structural_boundedness(net)
     cover: CoverabilityResult | None = None
-    if structural.is_structurally_bounded:
-        bounded: bool | None = True
+    if structural.is_structurally_bounded is Verdict.TRUE:
+        bounded = Verdict.TRUE
     else:
         # Karp-Miller runs in Python: give it a share of the budget, and let the compiled
         # explorer settle a bounded net that it could not finish.
-        cover = coverability(net, max_seconds=min(COVERABILITY_SECONDS, limits.max_seconds))
+        cover = coverability(net, max_seconds=share_of(limits.max_seconds, COVERABILITY_SHARE))
         bounded = cover.is_bounded
-    graph = explore(net, limits, progress) if bounded is not False else None
-    if bounded is None and graph is not None and graph.is_complete:
-        bounded = True  # a finite reachability graph
+    graph = explore(net, limits, progress) if bounded is not Verdict.FALSE else None
+    if bounded is Verdict.UNKNOWN and graph is not None and graph.is_complete:
+        bounded = Verdict.TRUE  # a finite reachability graph
+    report_deadlock: DeadlockResult | None
+    report_liveness: LivenessResult | None
     if graph is not None:
         report_deadlock, report_liveness = deadlocks(graph), liveness(graph)
     else:
         report_deadlock, report_liveness = _unbounded_verdicts(net, cover)
+    directed_seconds = share_of(limits.max_seconds, DIRECTED_WALK_SHARE)
     return VerificationReport(
         net=net,
         structural=structural,
@@ -199,9 +223,10 @@ def verify_net(
         graph=graph,
         deadlock=report_deadlock,
         liveness=report_liveness,
-        invariants=invariant_analysis(net, max_seconds=min(60.0, limits.max_seconds)),
+        invariants=invariant_analysis(
+            net, max_seconds=share_of(limits.max_seconds, INVARIANTS_SHARE)),
         classification=classify(net),
-        queries=tuple(check_query(net, q, graph) for q in queries),
+        queries=tuple(check_query(net, q, graph, directed_seconds) for q in queries),
     )
 
 
@@ -216,7 +241,8 @@ def _unbounded_verdicts(
     """
     source_free = bool(np.any(~net.pre.any(axis=0)))
     deadlock = (
-        DeadlockResult("structural", Verdict.FALSE, 0, None, ()) if source_free else None
+        DeadlockResult(DecisionBasis.STRUCTURAL, Verdict.FALSE, 0, None, ())
+        if source_free else None
     )
     if cover is None or cover.status != "complete":
         return deadlock, None
@@ -229,7 +255,7 @@ def _unbounded_verdicts(
         ))
     unknown = dict.fromkeys(net.transition_ids, Verdict.UNKNOWN)
     live = LivenessResult(
-        status="coverability",
+        status=DecisionBasis.COVERABILITY,
         quasi_live=quasi,
         live=unknown,
         is_quasi_live=Verdict.of(all(v is Verdict.TRUE for v in quasi.values())),
@@ -242,11 +268,22 @@ def _unbounded_verdicts(
 
 
 def _word(value: bool | None, yes: str = "yes", no: str = "no") -> str:
+    """A JSON verdict (true, false, null) in words."""
     return "unknown" if value is None else (yes if value else no)
 
 
 def format_report(report: VerificationReport) -> str:
-    """A human-readable summary of a report."""
+    """A human-readable summary of a report, read off its :meth:`~VerificationReport.to_dict`.
+
+    Parameters
+    ----------
+    report : VerificationReport
+
+    Returns
+    -------
+    str
+        Several lines, without a final newline.
+    """
     d = report.to_dict()
     net = d["net"]
     lines = [f"net {net['name']}: {net['places']} places, {net['transitions']} transitions, "

@@ -6,7 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from petrikit.analysis.reachability import ReachabilityGraph
+from petrikit.analysis.reachability import ExplorationStatus, ReachabilityGraph
 
 
 @dataclass(frozen=True)
@@ -17,14 +17,14 @@ class StateSpaceBounds:
 
     Attributes
     ----------
-    status : str
+    status : ExplorationStatus
     place_bounds : np.ndarray, shape (n_places,), int64, tokens
     place_minima : np.ndarray, shape (n_places,), int64, tokens
     max_tokens_in_place : int
     max_tokens_per_marking : int
     """
 
-    status: str
+    status: ExplorationStatus
     place_bounds: np.ndarray
     place_minima: np.ndarray
     max_tokens_in_place: int
@@ -52,7 +52,7 @@ def state_space_bounds(graph: ReachabilityGraph, chunk: int = 1 << 20) -> StateS
         np.minimum(minima, rows.min(axis=0), out=minima)
         largest_total = max(largest_total, int(rows.sum(axis=1, dtype=np.int64).max()))
     return StateSpaceBounds(
-        status=graph.status.value,
+        status=graph.status,
         place_bounds=maxima,
         place_minima=minima,
         max_tokens_in_place=int(maxima.max(initial=0)),

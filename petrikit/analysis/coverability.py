@@ -18,25 +18,40 @@ sequence sigma with M1 -sigma-> M2 >= M1 and M2(p) > M1(p), and checks it by fir
 
 from __future__ import annotations
 
+import enum
+import math
 import time
 from collections import deque
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
-from petrikit.errors import NetDefinitionError
+from petrikit.errors import LimitError
+from petrikit.limits import COVERABILITY_SHARE, DEFAULT_MAX_SECONDS, share_of
 from petrikit.net import PetriNet
+from petrikit.verdict import Verdict
 
 __all__ = [
     "CoverabilityResult",
+    "CoverabilityStatus",
     "PumpingWitness",
     "check_pumping_witness",
     "coverability",
 ]
 
-COMPLETE = "complete"
-PARTIAL_NODES = "partial_max_nodes"
-PARTIAL_TIME = "partial_max_seconds"
+
+class CoverabilityStatus(enum.StrEnum):
+    """How the construction of the coverability tree ended."""
+
+    COMPLETE = "complete"
+    PARTIAL_MAX_NODES = "partial_max_nodes"
+    PARTIAL_MAX_SECONDS = "partial_max_seconds"
+
+
+COMPLETE = CoverabilityStatus.COMPLETE
+PARTIAL_NODES = CoverabilityStatus.PARTIAL_MAX_NODES
+PARTIAL_TIME = CoverabilityStatus.PARTIAL_MAX_SECONDS
 
 # Internal stand-in for omega: larger than any token count the tree can produce, so that
 # enabledness and covering compare correctly without special cases.
@@ -50,10 +65,11 @@ class PumpingWitness:
     Repeating ``pump`` from M1 is always possible (M2 >= M1 enables it again) and adds
     M2(p) - M1(p) > 0 tokens to the place each time.
 
+    Every witness :func:`coverability` returns has been checked by firing it
+    (:func:`check_pumping_witness`).
+
     Attributes
     ----------
-    status : str
-        ``'checked'``: the sequences were fired and the inequalities hold.
     place : str
         The unbounded place.
     prefix : tuple of str
@@ -64,12 +80,22 @@ class PumpingWitness:
         The markings before and after one round of ``pump`` [tokens].
     """
 
-    status: str
     place: str
     prefix: tuple[str, ...]
     pump: tuple[str, ...]
     m1: tuple[int, ...]
     m2: tuple[int, ...]
+
+    def to_dict(self) -> dict[str, Any]:
+        """The witness as JSON-ready data.
+
+        Returns
+        -------
+        dict
+            ``place``, ``prefix``, ``pump`` (lists of transition ids), ``m1``, ``m2``.
+        """
+        return {"place": self.place, "prefix": list(self.prefix), "pump": list(self.pump),
+                "m1": list(self.m1), "m2": list(self.m2)}
 
 
 @dataclass(frozen=True)
@@ -78,18 +104,18 @@ class CoverabilityResult:
 
     Attributes
     ----------
-    status : str
-        ``'complete'``: the tree was finished, every field is exact.
-        ``'partial_max_nodes'`` / ``'partial_max_seconds'``: a limit stopped it; unbounded
+    status : CoverabilityStatus
+        ``COMPLETE``: the tree was finished, every field is exact.
+        ``PARTIAL_MAX_NODES`` / ``PARTIAL_MAX_SECONDS``: a limit stopped it; unbounded
         places found so far are proven (with witnesses), ``bounds`` of the other places are
-        only lower bounds and ``is_bounded`` is None unless an unbounded place was found.
-    is_bounded : bool or None
-        Whether every place is bounded; None when partial and no omega was found.
+        only lower bounds and ``is_bounded`` is UNKNOWN unless an unbounded place was found.
+    is_bounded : Verdict
+        Whether every place is bounded; UNKNOWN when partial and no omega was found.
     unbounded_places : tuple of str
         Places with omega in some node, in net order.
     bounds : dict
         Place id -> largest token count over the tree [tokens] (the exact bound when
-        complete), or None for an unbounded place.
+        complete), or ``math.inf`` for an unbounded place.
     witnesses : dict
         Unbounded place id -> :class:`PumpingWitness`.
     missing_witnesses : tuple of str
@@ -107,10 +133,10 @@ class CoverabilityResult:
         Wall time [s].
     """
 
-    status: str
-    is_bounded: bool | None
+    status: CoverabilityStatus
+    is_bounded: Verdict
     unbounded_places: tuple[str, ...]
-    bounds: dict[str, int | None]
+    bounds: dict[str, int | float]
     witnesses: dict[str, PumpingWitness]
     missing_witnesses: tuple[str, ...]
     coverability_set: tuple[tuple[int | None, ...], ...]
@@ -123,14 +149,60 @@ class CoverabilityResult:
         """Whether the tree was finished (all fields exact)."""
         return self.status == COMPLETE
 
-    def is_k_bounded(self, k: int) -> bool | None:
+    def is_k_bounded(self, k: int) -> Verdict:
         """Whether every place holds at most ``k`` tokens in every reachable marking.
 
-        None when the answer is not decided (partial tree with every value seen <= k).
+        Parameters
+        ----------
+        k : int
+            Tokens.
+
+        Returns
+        -------
+        Verdict
+            UNKNOWN when the tree is partial and every value seen is <= k.
         """
-        if any(b is None or b > k for b in self.bounds.values()):
-            return False
-        return True if self.is_complete else None
+        if any(b > k for b in self.bounds.values()):
+            return Verdict.FALSE
+        return Verdict.TRUE if self.is_complete else Verdict.UNKNOWN
+
+    def to_dict(self) -> dict[str, Any]:
+        """The result as JSON-ready data (an unbounded place's bound is ``"inf"``).
+
+        Returns
+        -------
+        dict
+        """
+        return {
+            "status": self.status.value,
+            "bounded": self.is_bounded.to_json(),
+            "unbounded_places": list(self.unbounded_places),
+            "bounds": {p: json_bound(b) for p, b in self.bounds.items()},
+            "pumping": {p: w.to_dict() for p, w in self.witnesses.items()},
+            "missing_witnesses": list(self.missing_witnesses),
+            "nodes": self.n_nodes,
+            "edges": self.n_edges,
+            "seconds": self.seconds,
+        }
+
+
+def json_bound(bound: int | float | None) -> int | str | None:
+    """A token bound in JSON: an int, ``"inf"`` for an unbounded place, null if unknown.
+
+    Parameters
+    ----------
+    bound : int, float or None
+        ``math.inf`` for unbounded, None for unknown.
+
+    Returns
+    -------
+    int, str or None
+    """
+    if bound is None:
+        return None
+    if bound == math.inf:
+        return "inf"
+    return int(bound)
 
 
 def check_pumping_witness(net: PetriNet, witness: PumpingWitness) -> bool:
@@ -175,7 +247,7 @@ def coverability(
     max_nodes: int = 200_000,
     max_seconds: float | None = None,
     witness_max_length: int = 20_000,
-    witness_max_seconds: float = 30.0,
+    witness_max_seconds: float | None = None,
 ) -> CoverabilityResult:
     """Build the Karp-Miller coverability tree and decide boundedness.
 
@@ -188,9 +260,11 @@ def coverability(
         Wall-time limit [s]; when hit the result is ``'partial_max_seconds'``.
     witness_max_length : int
         Longest concrete firing sequence tried when building a witness.
-    witness_max_seconds : float
+    witness_max_seconds : float, optional
         Wall-time budget [s] for building all witnesses (on top of ``max_seconds``); places
-        not reached in time are listed in ``missing_witnesses`` (0 builds none).
+        not reached in time are listed in ``missing_witnesses`` (0 builds none). Default:
+        ``max_seconds``, or when that is None the coverability share of the default run
+        (:data:`petrikit.limits.COVERABILITY_SHARE` of 600 s, 30 s).
 
     Returns
     -------
@@ -198,24 +272,27 @@ def coverability(
 
     Raises
     ------
-    NetDefinitionError
+    LimitError
         If a limit is not positive.
 
     Examples
     --------
     >>> from petrikit.models import carry_no_feedback, carry_printed
     >>> r = coverability(carry_no_feedback())
-    >>> r.is_bounded, r.unbounded_places, r.witnesses["P1"].pump
-    (False, ('P1',), ('t0',))
+    >>> r.is_bounded.value, r.unbounded_places, r.witnesses["P1"].pump
+    ('false', ('P1',), ('t0',))
     >>> coverability(carry_printed()).bounds["P4"]
     1
     """
     if max_nodes < 1:
-        raise NetDefinitionError(f"max_nodes is {max_nodes}; must be >= 1")
+        raise LimitError(f"max_nodes is {max_nodes}; must be >= 1")
     if max_seconds is not None and max_seconds <= 0:
-        raise NetDefinitionError(f"max_seconds is {max_seconds} s; must be > 0")
-    if witness_max_seconds < 0:
-        raise NetDefinitionError(f"witness_max_seconds is {witness_max_seconds} s; must be >= 0")
+        raise LimitError(f"max_seconds is {max_seconds} s; must be > 0")
+    if witness_max_seconds is None:
+        witness_max_seconds = (max_seconds if max_seconds is not None
+                               else share_of(DEFAULT_MAX_SECONDS, COVERABILITY_SHARE))
+    if not witness_max_seconds >= 0:
+        raise LimitError(f"witness_max_seconds is {witness_max_seconds} s; must be >= 0")
     start = time.perf_counter()
     pre = net.pre
     c = net.incidence
@@ -290,7 +367,7 @@ def coverability(
             break
     unbounded = tuple(p for i, p in enumerate(net.place_ids) if omega_seen[i])
     bounds = {
-        p: (None if omega_seen[i] else int(max_seen[i])) for i, p in enumerate(net.place_ids)
+        p: (math.inf if omega_seen[i] else int(max_seen[i])) for i, p in enumerate(net.place_ids)
     }
     witnesses: dict[str, PumpingWitness] = {}
     missing: list[str] = []
@@ -316,9 +393,9 @@ def coverability(
         else:
             labels.append(tuple(node.label.tolist()))
     if unbounded:
-        is_bounded: bool | None = False
+        is_bounded = Verdict.FALSE
     else:
-        is_bounded = True if status == COMPLETE else None
+        is_bounded = Verdict.TRUE if status == COMPLETE else Verdict.UNKNOWN
     return CoverabilityResult(
         status=status,
         is_bounded=is_bounded,
@@ -454,7 +531,7 @@ def _search_witness(net: PetriNet, p: int, max_nodes: int = 20_000) -> PumpingWi
                 split = len(_word_to(parents, via, found))
                 tid = net.transition_ids
                 return PumpingWitness(
-                    status="checked", place=net.place_ids[p],
+                    place=net.place_ids[p],
                     prefix=tuple(tid[t] for t in word[:split]),
                     pump=tuple(tid[t] for t in word[split:]),
                     m1=tuple(int(v) for v in marks[found]),
@@ -490,7 +567,6 @@ def _split(
     b, e = best
     tid = net.transition_ids
     return PumpingWitness(
-        status="checked",
         place=net.place_ids[p],
         prefix=tuple(tid[t] for t in word[:b]),
         pump=tuple(tid[t] for t in word[b:e]),

@@ -3,10 +3,11 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
-from petrikit.analysis.reachability import ReachabilityGraph
+from petrikit.analysis.reachability import DecisionBasis, ReachabilityGraph
 from petrikit.verdict import Verdict
 
 
@@ -16,8 +17,9 @@ class DeadlockResult:
 
     Attributes
     ----------
-    status : str
-        ``"complete"`` or the exploration's limit status.
+    status : DecisionBasis
+        The exploration's end status, or ``STRUCTURAL`` (a transition with no input place
+        is always enabled, so no marking is dead).
     has_deadlock : Verdict
         TRUE with a witness even on a partial graph; FALSE only on a complete one.
     n_dead : int
@@ -28,11 +30,25 @@ class DeadlockResult:
         A shortest firing sequence from M0 to that marking (empty when none).
     """
 
-    status: str
+    status: DecisionBasis
     has_deadlock: Verdict
     n_dead: int
     marking: np.ndarray | None
     trace: tuple[str, ...]
+
+    def to_dict(self) -> dict[str, Any]:
+        """The result as JSON-ready data.
+
+        Returns
+        -------
+        dict
+            ``status``, ``deadlock`` (true, false or null), ``dead_markings``, ``marking``
+            (tokens per place in net order, or null) and ``trace``.
+        """
+        return {"status": self.status.value, "deadlock": self.has_deadlock.to_json(),
+                "dead_markings": self.n_dead,
+                "marking": None if self.marking is None else [int(v) for v in self.marking],
+                "trace": list(self.trace)}
 
 
 def deadlocks(graph: ReachabilityGraph) -> DeadlockResult:
@@ -48,11 +64,11 @@ def deadlocks(graph: ReachabilityGraph) -> DeadlockResult:
     """
     if graph.first_dead >= 0:
         return DeadlockResult(
-            status=graph.status.value,
+            status=DecisionBasis.of(graph.status),
             has_deadlock=Verdict.TRUE,
             n_dead=graph.n_dead,
             marking=graph.marking(graph.first_dead),
             trace=graph.trace(graph.first_dead),
         )
     verdict = Verdict.FALSE if graph.is_complete else Verdict.UNKNOWN
-    return DeadlockResult(graph.status.value, verdict, 0, None, ())
+    return DeadlockResult(DecisionBasis.of(graph.status), verdict, 0, None, ())

@@ -14,28 +14,50 @@ incomplete. See docs/structural_analysis.md.
 
 from __future__ import annotations
 
+import enum
 import math
 import time
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
 from petrikit.analysis.structural import is_conservative_lp, is_consistent_lp
 from petrikit.errors import NetDefinitionError
 from petrikit.net import PetriNet
+from petrikit.verdict import Verdict
 
 __all__ = [
     "InvariantResult",
+    "InvariantStatus",
     "SemiflowSet",
+    "SemiflowStatus",
     "farkas_semiflows",
     "invariant_analysis",
     "p_semiflows",
     "t_semiflows",
 ]
 
-COMPLETE = "complete"
-PARTIAL_ROWS = "partial_max_rows"
-PARTIAL_TIME = "partial_max_seconds"
+
+
+class SemiflowStatus(enum.StrEnum):
+    """How a Farkas elimination ended."""
+
+    COMPLETE = "complete"
+    PARTIAL_MAX_ROWS = "partial_max_rows"
+    PARTIAL_MAX_SECONDS = "partial_max_seconds"
+
+
+class InvariantStatus(enum.StrEnum):
+    """Whether both semiflow sets of an invariant analysis are complete."""
+
+    COMPLETE = "complete"
+    PARTIAL = "partial"
+
+
+COMPLETE = SemiflowStatus.COMPLETE
+PARTIAL_ROWS = SemiflowStatus.PARTIAL_MAX_ROWS
+PARTIAL_TIME = SemiflowStatus.PARTIAL_MAX_SECONDS
 # Entries below 2**30 keep every pairwise combination inside int64.
 _SAFE_MAGNITUDE = 2**30
 
@@ -46,9 +68,9 @@ class SemiflowSet:
 
     Attributes
     ----------
-    status : str
-        ``'complete'``: every minimal semiflow is listed. ``'partial_max_rows'`` or
-        ``'partial_max_seconds'``: a limit ended the elimination; the listed vectors are
+    status : SemiflowStatus
+        ``COMPLETE``: every minimal semiflow is listed. ``PARTIAL_MAX_ROWS`` or
+        ``PARTIAL_MAX_SECONDS``: a limit ended the elimination; the listed vectors are
         genuine semiflows, but others may exist.
     kind : str
         ``'P'`` (vectors over places) or ``'T'`` (vectors over transitions).
@@ -63,7 +85,7 @@ class SemiflowSet:
         Wall time spent [s].
     """
 
-    status: str
+    status: SemiflowStatus
     kind: str
     ids: tuple[str, ...]
     vectors: tuple[tuple[int, ...], ...]
@@ -109,17 +131,17 @@ class InvariantResult:
 
     Attributes
     ----------
-    status : str
-        ``'complete'`` when both semiflow sets are complete, otherwise ``'partial'``.
+    status : InvariantStatus
+        ``COMPLETE`` when both semiflow sets are complete, otherwise ``PARTIAL``.
     p_semiflows, t_semiflows : SemiflowSet
         The minimal semiflows.
     invariant_values : tuple of int
         y . M0 for each P-semiflow y (the constant of the invariant y . M = y . M0).
-    is_conservative : bool or None
+    is_conservative : Verdict
         Whether a P-semiflow with every entry positive exists (every place covered). When the
         P-semiflow set is partial and does not cover every place, decided by the LP of
-        :func:`petrikit.analysis.structural.is_conservative_lp`; None if that LP fails.
-    is_consistent : bool or None
+        :func:`petrikit.analysis.structural.is_conservative_lp`; UNKNOWN if that LP fails.
+    is_consistent : Verdict
         Whether a T-semiflow with every entry positive exists; decided like
         ``is_conservative`` (by :func:`petrikit.analysis.structural.is_consistent_lp` when the
         T-semiflow set is partial).
@@ -129,19 +151,38 @@ class InvariantResult:
         Places no listed P-semiflow covers, in net order.
     structural_bounds : dict
         Place id -> min over P-semiflows y with y_p > 0 of floor(y . M0 / y_p) [tokens]; None
-        where no listed semiflow covers the place. A sound upper bound on every reachable
+        (unknown) where no listed semiflow covers the place. A sound upper bound on every reachable
         marking, valid also for partial semiflow sets.
     """
 
-    status: str
+    status: InvariantStatus
     p_semiflows: SemiflowSet
     t_semiflows: SemiflowSet
     invariant_values: tuple[int, ...]
-    is_conservative: bool | None
-    is_consistent: bool | None
+    is_conservative: Verdict
+    is_consistent: Verdict
     covered_places: frozenset[str]
     uncovered_places: tuple[str, ...]
     structural_bounds: dict[str, int | None]
+
+    def to_dict(self) -> dict[str, Any]:
+        """The result as JSON-ready data (the ``invariants`` entry of ``verify --json``).
+
+        Returns
+        -------
+        dict
+            ``status``, ``p_semiflows`` and ``t_semiflows`` (each a list of ``{id: weight}``
+            over its support), ``p_invariant_values``, ``conservative`` and ``consistent``
+            (true, false or null).
+        """
+        return {
+            "status": self.status.value,
+            "p_semiflows": self.p_semiflows.as_dicts(),
+            "p_invariant_values": list(self.invariant_values),
+            "t_semiflows": self.t_semiflows.as_dicts(),
+            "conservative": self.is_conservative.to_json(),
+            "consistent": self.is_consistent.to_json(),
+        }
 
 
 def _dedup_columns(matrix: np.ndarray) -> np.ndarray:
@@ -291,15 +332,15 @@ def farkas_semiflows(
             accepted_s.append(s)
             index.setdefault((s & -s).bit_length(), []).append(s)
         if accepted:
-            ip = np.array([pairs_p[k] for k in accepted])
-            i_n = np.array([pairs_n[k] for k in accepted])
-            a_p = col[ip]
-            a_n = -col[i_n]
+            rows_p = np.array([pairs_p[k] for k in accepted])
+            rows_n = np.array([pairs_n[k] for k in accepted])
+            a_p = col[rows_p]
+            a_n = -col[rows_n]
             g = np.gcd(a_p, a_n)
             f_p = (a_n // g)[:, None]
             f_n = (a_p // g)[:, None]
-            new_d = f_p * d_rows[ip] + f_n * d_rows[i_n]
-            new_y = f_p * y_rows[ip] + f_n * y_rows[i_n]
+            new_d = f_p * d_rows[rows_p] + f_n * d_rows[rows_n]
+            new_y = f_p * y_rows[rows_p] + f_n * y_rows[rows_n]
             g_rows = np.gcd.reduce(new_y, axis=1)[:, None]
             new_d = new_d // g_rows
             new_y = new_y // g_rows
@@ -451,10 +492,10 @@ def invariant_analysis(
     --------
     >>> from petrikit.models import carry_feedback, carry_printed
     >>> r = invariant_analysis(carry_feedback())
-    >>> r.status, r.is_conservative, r.is_consistent
-    ('complete', True, True)
+    >>> r.status.value, r.is_conservative.value, r.is_consistent.value
+    ('complete', 'true', 'true')
     >>> invariant_analysis(carry_printed()).is_consistent
-    False
+    <Verdict.FALSE: 'false'>
     """
     ps = p_semiflows(net, max_rows, max_seconds)
     ts = t_semiflows(net, max_rows, max_seconds)
@@ -464,19 +505,20 @@ def invariant_analysis(
     covered_t = ts.covered()
     # A partial set that does not cover everything cannot decide; the LP can (exactly).
     if len(covered) == net.n_places:
-        conservative: bool | None = True
+        conservative = Verdict.TRUE
     elif ps.is_complete:
-        conservative = False
+        conservative = Verdict.FALSE
     else:
         conservative = is_conservative_lp(net).holds
     if len(covered_t) == net.n_transitions:
-        consistent: bool | None = True
+        consistent = Verdict.TRUE
     elif ts.is_complete:
-        consistent = False
+        consistent = Verdict.FALSE
     else:
         consistent = is_consistent_lp(net).holds
+    complete = ps.is_complete and ts.is_complete
     return InvariantResult(
-        status=COMPLETE if ps.is_complete and ts.is_complete else "partial",
+        status=InvariantStatus.COMPLETE if complete else InvariantStatus.PARTIAL,
         p_semiflows=ps,
         t_semiflows=ts,
         invariant_values=values,

@@ -10,11 +10,13 @@ bottom component when there is exactly one.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
 from petrikit.analysis import _kernels as k
-from petrikit.analysis.reachability import ReachabilityGraph
+from petrikit.analysis.reachability import DecisionBasis, ReachabilityGraph
+from petrikit.errors import GraphError
 from petrikit.verdict import Verdict
 
 
@@ -47,11 +49,12 @@ class ComponentStructure:
 class LivenessResult:
     """Per-transition quasi-liveness (L1) and liveness (L4), reversibility, home markings.
 
-    ``status`` is ``"complete"`` when decided on the whole graph, else the exploration's
-    status, and the verdicts that a partial graph cannot settle are UNKNOWN.
+    ``status`` is ``COMPLETE`` when decided on the whole graph, else the exploration's
+    status (or ``COVERABILITY`` when read off a coverability set), and the verdicts that a
+    partial graph cannot settle are UNKNOWN.
     """
 
-    status: str
+    status: DecisionBasis
     quasi_live: dict[str, Verdict]
     live: dict[str, Verdict]
     is_quasi_live: Verdict
@@ -59,6 +62,28 @@ class LivenessResult:
     is_reversible: Verdict
     home_states: tuple[int, ...]
     n_bottom_components: int | None
+
+    def to_dict(self) -> dict[str, Any]:
+        """The result as JSON-ready data; every verdict is true, false or null.
+
+        Returns
+        -------
+        dict
+            ``status``, ``quasi_live``, ``live``, ``reversible``, ``quasi_live_transitions``
+            and ``live_transitions`` (transition id -> verdict), ``home_markings`` (their
+            number, or null when not known) and ``bottom_components``.
+        """
+        known = self.status is DecisionBasis.COMPLETE
+        return {
+            "status": self.status.value,
+            "quasi_live": self.is_quasi_live.to_json(),
+            "live": self.is_live.to_json(),
+            "reversible": self.is_reversible.to_json(),
+            "quasi_live_transitions": {t: v.to_json() for t, v in self.quasi_live.items()},
+            "live_transitions": {t: v.to_json() for t, v in self.live.items()},
+            "home_markings": len(self.home_states) if known else None,
+            "bottom_components": self.n_bottom_components,
+        }
 
     @property
     def dead_transitions(self) -> tuple[str, ...]:
@@ -74,13 +99,22 @@ class LivenessResult:
 def components(graph: ReachabilityGraph) -> ComponentStructure:
     """Strongly connected components and bottom-component summary of a complete graph.
 
+    Parameters
+    ----------
+    graph : ReachabilityGraph
+        Complete, with edges.
+
+    Returns
+    -------
+    ComponentStructure
+
     Raises
     ------
-    ValueError
+    GraphError
         If the graph is partial or was explored without edges.
     """
     if not graph.is_complete or not graph.has_edges:
-        raise ValueError("components need a complete reachability graph with edges")
+        raise GraphError("components need a complete reachability graph with edges")
     component, n_components = k.strongly_connected_components(
         graph.n_states, graph.edge_offsets, graph.edge_targets
     )
@@ -111,7 +145,7 @@ def liveness(graph: ReachabilityGraph) -> LivenessResult:
     if not (graph.is_complete and graph.has_edges):
         quasi = {t: Verdict.TRUE if graph.fired[i] else Verdict.UNKNOWN for i, t in enumerate(ids)}
         return LivenessResult(
-            status=graph.status.value,
+            status=DecisionBasis.of(graph.status),
             quasi_live=quasi,
             live=dict.fromkeys(ids, Verdict.UNKNOWN),
             is_quasi_live=Verdict.TRUE if graph.fired.all() else Verdict.UNKNOWN,
@@ -129,7 +163,7 @@ def liveness(graph: ReachabilityGraph) -> LivenessResult:
     else:
         home = ()
     return LivenessResult(
-        status="complete",
+        status=DecisionBasis.COMPLETE,
         quasi_live={t: Verdict.of(bool(graph.fired[i])) for i, t in enumerate(ids)},
         live={t: Verdict.of(bool(live[i])) for i, t in enumerate(ids)},
         is_quasi_live=Verdict.of(bool(graph.fired.all())),

@@ -16,6 +16,8 @@ from typing import Any
 import numpy as np
 
 from petrikit.analysis import _kernels as k
+from petrikit.errors import GraphError, LimitError, TokenOverflowError
+from petrikit.limits import DEFAULT_MAX_BYTES, DEFAULT_MAX_SECONDS, DEFAULT_MAX_STATES
 from petrikit.net import PetriNet
 
 _DTYPES = (np.uint8, np.uint16, np.uint32, np.uint64)
@@ -23,7 +25,7 @@ MAX_STATES = 2**31 - 1
 _CHUNK_STATES = 1 << 17
 
 
-class ExplorationStatus(enum.Enum):
+class ExplorationStatus(enum.StrEnum):
     """How an exploration ended."""
 
     COMPLETE = "complete"
@@ -38,6 +40,33 @@ class ExplorationStatus(enum.Enum):
         return self is ExplorationStatus.COMPLETE
 
 
+class DecisionBasis(enum.StrEnum):
+    """What a result's verdicts were decided on: an exploration (its end status), the net's
+    structure, or its coverability tree."""
+
+    COMPLETE = "complete"
+    STATE_LIMIT = "state_limit"
+    MEMORY_LIMIT = "memory_limit"
+    TIME_LIMIT = "time_limit"
+    TOKEN_LIMIT = "token_limit"
+    STRUCTURAL = "structural"
+    COVERABILITY = "coverability"
+
+    @classmethod
+    def of(cls, status: ExplorationStatus) -> DecisionBasis:
+        """The basis of verdicts read off an exploration that ended with ``status``.
+
+        Parameters
+        ----------
+        status : ExplorationStatus
+
+        Returns
+        -------
+        DecisionBasis
+        """
+        return cls(status.value)
+
+
 @dataclass(frozen=True)
 class ExplorationLimits:
     """Explicit bounds on an exploration.
@@ -49,26 +78,34 @@ class ExplorationLimits:
     max_bytes : int
         Largest memory for the state store, hash table and edges [bytes].
     max_seconds : float
-        Wall-clock budget [s].
+        Wall-clock budget [s], > 0; a run that does more than explore (``verify``, the MCC
+        examinations) gives its other steps shares of it (:mod:`petrikit.limits`).
     store_edges : bool
         Keep the edges (needed for liveness, reversibility, graph export).
+
+    The defaults are those of :mod:`petrikit.limits`, which the command line shares.
+
+    Raises
+    ------
+    LimitError
+        If a limit is out of range.
     """
 
-    max_states: int = 50_000_000
-    max_bytes: int = 6 * 2**30
-    max_seconds: float = 600.0
+    max_states: int = DEFAULT_MAX_STATES
+    max_bytes: int = DEFAULT_MAX_BYTES
+    max_seconds: float = DEFAULT_MAX_SECONDS
     store_edges: bool = True
 
     def __post_init__(self) -> None:
         if not 1 <= self.max_states <= MAX_STATES:
-            raise ValueError(
+            raise LimitError(
                 f"max_states {self.max_states} must be between 1 and {MAX_STATES} "
                 "(states are numbered with 32-bit integers)"
             )
         if self.max_bytes <= 0:
-            raise ValueError(f"max_bytes {self.max_bytes} must be positive")
-        if self.max_seconds < 0:
-            raise ValueError(f"max_seconds {self.max_seconds} must be >= 0")
+            raise LimitError(f"max_bytes {self.max_bytes} must be positive")
+        if not self.max_seconds > 0:  # also refuses NaN
+            raise LimitError(f"max_seconds {self.max_seconds} must be > 0")
 
 
 @dataclass(frozen=True)
@@ -147,7 +184,8 @@ class ReachabilityGraph:
 
     def marking(self, state: int) -> np.ndarray:
         """The marking of a state as an int64 array."""
-        return self.markings[state].astype(np.int64)
+        marking: np.ndarray = self.markings[state].astype(np.int64)
+        return marking
 
     def path_to(self, state: int) -> tuple[int, ...]:
         """State indices from M0 to ``state`` along the BFS tree."""
@@ -171,7 +209,7 @@ class ReachabilityGraph:
         """``(transition id, target state)`` for each edge out of an expanded state."""
         offsets, targets, labels = self.edge_offsets, self.edge_targets, self.edge_labels
         if offsets is None or targets is None or labels is None:
-            raise ValueError("this exploration did not store edges")
+            raise GraphError("this exploration did not store edges")
         lo, hi = offsets[state], offsets[state + 1]
         return [
             (self.net.transition_ids[t], int(s))
@@ -327,7 +365,9 @@ def _initial_dtype(net: PetriNet) -> type:
     for dtype in _DTYPES:
         if largest <= np.iinfo(dtype).max:
             return dtype
-    raise OverflowError("initial marking does not fit 64 bits")
+    raise TokenOverflowError(
+        f"the initial marking or an arc weight of net '{net.name}' ({largest} tokens) does not "
+        "fit 64 bits")
 
 
 def explore(

@@ -15,6 +15,7 @@ the marking eliminated as M = M0 + C x >= 0.
 
 from __future__ import annotations
 
+import enum
 import itertools
 import math
 from collections.abc import Sequence
@@ -94,13 +95,29 @@ class MarkingConstraint:
 ConstraintLike = MarkingConstraint | tuple[np.ndarray | Sequence[int], str, int]
 
 
+class FeasibilityStatus(enum.StrEnum):
+    """The outcome of :func:`state_equation_feasible`."""
+
+    FEASIBLE = "feasible"
+    INFEASIBLE = "infeasible"
+    UNKNOWN = "unknown"
+
+
+class LinearBoundStatus(enum.StrEnum):
+    """The outcome of :func:`max_linear`."""
+
+    BOUNDED = "bounded"
+    UNBOUNDED = "unbounded"
+    UNKNOWN = "unknown"
+
+
 @dataclass(frozen=True)
 class StateEquationResult:
     """Outcome of :func:`state_equation_feasible`.
 
     Attributes
     ----------
-    status : str
+    status : FeasibilityStatus
         ``'infeasible'``: no integer x >= 0 gives a marking M = M0 + C x >= 0 meeting the
         constraints, which proves that no reachable marking meets them. ``'feasible'``: a
         solution exists (``x`` and ``marking`` hold it); this does not prove reachability.
@@ -115,7 +132,7 @@ class StateEquationResult:
         Solver message of the deciding subproblem.
     """
 
-    status: str
+    status: FeasibilityStatus
     firing_counts: np.ndarray | None
     marking: np.ndarray | None
     subproblems: int
@@ -128,7 +145,7 @@ class LinearBoundResult:
 
     Attributes
     ----------
-    status : str
+    status : LinearBoundStatus
         ``'bounded'``: ``bound`` is a sound upper bound of a . M over reachable markings.
         ``'unbounded'``: the state equation does not bound a . M (the net may still bound it).
         ``'unknown'``: the solver failed or stopped before it had any finite bound.
@@ -143,7 +160,7 @@ class LinearBoundResult:
         Solver message.
     """
 
-    status: str
+    status: LinearBoundStatus
     bound: int | None
     is_optimal: bool
     integer: bool
@@ -211,9 +228,9 @@ def state_equation_feasible(
     >>> net = carry_feedback()
     >>> p0p1 = np.zeros(net.n_places, dtype=int)
     >>> p0p1[[net.place_index("P0"), net.place_index("P1")]] = 1
-    >>> state_equation_feasible(net, [(p0p1, ">=", 2)]).status
+    >>> state_equation_feasible(net, [(p0p1, ">=", 2)]).status.value
     'infeasible'
-    >>> state_equation_feasible(net, [(p0p1, "==", 1)]).status
+    >>> state_equation_feasible(net, [(p0p1, "==", 1)]).status.value
     'feasible'
     """
     cons = [_as_constraint(net, c, k) for k, c in enumerate(constraints)]
@@ -234,12 +251,14 @@ def state_equation_feasible(
         status, x, message = _solve_one(net, cons, comparisons, options)
         if status == "feasible":
             marking = net.initial_marking + net.incidence @ x
-            return StateEquationResult("feasible", x, marking, solved, message)
+            return StateEquationResult(FeasibilityStatus.FEASIBLE, x, marking, solved, message)
         if status == "unknown":
             unknown_message = message
     if unknown_message:
-        return StateEquationResult("unknown", None, None, solved, unknown_message)
-    return StateEquationResult("infeasible", None, None, solved, "no integer solution")
+        return StateEquationResult(FeasibilityStatus.UNKNOWN, None, None, solved,
+                                   unknown_message)
+    return StateEquationResult(FeasibilityStatus.INFEASIBLE, None, None, solved,
+                               "no integer solution")
 
 
 def _solve_one(
@@ -328,7 +347,7 @@ def max_linear(
     >>> a = np.zeros(10, dtype=int); a[0] = 1
     >>> max_linear(carry_feedback(), a).bound
     1
-    >>> max_linear(carry_no_feedback(), a[:9]).status
+    >>> max_linear(carry_no_feedback(), a[:9]).status.value
     'unbounded'
     """
     a = np.asarray(coefficients)
@@ -342,7 +361,8 @@ def max_linear(
     options = _options(time_limit)
     base = float(a @ net.initial_marking)
     if net.n_transitions == 0:
-        return LinearBoundResult("bounded", int(round(base)), True, integer, "no transitions")
+        return LinearBoundResult(LinearBoundStatus.BOUNDED, int(round(base)), True, integer,
+                                 "no transitions")
     incidence = net.incidence.astype(float)
     objective = -(a @ incidence)
     m0 = net.initial_marking.astype(float)
@@ -351,12 +371,12 @@ def max_linear(
                  options=lp_opts)
     if lp.status in (2, 3):
         # x = 0 is feasible, so HiGHS's "infeasible or unbounded" can only mean unbounded.
-        return LinearBoundResult("unbounded", None, True, integer, lp.message)
+        return LinearBoundResult(LinearBoundStatus.UNBOUNDED, None, True, integer, lp.message)
     if lp.status != 0:
-        return LinearBoundResult("unknown", None, False, integer, lp.message)
+        return LinearBoundResult(LinearBoundStatus.UNKNOWN, None, False, integer, lp.message)
     lp_bound = int(math.floor(base - lp.fun + _TOL))
     if not integer:
-        return LinearBoundResult("bounded", lp_bound, True, False, lp.message)
+        return LinearBoundResult(LinearBoundStatus.BOUNDED, lp_bound, True, False, lp.message)
     res = milp(
         c=objective,
         constraints=_SciPyConstraint(incidence, -m0, np.full(net.n_places, np.inf)),
@@ -366,14 +386,14 @@ def max_linear(
     )
     if res.status == 0:
         return LinearBoundResult(
-            "bounded", min(lp_bound, int(math.floor(base - res.fun + _TOL))), True, True,
-            res.message,
+            LinearBoundStatus.BOUNDED, min(lp_bound, int(math.floor(base - res.fun + _TOL))),
+            True, True, res.message,
         )
     dual = getattr(res, "mip_dual_bound", None)
     if dual is not None and np.isfinite(dual):
         return LinearBoundResult(
-            "bounded", min(lp_bound, int(math.floor(base - dual + _TOL))), False, True,
-            res.message,
+            LinearBoundStatus.BOUNDED, min(lp_bound, int(math.floor(base - dual + _TOL))),
+            False, True, res.message,
         )
     # The relaxation's bound stays sound when the MILP gives nothing better.
-    return LinearBoundResult("bounded", lp_bound, False, True, res.message)
+    return LinearBoundResult(LinearBoundStatus.BOUNDED, lp_bound, False, True, res.message)

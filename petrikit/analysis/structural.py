@@ -14,22 +14,28 @@ checked in exact integer arithmetic before they are reported as proofs.
 
 from __future__ import annotations
 
+import enum
 import math
 import time
 from dataclasses import dataclass
 from fractions import Fraction
+from typing import Any
 
 import numpy as np
 from scipy.optimize import linprog
 
 from petrikit.net import PetriNet
+from petrikit.verdict import Verdict
 
 __all__ = [
     "ClassCheck",
     "LPBoundsResult",
+    "LPBoundsStatus",
     "NetClassification",
     "PositiveVectorResult",
+    "PositiveVectorStatus",
     "StructuralBoundednessResult",
+    "StructuralBoundednessStatus",
     "classify",
     "is_conservative_lp",
     "is_consistent_lp",
@@ -41,19 +47,43 @@ __all__ = [
 _TOL = 1e-6
 
 
+class StructuralBoundednessStatus(enum.StrEnum):
+    """The outcome of the structural-boundedness LP."""
+
+    STRUCTURALLY_BOUNDED = "structurally_bounded"
+    NOT_STRUCTURALLY_BOUNDED = "not_structurally_bounded"
+    UNKNOWN = "unknown"
+
+
+class PositiveVectorStatus(enum.StrEnum):
+    """The outcome of the LP search for a strictly positive semiflow."""
+
+    FOUND = "found"
+    NONE = "none"
+    UNKNOWN = "unknown"
+
+
+class LPBoundsStatus(enum.StrEnum):
+    """How the per-place LP bounds ended."""
+
+    COMPLETE = "complete"
+    PARTIAL_MAX_SECONDS = "partial_max_seconds"
+    SOLVER_ERROR = "solver_error"
+
+
 @dataclass(frozen=True)
 class StructuralBoundednessResult:
     """Outcome of the LP test for a y >= 1 with y^T C <= 0.
 
     Attributes
     ----------
-    status : str
-        ``'structurally_bounded'`` (certificate found and checked exactly),
-        ``'not_structurally_bounded'`` (the LP is infeasible: some initial marking makes the net
-        unbounded; this one may still be bounded), or ``'unknown'`` (solver failure or a
+    status : StructuralBoundednessStatus
+        ``STRUCTURALLY_BOUNDED`` (certificate found and checked exactly),
+        ``NOT_STRUCTURALLY_BOUNDED`` (the LP is infeasible: some initial marking makes the net
+        unbounded; this one may still be bounded), or ``UNKNOWN`` (solver failure or a
         certificate that did not survive the exact check).
-    is_structurally_bounded : bool or None
-        True, False, or None for ``'unknown'``.
+    is_structurally_bounded : Verdict
+        TRUE, FALSE, or UNKNOWN for status ``UNKNOWN``.
     certificate : dict
         Place id -> positive integer weight y_p with y^T C <= 0; empty unless proven.
     bounds : dict
@@ -62,11 +92,25 @@ class StructuralBoundednessResult:
         The solver's message.
     """
 
-    status: str
-    is_structurally_bounded: bool | None
+    status: StructuralBoundednessStatus
+    is_structurally_bounded: Verdict
     certificate: dict[str, int]
     bounds: dict[str, int]
     message: str
+
+    def to_dict(self) -> dict[str, Any]:
+        """The result as JSON-ready data.
+
+        Returns
+        -------
+        dict
+            ``status``, ``structurally_bounded`` (true, false, null), ``certificate``,
+            ``bounds``, ``message``.
+        """
+        return {"status": self.status.value,
+                "structurally_bounded": self.is_structurally_bounded.to_json(),
+                "certificate": dict(self.certificate), "bounds": dict(self.bounds),
+                "message": self.message}
 
 
 @dataclass(frozen=True)
@@ -75,18 +119,18 @@ class PositiveVectorResult:
 
     Attributes
     ----------
-    status : str
-        ``'found'`` (checked exactly), ``'none'`` (LP infeasible) or ``'unknown'``.
-    holds : bool or None
-        Whether the property (conservative / consistent) holds; None for ``'unknown'``.
+    status : PositiveVectorStatus
+        ``FOUND`` (checked exactly), ``NONE`` (LP infeasible) or ``UNKNOWN``.
+    holds : Verdict
+        Whether the property (conservative / consistent) holds; UNKNOWN for ``UNKNOWN``.
     vector : dict
         Node id -> positive integer entry of the semiflow; empty unless found.
     message : str
         The solver's message.
     """
 
-    status: str
-    holds: bool | None
+    status: PositiveVectorStatus
+    holds: Verdict
     vector: dict[str, int]
     message: str
 
@@ -97,9 +141,9 @@ class LPBoundsResult:
 
     Attributes
     ----------
-    status : str
-        ``'complete'`` (every place solved), ``'partial_max_seconds'`` (time ran out; places not
-        reached are missing from ``bounds``) or ``'solver_error'`` (a place's LP failed; it is
+    status : LPBoundsStatus
+        ``COMPLETE`` (every place solved), ``PARTIAL_MAX_SECONDS`` (time ran out; places not
+        reached are missing from ``bounds``) or ``SOLVER_ERROR`` (a place's LP failed; it is
         missing from ``bounds``).
     bounds : dict
         Place id -> floor of max M(p) [tokens], or None where the LP is unbounded (which does
@@ -108,7 +152,7 @@ class LPBoundsResult:
         Wall time [s].
     """
 
-    status: str
+    status: LPBoundsStatus
     bounds: dict[str, int | None]
     seconds: float
 
@@ -119,17 +163,14 @@ class ClassCheck:
 
     Attributes
     ----------
-    status : str
-        ``'yes'`` or ``'no'``.
     holds : bool
-        Same as ``status == 'yes'``.
+        Whether the net is in the class (always decided: the check is syntactic).
     offending_node : str or None
         A place or transition id that breaks the rule; None when it holds.
     reason : str
         The rule broken, in words; empty when it holds.
     """
 
-    status: str
     holds: bool
     offending_node: str | None
     reason: str
@@ -139,14 +180,13 @@ class ClassCheck:
 class NetClassification:
     """Membership of a net in the classes of Petri-net structure theory (Murata 1989).
 
+    Classification is a finite syntactic check, so it is always complete.
+
     Attributes
     ----------
-    status : str
-        Always ``'complete'`` (classification is a finite syntactic check).
     ordinary, pure, state_machine, marked_graph, free_choice, extended_free_choice : ClassCheck
     """
 
-    status: str
     ordinary: ClassCheck
     pure: ClassCheck
     state_machine: ClassCheck
@@ -154,8 +194,13 @@ class NetClassification:
     free_choice: ClassCheck
     extended_free_choice: ClassCheck
 
-    def as_dict(self) -> dict[str, bool]:
-        """Class name -> membership, for JSON output."""
+    def to_dict(self) -> dict[str, bool]:
+        """Class name -> membership, as JSON-ready data.
+
+        Returns
+        -------
+        dict of str to bool
+        """
         return {
             name: getattr(self, name).holds
             for name in (
@@ -210,15 +255,16 @@ def structural_boundedness(net: PetriNet) -> StructuralBoundednessResult:
     Examples
     --------
     >>> from petrikit.models import carry_feedback, carry_no_feedback
-    >>> structural_boundedness(carry_feedback()).status
+    >>> structural_boundedness(carry_feedback()).status.value
     'structurally_bounded'
-    >>> structural_boundedness(carry_no_feedback()).status
+    >>> structural_boundedness(carry_no_feedback()).status.value
     'not_structurally_bounded'
     """
     c = net.incidence.astype(float)
     n_p = net.n_places
     if n_p == 0:
-        return StructuralBoundednessResult("structurally_bounded", True, {}, {}, "no places")
+        return StructuralBoundednessResult(
+            StructuralBoundednessStatus.STRUCTURALLY_BOUNDED, Verdict.TRUE, {}, {}, "no places")
     res = linprog(
         c=np.ones(n_p), A_ub=c.T if net.n_transitions else None,
         b_ub=np.zeros(net.n_transitions) if net.n_transitions else None,
@@ -226,20 +272,23 @@ def structural_boundedness(net: PetriNet) -> StructuralBoundednessResult:
     )
     if res.status == 2:
         return StructuralBoundednessResult(
-            "not_structurally_bounded", False, {}, {}, res.message
+            StructuralBoundednessStatus.NOT_STRUCTURALLY_BOUNDED, Verdict.FALSE, {}, {},
+            res.message,
         )
     if res.status != 0:
-        return StructuralBoundednessResult("unknown", None, {}, {}, res.message)
+        return StructuralBoundednessResult(
+            StructuralBoundednessStatus.UNKNOWN, Verdict.UNKNOWN, {}, {}, res.message)
     y = _rational_vector(res.x)
     if min(y) < 1 or any(v > 0 for v in _int_matmul(y, net.incidence)):
         return StructuralBoundednessResult(
-            "unknown", None, {}, {}, "LP certificate failed the exact integer check"
+            StructuralBoundednessStatus.UNKNOWN, Verdict.UNKNOWN, {}, {},
+            "LP certificate failed the exact integer check",
         )
     m0 = [int(v) for v in net.initial_marking]
     total = sum(a * b for a, b in zip(y, m0, strict=True))
     return StructuralBoundednessResult(
-        status="structurally_bounded",
-        is_structurally_bounded=True,
+        status=StructuralBoundednessStatus.STRUCTURALLY_BOUNDED,
+        is_structurally_bounded=Verdict.TRUE,
         certificate=dict(zip(net.place_ids, y, strict=True)),
         bounds={p: total // w for p, w in zip(net.place_ids, y, strict=True)},
         message=res.message,
@@ -250,20 +299,23 @@ def _positive_semiflow(matrix: np.ndarray, ids: tuple[str, ...]) -> PositiveVect
     """Find v >= 1 with matrix^T v = 0 (rows of ``matrix`` are the unknowns)."""
     n = matrix.shape[0]
     if n == 0:
-        return PositiveVectorResult("found", True, {}, "empty")
+        return PositiveVectorResult(PositiveVectorStatus.FOUND, Verdict.TRUE, {}, "empty")
     res = linprog(
         c=np.ones(n), A_eq=matrix.T.astype(float) if matrix.shape[1] else None,
         b_eq=np.zeros(matrix.shape[1]) if matrix.shape[1] else None,
         bounds=[(1, None)] * n, method="highs",
     )
     if res.status == 2:
-        return PositiveVectorResult("none", False, {}, res.message)
+        return PositiveVectorResult(PositiveVectorStatus.NONE, Verdict.FALSE, {}, res.message)
     if res.status != 0:
-        return PositiveVectorResult("unknown", None, {}, res.message)
+        return PositiveVectorResult(PositiveVectorStatus.UNKNOWN, Verdict.UNKNOWN, {},
+                                    res.message)
     v = _rational_vector(res.x)
     if min(v) < 1 or any(_int_matmul(v, matrix)):
-        return PositiveVectorResult("unknown", None, {}, "LP solution failed the exact check")
-    return PositiveVectorResult("found", True, dict(zip(ids, v, strict=True)), res.message)
+        return PositiveVectorResult(PositiveVectorStatus.UNKNOWN, Verdict.UNKNOWN, {},
+                                    "LP solution failed the exact check")
+    return PositiveVectorResult(PositiveVectorStatus.FOUND, Verdict.TRUE,
+                                dict(zip(ids, v, strict=True)), res.message)
 
 
 def is_conservative_lp(net: PetriNet) -> PositiveVectorResult:
@@ -273,7 +325,7 @@ def is_conservative_lp(net: PetriNet) -> PositiveVectorResult:
     --------
     >>> from petrikit.models import carry_feedback, carry_printed
     >>> is_conservative_lp(carry_feedback()).holds, is_conservative_lp(carry_printed()).holds
-    (True, False)
+    (<Verdict.TRUE: 'true'>, <Verdict.FALSE: 'false'>)
     """
     return _positive_semiflow(net.incidence, net.place_ids)
 
@@ -285,7 +337,7 @@ def is_consistent_lp(net: PetriNet) -> PositiveVectorResult:
     --------
     >>> from petrikit.models import carry_feedback, carry_printed
     >>> is_consistent_lp(carry_feedback()).holds, is_consistent_lp(carry_printed()).holds
-    (True, False)
+    (<Verdict.TRUE: 'true'>, <Verdict.FALSE: 'false'>)
     """
     return _positive_semiflow(net.incidence.T, net.transition_ids)
 
@@ -338,12 +390,12 @@ def lp_place_bounds(
     c = _reduced_columns(net.incidence).astype(float)
     m0 = net.initial_marking.astype(float)
     bounds: dict[str, int | None] = {}
-    status = "complete"
+    status = LPBoundsStatus.COMPLETE
     n_x = c.shape[1]
     for p in idx:
         pid = net.place_ids[p]
         if max_seconds is not None and time.perf_counter() - start > max_seconds:
-            status = "partial_max_seconds"
+            status = LPBoundsStatus.PARTIAL_MAX_SECONDS
             break
         if n_x == 0 or not np.any(c[p] > 0):
             # No transition adds to p: the bound is its initial marking.
@@ -356,14 +408,14 @@ def lp_place_bounds(
         elif res.status == 0:
             bounds[pid] = int(math.floor(m0[p] - res.fun + _TOL))
         else:
-            status = "solver_error"
+            status = LPBoundsStatus.SOLVER_ERROR
     return LPBoundsResult(status, bounds, time.perf_counter() - start)
 
 
 def _check(holds: bool, node: str | None = None, reason: str = "") -> ClassCheck:
     if holds:
-        return ClassCheck("yes", True, None, "")
-    return ClassCheck("no", False, node, reason)
+        return ClassCheck(True, None, "")
+    return ClassCheck(False, node, reason)
 
 
 def classify(net: PetriNet) -> NetClassification:
@@ -451,7 +503,6 @@ def classify(net: PetriNet) -> NetClassification:
             )
             break
     return NetClassification(
-        status="complete",
         ordinary=ordinary,
         pure=pure,
         state_machine=needs_ordinary(sm),

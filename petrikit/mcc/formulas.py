@@ -197,7 +197,8 @@ def _path_formula(element: Element, where: str) -> PathFormula:
     if tag == "place-bound":
         places = _names(element, "place", where)
         return PlaceBound(places)
-    wanted = {"exists-path": ("finally", ExistsFinally), "all-paths": ("globally", AllGlobally)}
+    wanted: dict[str, tuple[str, type[ExistsFinally] | type[AllGlobally]]] = {
+        "exists-path": ("finally", ExistsFinally), "all-paths": ("globally", AllGlobally)}
     if tag in wanted:
         inner_tag, node = wanted[tag]
         (inner,) = _children(element, where, 1)

@@ -52,7 +52,7 @@ def test_verify_json_tells_the_three_nets_apart(runner, tmp_path):
     assert len(printed["deadlock_trace"]) == 7
     assert sorted(printed["deadlock_trace"]) == ["t1", "t2", "t3", "t4", "t5", "t6", "t7"]
     assert printed["deadlock_marking"] == "{P2: 1, P3: 1}"
-    assert open_loop["bounded"] is False and open_loop["bounds"]["P1"] is None
+    assert open_loop["bounded"] is False and open_loop["bounds"]["P1"] == "inf"
     assert open_loop["pumping"]["P1"]["pump"] == ["t0"]
     assert feedback["safe"] is True and feedback["live"] is True
     assert feedback["reversible"] is True and feedback["deadlock"] is False
@@ -188,8 +188,9 @@ def test_verify_settles_boundedness_by_exploration_when_coverability_runs_out(mo
     net = (NetBuilder("dead-pump").place("a").place("q").place("p", tokens=1)
            .transition("t", {"a": 1}, {"a": 1, "q": 1}).transition("u", {"p": 1}, {"p": 1})
            .build())
-    monkeypatch.setattr(verify, "COVERABILITY_SECONDS", 1e-9)
-    assert verify.coverability(net, max_seconds=1e-9).is_bounded is None  # really undecided
+    monkeypatch.setattr(verify, "COVERABILITY_SHARE", 1e-12)
+    # really undecided
+    assert verify.coverability(net, max_seconds=1e-9).is_bounded is verify.Verdict.UNKNOWN
     report = verify.verify_net(net).to_dict()
     assert report["structurally_bounded"] is False
     assert report["bounded"] is True and report["states"] == 1

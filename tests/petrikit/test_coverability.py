@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import pytest
 from hypothesis import given
@@ -11,9 +13,10 @@ from petrikit.analysis.coverability import (
     check_pumping_witness,
     coverability,
 )
-from petrikit.errors import NetDefinitionError
+from petrikit.errors import LimitError
 from petrikit.models import carry_feedback, carry_no_feedback, carry_printed
 from petrikit.net import NetBuilder, PetriNet
+from petrikit.verdict import Verdict
 from tests.petrikit.strategies import brute_force_reachable, matrix_nets
 
 # -- helpers written for these tests ----------------------------------------------------
@@ -47,30 +50,30 @@ def test_carry_printed_is_bounded_and_safe():
     net = carry_printed()
     r = coverability(net)
     reach, done = brute_force_reachable(net)
-    assert done and r.status == "complete" and r.is_bounded is True
+    assert done and r.status == "complete" and r.is_bounded is Verdict.TRUE
     assert r.unbounded_places == () and r.witnesses == {}
     assert r.bounds == {p: max(m[i] for m in reach) for i, p in enumerate(net.place_ids)}
-    assert r.is_k_bounded(1) is True
+    assert r.is_k_bounded(1) is Verdict.TRUE
 
 
 def test_carry_no_feedback_p1_unbounded_with_pump_t0():
     net = carry_no_feedback()
     r = coverability(net)
-    assert r.status == "complete" and r.is_bounded is False
+    assert r.status == "complete" and r.is_bounded is Verdict.FALSE
     assert r.unbounded_places == ("P1",)
-    assert r.bounds["P1"] is None
+    assert r.bounds["P1"] == math.inf
     assert all(r.bounds[p] == 1 for p in net.place_ids if p != "P1")
     w = r.witnesses["P1"]
     assert w.pump == ("t0",)
     assert_witness_pumps(net, w)
-    assert r.is_k_bounded(1) is False
+    assert r.is_k_bounded(1) is Verdict.FALSE
 
 
 def test_carry_feedback_is_one_safe():
     net = carry_feedback()
     r = coverability(net)
     reach, done = brute_force_reachable(net)
-    assert done and r.is_bounded is True and r.is_k_bounded(1) is True
+    assert done and r.is_bounded is Verdict.TRUE and r.is_k_bounded(1) is Verdict.TRUE
     assert set(r.coverability_set) == reach
 
 
@@ -95,7 +98,7 @@ def test_weighted_pump_and_weighted_dead_net():
     stuck = (NetBuilder("stuck").place("p", tokens=1)
              .transition("t", inputs={"p": 2}, outputs={"p": 3}).build())
     r = coverability(stuck)
-    assert r.is_bounded is True and r.bounds == {"p": 1} and r.n_nodes == 1
+    assert r.is_bounded is Verdict.TRUE and r.bounds == {"p": 1} and r.n_nodes == 1
 
 
 def test_draining_pump_needs_repeated_inner_pump():
@@ -118,22 +121,22 @@ def test_bounded_places_of_an_unbounded_net_are_exact():
            .transition("ba", inputs={"b": 1}, outputs={"a": 1}).build())
     r = coverability(net)
     assert r.unbounded_places == ("c",)
-    assert r.bounds == {"a": 1, "b": 1, "c": None}
+    assert r.bounds == {"a": 1, "b": 1, "c": math.inf}
     assert_witness_pumps(net, r.witnesses["c"])
 
 
 def test_limits_give_partial_results():
     net = carry_feedback()
     r = coverability(net, max_nodes=3)
-    assert r.status == "partial_max_nodes" and r.is_bounded is None and r.n_nodes == 3
-    assert r.is_k_bounded(1) is None
+    assert r.status == "partial_max_nodes" and r.is_bounded is Verdict.UNKNOWN and r.n_nodes == 3
+    assert r.is_k_bounded(1) is Verdict.UNKNOWN
     # A partial run that already met an omega still proves unboundedness.
     r = coverability(carry_no_feedback(), max_nodes=3)
-    assert r.status == "partial_max_nodes" and r.is_bounded is False
+    assert r.status == "partial_max_nodes" and r.is_bounded is Verdict.FALSE
     assert_witness_pumps(carry_no_feedback(), r.witnesses["P1"])
-    with pytest.raises(NetDefinitionError, match="max_nodes is 0"):
+    with pytest.raises(LimitError, match="max_nodes is 0"):
         coverability(net, max_nodes=0)
-    with pytest.raises(NetDefinitionError, match="max_seconds is -1"):
+    with pytest.raises(LimitError, match="max_seconds is -1"):
         coverability(net, max_seconds=-1)
 
 
@@ -143,13 +146,13 @@ def test_time_limit_reports_partial():
     for i in range(4):
         b.transition(f"t{i}", inputs={f"p{i}": 1}, outputs={f"p{(i + 1) % 4}": 1})
     r = coverability(b.build(), max_seconds=1e-9)
-    assert r.status == "partial_max_seconds" and r.is_bounded is None
+    assert r.status == "partial_max_seconds" and r.is_bounded is Verdict.UNKNOWN
 
 
 def test_bad_witness_is_rejected():
     net = carry_no_feedback()
     w = coverability(net).witnesses["P1"]
-    fake = PumpingWitness("checked", "P1", w.prefix, ("t1",), w.m1, w.m2)
+    fake = PumpingWitness("P1", w.prefix, ("t1",), w.m1, w.m2)
     assert check_pumping_witness(net, fake) is False
 
 
@@ -159,7 +162,7 @@ def test_coverability_agrees_with_brute_force(net):
     r = coverability(net, max_nodes=5_000)
     if r.status != "complete":
         return
-    if r.is_bounded:
+    if r.is_bounded is Verdict.TRUE:
         reach, done = brute_force_reachable(net)
         assert done, "a net the tree calls bounded must have a finite state space"
         for i, p in enumerate(net.place_ids):
@@ -173,7 +176,7 @@ def test_coverability_agrees_with_brute_force(net):
             assert_witness_pumps(net, w, rounds=2)
         reach, _ = brute_force_reachable(net, cap=2_000)
         for i, p in enumerate(net.place_ids):
-            if r.bounds[p] is not None:
+            if r.bounds[p] != math.inf:
                 assert max(m[i] for m in reach) <= r.bounds[p]
         # The coverability set covers every reachable marking found.
         labels = np.array([[2**40 if v is None else v for v in lab] for lab in
@@ -211,7 +214,7 @@ def test_coverability_matches_mcc_state_space(model):
                     pytrace=False)
     oracle = json.loads((folder / "oracle.json").read_text())["state_space"]
     r = coverability(read_pnml(folder / "model.pnml"), max_seconds=120)
-    assert r.status == "complete" and r.is_bounded is True
+    assert r.status == "complete" and r.is_bounded is Verdict.TRUE
     # On a bounded net the tree's labels are the reachable markings and its edges the
     # reachability graph's edges.
     assert len(r.coverability_set) == oracle["states"]
@@ -223,6 +226,6 @@ def test_coverability_matches_mcc_state_space(model):
 def test_witness_budget_lists_missing_witnesses():
     net = carry_no_feedback()
     r = coverability(net, witness_max_seconds=0)
-    assert r.is_bounded is False and r.missing_witnesses == ("P1",) and r.witnesses == {}
-    with pytest.raises(NetDefinitionError, match="witness_max_seconds is -1"):
+    assert r.is_bounded is Verdict.FALSE and r.missing_witnesses == ("P1",) and r.witnesses == {}
+    with pytest.raises(LimitError, match="witness_max_seconds is -1"):
         coverability(net, witness_max_seconds=-1)

@@ -21,6 +21,7 @@ from petrikit.analysis.invariants import (
 from petrikit.errors import NetDefinitionError
 from petrikit.models import carry_feedback, carry_no_feedback, carry_printed
 from petrikit.net import NetBuilder
+from petrikit.verdict import Verdict
 from tests.petrikit.strategies import brute_force_reachable, matrix_nets
 
 # -- helpers written for these tests ----------------------------------------------------
@@ -60,7 +61,7 @@ def test_carry_feedback_invariants():
     flows = dict(zip(r.p_semiflows.format(), r.invariant_values, strict=True))
     # P0 + P1 = 1 and each arm's cycle holds one token.
     assert flows == {"P1 + P0": 1, "P2 + P6 + P8 + P9": 1, "P3 + P4 + P5 + P6 + P7": 1}
-    assert r.is_conservative is True and r.is_consistent is True
+    assert r.is_conservative is Verdict.TRUE and r.is_consistent is Verdict.TRUE
     assert r.uncovered_places == ()
     assert set(r.structural_bounds.values()) == {1}
     assert r.t_semiflows.as_dicts() == [dict.fromkeys(net.transition_ids, 1)]
@@ -68,12 +69,12 @@ def test_carry_feedback_invariants():
 
 def test_carry_printed_and_no_feedback():
     printed = invariant_analysis(carry_printed())
-    assert printed.is_consistent is False and printed.t_semiflows.vectors == ()
-    assert printed.is_conservative is False and printed.uncovered_places == ("P1",)
+    assert printed.is_consistent is Verdict.FALSE and printed.t_semiflows.vectors == ()
+    assert printed.is_conservative is Verdict.FALSE and printed.uncovered_places == ("P1",)
     assert printed.structural_bounds["P1"] is None
     open_net = invariant_analysis(carry_no_feedback())
-    assert open_net.is_consistent is True  # t0 t1 ... t7 reproduces the marking
-    assert open_net.is_conservative is False and "P1" in open_net.uncovered_places
+    assert open_net.is_consistent is Verdict.TRUE  # t0 t1 ... t7 reproduces the marking
+    assert open_net.is_conservative is Verdict.FALSE and "P1" in open_net.uncovered_places
 
 
 # -- hand-made nets with known answers --------------------------------------------------
@@ -132,7 +133,7 @@ def test_row_limit_gives_partial_but_genuine_semiflows():
     # Decided by LP although the partial T-semiflows do not cover every transition.
     result = invariant_analysis(net, max_rows=20)
     assert len(result.t_semiflows.covered()) < net.n_transitions
-    assert result.t_semiflows.status == "partial_max_rows" and result.is_consistent is True
+    assert result.t_semiflows.status == "partial_max_rows" and result.is_consistent is Verdict.TRUE
 
 
 def test_bad_arguments_are_refused():
@@ -199,7 +200,7 @@ def test_place_invariants_hold_on_reachable_markings(net):
     # Conservative iff the LP finds y >= 1 with y^T C = 0.
     lp = linprog(np.ones(net.n_places), A_eq=net.incidence.T.astype(float),
                  b_eq=np.zeros(net.n_transitions), bounds=(1, None), method="highs")
-    assert r.is_conservative == (lp.status == 0)
+    assert r.is_conservative is Verdict.of(lp.status == 0)
 
 
 # -- MCC nets (timing of the pre-pass) --------------------------------------------------
@@ -232,4 +233,4 @@ def test_farkas_on_mcc_nets_ends_within_limits(model):
     bounds = [b for b in r.structural_bounds.values() if b is not None]
     assert bounds and max(bounds) >= oracle["state_space"]["max_token_in_place"]
     if r.p_semiflows.is_complete:
-        assert r.is_conservative is (len(r.uncovered_places) == 0)
+        assert r.is_conservative is Verdict.of(len(r.uncovered_places) == 0)

@@ -11,6 +11,7 @@ from petrikit.analysis.bounds import state_space_bounds
 from petrikit.analysis.deadlock import deadlocks
 from petrikit.analysis.liveness import liveness
 from petrikit.analysis.reachability import ExplorationLimits, ExplorationStatus, explore
+from petrikit.errors import LimitError
 from petrikit.models import carry_feedback, carry_no_feedback, carry_printed
 from petrikit.verdict import Verdict
 from tests.petrikit.strategies import brute_force_graph, matrix_nets
@@ -86,7 +87,7 @@ def test_time_and_memory_limits_stop_cleanly():
     by_memory = explore(net, ExplorationLimits(max_bytes=2_000_000, max_states=10**9))
     assert by_memory.status is ExplorationStatus.MEMORY_LIMIT
     assert by_memory.bytes_used <= 2_000_000
-    by_time = explore(net, ExplorationLimits(max_seconds=0.0, max_states=10**9))
+    by_time = explore(net, ExplorationLimits(max_seconds=1e-9, max_states=10**9))
     assert by_time.status is ExplorationStatus.TIME_LIMIT
 
 
@@ -127,11 +128,11 @@ def test_coverability_and_reachability_agree_on_bounded_nets(net):
     if cover.status != "complete" or not graph.is_complete:
         # Unbounded, or too large to compare: coverability must then not claim a bound the
         # explored part already exceeds.
-        if cover.is_bounded:
+        if cover.is_bounded is Verdict.TRUE:
             maxima = state_space_bounds(graph).place_bounds
             assert all(cover.bounds[p] >= maxima[i] for i, p in enumerate(net.place_ids))
         return
-    assert cover.is_bounded
+    assert cover.is_bounded is Verdict.TRUE
     maxima = state_space_bounds(graph).place_bounds
     assert {p: int(maxima[i]) for i, p in enumerate(net.place_ids)} == cover.bounds
     # Every place invariant is conserved on every reachable marking.
@@ -146,10 +147,12 @@ def test_coverability_and_reachability_agree_on_bounded_nets(net):
     [({"max_states": 0}, "max_states 0 must be between 1"),
      ({"max_states": 2**31}, "32-bit"),
      ({"max_bytes": 0}, "max_bytes 0 must be positive"),
-     ({"max_seconds": -1.0}, "max_seconds -1.0 must be >= 0")],
+     ({"max_seconds": -1.0}, "max_seconds -1.0 must be > 0"),
+     ({"max_seconds": 0.0}, "max_seconds 0.0 must be > 0"),
+     ({"max_seconds": float("nan")}, "max_seconds nan must be > 0")],
 )
 def test_limits_are_validated(kwargs, message):
-    with pytest.raises(ValueError, match=message):
+    with pytest.raises(LimitError, match=message):
         ExplorationLimits(**kwargs)
 
 

@@ -20,6 +20,7 @@ from petrikit.analysis.structural import (
 )
 from petrikit.models import carry_feedback, carry_no_feedback, carry_printed
 from petrikit.net import NetBuilder
+from petrikit.verdict import Verdict
 from tests.petrikit.strategies import brute_force_reachable, matrix_nets
 
 SHARED = Path(__file__).resolve().parents[2].parent / "shared"
@@ -38,7 +39,7 @@ def shared_model(name: str) -> Path:
 # -- structural boundedness -------------------------------------------------------------
 def test_carry_nets_structural_boundedness():
     fb = structural_boundedness(carry_feedback())
-    assert fb.status == "structurally_bounded" and fb.is_structurally_bounded
+    assert fb.status == "structurally_bounded" and fb.is_structurally_bounded is Verdict.TRUE
     net = carry_feedback()
     y = np.array([fb.certificate[p] for p in net.place_ids])
     assert (y >= 1).all() and (y @ net.incidence <= 0).all()
@@ -48,21 +49,21 @@ def test_carry_nets_structural_boundedness():
         # In the printed net P1 only loses tokens, so it is structurally bounded; the net
         # with the unguarded source t0 is not.
         expected = make is carry_printed
-        assert r.is_structurally_bounded is expected, make.__name__
+        assert r.is_structurally_bounded is Verdict.of(expected), make.__name__
 
 
 def test_structural_boundedness_is_not_behavioural():
     # Bounded for M0 = 0 (nothing ever fires) but unbounded once p holds a token.
     net = (NetBuilder("latent").place("p").transition("t", {"p": 1}, {"p": 2}).build())
     assert structural_boundedness(net).status == "not_structurally_bounded"
-    assert coverability(net).is_bounded is True
+    assert coverability(net).is_bounded is Verdict.TRUE
 
 
 def test_conservative_and_consistent_by_lp():
-    assert is_conservative_lp(carry_feedback()).holds is True
+    assert is_conservative_lp(carry_feedback()).holds is Verdict.TRUE
     r = is_consistent_lp(carry_feedback())
     assert r.status == "found" and set(r.vector.values()) == {1}
-    assert is_conservative_lp(carry_no_feedback()).holds is False
+    assert is_conservative_lp(carry_no_feedback()).holds is Verdict.FALSE
     assert is_consistent_lp(carry_printed()).status == "none"
 
 
@@ -125,7 +126,7 @@ def test_classification_of_known_nets():
     c = classify(weighted)
     assert not c.ordinary.holds and not c.state_machine.holds
     assert "not ordinary" in c.state_machine.reason
-    assert c.as_dict()["ordinary"] is False
+    assert c.to_dict()["ordinary"] is False
 
 
 # -- properties on random nets ----------------------------------------------------------
@@ -139,9 +140,9 @@ def test_lp_bounds_are_sound(net):
         seen_max = max(m[i] for m in reach)
         if lp.bounds[p] is not None:
             assert seen_max <= lp.bounds[p]
-        if sb.is_structurally_bounded:
+        if sb.is_structurally_bounded is Verdict.TRUE:
             assert seen_max <= sb.bounds[p]
-    if sb.is_structurally_bounded:
+    if sb.is_structurally_bounded is Verdict.TRUE:
         assert done, "a structurally bounded net has a finite state space"
         assert all(v is not None for v in lp.bounds.values())
     cov = coverability(net, max_nodes=5_000)
@@ -166,7 +167,7 @@ def test_structural_checks_on_mcc_nets(model):
     sb = structural_boundedness(net)
     lp = lp_place_bounds(net)
     seconds = time.perf_counter() - start
-    assert sb.is_structurally_bounded is True
+    assert sb.is_structurally_bounded is Verdict.TRUE
     assert lp.status == "complete" and len(lp.bounds) == net.n_places
     true_max = oracle["state_space"]["max_token_in_place"]
     assert max(lp.bounds.values()) >= true_max
