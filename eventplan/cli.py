@@ -32,13 +32,13 @@ SUBCOMMANDS: dict[str, Subcommand] = {
     "demo": Subcommand("eventplan.commands.demo:demo_command",
                        "Verify the carry-task nets (SPEC §3) and print the verdicts."),
     "profile": Subcommand("eventplan.commands.profile:profile_command",
-                          "Plan the minimum-time s-domain profile of SPEC eq. 4 (cases A-D)."),
+                          "Plan the minimum-time s-domain profile of SPEC eq. 4 (any case A-D)."),
     "sim": Subcommand("eventplan.commands.sim:sim_command",
-                      "Run the two-arm PyBullet plant and report contact force, joint errors "
-                      "and real-time factor."),
+                      "Run the PyBullet plant (two PUMA 560s at 1 kHz) and report contact "
+                      "force, joint errors and the real-time factor."),
     "stability": Subcommand("eventplan.commands.stability:stability_command",
-                            "Stability of eq. 5 (continuous, sampled) and eq. 6-7 (along the "
-                            "path) for one gain set."),
+                            "Stability of eq. 5 (continuous and sampled) and eq. 6-7 (along "
+                            "the path) for one gain set."),
 }
 
 
