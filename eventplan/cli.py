@@ -89,8 +89,9 @@ class LazyGroup(click.Group):
         rows = [(name, SUBCOMMANDS[name].summary) for name in self.list_commands(ctx)]
         with formatter.section("Commands"):
             # a summary is one line: never cut it to the terminal's width
-            formatter.width = max(formatter.width or 80,
-                                  max(len(n) + len(s) for n, s in rows) + 8)
+            name_width = max(len(name) for name, _ in rows)
+            formatter.width = max(formatter.width or 80, formatter.current_indent + name_width
+                                  + 2 + max(len(summary) for _, summary in rows) + 2)
             formatter.write_dl(rows)
 
 

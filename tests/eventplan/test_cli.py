@@ -9,6 +9,7 @@ subject.
 from __future__ import annotations
 
 import json
+import os
 import subprocess
 import sys
 from dataclasses import fields
@@ -22,9 +23,13 @@ from eventplan.cli import SUBCOMMANDS, main
 EVENTPLAN = Path(sys.executable).parent / "eventplan"
 
 
-def _run(*args: str, timeout_s: float = 120.0) -> subprocess.CompletedProcess[str]:
+def _run(*args: str, timeout_s: float = 120.0, columns: int | None = None,
+         ) -> subprocess.CompletedProcess[str]:
+    env = dict(os.environ)
+    if columns is not None:
+        env["COLUMNS"] = str(columns)
     return subprocess.run([str(EVENTPLAN), *args], capture_output=True, text=True,
-                          timeout=timeout_s, check=False)
+                          timeout=timeout_s, check=False, env=env)
 
 
 @pytest.fixture()
@@ -33,8 +38,9 @@ def runner() -> CliRunner:
 
 
 # ---------------------------------------------------------------- --help
-def test_help_lists_every_subcommand_with_its_whole_summary_and_nothing_else():
-    result = _run("--help")
+@pytest.mark.parametrize("columns", [None, 40])
+def test_help_lists_every_subcommand_with_its_whole_summary_and_nothing_else(columns):
+    result = _run("--help", columns=columns)
     assert result.returncode == 0
     assert result.stderr == ""
     lines = result.stdout.splitlines()
