@@ -74,7 +74,7 @@ def test_layout_reachable_and_collision_free(world, models):
             pts = p.getClosestPoints(arm.body, other, 2.0, physicsClientId=c)
             assert min(pt[8] for pt in pts) > 0.05
     cfg = world.config
-    _ik(models[0], _pose(DOWN, cfg.workpiece_start))
+    _ik(models[0], _pose(DOWN, cfg.workpiece_start_m))
     _ik(models[1], _pose(DOWN, cfg.place_position_m))
     # handover: arm 1 reaches it pointing +x, arm 2 pointing -x (grippers face each other)
     towards_x = np.array([[0, 0, 1.0], [0, 1.0, 0], [-1.0, 0, 0]])
@@ -101,8 +101,8 @@ def _grasp_and_lift(use_payload: bool) -> tuple[float, np.ndarray, np.ndarray, o
     with TwoArmWorld() as world:
         cfg = world.config
         models = _models(cfg)
-        q_grasp = _ik(models[0], _pose(DOWN, cfg.workpiece_start))
-        lift = np.asarray(cfg.workpiece_start) + [0.0, 0.0, 0.12]
+        q_grasp = _ik(models[0], _pose(DOWN, cfg.workpiece_start_m))
+        lift = np.asarray(cfg.workpiece_start_m) + [0.0, 0.0, 0.12]
         q_lift = _ik(models[0], _pose(DOWN, lift))
         world.arms[0].reset(q_grasp)
         event = world.grasp(0)
@@ -135,7 +135,7 @@ def test_computed_torque_hold_with_workpiece_grasped():
 
 def test_held_payload_follows_grasp_and_release(world, models):
     cfg = world.config
-    world.arms[0].reset(_ik(models[0], _pose(DOWN, cfg.workpiece_start)))
+    world.arms[0].reset(_ik(models[0], _pose(DOWN, cfg.workpiece_start_m)))
     assert world.held_payload(0) is None
     world.grasp(0)
     held = world.held_payload(0)
@@ -238,7 +238,7 @@ def test_grasp_handover_release(world, models):
 def test_vision_locates_workpiece_within_stated_noise(noise_m):
     cfg = WorldConfig(camera=replace(WorldConfig().camera, noise_m=noise_m), seed=3)
     with TwoArmWorld(cfg) as world:
-        for position in (cfg.workpiece_start, cfg.place_position_m, (0.62, -0.38, 0.325)):
+        for position in (cfg.workpiece_start_m, cfg.place_position_m, (0.62, -0.38, 0.325)):
             p.resetBasePositionAndOrientation(world.workpiece, list(position), [0, 0, 0, 1],
                                               physicsClientId=world.client)
             ev = world.locate_workpiece()

@@ -192,7 +192,7 @@ class SingularityMeasures:
         Sine of the angle between the upper arm (o1 to o2) and the line from the elbow to
         the wrist centre, both projected on the arm's plane: 0 with the arm stretched out
         or folded back (elbow singularity).
-    shoulder : float, m
+    shoulder_m : float, m
         Distance of the wrist centre from the joint-1 axis beyond the shoulder offset,
         ``sqrt(px^2 + py^2 - d3^2)`` in frame {0}: 0 at the shoulder singularity.
     status : SingularityStatus
@@ -203,7 +203,7 @@ class SingularityMeasures:
     condition_number: float
     wrist: float
     elbow: float
-    shoulder: float
+    shoulder_m: float
     status: SingularityStatus
 
     def to_dict(self) -> dict[str, Any]:
@@ -212,12 +212,12 @@ class SingularityMeasures:
         Returns
         -------
         dict
-            The fields, ``shoulder`` as ``shoulder_m``.
+            The fields by name.
         """
         return {"manipulability": json_number(self.manipulability),
                 "condition_number": json_number(self.condition_number),
                 "wrist": json_number(self.wrist), "elbow": json_number(self.elbow),
-                "shoulder_m": json_number(self.shoulder), "status": str(self.status)}
+                "shoulder_m": json_number(self.shoulder_m), "status": str(self.status)}
 
 
 def singularity_measures(model: Puma560, q: np.ndarray,

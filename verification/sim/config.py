@@ -105,7 +105,7 @@ class WorldConfig:
     workpiece_size_m : float, m
         Edge of the cubic workpiece.
     workpiece_mass_kg : float, kg
-    workpiece_start : tuple of float, m
+    workpiece_start_m : tuple of float, m
         Centre of the workpiece at the start (in the pick area, resting on the table).
     place_position_m : tuple of float, m
         Centre of the workpiece in the place area (arm 2's side).
@@ -140,7 +140,7 @@ class WorldConfig:
     table_size: tuple[float, float, float] = (0.8, 0.4, 0.3)
     workpiece_size_m: float = 0.05
     workpiece_mass_kg: float = 0.5
-    workpiece_start: tuple[float, float, float] = (0.55, -0.45, 0.325)
+    workpiece_start_m: tuple[float, float, float] = (0.55, -0.45, 0.325)
     place_position_m: tuple[float, float, float] = (0.85, -0.45, 0.325)
     handover_position_m: tuple[float, float, float] = (0.7, 0.0, 0.75)
     grasp_tolerance_m: float = 0.01

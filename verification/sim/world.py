@@ -93,13 +93,13 @@ class GraspEvent:
 class StickPush:
     """A scenario's use of the stick: push into a point, hold, withdraw.
 
-    The stick's tip approaches ``target`` along ``direction`` from ``approach_m`` away,
+    The stick's tip approaches ``target_m`` along ``direction`` from ``approach_m`` away,
     moves ``depth_m`` beyond it (so it presses on whatever is there), stays for
     ``hold_s``, then withdraws and is parked.
 
     Attributes
     ----------
-    target : tuple of float, m
+    target_m : tuple of float, m
         World point (a point on an arm link at the scenario's start).
     direction : tuple of float
         Push direction (normalised here).
@@ -107,7 +107,7 @@ class StickPush:
     depth_m, approach_m : float, m
     """
 
-    target: tuple[float, float, float]
+    target_m: tuple[float, float, float]
     direction: tuple[float, float, float]
     t_start_s: float
     hold_s: float
@@ -142,6 +142,14 @@ class TwoArmWorld:
         Open PyBullet's GUI (needs a display) instead of ``p.DIRECT``.
     log_steps : int
         Capacity of the step log (0: no logging).
+
+    Attributes
+    ----------
+    t_s : float, s
+        Simulated time (the end of the last step).
+    step_count : int
+    arms : list of PyBulletArm
+    log : StepLog or None
 
     Notes
     -----
@@ -180,7 +188,7 @@ class TwoArmWorld:
         self._contact_torque = [np.zeros(6), np.zeros(6)]
         self.table = self._box(cfg.table_size, cfg.table_centre, mass=0.0,
                                rgba=(0.55, 0.4, 0.25, 1.0))
-        self.workpiece = self._box((cfg.workpiece_size_m,) * 3, cfg.workpiece_start,
+        self.workpiece = self._box((cfg.workpiece_size_m,) * 3, cfg.workpiece_start_m,
                                    mass=cfg.workpiece_mass_kg, rgba=(0.1, 0.5, 0.9, 1.0))
         p.changeDynamics(self.workpiece, -1, lateralFriction=0.8, physicsClientId=c)
         for arm in self.arms:  # the gripper's fingers are not modelled: no gripper contact
@@ -188,7 +196,7 @@ class TwoArmWorld:
                 p.setCollisionFilterPair(arm.body, self.workpiece, link, -1, 0,
                                          physicsClientId=c)
         self._make_stick()
-        self.t = 0.0
+        self.t_s = 0.0
         self.step_count = 0
         self._grasps: dict[int, int] = {}
         self._payloads: dict[int, Payload] = {}
@@ -344,7 +352,7 @@ class TwoArmWorld:
         T_wp = self.workpiece_pose()
         dist = float(np.linalg.norm(T_tool[:3, 3] - T_wp[:3, 3]))
         if dist > self.config.grasp_tolerance_m:
-            ev = GraspEvent(GraspStatus.OUT_OF_TOLERANCE, arm, self.t, dist, None)
+            ev = GraspEvent(GraspStatus.OUT_OF_TOLERANCE, arm, self.t_s, dist, None)
             self._event("grasp_failed", arm=arm, distance_m=dist)
             return ev
         rel = np.linalg.inv(T_tool) @ T_wp
@@ -358,7 +366,7 @@ class TwoArmWorld:
         self._payloads[arm] = payload
         self._update_models()
         self._event("grasp", arm=arm, distance_m=dist)
-        return GraspEvent(GraspStatus.GRASPED, arm, self.t, dist, payload)
+        return GraspEvent(GraspStatus.GRASPED, arm, self.t_s, dist, payload)
 
     def release(self, arm: int) -> GraspEvent:
         """Open arm's gripper (remove its constraint).
@@ -375,12 +383,12 @@ class TwoArmWorld:
         """
         self._check_arm(arm)
         if arm not in self._grasps:
-            return GraspEvent(GraspStatus.NOT_HELD, arm, self.t, None, None)
+            return GraspEvent(GraspStatus.NOT_HELD, arm, self.t_s, None, None)
         p.removeConstraint(self._grasps.pop(arm), physicsClientId=self.client)
         self._payloads.pop(arm, None)
         self._update_models()
         self._event("release", arm=arm)
-        return GraspEvent(GraspStatus.RELEASED, arm, self.t, 0.0, None)
+        return GraspEvent(GraspStatus.RELEASED, arm, self.t_s, 0.0, None)
 
     def _payload_of(self, arm: int, rel: np.ndarray) -> Payload:
         """The workpiece in DH frame {6} (tool offset, then the pose at grasp time)."""
@@ -405,7 +413,7 @@ class TwoArmWorld:
         -------
         VisionEvent
         """
-        ev = locate(self.client, self.config.camera, self.workpiece, self.rng, self.t)
+        ev = locate(self.client, self.config.camera, self.workpiece, self.rng, self.t_s)
         self._event("workpiece_located" if ev.status == VisionStatus.LOCATED
                     else "workpiece_not_seen",
                     position_m=None if ev.position_m is None else ev.position_m.tolist())
@@ -476,7 +484,7 @@ class TwoArmWorld:
             applied.append(sat)
         self._move_stick()
         p.stepSimulation(physicsClientId=self.client)
-        self.t = (self.step_count + 1) * self.config.dt_s
+        self.t_s = (self.step_count + 1) * self.config.dt_s
         self.step_count += 1
         self._after_step(tau_cmd, applied, links)
 
@@ -530,7 +538,7 @@ class TwoArmWorld:
         tip = np.asarray(pos) + axis * (0.5 * self.config.stick.length_m
                                          + self.config.stick.radius_m)
         self.log.record(
-            t=self.t, q=np.array([s[0] for s in states]), qd=np.array([s[1] for s in states]),
+            t=self.t_s, q=np.array([s[0] for s in states]), qd=np.array([s[1] for s in states]),
             tau_cmd=np.array(tau_cmd, dtype=float), tau_applied=np.array(applied),
             tau_links=np.array(links),
             tool_pos=np.array([st[0] for st in tool]), tool_quat=np.array([st[1] for st in tool]),
@@ -544,19 +552,19 @@ class TwoArmWorld:
         if not self._pushes and self._stick_active is None and self._stick_parked:
             return
         s = self.config.stick
-        t = self.t
+        t = self.t_s
         while self._pushes and self._stick_active is None and t >= self._pushes[0].t_start_s:
             starting = self._pushes.pop(0)
             self._stick_active = starting
             d = np.asarray(starting.direction, float) / np.linalg.norm(starting.direction)
-            start = np.asarray(starting.target, float) - starting.approach_m * d
+            start = np.asarray(starting.target_m, float) - starting.approach_m * d
             R = _rotation_z_to(d)
             centre = start - R[:, 2] * (0.5 * s.length_m + s.radius_m)
             p.resetBasePositionAndOrientation(self.stick, [float(v) for v in centre],
                                               quaternion_from_matrix(R),
                                               physicsClientId=self.client)
             p.resetBaseVelocity(self.stick, [0, 0, 0], [0, 0, 0], physicsClientId=self.client)
-            self._event("stick_in", target=list(starting.target), direction=d.tolist())
+            self._event("stick_in", target_m=list(starting.target_m), direction=d.tolist())
         push = self._stick_active
         if push is None:
             self._hold_stick(np.asarray(s.parked, float), np.eye(3))
@@ -581,7 +589,7 @@ class TwoArmWorld:
             self._event("stick_out")
             self._hold_stick(np.asarray(s.parked, float), np.eye(3))
             return
-        tip = np.asarray(push.target, float) + (x - push.approach_m) * d
+        tip = np.asarray(push.target_m, float) + (x - push.approach_m) * d
         R = _rotation_z_to(d)
         self._hold_stick(tip - R[:, 2] * (0.5 * s.length_m + s.radius_m), R)
 
@@ -597,7 +605,7 @@ class TwoArmWorld:
     # ------------------------------------------------------------------ misc
     def _event(self, kind: str, **info) -> None:
         if self.log is not None:
-            self.log.event(self.t, kind, **info)
+            self.log.event(self.t_s, kind, **info)
 
     def _check_arm(self, arm: int) -> None:
         if arm not in (0, 1):
