@@ -2,19 +2,31 @@
 
 from petrikit.errors import (
     FiringError,
+    FormulaTooLargeError,
+    GraphError,
+    LimitError,
     NetDefinitionError,
     PetriKitError,
     PNMLError,
     QueryError,
+    TokenOverflowError,
+    UnknownModelError,
 )
 from petrikit.net import NetBuilder, PetriNet
+from petrikit.verdict import Verdict
 
 __all__ = [
     "FiringError",
+    "FormulaTooLargeError",
+    "GraphError",
+    "LimitError",
     "NetBuilder",
     "NetDefinitionError",
     "PNMLError",
     "PetriKitError",
     "PetriNet",
     "QueryError",
+    "TokenOverflowError",
+    "UnknownModelError",
+    "Verdict",
 ]

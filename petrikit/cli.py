@@ -1,8 +1,9 @@
 """``petrikit``: the net verification command line, thin over the library.
 
 Data goes to stdout, messages to stderr, progress only to a terminal. Exit codes: 0 ran
-(a FALSE verdict included), 1 bad input or a failed run (one line on stderr, no
-traceback), 2 bad usage.
+(a FALSE verdict included), 1 bad input or a failed run (one line ``error: ...`` on stderr,
+no traceback), 2 bad usage (click's usage message). Every command has ``--json``, which
+prints exactly what the Python result's ``to_dict()`` returns.
 """
 
 from __future__ import annotations
@@ -19,20 +20,35 @@ import click
 
 from petrikit.analysis.reachability import ExplorationLimits, Progress
 from petrikit.errors import PetriKitError
+from petrikit.limits import DEFAULT_MAX_MEMORY_MIB, DEFAULT_MAX_SECONDS, DEFAULT_MAX_STATES
 
 EXIT_INPUT_ERROR = 1
 
 
 def fail_cleanly(command: Callable[..., Any]) -> Callable[..., Any]:
-    """Turn the errors a user can cause into one line on stderr and exit code 1."""
+    """Turn the errors a user can cause into one line on stderr and exit code 1.
+
+    Only petrikit's own errors (bad input, a refused limit), the operating system's (a file
+    that cannot be read or written) and running out of memory are the user's; any other
+    exception is a bug and keeps its traceback.
+
+    Parameters
+    ----------
+    command : callable
+        A click command's function.
+
+    Returns
+    -------
+    callable
+        The wrapped function.
+    """
 
     @functools.wraps(command)
     def wrapper(*args: Any, **kwargs: Any) -> Any:
         try:
             return command(*args, **kwargs)
-        except (PetriKitError, KeyError) as err:
-            message = err.args[0] if isinstance(err, KeyError) and err.args else err
-            click.echo(f"error: {message}", err=True)
+        except PetriKitError as err:
+            click.echo(f"error: {err}", err=True)
         except OSError as err:
             where = f"{err.filename}: " if err.filename else ""
             click.echo(f"error: {where}{err.strerror or err}", err=True)
@@ -44,16 +60,29 @@ def fail_cleanly(command: Callable[..., Any]) -> Callable[..., Any]:
 
 
 def limit_options(command: Callable[..., Any]) -> Callable[..., Any]:
-    """The exploration limits shared by the analysis commands."""
+    """The limits shared by the analysis commands, with the defaults of petrikit.limits.
+
+    Parameters
+    ----------
+    command : callable
+        A click command's function.
+
+    Returns
+    -------
+    callable
+        The command with ``--max-states``, ``--max-memory`` and ``--max-seconds``.
+    """
     options = [
         click.option("--max-states", type=click.IntRange(min=1, max=2**31 - 1),
-                     default=50_000_000,
+                     default=DEFAULT_MAX_STATES,
                      show_default=True, help="Largest number of markings to store."),
         click.option("--max-memory", "max_memory_mb", type=click.IntRange(min=1),
-                     default=4096, show_default=True,
+                     default=DEFAULT_MAX_MEMORY_MIB, show_default=True,
                      help="Memory for states, table and edges [MiB]."),
-        click.option("--max-seconds", type=click.FloatRange(min=0), default=600.0,
-                     show_default=True, help="Wall-clock budget for the exploration [s]."),
+        click.option("--max-seconds", type=click.FloatRange(min=0, min_open=True),
+                     default=DEFAULT_MAX_SECONDS, show_default=True,
+                     help="Wall-clock budget of the run [s]; coverability, the semiflows, "
+                          "the LP bounds and the directed walks get fixed shares of it."),
     ]
     for option in reversed(options):
         command = option(command)
@@ -62,12 +91,31 @@ def limit_options(command: Callable[..., Any]) -> Callable[..., Any]:
 
 def make_limits(max_states: int, max_memory_mb: int, max_seconds: float,
                 store_edges: bool = True) -> ExplorationLimits:
-    """Limits from the command-line options."""
+    """Limits from the command-line options.
+
+    Parameters
+    ----------
+    max_states : int
+    max_memory_mb : int
+        [MiB].
+    max_seconds : float
+        [s].
+    store_edges : bool
+
+    Returns
+    -------
+    ExplorationLimits
+    """
     return ExplorationLimits(max_states, max_memory_mb * 2**20, max_seconds, store_edges)
 
 
 def terminal_progress() -> Callable[[Progress], None] | None:
-    """A progress printer on stderr when it is a terminal, else None."""
+    """A progress printer on stderr when it is a terminal, else None.
+
+    Returns
+    -------
+    callable or None
+    """
     if not sys.stderr.isatty():
         return None
 
@@ -92,10 +140,12 @@ def main() -> None:
 @click.argument("model_dir", type=click.Path(file_okay=False, path_type=Path))
 @click.option("--examination", "-e", "examinations", multiple=True,
               help="MCC examination (repeatable); default: $BK_EXAMINATION.")
+@click.option("--json", "as_json", is_flag=True,
+              help="Print the answers as a JSON list of {examination, key, value, techniques}.")
 @limit_options
 @fail_cleanly
-def mcc_command(model_dir: Path, examinations: tuple[str, ...], max_states: int,
-                max_memory_mb: int, max_seconds: float) -> None:
+def mcc_command(model_dir: Path, examinations: tuple[str, ...], as_json: bool,
+                max_states: int, max_memory_mb: int, max_seconds: float) -> None:
     """Answer MCC examinations for MODEL_DIR/model.pnml in the contest's format."""
     from petrikit.mcc.examinations import ExaminationError, answer_examinations
     from petrikit.pnml import read_pnml
@@ -111,19 +161,28 @@ def mcc_command(model_dir: Path, examinations: tuple[str, ...], max_states: int,
     answers = answer_examinations(net, examinations, model_dir, limits, progress)
     if progress is not None:
         click.echo("", err=True)
+    if as_json:
+        click.echo(json.dumps([answer.to_dict() for answer in answers], indent=2))
+        return
     for answer in answers:
         click.echo(answer.line())
 
 
 @main.command("export-model")
 @click.argument("name")
+@click.option("--json", "as_json", is_flag=True,
+              help='Print {"name": NAME, "pnml": the PNML text} as JSON.')
 @fail_cleanly
-def export_model_command(name: str) -> None:
+def export_model_command(name: str, as_json: bool) -> None:
     """Print a built-in net (carry-printed, carry-no-feedback, carry-feedback) as PNML."""
     from petrikit.models import carry_model
     from petrikit.pnml import write_pnml
 
-    sys.stdout.buffer.write(write_pnml(carry_model(name)))
+    pnml = write_pnml(carry_model(name))
+    if as_json:
+        click.echo(json.dumps({"name": name, "pnml": pnml.decode("utf-8")}, indent=2))
+        return
+    sys.stdout.buffer.write(pnml)
 
 
 @main.command("verify")
@@ -140,6 +199,7 @@ def verify_command(net_file: Path, queries: tuple[str, ...], as_json: bool,
                    max_seconds: float) -> None:
     """Verify NET_FILE (PNML): boundedness, safety, deadlocks, liveness, invariants."""
     from petrikit.analysis.graph_export import to_dot
+    from petrikit.errors import GraphError
     from petrikit.pnml import read_pnml
     from petrikit.verify import format_report, verify_net
 
@@ -151,30 +211,12 @@ def verify_command(net_file: Path, queries: tuple[str, ...], as_json: bool,
             raise PetriKitError("--dot: the net is unbounded, its reachability graph is infinite")
         try:
             dot_file.write_text(to_dot(report.graph))
-        except ValueError as err:
-            raise PetriKitError(f"--dot: {err}") from None
+        except GraphError as err:
+            raise GraphError(f"--dot: {err}") from None
     if as_json:
         click.echo(json.dumps(report.to_dict(), indent=2))
     else:
         click.echo(format_report(report))
-
-
-@click.command("nets")
-@click.option("--json", "as_json", is_flag=True, help="Print the reports as JSON.")
-@fail_cleanly
-def verify_carry_command(as_json: bool) -> None:
-    """Verify the three built-in carry-task nets of SPEC §3 and print the verdicts."""
-    from petrikit.models import CARRY_MODELS
-    from petrikit.verify import format_report, verify_net
-
-    limits = ExplorationLimits(max_states=100_000)
-    reports = {name: verify_net(make(), (), limits) for name, make in CARRY_MODELS.items()}
-    if as_json:
-        click.echo(json.dumps({n: r.to_dict() for n, r in reports.items()}, indent=2))
-        return
-    for report in reports.values():
-        click.echo(format_report(report))
-        click.echo("")
 
 
 if __name__ == "__main__":

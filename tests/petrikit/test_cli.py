@@ -195,3 +195,75 @@ def test_verify_settles_boundedness_by_exploration_when_coverability_runs_out(mo
     assert report["structurally_bounded"] is False
     assert report["bounded"] is True and report["states"] == 1
     assert report["bounds"] == {"a": 0, "q": 0, "p": 1}
+
+
+def test_mcc_json_is_the_answers_as_data(runner):
+    model = str(MCC / "Eratosthenes-PT-010")
+    result = runner.invoke(petrikit_main, ["mcc", model, "-e", "ReachabilityDeadlock",
+                                           "-e", "StateSpace", "--json"])
+    assert result.exit_code == 0, result.output
+    answers = json.loads(result.stdout)
+    assert answers[0] == {"examination": "ReachabilityDeadlock", "key": "ReachabilityDeadlock",
+                          "value": True, "techniques": ["EXPLICIT"]}
+    lines = runner.invoke(petrikit_main, ["mcc", model, "-e", "ReachabilityDeadlock",
+                                          "-e", "StateSpace"]).stdout.splitlines()
+    assert len(answers) == len(lines) == 5
+    states = answers[1]
+    assert states["examination"] == "StateSpace" and states["key"] == "STATES"
+    assert f"STATE_SPACE STATES {states['value']} TECHNIQUES EXPLICIT" == lines[1]
+
+
+def test_export_model_json_holds_the_pnml(runner):
+    plain = runner.invoke(petrikit_main, ["export-model", "carry-feedback"])
+    result = runner.invoke(petrikit_main, ["export-model", "carry-feedback", "--json"])
+    assert result.exit_code == 0, result.output
+    assert json.loads(result.stdout) == {"name": "carry-feedback", "pnml": plain.stdout}
+
+
+def test_unknown_model_is_one_line_exit_1(runner):
+    result = runner.invoke(petrikit_main, ["export-model", "carry-nothing"])
+    assert result.exit_code == 1 and result.stdout == ""
+    assert result.stderr == ("error: unknown model 'carry-nothing'; known: carry-printed, "
+                             "carry-no-feedback, carry-feedback\n")
+
+
+def test_max_seconds_must_be_positive_usage_error(runner, tmp_path):
+    path = _export(runner, tmp_path, "carry-feedback")
+    result = runner.invoke(petrikit_main, ["verify", str(path), "--max-seconds", "0"])
+    assert result.exit_code == 2 and "x>0" in result.stderr
+    help_text = runner.invoke(petrikit_main, ["verify", "--help"]).stdout
+    assert "x>0" in help_text and "x>=0" not in help_text
+
+
+def test_a_bug_is_not_reported_as_bad_input(runner, tmp_path, monkeypatch):
+    import petrikit.verify as verify
+
+    def broken(*args, **kwargs):
+        raise KeyError("internal table")
+
+    path = _export(runner, tmp_path, "carry-feedback")
+    monkeypatch.setattr(verify, "verify_net", broken)
+    result = runner.invoke(petrikit_main, ["verify", str(path)])
+    # The KeyError escapes (click's runner records it), instead of an "error:" line.
+    assert isinstance(result.exception, KeyError)
+    assert "error:" not in result.stderr
+
+
+def test_cli_limit_defaults_are_the_library_defaults(runner):
+    from petrikit.analysis.reachability import ExplorationLimits
+    from petrikit.cli import make_limits
+
+    params = {p.name: p.default for p in petrikit_main.commands["verify"].params}
+    assert make_limits(params["max_states"], params["max_memory_mb"],
+                       params["max_seconds"]) == ExplorationLimits()
+
+
+@pytest.mark.parametrize("name", list(CARRY_MODELS))
+def test_verify_json_is_exactly_the_report_to_dict(runner, tmp_path, name):
+    from petrikit.pnml import read_pnml
+    from petrikit.verify import verify_net
+
+    path = _export(runner, tmp_path, name)
+    result = runner.invoke(petrikit_main, ["verify", str(path), "--json", "-q", "EF P1 >= 1"])
+    assert result.exit_code == 0, result.output
+    assert json.loads(result.stdout) == verify_net(read_pnml(path), ["EF P1 >= 1"]).to_dict()
