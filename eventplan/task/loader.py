@@ -16,6 +16,7 @@ from typing import Any
 
 import numpy as np
 
+from eventplan.task import reach
 from eventplan.task.errors import TaskError
 from eventplan.task.model import (
     Arm,
@@ -119,13 +120,16 @@ def _show(value: Any) -> str:
     return text if len(text) <= 60 else text[:57] + "..."
 
 
-def load_task(task: str | Path = "carry") -> TaskModel:
+def load_task(task: str | Path = "carry", *, check_reach: bool = True) -> TaskModel:
     """Read and validate a task.
 
     Parameters
     ----------
     task : str or Path
         A built-in task's name (``"carry"``, see ``BUILTIN_TASKS``) or a path to a TOML file.
+    check_reach : bool
+        Also solve every pose by inverse kinematics and require 5° from every joint limit
+        (:func:`eventplan.task.reach.check_reach`); default True.
 
     Returns
     -------
@@ -156,7 +160,10 @@ def load_task(task: str | Path = "carry") -> TaskModel:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as err:
         raise TaskError(f"{path}: not valid TOML: {err}") from None
-    return _task(_Table(data, "", str(path)), path, source)
+    model = _task(_Table(data, "", str(path)), path, source)
+    if check_reach:
+        reach.check_reach(model)
+    return model
 
 
 def _task(root: _Table, path: Path, source: str) -> TaskModel:
@@ -238,7 +245,8 @@ def _arm(table: _Table) -> Arm:
         raise table.fail("ik_config", f"{config!r} should be three letters: l|r, u|d, n|f "
                          "(left/right, elbow up/down, wrist not flipped/flipped)")
     arm = Arm(name=table.text("name"), base_m=table.vector("base_m", 3),
-              base_yaw_rad=table.number("base_yaw_rad", 0.0), ik_config=config)
+              base_yaw_rad=table.number("base_yaw_rad", 0.0), ik_config=config,
+              tool_length_m=table.number("tool_length_m", nonnegative=True))
     table.done()
     return arm
 

@@ -52,12 +52,22 @@ class Arm:
         The inverse-kinematics configuration flags every pose of this arm is solved in
         (``"run"``: right, elbow up, wrist not flipped); one family, so that no path between
         two poses passes a configuration change.
+    tool_length_m : float, m
+        Offset of the tool point from the wrist flange along the last joint axis z6.
     """
 
     name: str
     base_m: np.ndarray
     base_yaw_rad: float
     ik_config: str
+    tool_length_m: float
+
+    @property
+    def tool(self) -> np.ndarray:
+        """The tool transform in frame {6}, ``Tz(tool_length_m)``: shape (4, 4)."""
+        T = np.eye(4)
+        T[2, 3] = self.tool_length_m
+        return T
 
     @property
     def base(self) -> np.ndarray:

@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 from eventplan.task import BUILTIN_TASKS, Motion, TaskError, load_task
+from eventplan.task.reach import JOINT_MARGIN_RAD, check_reach
 from petrikit.models import carry_feedback
 from petrikit.pnml import write_pnml_file
 
@@ -101,3 +102,27 @@ def test_the_net_may_be_a_pnml_file_beside_the_task(tmp_path):
     write_pnml_file(carry_feedback(), tmp_path / "carry.pnml")
     task = _load(tmp_path, _replace('net = "carry-feedback"', 'net = "carry.pnml"'))
     assert task.net.transition_ids == carry_feedback().transition_ids
+
+
+def test_every_pose_of_the_carry_task_is_reached_with_margin():
+    reach = check_reach(load_task("carry", check_reach=False))
+    assert set(reach) == {"idle_1", "above_pick", "grasp", "handover_1", "handover_2",
+                          "release", "idle_2"}
+    for pose in reach.values():
+        assert pose.margin_rad.min() >= JOINT_MARGIN_RAD
+
+
+@pytest.mark.parametrize(("position", "rpy", "message"), [
+    ("[3.0, 0.0, 0.0]", "[3.141592653589793, 0.0, 0.0]",
+     "poses.idle_1: arm1 cannot reach [3.0, 0.0, 0.0] m in configuration 'run' (unreachable)"),
+    ("[0.35, -0.35, 1.0]", "[3.141592653589793, 0.0, 0.0]",
+     "poses.idle_1: joint 5 of arm1 at -99.1° is 0.9° from its limit; the rule is at least 5°"),
+    ("[0.72, 0.0, 0.75]", "[0.0, 1.5707963267948966, 0.0]",
+     "poses.idle_1: joint 4 of arm1 at -156.6° is 46.6° outside its limits"),
+])
+def test_a_pose_out_of_reach_or_near_a_limit_is_refused(tmp_path, position, rpy, message):
+    text = _replace('position_m = [0.35, -0.35, 0.85]\nrpy_rad = [3.141592653589793, 0.0, 0.0]',
+                    f"position_m = {position}\nrpy_rad = {rpy}")
+    with pytest.raises(TaskError, match=re.escape(message)):
+        _load(tmp_path, text)
+    _load(tmp_path, CARRY)  # the unchanged file loads
