@@ -1,6 +1,9 @@
 """Explicit-state exploration speed: petrikit against the plain BFS yardstick and pm4py.
 
 Run: ``.venv/bin/python benchmarks/bench_petrikit.py [--plain-cap S] [--models A,B]``.
+``--targets`` instead measures the wall-clock targets that used to be asserted in the test
+suite (PNML import of the largest MCC file, refusing a billion-laughs document, the
+state-equation upper bounds of one MCC model) and prints each with whether it was met.
 
 Every measurement runs in its own subprocess, so start-up (interpreter, imports, numba's
 cached machine code, PNML parsing) is included in petrikit's wall time and peak memory is
@@ -87,15 +90,93 @@ def measure(tool: str, model: str, cap: float) -> dict:
     return result
 
 
+# Wall-clock targets [s]: (name, limit_s). Measured in this process, after a warm-up.
+TARGETS = (
+    ("pnml_import_largest_mcc_file", 0.5),
+    ("billion_laughs_refused", 0.5),
+    ("upper_bounds_state_equation_per_model", 60.0),
+)
+
+
+def _billion_laughs() -> str:
+    return ('<?xml version="1.0"?>\n<!DOCTYPE lolz [\n<!ENTITY lol "lol">\n'
+            + "".join(f'<!ENTITY lol{i} "{("&lol" + (str(i - 1) if i > 1 else "") + ";") * 10}">\n'
+                      for i in range(1, 10))
+            + ']>\n<pnml>&lol9;</pnml>\n')
+
+
+def measure_targets(bounds_model: str = "Dekker-PT-010") -> list[dict]:
+    """Time each of :data:`TARGETS` once and say whether it was met.
+
+    Parameters
+    ----------
+    bounds_model : str
+        The MCC model whose UpperBounds formulas the state equation bounds.
+
+    Returns
+    -------
+    list of dict
+        ``{"target", "seconds", "limit_s", "met"}`` per target.
+    """
+    import defusedxml.ElementTree as ElementTree
+    import numpy as np
+
+    from petrikit.analysis.state_equation import max_linear
+    from petrikit.errors import PNMLError
+    from petrikit.pnml import parse_pnml, read_pnml
+
+    largest = max((p / "model.pnml" for p in MCC.iterdir() if (p / "model.pnml").is_file()),
+                  key=lambda p: p.stat().st_size)
+    read_pnml(MCC / "Dekker-PT-010" / "model.pnml")  # warm-up: imports, first parse
+
+    def pnml_import() -> None:
+        read_pnml(largest)
+
+    def laughs() -> None:
+        try:
+            parse_pnml(_billion_laughs(), "bomb.pnml")
+        except PNMLError:
+            return
+        raise AssertionError("the billion-laughs document was not refused")
+
+    def upper_bounds() -> None:
+        folder = MCC / bounds_model
+        net = read_pnml(folder / "model.pnml")
+        ns = "{http://mcc.lip6.fr/}"
+        for prop in ElementTree.parse(folder / "UpperBounds.xml").getroot().iter(
+                ns + "property"):
+            a = np.zeros(net.n_places, dtype=np.int64)
+            for place in prop.iter(ns + "place"):
+                a[net.place_index(place.text)] += 1
+            max_linear(net, a, time_limit=20)
+        max_linear(net, np.ones(net.n_places, dtype=np.int64), time_limit=20)
+
+    results = []
+    for (name, limit_s), run in zip(TARGETS, (pnml_import, laughs, upper_bounds), strict=True):
+        started = time.perf_counter()
+        run()
+        seconds = time.perf_counter() - started
+        results.append({"target": name, "seconds": seconds, "limit_s": limit_s,
+                        "met": seconds < limit_s})
+    return results
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--worker", nargs=2, metavar=("TOOL", "MODEL"))
     parser.add_argument("--plain-cap", type=float, default=60.0)
     parser.add_argument("--models", default=",".join(MODELS))
     parser.add_argument("--pm4py-max-states", type=int, default=100_000)
+    parser.add_argument("--targets", action="store_true",
+                        help="Measure the wall-clock targets instead of the exploration.")
     args = parser.parse_args()
     if args.worker:
         worker(args.worker[0], args.worker[1], args.plain_cap)
+        return
+    if args.targets:
+        sys.path.insert(0, str(ROOT))
+        for result in measure_targets():
+            print(json.dumps(result))
         return
     # find_spec, not import: importing pm4py prints a banner on stdout.
     have_pm4py = importlib.util.find_spec("pm4py") is not None

@@ -139,3 +139,30 @@ def brute_force_reachable(net: PetriNet, cap: int = 5_000) -> tuple[set[tuple], 
     """The markings found by :func:`brute_force_graph`, and whether the search finished."""
     index, _, finished = brute_force_graph(net, cap)
     return set(index), finished
+
+
+def bfs_distances(index: dict[tuple, int], edges: list[tuple[int, int, int]]) -> dict[tuple, int]:
+    """Firing steps from M0 to each marking of :func:`brute_force_graph`, by its own BFS.
+
+    Parameters
+    ----------
+    index, edges
+        As :func:`brute_force_graph` returns them (a finished search).
+
+    Returns
+    -------
+    dict of tuple -> int
+        The length of a shortest firing sequence from M0 to each marking.
+    """
+    successors: dict[int, list[int]] = {}
+    for source, _, target in edges:
+        successors.setdefault(source, []).append(target)
+    distance = {0: 0}
+    queue = deque([0])
+    while queue:
+        state = queue.popleft()
+        for target in successors.get(state, ()):
+            if target not in distance:
+                distance[target] = distance[state] + 1
+                queue.append(target)
+    return {marking: distance[i] for marking, i in index.items()}

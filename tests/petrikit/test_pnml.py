@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import json
-import time
 from pathlib import Path
 
 import numpy as np
@@ -84,12 +83,12 @@ def test_mcc_model_round_trips(model):
     assert again.name == net.name
 
 
-def test_largest_mcc_file_imports_well_under_a_second():
+def test_largest_mcc_file_imports():
+    # Its import time (target: under 0.5 s) is measured by benchmarks/bench_petrikit.py
+    # --targets, not asserted here: a wall-clock bound is not a test.
     path = max((MCC / m / "model.pnml" for m in MODELS), key=lambda p: p.stat().st_size)
-    start = time.perf_counter()
-    read_pnml(path)
-    elapsed = time.perf_counter() - start
-    assert elapsed < 0.5, f"{path.parent.name}: {elapsed:.3f} s"
+    net = read_pnml(path)
+    assert net.n_places > 0 and net.n_transitions > 0
 
 
 # -- the traps of the README, on small hand-written documents -----------------------
@@ -300,10 +299,10 @@ XXE = b"""<?xml version="1.0"?>
 
 
 def test_billion_laughs_is_refused_not_expanded():
-    start = time.perf_counter()
+    # Refused at the declaration, before any expansion (the time it takes is a benchmark
+    # target of benchmarks/bench_petrikit.py --targets).
     with pytest.raises(PNMLError) as info:
         parse_pnml(BILLION_LAUGHS, "bomb.pnml")
-    assert time.perf_counter() - start < 0.5
     assert str(info.value) == (
         "bomb.pnml:3: XML entity declaration 'lol' refused: entity expansion and external "
         "entities are disabled (billion-laughs and XXE protection)"

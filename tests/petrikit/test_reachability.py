@@ -14,7 +14,7 @@ from petrikit.analysis.reachability import ExplorationLimits, ExplorationStatus,
 from petrikit.errors import LimitError
 from petrikit.models import carry_feedback, carry_no_feedback, carry_printed
 from petrikit.verdict import Verdict
-from tests.petrikit.strategies import brute_force_graph, matrix_nets
+from tests.petrikit.strategies import bfs_distances, brute_force_graph, matrix_nets
 
 
 @settings(max_examples=150)
@@ -31,10 +31,14 @@ def test_explorer_matches_plain_bfs(net):
     assert graph.n_edges == len(edges)
     found = {tuple(int(x) for x in graph.markings[i]) for i in range(graph.n_states)}
     assert found == set(seen)
-    # Every marking is reached by its stored trace, and that trace is shortest.
+    # Every marking is reached by its stored trace, and that trace is shortest: as long as
+    # the BFS distance of the reference search.
+    distance = bfs_distances(seen, edges)
     for i in range(graph.n_states):
-        final = net.fire_sequence(graph.trace(i))
+        trace = graph.trace(i)
+        final = net.fire_sequence(trace)
         assert np.array_equal(final, graph.marking(i))
+        assert len(trace) == distance[tuple(int(x) for x in final)], i
     out_degree = np.diff(graph.edge_offsets)
     assert graph.n_dead == int(np.sum(out_degree == 0))
 

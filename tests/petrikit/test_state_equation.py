@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import json
-import time
 from pathlib import Path
 
 import numpy as np
@@ -179,7 +178,6 @@ def test_upper_bounds_are_sound_on_mcc_nets(model):
     oracle = json.loads((folder / "oracle.json").read_text())
     net = read_pnml(folder / "model.pnml")
     ns = "{http://mcc.lip6.fr/}"
-    start = time.perf_counter()
     checked = 0
     for prop in ElementTree.parse(folder / "UpperBounds.xml").getroot().iter(ns + "property"):
         formula_id = prop.find(ns + "id").text
@@ -198,7 +196,6 @@ def test_upper_bounds_are_sound_on_mcc_nets(model):
     total = max_linear(net, np.ones(net.n_places, dtype=np.int64), time_limit=20)
     if total.status == "bounded":
         assert total.bound >= oracle["state_space"]["max_token_per_marking"]
-    assert time.perf_counter() - start < 60
 
 
 @pytest.mark.slow
