@@ -111,15 +111,20 @@ def main() -> None:
         "ruckig calculate / plan_jerk_limited": times["ruckig calculate (j = u v)"]
         / times["plan_jerk_limited"],
     }
+    slowest_plan = max(times[f"plan_profile ({k})"] for k in regs)
+    # Each target with its threshold, the measured figure and whether it is met.
     targets = {
-        "planning under 5 us": max(times[f"plan_profile ({k})"] for k in regs) < PLAN_TARGET_S,
-        "evaluation over 1e7 points/s": evaluation_rate > EVAL_TARGET_PER_S,
+        "planning under 5 us": {"threshold": PLAN_TARGET_S, "measured": slowest_plan,
+                                "unit": "s per plan", "met": slowest_plan < PLAN_TARGET_S},
+        "evaluation over 1e7 points/s": {"threshold": EVAL_TARGET_PER_S,
+                                         "measured": evaluation_rate, "unit": "points/s",
+                                         "met": evaluation_rate > EVAL_TARGET_PER_S},
     }
     machine = f"{platform.processor() or platform.machine()}, {os.cpu_count()} CPUs, " \
               f"Python {platform.python_version()}, numpy {np.__version__}"
     jerk = plan_jerk_limited(LENGTH, V_MAX, A_MAX, U_MAX * V_MAX)
     checks = {"ocp_max_switch_deviation_m": ocp.max_switch_deviation,
-              "jerk_duration_s": jerk.duration, "ruckig_duration_s": ruckig_duration}
+              "jerk_duration_s": jerk.duration_s, "ruckig_duration_s": ruckig_duration}
     if args.json:
         print(json.dumps({"machine": machine, "seconds_per_call": times, "ratios": ratios,
                           "targets_met": targets, "evaluation_points_per_s": evaluation_rate,
@@ -138,10 +143,11 @@ def main() -> None:
     for name, value in ratios.items():
         print(f"  {name:<40} {value:12.4g}x")
     print("\ntargets")
-    for name, ok in targets.items():
-        print(f"  {name:<40} {'met' if ok else 'NOT met'}")
+    for name, target in targets.items():
+        print(f"  {name:<40} {'met' if target['met'] else 'NOT met'} "
+              f"(measured {target['measured']:.4g} {target['unit']})")
     print(f"\nchecks: CasADi switch deviation {ocp.max_switch_deviation:.3g} m "
-          f"(grid step {LENGTH / 200:.3g} m); jerk-limited duration {jerk.duration:.12g} s, "
+          f"(grid step {LENGTH / 200:.3g} m); jerk-limited duration {jerk.duration_s:.12g} s, "
           f"ruckig {ruckig_duration:.12g} s")
 
 

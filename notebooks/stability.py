@@ -21,21 +21,18 @@
 # action reference of SPEC §2.4.
 
 # %%
-import matplotlib
-
-matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
 import sympy as sp
 
-from verification.stability import DEFAULTS, SYNC_DEFAULTS, analyse, jury_conditions, plan_profile
+from trajgen.profile import evaluate, plan_profile, speed_slope
+from verification.stability import DEFAULTS, SYNC_DEFAULTS, analyse, jury_conditions
 from verification.stability.path_tracking import (
     analyse_event_based,
     goal_linearisation,
     kv_min,
     lyapunov_certificate,
 )
-from verification.stability.profile import evaluate, speed_slope
 from verification.stability.sampled import discrete_poles, is_stable_eigen, stability_boundary
 from verification.stability.simulate import simulate_along_path
 from verification.stability.stall import (
@@ -160,8 +157,8 @@ s_entry = profile.arc_starts[6]
 v_entry = float(speed_slope(profile, s_entry)[0])
 for kv in (2.0, 6.0, 12.0):
     run = simulate_along_path(profile, kv, 0.0, 0.0, 0.0, T, D, s_entry, 1.2 * v_entry, 1.5)
-    w, _ = evaluate(profile, run.position)
-    ax.plot(run.time_s, np.sqrt(w) - run.velocity, label=f"k_v = {kv:g} (kv_min 4)")
+    w = evaluate(profile, run.position_m).w
+    ax.plot(run.time_s, np.sqrt(w) - run.velocity_m_s, label=f"k_v = {kv:g} (kv_min 4)")
 ax.set(xlabel="t [s]", ylabel="e = v_d(s) - ds/dt [m/s]")
 ax.legend(fontsize=8)
 
@@ -210,8 +207,8 @@ sync = simulate_synchronised(
     S["k2"], 0.002, 10.0, blocked_robot=0, blocked=(3.0, 5.0),
 )  # fmt: skip
 fig, ax = plt.subplots(figsize=(7, 3.5))
-ax.plot(sync.time_s, sync.speed[:, 0], label="robot 1 (blocked 3-5 s)")
-ax.plot(sync.time_s, sync.speed[:, 1], label="robot 2")
+ax.plot(sync.time_s, sync.speed_m_s[:, 0], label="robot 1 (blocked 3-5 s)")
+ax.plot(sync.time_s, sync.speed_m_s[:, 1], label="robot 2")
 ax.set(xlabel="t [s]", ylabel="speed along path [m/s]")
 ax.legend(fontsize=8)
 print(

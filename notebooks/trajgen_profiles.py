@@ -48,7 +48,7 @@ for j, (name, lim) in enumerate(EXAMPLES.items()):
     ax.plot(c["t"], c["v"])
     ax.set_xlabel("t [s]")
     ax.set_ylabel("v [m/s]")
-    axes[0, j].set_title(f"case {name}\nduration {p.duration:.3f} s")
+    axes[0, j].set_title(f"case {name}\nduration {p.duration_s:.3f} s")
 plt.show()
 
 # %% [markdown]
@@ -60,7 +60,7 @@ plt.show()
 # %%
 deltas = np.logspace(-1, -12, 12)
 durations = [plan_profile(*EXAMPLES["A: a_max and w_max"],
-                          regularisation=Truncation(x)).duration for x in deltas]
+                          regularisation=Truncation(x)).duration_s for x in deltas]
 fig, ax = plt.subplots(figsize=(6, 3.5))
 ax.semilogx(deltas, durations, "o-")
 ax.set_xlabel("truncation delta [m]")
@@ -85,11 +85,11 @@ values = np.logspace(-1, -8, 15)
 lim = EXAMPLES["A: a_max and w_max"]
 w_max = lim[1] ** 2
 rows = {
-    "w0 = x w_max": [plan_profile(*lim, regularisation=StartSpeed(x * w_max)).duration
+    "w0 = x w_max": [plan_profile(*lim, regularisation=StartSpeed(x * w_max)).duration_s
                      for x in values],
-    "delta = x L": [plan_profile(*lim, regularisation=Truncation(x * lim[0] * 0.49)).duration
+    "delta = x L": [plan_profile(*lim, regularisation=Truncation(x * lim[0] * 0.49)).duration_s
                     for x in values],
-    "b = x v_max": [plan_profile(*lim, regularisation=VelocityBias(x * lim[1])).duration
+    "b = x v_max": [plan_profile(*lim, regularisation=VelocityBias(x * lim[1])).duration_s
                     for x in values],
 }
 fig, ax = plt.subplots(figsize=(6, 3.5))
@@ -112,7 +112,7 @@ for name, reg in (("w0 = 1e-3 w_max", StartSpeed(1e-3 * w_max)),
     c = profile_curves(p)
     ok = np.isfinite(c["t"])
     bias = reg.bias if isinstance(reg, VelocityBias) else 0.0
-    ax.plot(c["t"][ok], c["v"][ok] + bias, label=f"{name}: {p.duration:.3f} s")
+    ax.plot(c["t"][ok], c["v"][ok] + bias, label=f"{name}: {p.duration_s:.3f} s")
 ax.set_xlabel("t [s]")
 ax.set_ylabel("ds/dt [m/s]")
 ax.legend()
@@ -136,5 +136,5 @@ axes[0].legend()
 axes[1].plot(c["t"], c["v"])
 axes[1].set_xlabel("t [s]")
 axes[1].set_ylabel("v [m/s]")
-axes[1].set_title(f"case {jp.case}, duration {jp.duration:.4f} s")
+axes[1].set_title(f"case {jp.case}, duration {jp.duration_s:.4f} s")
 plt.show()

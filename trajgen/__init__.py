@@ -7,20 +7,21 @@ The core is imported here; the heavy parts (``trajgen.derivation`` with sympy,
 from trajgen.errors import LimitError, OcpError, PathError, SyncError, TrajgenError
 from trajgen.profile import (
     Case,
+    PathProfile,
     Profile,
     ProfileStatus,
-    as_record,
     evaluate,
     kinematics_at_time,
     plan_profile,
     s_at_time,
+    speed_slope,
     state_at,
     time_at,
 )
 from trajgen.regularisation import StartSpeed, Truncation, VelocityBias
 
 __all__ = [
-    "Case", "LimitError", "OcpError", "PathError", "Profile", "ProfileStatus", "StartSpeed",
-    "SyncError", "TrajgenError", "Truncation", "VelocityBias", "as_record", "evaluate",
-    "kinematics_at_time", "plan_profile", "s_at_time", "state_at", "time_at",
+    "Case", "LimitError", "OcpError", "PathError", "PathProfile", "Profile", "ProfileStatus",
+    "StartSpeed", "SyncError", "TrajgenError", "Truncation", "VelocityBias", "evaluate",
+    "kinematics_at_time", "plan_profile", "s_at_time", "speed_slope", "state_at", "time_at",
 ]

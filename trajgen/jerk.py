@@ -23,11 +23,13 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Any, ClassVar
 
 import numpy as np
 
-from trajgen.errors import LimitError
 from trajgen.profile import Case, ProfileStatus, Samples, check_limits
+from trajgen.serialise import json_number, json_numbers
+from trajgen.validation import check_finite
 
 _INF = math.inf
 
@@ -41,7 +43,7 @@ class JerkProfile:
     status : ProfileStatus
         Always ``ok``: the duration is finite without regularisation.
     case : Case
-    s0, length : float
+    s0, length_m : float
         [m]
     v_max, a_max, j_max : float
         [m/s], [m/s^2], [m/s^3].
@@ -57,14 +59,14 @@ class JerkProfile:
         Time at each arc boundary [s].
     arc_times : tuple of 7 float
         Duration of each arc [s]: (T1, T2, T1, T4, T1, T2, T1).
-    a_peak, w_peak, duration : float
+    a_peak, w_peak, duration_s : float
         [m/s^2], [m^2/s^2], [s].
     """
 
     status: ProfileStatus
     case: Case
     s0: float
-    length: float
+    length_m: float
     v_max: float
     a_max: float
     j_max: float
@@ -77,12 +79,12 @@ class JerkProfile:
     arc_times: tuple[float, ...]
     a_peak: float
     w_peak: float
-    duration: float
+    duration_s: float
 
     @property
     def s_f(self) -> float:
         """End of the path [m]."""
-        return self.s0 + self.length
+        return self.s0 + self.length_m
 
     @property
     def switch_points(self) -> tuple[float, ...]:
@@ -94,16 +96,136 @@ class JerkProfile:
         """Largest speed [m/s]."""
         return math.sqrt(self.w_peak)
 
+    bound: ClassVar[str] = "jerk"
+    """Which bound shapes the profile: ``"jerk"`` (|u| <= j_max / sqrt(w))."""
 
-def arc_durations(length: float, v_max: float, a_max: float, j_max: float
+    # The common interface of every profile (trajgen.profile.PathProfile).
+
+    def evaluate(self, s: np.ndarray | float) -> Samples:
+        """w, v, a, u at every s: :func:`jerk_evaluate`.
+
+        Parameters
+        ----------
+        s : np.ndarray or float, [m]
+
+        Returns
+        -------
+        Samples
+        """
+        return jerk_evaluate(self, s)
+
+    def state_at(self, s: float) -> tuple[float, float, float, float]:
+        """(w, v, a, u) at one s: :func:`jerk_state_at`.
+
+        Parameters
+        ----------
+        s : float, [m]
+
+        Returns
+        -------
+        tuple of 4 float
+        """
+        return jerk_state_at(self, s)
+
+    def time_at(self, s: np.ndarray | float) -> np.ndarray:
+        """t(s) [s]: :func:`jerk_time_at`.
+
+        Parameters
+        ----------
+        s : np.ndarray or float, [m]
+
+        Returns
+        -------
+        np.ndarray
+        """
+        return jerk_time_at(self, s)
+
+    def s_at_time(self, t: np.ndarray | float) -> np.ndarray:
+        """s(t) [m]: :func:`jerk_s_at_time`.
+
+        Parameters
+        ----------
+        t : np.ndarray or float, [s]
+
+        Returns
+        -------
+        np.ndarray
+        """
+        return jerk_s_at_time(self, t)
+
+    def kinematics_at_time(self, t: np.ndarray | float
+                           ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(s, v, a) at times t: :func:`jerk_kinematics_at_time`.
+
+        Parameters
+        ----------
+        t : np.ndarray or float, [s]
+
+        Returns
+        -------
+        tuple of 3 np.ndarray
+        """
+        return jerk_kinematics_at_time(self, t)
+
+    def to_dict(self) -> dict[str, Any]:
+        """The profile as JSON-ready data (``eventplan profile --j-max ... --json``).
+
+        Returns
+        -------
+        dict
+            The keys of ``trajgen.profile.Profile.to_dict``; ``limits`` has ``j_max``.
+
+        Examples
+        --------
+        >>> plan_jerk_limited(10.0, 2.0, 1.0, 1.0).to_dict()["duration_s"]
+        8.0
+        """
+        return {
+            "bound": self.bound,
+            "status": str(self.status),
+            "case": str(self.case),
+            "s0": json_number(self.s0),
+            "length_m": json_number(self.length_m),
+            "limits": {"v_max": json_number(self.v_max), "a_max": json_number(self.a_max),
+                       "j_max": json_number(self.j_max)},
+            "regularisation": None,
+            "switch_points": json_numbers(self.switch_points),
+            "arc_lengths": json_numbers(self.arc_lengths),
+            "arc_levels": json_numbers(self.arc_levels),
+            "arc_start_w": json_numbers(v * v for v in self.arc_v),
+            "arc_start_a": json_numbers(self.arc_a),
+            "arc_start_t": json_numbers(self.arc_t[:-1]),
+            "arc_times": json_numbers(self.arc_times),
+            "duration_s": json_number(self.duration_s),
+            "a_peak": json_number(self.a_peak),
+            "w_peak": json_number(self.w_peak),
+            "v_peak": json_number(self.v_peak),
+        }
+
+
+def arc_durations(length_m: float, v_max: float, a_max: float, j_max: float
                   ) -> tuple[Case, float, float, float]:
     """The case and (T1, T2, T4) of the time-optimal rest-to-rest jerk-limited motion.
+
+    Parameters
+    ----------
+    length_m : float
+        L [m], > 0.
+    v_max, a_max, j_max : float
+        Limits [m/s], [m/s^2], [m/s^3], > 0.
+
+    Returns
+    -------
+    case : Case
+    t1, t2, t4 : float
+        Durations of the jerk ramps, the acceleration plateau and the cruise [s].
 
     Examples
     --------
     >>> arc_durations(10.0, 2.0, 1.0, 1.0)
     (<Case.A: 'A'>, 1.0, 1.0, 2.0)
     """
+    length = length_m
     if j_max * v_max >= a_max * a_max:
         t1 = a_max / j_max
         l_a = v_max * (t1 + v_max / a_max)
@@ -121,13 +243,13 @@ def arc_durations(length: float, v_max: float, a_max: float, j_max: float
     return Case.D, (0.5 * length / j_max) ** (1.0 / 3.0), 0.0, 0.0
 
 
-def plan_jerk_limited(length: float, v_max: float, a_max: float, j_max: float, *,
+def plan_jerk_limited(length_m: float, v_max: float, a_max: float, j_max: float, *,
                       s0: float = 0.0) -> JerkProfile:
     """Plan the minimum-time profile under |u| <= j_max / sqrt(w), |a| <= a_max, w <= v_max^2.
 
     Parameters
     ----------
-    length : float
+    length_m : float
         L [m], > 0.
     v_max, a_max, j_max : float
         Limits [m/s], [m/s^2], [m/s^3], > 0.
@@ -146,14 +268,12 @@ def plan_jerk_limited(length: float, v_max: float, a_max: float, j_max: float, *
     Examples
     --------
     >>> p = plan_jerk_limited(10.0, 2.0, 1.0, 1.0)
-    >>> p.case, p.duration, p.switch_points[:3]
+    >>> p.case, p.duration_s, p.switch_points[:3]
     (<Case.A: 'A'>, 8.0, (0.16666666666666666, 1.1666666666666665, 3.0))
     """
-    length, v_max, a_max, j_max = check_limits(length, v_max, a_max, j_max,
+    length, v_max, a_max, j_max = check_limits(length_m, v_max, a_max, j_max,
                                                "maximum jerk j_max", "m/s^3")
-    s0 = float(s0)
-    if not math.isfinite(s0):
-        raise LimitError(f"path start s0 = {s0!r} [m] should be a finite number")
+    s0 = check_finite("path start s0", s0, "m")
     case, t1, t2, t4 = arc_durations(length, v_max, a_max, j_max)
     j = j_max
     a_p = j * t1
@@ -171,12 +291,12 @@ def plan_jerk_limited(length: float, v_max: float, a_max: float, j_max: float, *
     b = (0.0, t1, t1 + t2, 2.0 * t1 + t2)
     arc_t = (*b, duration - b[3], duration - b[2], duration - b[1], duration)
     return JerkProfile(
-        status=ProfileStatus.OK, case=case, s0=s0, length=length, v_max=v_max, a_max=a_max,
+        status=ProfileStatus.OK, case=case, s0=s0, length_m=length, v_max=v_max, a_max=a_max,
         j_max=j_max,
         arc_lengths=tuple(starts[k + 1] - starts[k] for k in range(6)) + (s_f - starts[6],),
         arc_starts=starts, arc_levels=(j, 0.0, -j, 0.0, -j, 0.0, j),
         arc_v=(0.0, v1, v2, v_p, v_p, v2, v1), arc_a=(0.0, a_p, a_p, 0.0, 0.0, -a_p, -a_p),
-        arc_t=arc_t, arc_times=times, a_peak=a_p, w_peak=v_p * v_p, duration=duration,
+        arc_t=arc_t, arc_times=times, a_peak=a_p, w_peak=v_p * v_p, duration_s=duration,
     )
 
 
@@ -231,11 +351,20 @@ def _first_half_state(profile: JerkProfile, t: np.ndarray
     sigma = s_k + tau * (v_k + tau * (0.5 * a_k + tau * j_k / 6.0))
     v = v_k + tau * (a_k + 0.5 * j_k * tau)
     a = a_k + j_k * tau
-    return np.minimum(sigma, 0.5 * profile.length), v, a, j_k
+    return np.minimum(sigma, 0.5 * profile.length_m), v, a, j_k
 
 
 def jerk_time_at(profile: JerkProfile, s: np.ndarray | float) -> np.ndarray:
-    """t(s) [s] of a jerk-limited profile: 0 at s0, ``duration`` at s_f.
+    """t(s) [s] of a jerk-limited profile: 0 at s0, ``duration_s`` at s_f.
+
+    Parameters
+    ----------
+    profile : JerkProfile
+    s : np.ndarray or float, [m]
+
+    Returns
+    -------
+    np.ndarray, the shape of s, [s]
 
     Examples
     --------
@@ -244,15 +373,24 @@ def jerk_time_at(profile: JerkProfile, s: np.ndarray | float) -> np.ndarray:
     4.0
     """
     s = np.asarray(s, dtype=np.float64)
-    sigma = np.clip(s - profile.s0, 0.0, profile.length)
-    second = sigma > 0.5 * profile.length
-    mirrored = np.where(second, profile.length - sigma, sigma)
+    sigma = np.clip(s - profile.s0, 0.0, profile.length_m)
+    second = sigma > 0.5 * profile.length_m
+    mirrored = np.where(second, profile.length_m - sigma, sigma)
     t = _first_half_time(profile, mirrored.ravel()).reshape(s.shape)
-    return np.where(second, profile.duration - t, t)
+    return np.where(second, profile.duration_s - t, t)
 
 
 def jerk_s_at_time(profile: JerkProfile, t: np.ndarray | float) -> np.ndarray:
     """s(t) [m]: the constant-jerk polynomials, s0 before the start and s_f after the end.
+
+    Parameters
+    ----------
+    profile : JerkProfile
+    t : np.ndarray or float, [s]
+
+    Returns
+    -------
+    np.ndarray, the shape of t, [m]
 
     Examples
     --------
@@ -267,6 +405,15 @@ def jerk_kinematics_at_time(profile: JerkProfile, t: np.ndarray | float
                             ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(s, v, a) at times t: the time-based view (eq. 5) of a jerk-limited profile.
 
+    Parameters
+    ----------
+    profile : JerkProfile
+    t : np.ndarray or float, [s]
+
+    Returns
+    -------
+    s, v, a : np.ndarray, the shape of t, [m], [m/s], [m/s^2]
+
     Examples
     --------
     >>> p = plan_jerk_limited(10.0, 2.0, 1.0, 1.0)
@@ -274,18 +421,28 @@ def jerk_kinematics_at_time(profile: JerkProfile, t: np.ndarray | float
     [5.0, 2.0, 0.0]
     """
     t = np.asarray(t, dtype=np.float64)
-    tc = np.clip(t, 0.0, profile.duration)
-    second = tc > 0.5 * profile.duration
-    mirrored = np.where(second, profile.duration - tc, tc).ravel()
+    tc = np.clip(t, 0.0, profile.duration_s)
+    second = tc > 0.5 * profile.duration_s
+    mirrored = np.where(second, profile.duration_s - tc, tc).ravel()
     sigma, v, a, _ = _first_half_state(profile, mirrored)
     shape = t.shape
     sigma, v, a = sigma.reshape(shape), v.reshape(shape), a.reshape(shape)
-    s = profile.s0 + np.where(second, profile.length - sigma, sigma)
+    s = profile.s0 + np.where(second, profile.length_m - sigma, sigma)
     return s, v, np.where(second, -a, a)
 
 
 def jerk_evaluate(profile: JerkProfile, s: np.ndarray | float) -> Samples:
     """w, v, a and u = jerk / v at an array of s; outside (s0, s_f) the rest state (u = 0).
+
+    Parameters
+    ----------
+    profile : JerkProfile
+    s : np.ndarray or float, [m]
+
+    Returns
+    -------
+    Samples
+        Arrays of the shape of s.
 
     Examples
     --------
@@ -309,6 +466,15 @@ def jerk_evaluate(profile: JerkProfile, s: np.ndarray | float) -> Samples:
 def jerk_state_at(profile: JerkProfile, s: float) -> tuple[float, float, float, float]:
     """(w, v, a, u) at one s, for a controller.
 
+    Parameters
+    ----------
+    profile : JerkProfile
+    s : float, [m]
+
+    Returns
+    -------
+    w [m^2/s^2], v [m/s], a [m/s^2], u [1/s^2]
+
     Examples
     --------
     >>> p = plan_jerk_limited(10.0, 2.0, 1.0, 1.0)
@@ -319,33 +485,3 @@ def jerk_state_at(profile: JerkProfile, s: float) -> tuple[float, float, float, 
         return 0.0, 0.0, 0.0, 0.0
     x = jerk_evaluate(profile, np.array([s]))
     return float(x.w[0]), float(x.v[0]), float(x.a[0]), float(x.u[0])
-
-
-def as_record(profile: JerkProfile) -> dict:
-    """The profile as JSON-ready data (``eventplan profile --j-max ... --json``).
-
-    Examples
-    --------
-    >>> as_record(plan_jerk_limited(10.0, 2.0, 1.0, 1.0))["duration"]
-    8.0
-    """
-    return {
-        "bound": "jerk",
-        "status": str(profile.status),
-        "case": str(profile.case),
-        "s0": profile.s0,
-        "length": profile.length,
-        "limits": {"v_max": profile.v_max, "a_max": profile.a_max, "j_max": profile.j_max},
-        "regularisation": None,
-        "switch_points": list(profile.switch_points),
-        "arc_lengths": list(profile.arc_lengths),
-        "arc_levels": list(profile.arc_levels),
-        "arc_start_w": [v * v for v in profile.arc_v],
-        "arc_start_a": list(profile.arc_a),
-        "arc_start_t": list(profile.arc_t[:-1]),
-        "arc_times": list(profile.arc_times),
-        "duration": profile.duration,
-        "a_peak": profile.a_peak,
-        "w_peak": profile.w_peak,
-        "v_peak": profile.v_peak,
-    }

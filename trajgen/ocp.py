@@ -27,12 +27,15 @@ from __future__ import annotations
 import math
 import time
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
 from trajgen.errors import LimitError, OcpError
 from trajgen.profile import Profile, check_limits, evaluate, plan_profile
 from trajgen.regularisation import StartSpeed
+from trajgen.serialise import json_number, json_numbers
+from trajgen.validation import check_positive
 
 
 @dataclass(frozen=True)
@@ -50,21 +53,18 @@ class CostEpsilon:
     kind = "epsilon"
 
     def __post_init__(self) -> None:
-        eps = float(self.eps)
-        if not (math.isfinite(eps) and eps > 0.0):
-            raise LimitError(f"cost regularisation eps = {eps!r} [m^2/s^2] should be a finite "
-                             "number larger than zero")
-        object.__setattr__(self, "eps", eps)
+        object.__setattr__(self, "eps", check_positive("cost regularisation eps", self.eps,
+                                                       "m^2/s^2"))
 
 
 @dataclass(frozen=True)
 class OcpResult:
     """A solved OCP and its comparison with the closed form.
 
+    A failure raises :class:`~trajgen.errors.OcpError` instead, so there is no status.
+
     Attributes
     ----------
-    status : str
-        ``"solved"`` (a failure raises instead).
     regularisation : StartSpeed | CostEpsilon
     n_intervals : int
     s, w, a : np.ndarray, shape (N + 1,)
@@ -91,7 +91,6 @@ class OcpResult:
         Wall time of the solve [s].
     """
 
-    status: str
     regularisation: StartSpeed | CostEpsilon
     n_intervals: int
     s: np.ndarray
@@ -108,12 +107,50 @@ class OcpResult:
     iterations: int
     solve_time_s: float
 
+    def to_dict(self) -> dict[str, Any]:
+        """The comparison as JSON-ready data (``eventplan profile --check-casadi --json``).
+
+        The grids and the closed form are left out; the wall time too, so that the data
+        depend only on the problem.
+
+        Returns
+        -------
+        dict
+            ``regularisation`` (``"w0 = 0.01"`` or ``"epsilon = 0.004"``), ``n_intervals``,
+            ``grid_step`` [m], ``iterations``, ``cost`` [s], ``switch_points`` and
+            ``closed_form_switch_points`` [m], ``max_switch_deviation`` [m],
+            ``max_w_deviation`` and ``max_a_deviation`` (fractions of w_max and a_max).
+        """
+        reg = self.regularisation
+        value = reg.w0 if isinstance(reg, StartSpeed) else reg.eps
+        return {
+            "regularisation": f"{reg.kind} = {value:g}",
+            "n_intervals": self.n_intervals,
+            "grid_step": json_number(self.closed_form.length_m / self.n_intervals),
+            "iterations": self.iterations,
+            "cost": json_number(self.cost),
+            "switch_points": json_numbers(self.switch_points),
+            "closed_form_switch_points": json_numbers(self.closed_form_switch_points),
+            "max_switch_deviation": json_number(self.max_switch_deviation),
+            "max_w_deviation": json_number(self.max_w_deviation),
+            "max_a_deviation": json_number(self.max_a_deviation),
+        }
+
 
 def distinct_switch_points(profile: Profile) -> tuple[float, ...]:
     """The switching points of a closed form where u really changes, relative to s0.
 
     Zero-length arcs are dropped and neighbours at the same level merged (arcs 3-5 of cases
     C and D are one run of -u_max).
+
+    Parameters
+    ----------
+    profile : Profile
+
+    Returns
+    -------
+    tuple of float
+        The switching points, relative to s0 [m].
 
     Examples
     --------
@@ -123,7 +160,7 @@ def distinct_switch_points(profile: Profile) -> tuple[float, ...]:
     points = []
     level = profile.arc_levels[0]
     for k in range(1, 7):
-        if profile.arc_lengths[k] <= 1e-12 * profile.length:
+        if profile.arc_lengths[k] <= 1e-12 * profile.length_m:
             continue
         if profile.arc_levels[k] != level:
             points.append(profile.arc_starts[k] - profile.s0)
@@ -143,6 +180,13 @@ def extract_switch_points(u: np.ndarray, h: float, tol: float = 0.02) -> tuple[f
         u / u_max per interval.
     h : float
         Interval length [m].
+    tol : float
+        How close to -1, 0 or +1 an interval's u must be to belong to a run.
+
+    Returns
+    -------
+    tuple of float
+        The switching points [m], from the start of the grid.
 
     Examples
     --------
@@ -164,7 +208,7 @@ def extract_switch_points(u: np.ndarray, h: float, tol: float = 0.02) -> tuple[f
             k += 1
         runs.append((nearest[start], start, k + 1))
         k += 1
-    merged = []
+    merged: list[tuple[float, int, int]] = []
     for run in runs:
         if merged and merged[-1][0] == run[0]:
             merged[-1] = (run[0], merged[-1][1], run[2])
@@ -190,14 +234,14 @@ def _hausdorff(x: tuple[float, ...], y: tuple[float, ...]) -> float:
     return float(max(d.min(axis=1).max(), d.min(axis=0).max()))
 
 
-def solve_ocp(length: float, v_max: float, a_max: float, u_max: float, *,
+def solve_ocp(length_m: float, v_max: float, a_max: float, u_max: float, *,
               regularisation: StartSpeed | CostEpsilon, n_intervals: int = 200,
               tolerance: float = 1e-10, max_iterations: int = 3000) -> OcpResult:
     """Solve the regularised s-domain minimum-time problem with CasADi/ipopt and compare.
 
     Parameters
     ----------
-    length, v_max, a_max, u_max : float
+    length_m, v_max, a_max, u_max : float
         As for :func:`trajgen.profile.plan_profile`.
     regularisation : StartSpeed | CostEpsilon
         Which regularised problem to solve (module docstring).
@@ -221,7 +265,7 @@ def solve_ocp(length: float, v_max: float, a_max: float, u_max: float, *,
     """
     import casadi as ca
 
-    length, v_max, a_max, u_max = check_limits(length, v_max, a_max, u_max)
+    length, v_max, a_max, u_max = check_limits(length_m, v_max, a_max, u_max)
     if not isinstance(n_intervals, int) or n_intervals < 8:
         raise LimitError(f"grid intervals n_intervals = {n_intervals!r} should be an integer "
                          "of at least 8")
@@ -289,7 +333,7 @@ def solve_ocp(length: float, v_max: float, a_max: float, u_max: float, *,
     reference = distinct_switch_points(closed_form)
     exact = evaluate(closed_form, s)
     return OcpResult(
-        status="solved", regularisation=regularisation, n_intervals=n, s=s, w=w, a=a,
+        regularisation=regularisation, n_intervals=n, s=s, w=w, a=a,
         u=u_scaled * u_max, cost=float(solution.value(cost)) * length / v_max,
         switch_points=switches, closed_form=closed_form, closed_form_switch_points=reference,
         max_switch_deviation=_hausdorff(switches, reference),
@@ -307,26 +351,55 @@ class ConvergenceTable:
     rows: tuple[tuple[float, ...], ...]
 
     def column(self, name: str) -> np.ndarray:
-        """One column as an array."""
+        """One column as an array.
+
+        Parameters
+        ----------
+        name : str
+            One of ``columns``.
+
+        Returns
+        -------
+        np.ndarray
+        """
         return np.array([row[self.columns.index(name)] for row in self.rows])
 
     def to_text(self) -> str:
-        """A plain fixed-width table."""
+        """A plain fixed-width table.
+
+        Returns
+        -------
+        str
+        """
         head = "  ".join(f"{c:>14}" for c in self.columns)
         body = ["  ".join(f"{x:>14.6g}" for x in row) for row in self.rows]
         return "\n".join([head, *body])
 
 
-def regularisation_convergence(length: float, v_max: float, a_max: float, u_max: float, *,
+def regularisation_convergence(length_m: float, v_max: float, a_max: float, u_max: float, *,
                                fractions: tuple[float, ...] = (1e-1, 1e-2, 1e-3, 1e-4),
                                kind: str = "w0", n_intervals: int = 400) -> ConvergenceTable:
     """Deviation from the pure closed form as the regularisation vanishes.
 
-    ``kind`` is ``"w0"`` (w0 = fraction * w_max) or ``"epsilon"`` (eps = fraction * w_max).
-    Columns: the fraction, the Hausdorff distance of the switching points to the *pure*
-    closed form's [m], the largest w deviation from the pure closed form / w_max, and the
-    OCP's switch deviation from its own regularised closed form [m].
+    Parameters
+    ----------
+    length_m, v_max, a_max, u_max : float
+        As for :func:`trajgen.profile.plan_profile`.
+    fractions : tuple of float
+        Sizes of the regularisation, as fractions of w_max.
+    kind : str
+        ``"w0"`` (w0 = fraction * w_max) or ``"epsilon"`` (eps = fraction * w_max).
+    n_intervals : int
+        Grid intervals of every solve.
+
+    Returns
+    -------
+    ConvergenceTable
+        Columns: the fraction, the Hausdorff distance of the switching points to the *pure*
+        closed form's [m], the largest w deviation from the pure closed form / w_max, and
+        the OCP's switch deviation from its own regularised closed form [m].
     """
+    length = length_m
     w_max = v_max * v_max
     pure = plan_profile(length, v_max, a_max, u_max)
     pure_switches = distinct_switch_points(pure)
@@ -342,20 +415,33 @@ def regularisation_convergence(length: float, v_max: float, a_max: float, u_max:
                             tuple(rows))
 
 
-def grid_convergence(length: float, v_max: float, a_max: float, u_max: float, *,
+def grid_convergence(length_m: float, v_max: float, a_max: float, u_max: float, *,
                      regularisation: StartSpeed | CostEpsilon,
                      grids: tuple[int, ...] = (25, 50, 100, 200, 400)) -> ConvergenceTable:
     """Deviation from the closed form of the same regularised problem as the grid is refined.
 
-    Columns: N, grid step [m], switch deviation [m], w deviation / w_max, and the relative
-    cost error against the closed-form duration (``nan`` for a ``CostEpsilon``, whose
-    closed-form cost is not computed).
+    Parameters
+    ----------
+    length_m, v_max, a_max, u_max : float
+        As for :func:`trajgen.profile.plan_profile`.
+    regularisation : StartSpeed | CostEpsilon
+        The regularised problem.
+    grids : tuple of int
+        The grid sizes N.
+
+    Returns
+    -------
+    ConvergenceTable
+        Columns: N, grid step [m], switch deviation [m], w deviation / w_max, and the
+        relative cost error against the closed-form duration (``nan`` for a
+        ``CostEpsilon``, whose closed-form cost is not computed).
     """
+    length = length_m
     rows = []
     for n in grids:
         result = solve_ocp(length, v_max, a_max, u_max, regularisation=regularisation,
                            n_intervals=n)
-        duration = result.closed_form.duration
+        duration = result.closed_form.duration_s
         cost_error = (abs(result.cost - duration) / duration if isinstance(
             regularisation, StartSpeed) else math.nan)
         rows.append((n, length / n, result.max_switch_deviation, result.max_w_deviation,

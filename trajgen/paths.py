@@ -26,8 +26,7 @@ from typing import NamedTuple
 import numpy as np
 
 from trajgen.errors import PathError
-from trajgen.jerk import JerkProfile, jerk_evaluate, jerk_kinematics_at_time
-from trajgen.profile import Profile, ProfileStatus, evaluate, kinematics_at_time
+from trajgen.profile import PathProfile
 
 _ROTATION_TOL = 1e-9
 
@@ -75,7 +74,7 @@ class CartesianSegment:
     Attributes
     ----------
     p0, p1 : np.ndarray, shape (3,), [m]
-    length : float
+    length_m : float
         |P1 - P0| [m].
     direction_cosines : np.ndarray, shape (3,)
         [cos alpha, cos beta, cos gamma] of P0 P1 in the reference frame.
@@ -83,18 +82,32 @@ class CartesianSegment:
     Examples
     --------
     >>> seg = CartesianSegment.between([0, 0, 0], [3, 4, 0])
-    >>> seg.length, seg.direction_cosines.tolist()
+    >>> seg.length_m, seg.direction_cosines.tolist()
     (5.0, [0.6, 0.8, 0.0])
     """
 
     p0: np.ndarray
     p1: np.ndarray
-    length: float
+    length_m: float
     direction_cosines: np.ndarray
+
+    @property
+    def s_f(self) -> float:
+        """The path length, s at the end of the path [m] (s = 0 at P0)."""
+        return self.length_m
 
     @classmethod
     def between(cls, p0, p1) -> CartesianSegment:
-        """The segment from ``p0`` to ``p1`` (3 coordinates each, [m]).
+        """The segment from ``p0`` to ``p1``.
+
+        Parameters
+        ----------
+        p0, p1 : array_like, shape (3,), [m]
+            Start and end.
+
+        Returns
+        -------
+        CartesianSegment
 
         Raises
         ------
@@ -113,25 +126,39 @@ class JointSegment:
     Attributes
     ----------
     q0, q1 : np.ndarray, shape (n_joints,), [rad]
-    length : float
+    length_rad : float
         |q1 - q0| [rad].
     direction : np.ndarray, shape (n_joints,)
         Unit joint direction.
 
     Examples
     --------
-    >>> JointSegment.between([0, 0], [0.3, -0.4]).length
+    >>> JointSegment.between([0, 0], [0.3, -0.4]).length_rad
     0.5
     """
 
     q0: np.ndarray
     q1: np.ndarray
-    length: float
+    length_rad: float
     direction: np.ndarray
+
+    @property
+    def s_f(self) -> float:
+        """The path length, s at the end of the path [rad] (s = 0 at q0)."""
+        return self.length_rad
 
     @classmethod
     def between(cls, q0, q1) -> JointSegment:
         """The joint-space segment from ``q0`` to ``q1``.
+
+        Parameters
+        ----------
+        q0, q1 : array_like, shape (n_joints,), [rad]
+            Start and end.
+
+        Returns
+        -------
+        JointSegment
 
         Raises
         ------
@@ -155,8 +182,15 @@ def _check_rotation(name: str, value) -> np.ndarray:
     return r
 
 
-def rotation_about(axis: np.ndarray, angle: np.ndarray) -> np.ndarray:
-    """Rodrigues' formula: rotations by ``angle`` [rad] (shape (n,)) about a unit ``axis``.
+def rotation_about(axis: np.ndarray, angle_rad: np.ndarray) -> np.ndarray:
+    """Rodrigues' formula: rotations by ``angle_rad`` about a unit ``axis``.
+
+    Parameters
+    ----------
+    axis : np.ndarray, shape (3,)
+        Unit rotation axis.
+    angle_rad : np.ndarray, shape (n,), [rad]
+        Rotation angles.
 
     Returns
     -------
@@ -169,7 +203,7 @@ def rotation_about(axis: np.ndarray, angle: np.ndarray) -> np.ndarray:
     """
     k = np.asarray(axis, dtype=np.float64)
     skew = np.array([[0.0, -k[2], k[1]], [k[2], 0.0, -k[0]], [-k[1], k[0], 0.0]])
-    angle = np.asarray(angle, dtype=np.float64).reshape(-1, 1, 1)
+    angle = np.asarray(angle_rad, dtype=np.float64).reshape(-1, 1, 1)
     return np.eye(3) + np.sin(angle) * skew + (1.0 - np.cos(angle)) * (skew @ skew)
 
 
@@ -181,8 +215,8 @@ class OrientationChange:
     ----------
     r0, r1 : np.ndarray, shape (3, 3)
         Start and goal orientations (reference frame <- body).
-    length : float
-        Angle turned through [rad], in (0, pi].
+    angle_rad : float
+        Angle turned through [rad], in (0, pi]: the path length of the orientation.
     axis : np.ndarray, shape (3,)
         Unit axis of R1 R0^T in the reference frame.
 
@@ -190,18 +224,32 @@ class OrientationChange:
     --------
     >>> import numpy as np
     >>> turn = OrientationChange.between(np.eye(3), rotation_about([1.0, 0, 0], [0.5])[0])
-    >>> round(turn.length, 12), turn.axis.round(12).tolist()
+    >>> round(turn.angle_rad, 12), turn.axis.round(12).tolist()
     (0.5, [1.0, 0.0, 0.0])
     """
 
     r0: np.ndarray
     r1: np.ndarray
-    length: float
+    angle_rad: float
     axis: np.ndarray
+
+    @property
+    def s_f(self) -> float:
+        """The path length, s at the end of the path: the angle [rad] (s = 0 at R0)."""
+        return self.angle_rad
 
     @classmethod
     def between(cls, r0, r1) -> OrientationChange:
         """The rotation from ``r0`` to ``r1``.
+
+        Parameters
+        ----------
+        r0, r1 : array_like, shape (3, 3)
+            Start and goal rotation matrices.
+
+        Returns
+        -------
+        OrientationChange
 
         Raises
         ------
@@ -223,14 +271,14 @@ class OrientationChange:
 Path = CartesianSegment | OrientationChange | JointSegment
 
 
-def _check_lengths(path: Path, profile: Profile | JerkProfile) -> None:
-    if not math.isclose(profile.length, path.length, rel_tol=1e-9, abs_tol=0.0):
-        raise PathError(f"profile length L = {profile.length!r} should equal the path length "
-                        f"{path.length!r} of the {type(path).__name__}")
+def _check_lengths(path: Path, profile: PathProfile) -> None:
+    if not math.isclose(profile.length_m, path.s_f, rel_tol=1e-9, abs_tol=0.0):
+        raise PathError(f"profile length L = {profile.length_m!r} should equal the path length "
+                        f"{path.s_f!r} of the {type(path).__name__}")
 
 
 def _map(path: Path, progress: np.ndarray, v: np.ndarray, a: np.ndarray) -> Desired:
-    progress = np.clip(progress, 0.0, path.length)
+    progress = np.clip(progress, 0.0, path.s_f)
     if isinstance(path, OrientationChange):
         x = rotation_about(path.axis, progress) @ path.r0
         e = path.axis
@@ -243,14 +291,14 @@ def _map(path: Path, progress: np.ndarray, v: np.ndarray, a: np.ndarray) -> Desi
     return Desired(x=x, v=v[:, None] * e, a=a[:, None] * e)
 
 
-def desired_along_path(path: Path, profile: Profile | JerkProfile, s) -> Desired:
+def desired_along_path(path: Path, profile: PathProfile, s) -> Desired:
     """X_d(s), V_d(s), A_d(s) of eq. 6 at path lengths s.
 
     Parameters
     ----------
     path : CartesianSegment | OrientationChange | JointSegment
-    profile : Profile | JerkProfile
-        Planned for ``path.length``.
+    profile : PathProfile
+        A ``Profile`` or a ``JerkProfile``, planned for the path's length ``path.s_f``.
     s : np.ndarray, shape (n,), [m] or [rad]
         Travelled path length (s0 at the start of the path).
 
@@ -273,11 +321,11 @@ def desired_along_path(path: Path, profile: Profile | JerkProfile, s) -> Desired
     """
     _check_lengths(path, profile)
     s = np.asarray(s, dtype=np.float64).reshape(-1)
-    x = jerk_evaluate(profile, s) if isinstance(profile, JerkProfile) else evaluate(profile, s)
+    x = profile.evaluate(s)
     return _map(path, s - profile.s0, x.v, x.a)
 
 
-def desired_at_time(path: Path, profile: Profile | JerkProfile, t) -> Desired:
+def desired_at_time(path: Path, profile: PathProfile, t) -> Desired:
     """X_d(t), V_d(t), A_d(t) of eq. 5: the same path and profile, planned against time.
 
     Parameters
@@ -287,18 +335,19 @@ def desired_at_time(path: Path, profile: Profile | JerkProfile, t) -> Desired:
     t : np.ndarray, shape (n,), [s]
         Time on the profile's clock.
 
+    Returns
+    -------
+    Desired
+
     Raises
     ------
     PathError
         The profile has no finite duration (no regularisation), or another length.
     """
     _check_lengths(path, profile)
-    if isinstance(profile, Profile) and profile.status is ProfileStatus.DIVERGENT:
+    if not math.isfinite(profile.duration_s):
         raise PathError("a time-based reference needs a profile with a finite duration: plan "
                         "it with a regularisation (StartSpeed, Truncation or VelocityBias)")
     t = np.asarray(t, dtype=np.float64).reshape(-1)
-    if isinstance(profile, JerkProfile):
-        s, v, a = jerk_kinematics_at_time(profile, t)
-    else:
-        s, v, a = kinematics_at_time(profile, t)
+    s, v, a = profile.kinematics_at_time(t)
     return _map(path, s - profile.s0, v, a)

@@ -1,38 +1,57 @@
 """Figures of a profile (matplotlib): u, a, w, v against s, and v against t.
 
-Builds figures only; saving them is the caller's business (the CLI, the notebooks).
+Builds figures only; saving them is the caller's business (the CLI, the notebooks). Any
+profile of the common interface (``trajgen.profile.PathProfile``: a ``Profile`` or a
+``JerkProfile``) is drawn the same way.
 """
 
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import numpy as np
 
-from trajgen.jerk import JerkProfile, jerk_evaluate, jerk_time_at
-from trajgen.profile import Profile, ProfileStatus, evaluate, time_at
-from trajgen.regularisation import Truncation
+from trajgen.profile import PathProfile
 
 
-def profile_curves(profile: Profile | JerkProfile, n: int = 2001) -> dict[str, np.ndarray]:
-    """s, u, a, w, v on a grid that contains every switching point, and t where it is finite."""
+def profile_curves(profile: PathProfile, n: int = 2001) -> dict[str, np.ndarray]:
+    """s, u, a, w, v on a grid that contains every switching point, and t where it is finite.
+
+    Parameters
+    ----------
+    profile : PathProfile
+        A ``Profile`` or a ``JerkProfile``.
+    n : int
+        Points of the uniform part of the grid.
+
+    Returns
+    -------
+    dict of np.ndarray
+        Keys ``s`` [m], ``u``, ``a`` [m/s^2], ``w`` [m^2/s^2], ``v`` [m/s] and ``t`` [s];
+        ``t`` is NaN where the profile's clock does not reach (everywhere when the duration
+        is infinite, outside the timed part of a truncation).
+    """
     s = np.unique(np.concatenate([np.linspace(profile.s0, profile.s_f, n),
                                   profile.arc_starts]))
-    if isinstance(profile, JerkProfile):
-        x, t = jerk_evaluate(profile, s), jerk_time_at(profile, s)
+    x = profile.evaluate(s)
+    if math.isfinite(profile.duration_s):
+        t = profile.time_at(s)
+        t = np.where((t >= 0.0) & (t <= profile.duration_s), t, math.nan)
     else:
-        x = evaluate(profile, s)
-        if profile.status is ProfileStatus.DIVERGENT:
-            t = np.full_like(s, math.nan)
-        else:
-            t = time_at(profile, s)
-            if isinstance(profile.regularisation, Truncation):
-                t = np.where((t >= 0.0) & (t <= profile.duration), t, math.nan)
+        t = np.full_like(s, math.nan)
     return {"s": s, "u": x.u, "a": x.a, "w": x.w, "v": x.v, "t": t}
 
 
-def figure_profile(profile: Profile | JerkProfile, title: str | None = None):
+def figure_profile(profile: PathProfile, title: str | None = None) -> Any:
     """A 5-panel figure: u, a, w, v against s, and v against t (when t is finite).
+
+    Parameters
+    ----------
+    profile : PathProfile
+        A ``Profile`` or a ``JerkProfile``.
+    title : str, optional
+        The figure's title; by default the case and the duration.
 
     Returns
     -------
@@ -47,9 +66,10 @@ def figure_profile(profile: Profile | JerkProfile, title: str | None = None):
               ("v", "v [m/s]"))
     for ax, (key, label) in zip(axes[:4], labels, strict=True):
         values = c[key]
-        if key == "u" and isinstance(profile, JerkProfile):
-            values = np.clip(values, -5 * profile.j_max / profile.v_peak,
-                             5 * profile.j_max / profile.v_peak)
+        if key == "u" and profile.bound == "jerk":
+            # u = j / v is unbounded at rest: clip it where it leaves the scale of the plot.
+            j_max = max(abs(x) for x in profile.arc_levels)
+            values = np.clip(values, -5 * j_max / profile.v_peak, 5 * j_max / profile.v_peak)
             label = "u = j/v [1/s²] (clipped)"
         ax.plot(c["s"], values, drawstyle="steps-post" if key == "u" else "default")
         for x in profile.arc_starts[1:]:
@@ -65,5 +85,5 @@ def figure_profile(profile: Profile | JerkProfile, title: str | None = None):
         axes[4].text(0.5, 0.5, "no finite time: the pure s-domain motion never leaves s0",
                      ha="center", va="center", transform=axes[4].transAxes)
         axes[4].set_axis_off()
-    fig.suptitle(title or f"case {profile.case}, duration {profile.duration:.6g} s")
+    fig.suptitle(title or f"case {profile.case}, duration {profile.duration_s:.6g} s")
     return fig

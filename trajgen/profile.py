@@ -32,12 +32,14 @@ import math
 from bisect import bisect_right
 from dataclasses import dataclass
 from enum import StrEnum
-from typing import NamedTuple
+from typing import Any, ClassVar, NamedTuple, Protocol
 
 import numpy as np
 
 from trajgen.errors import LimitError
 from trajgen.regularisation import Regularisation, StartSpeed, Truncation, VelocityBias
+from trajgen.serialise import json_number, json_numbers
+from trajgen.validation import check_finite, check_positive
 
 N_ARCS = 7
 ARC_SIGNS = (1, 0, -1, 0, -1, 0, 1)
@@ -74,7 +76,7 @@ class Profile:
         ``ok`` or ``divergent`` (no regularisation: infinite duration).
     case : Case
         A, B, C or D.
-    s0, length : float
+    s0, length_m : float
         Start of the path and its length L = s_f - s0 [m] (or [rad] for an orientation).
     v_max, a_max, u_max : float
         The limits [m/s], [m/s^2], [1/s^2].
@@ -95,14 +97,14 @@ class Profile:
         Time spent on each arc inside the timed part of the path [s].
     a_peak, w_peak : float
         Largest |a| [m/s^2] and largest w [m^2/s^2].
-    duration : float
+    duration_s : float
         Total time [s]; ``inf`` when the status is ``divergent``.
     """
 
     status: ProfileStatus
     case: Case
     s0: float
-    length: float
+    length_m: float
     v_max: float
     a_max: float
     u_max: float
@@ -116,12 +118,12 @@ class Profile:
     arc_times: tuple[float, ...]
     a_peak: float
     w_peak: float
-    duration: float
+    duration_s: float
 
     @property
     def s_f(self) -> float:
         """End of the path [m]."""
-        return self.s0 + self.length
+        return self.s0 + self.length_m
 
     @property
     def switch_points(self) -> tuple[float, ...]:
@@ -140,6 +142,237 @@ class Profile:
         reg = self.regularisation
         return reg.w0 if isinstance(reg, StartSpeed) else 0.0
 
+    bound: ClassVar[str] = "u"
+    """Which bound shapes the profile: ``"u"`` (|u| <= u_max, eq. 4)."""
+
+    # The common interface of every profile (:class:`PathProfile`): methods that delegate
+    # to the module's free functions, which stay the fast path of a code generator.
+
+    def evaluate(self, s: np.ndarray | float) -> Samples:
+        """w, v, a, u at every s: :func:`evaluate`.
+
+        Parameters
+        ----------
+        s : np.ndarray or float, [m]
+
+        Returns
+        -------
+        Samples
+        """
+        return evaluate(self, s)
+
+    def state_at(self, s: float) -> tuple[float, float, float, float]:
+        """(w, v, a, u) at one s: :func:`state_at`.
+
+        Parameters
+        ----------
+        s : float, [m]
+
+        Returns
+        -------
+        tuple of 4 float
+        """
+        return state_at(self, s)
+
+    def time_at(self, s: np.ndarray | float) -> np.ndarray:
+        """t(s) [s]: :func:`time_at`.
+
+        Parameters
+        ----------
+        s : np.ndarray or float, [m]
+
+        Returns
+        -------
+        np.ndarray
+        """
+        return time_at(self, s)
+
+    def s_at_time(self, t: np.ndarray | float) -> np.ndarray:
+        """s(t) [m]: :func:`s_at_time`.
+
+        Parameters
+        ----------
+        t : np.ndarray or float, [s]
+
+        Returns
+        -------
+        np.ndarray
+        """
+        return s_at_time(self, t)
+
+    def kinematics_at_time(self, t: np.ndarray | float
+                           ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(s, ds/dt, d^2s/dt^2) at times t: :func:`kinematics_at_time`.
+
+        Parameters
+        ----------
+        t : np.ndarray or float, [s]
+
+        Returns
+        -------
+        tuple of 3 np.ndarray
+        """
+        return kinematics_at_time(self, t)
+
+    def to_dict(self) -> dict[str, Any]:
+        """The profile as JSON-ready data (what ``eventplan profile --json`` prints).
+
+        Infinities (the duration of a divergent profile) are ``"inf"``
+        (``trajgen.serialise.json_number``).
+
+        Returns
+        -------
+        dict
+
+        Examples
+        --------
+        >>> rec = plan_profile(10.0, 2.0, 1.0, 1.0).to_dict()
+        >>> rec["case"], rec["duration_s"], rec["switch_points"][0]
+        ('A', 'inf', 1.0)
+        """
+        reg = self.regularisation
+        return {
+            "bound": self.bound,
+            "status": str(self.status),
+            "case": str(self.case),
+            "s0": json_number(self.s0),
+            "length_m": json_number(self.length_m),
+            "limits": {"v_max": json_number(self.v_max), "a_max": json_number(self.a_max),
+                       "u_max": json_number(self.u_max)},
+            "regularisation": None if reg is None else {
+                "kind": reg.kind, **{k: json_number(v) for k, v in vars(reg).items()}},
+            "switch_points": json_numbers(self.switch_points),
+            "arc_lengths": json_numbers(self.arc_lengths),
+            "arc_levels": json_numbers(self.arc_levels),
+            "arc_start_w": json_numbers(self.arc_w),
+            "arc_start_a": json_numbers(self.arc_a),
+            "arc_start_t": json_numbers(self.arc_t[:-1]),
+            "arc_times": json_numbers(self.arc_times),
+            "duration_s": json_number(self.duration_s),
+            "a_peak": json_number(self.a_peak),
+            "w_peak": json_number(self.w_peak),
+            "v_peak": json_number(self.v_peak),
+        }
+
+
+class PathProfile(Protocol):
+    """What every planned profile offers (:class:`Profile`, ``trajgen.jerk.JerkProfile``).
+
+    Paths (``trajgen.paths``), figures (``trajgen.plotting``) and the command line use
+    only this interface, never the concrete class.
+    """
+
+    bound: ClassVar[str]
+
+    @property
+    def status(self) -> ProfileStatus:
+        """``ok`` or ``divergent``."""
+
+    @property
+    def case(self) -> Case:
+        """A, B, C or D."""
+
+    @property
+    def s0(self) -> float:
+        """Start of the path [m]."""
+
+    @property
+    def length_m(self) -> float:
+        """Path length L [m] ([rad] for an orientation)."""
+
+    @property
+    def v_max(self) -> float:
+        """Speed limit [m/s]."""
+
+    @property
+    def arc_starts(self) -> tuple[float, ...]:
+        """Absolute s at the start of each of the 7 arcs [m]."""
+
+    @property
+    def arc_levels(self) -> tuple[float, ...]:
+        """The bounded quantity on each arc (u [1/s^2], or jerk [m/s^3])."""
+
+    @property
+    def duration_s(self) -> float:
+        """Total time [s], ``inf`` when divergent."""
+
+    @property
+    def s_f(self) -> float:
+        """End of the path [m]."""
+
+    @property
+    def v_peak(self) -> float:
+        """Largest speed [m/s]."""
+
+    def evaluate(self, s: np.ndarray | float) -> Samples:
+        """w, v, a, u at every s; outside [s0, s_f] the end state.
+
+        Parameters
+        ----------
+        s : np.ndarray or float, [m]
+
+        Returns
+        -------
+        Samples
+        """
+
+    def state_at(self, s: float) -> tuple[float, float, float, float]:
+        """(w, v, a, u) at one s, in plain floats (one call per control step).
+
+        Parameters
+        ----------
+        s : float, [m]
+
+        Returns
+        -------
+        tuple of 4 float
+        """
+
+    def time_at(self, s: np.ndarray | float) -> np.ndarray:
+        """t(s) on the profile's clock.
+
+        Parameters
+        ----------
+        s : np.ndarray or float, [m]
+
+        Returns
+        -------
+        np.ndarray, [s]
+        """
+
+    def s_at_time(self, t: np.ndarray | float) -> np.ndarray:
+        """s(t), the inverse of :meth:`time_at`.
+
+        Parameters
+        ----------
+        t : np.ndarray or float, [s]
+
+        Returns
+        -------
+        np.ndarray, [m]
+        """
+
+    def kinematics_at_time(self, t: np.ndarray | float
+                           ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(s, ds/dt, d^2s/dt^2) at times t: the time-based view (eq. 5).
+
+        Parameters
+        ----------
+        t : np.ndarray or float, [s]
+
+        Returns
+        -------
+        tuple of 3 np.ndarray, [m], [m/s], [m/s^2]
+        """
+
+    def to_dict(self) -> dict[str, Any]:
+        """The profile as JSON-ready data (``trajgen.serialise`` encoding).
+
+        Returns
+        -------
+        dict
+        """
+
 
 class Samples(NamedTuple):
     """The profile at an array of s: arrays of the shape of s."""
@@ -156,20 +389,26 @@ class Samples(NamedTuple):
 
 # --------------------------------------------------------------------------- validation
 
-def _check_positive(name: str, value: float, unit: str) -> float:
-    try:
-        value = float(value)
-    except (TypeError, ValueError):
-        raise LimitError(f"{name} = {value!r} [{unit}] should be a finite number") from None
-    if not (value > 0.0 and value < _INF):
-        raise LimitError(f"{name} = {value!r} [{unit}] should be a finite number larger than zero")
-    return value
-
-
-def check_limits(length: float, v_max: float, a_max: float, bound: float,
+def check_limits(length_m: float, v_max: float, a_max: float, bound: float,
                  bound_name: str = "maximum u = da/ds u_max", bound_unit: str = "1/s^2"
                  ) -> tuple[float, float, float, float]:
     """Validate a path length and three limits; return them as floats.
+
+    Parameters
+    ----------
+    length_m : float
+        Path length L [m], > 0.
+    v_max, a_max : float
+        Limits on speed [m/s] and acceleration [m/s^2], > 0.
+    bound : float
+        The third limit (u_max [1/s^2], or j_max [m/s^3] for a jerk-limited profile), > 0.
+    bound_name, bound_unit : str
+        How the message names the third limit and its unit.
+
+    Returns
+    -------
+    tuple of 4 float
+        (length_m, v_max, a_max, bound).
 
     Raises
     ------
@@ -182,22 +421,22 @@ def check_limits(length: float, v_max: float, a_max: float, bound: float,
     (1.0, 2.0, 3.0, 4.0)
     """
     return (
-        _check_positive("path length L", length, "m"),
-        _check_positive("maximum velocity v_max", v_max, "m/s"),
-        _check_positive("maximum acceleration a_max", a_max, "m/s^2"),
-        _check_positive(bound_name, bound, bound_unit),
+        check_positive("path length L", length_m, "m"),
+        check_positive("maximum velocity v_max", v_max, "m/s"),
+        check_positive("maximum acceleration a_max", a_max, "m/s^2"),
+        check_positive(bound_name, bound, bound_unit),
     )
 
 
 # --------------------------------------------------------------------------- planning
 
-def arc_parameters(length: float, w_rise: float, a_max: float, u_max: float
+def arc_parameters(length_m: float, w_rise: float, a_max: float, u_max: float
                    ) -> tuple[Case, float, float, float]:
     """The case and the arc lengths (r, h, c) for a rise ``w_rise`` of w (module table).
 
     Parameters
     ----------
-    length : float
+    length_m : float
         L [m], > 0.
     w_rise : float
         W = w_max - w0 [m^2/s^2], >= 0.
@@ -213,6 +452,7 @@ def arc_parameters(length: float, w_rise: float, a_max: float, u_max: float
     >>> arc_parameters(10.0, 4.0, 1.0, 1.0)
     (<Case.A: 'A'>, 1.0, 1.0, 4.0)
     """
+    length = length_m
     alpha = a_max / u_max
     if u_max * w_rise >= 2.0 * a_max * a_max:  # rho >= 1: a_max is reached on the way to w_max
         if length >= w_rise / a_max + 2.0 * alpha:
@@ -227,13 +467,13 @@ def arc_parameters(length: float, w_rise: float, a_max: float, u_max: float
     return Case.D, 0.25 * length, 0.0, 0.0
 
 
-def plan_profile(length: float, v_max: float, a_max: float, u_max: float, *,
+def plan_profile(length_m: float, v_max: float, a_max: float, u_max: float, *,
                  s0: float = 0.0, regularisation: Regularisation | None = None) -> Profile:
     """Plan the minimum-time s-domain profile of eq. 4, in any case A-D.
 
     Parameters
     ----------
-    length : float
+    length_m : float
         Path length L = s_f - s0 [m], > 0.
     v_max, a_max, u_max : float
         Limits on speed [m/s], acceleration [m/s^2] and u = da/ds [1/s^2], all > 0.
@@ -257,13 +497,11 @@ def plan_profile(length: float, v_max: float, a_max: float, u_max: float, *,
     >>> p = plan_profile(10.0, 2.0, 1.0, 1.0, regularisation=StartSpeed(0.01))
     >>> p.case, p.status, [round(x, 3) for x in p.switch_points]
     (<Case.A: 'A'>, <ProfileStatus.OK: 'ok'>, [1.0, 1.995, 2.995, 7.005, 8.005, 9.0])
-    >>> plan_profile(10.0, 2.0, 1.0, 1.0).duration
+    >>> plan_profile(10.0, 2.0, 1.0, 1.0).duration_s
     inf
     """
-    length, v_max, a_max, u_max = check_limits(length, v_max, a_max, u_max)
-    s0 = float(s0)
-    if not math.isfinite(s0):
-        raise LimitError(f"path start s0 = {s0!r} [m] should be a finite number")
+    length, v_max, a_max, u_max = check_limits(length_m, v_max, a_max, u_max)
+    s0 = check_finite("path start s0", s0, "m")
     w_max = v_max * v_max
     w0 = 0.0
     bias = 0.0
@@ -350,14 +588,14 @@ def plan_profile(length: float, v_max: float, a_max: float, u_max: float, *,
     # Profile(...) would spend half of the 5 us planning budget in the frozen __init__.
     profile = _new_object(Profile)
     profile.__dict__.update(
-        status=status, case=case, s0=s0, length=length, v_max=v_max, a_max=a_max,
+        status=status, case=case, s0=s0, length_m=length, v_max=v_max, a_max=a_max,
         u_max=u_max, regularisation=regularisation,
         arc_lengths=(r, h, r, s4 - s3, r, h, r),
         arc_starts=(s0, s1, s2, s3, s4, s5, s6),
         arc_levels=(u_max, 0.0, -u_max, 0.0, -u_max, 0.0, u_max),
         arc_w=(w0, w1, w2, w_peak, w_peak, w2, w1),
         arc_a=(0.0, a_p, a_p, 0.0, 0.0, -a_p, -a_p),
-        arc_t=arc_t, arc_times=arc_times, a_peak=a_p, w_peak=w_peak, duration=duration,
+        arc_t=arc_t, arc_times=arc_times, a_peak=a_p, w_peak=w_peak, duration_s=duration,
     )
     return profile
 
@@ -387,7 +625,7 @@ def state_at(profile: Profile, s: float) -> tuple[float, float, float, float]:
     (0.25, 0.5, 0.5, 1.0)
     """
     starts = profile.arc_starts
-    if s <= starts[0] or s >= starts[0] + profile.length:
+    if s <= starts[0] or s >= starts[0] + profile.length_m:
         w = profile.arc_w[0]
         return w, math.sqrt(w), 0.0, 0.0
     k = bisect_right(starts, s) - 1
@@ -446,7 +684,7 @@ def evaluate(profile: Profile, s: np.ndarray | float) -> Samples:
     w += w_k[k]
     a += a0
     np.maximum(w, 0.0, out=w)
-    outside = (s <= profile.s0) | (s >= profile.s0 + profile.length)
+    outside = (s <= profile.s0) | (s >= profile.s0 + profile.length_m)
     if outside.any():
         u = np.where(outside, 0.0, u)
         a[outside] = 0.0
@@ -548,8 +786,8 @@ def _atanh_ratio(y):
         return np.where(small, 1.0 + y / 3.0 + y * y / 5.0, out)
     if abs(y) < 1e-6:
         return 1.0 + y / 3.0 + y * y / 5.0
-    root = math.sqrt(abs(y))
-    return (math.atanh(root) if y > 0.0 else math.atan(root)) / root
+    scalar_root = math.sqrt(abs(y))
+    return (math.atanh(scalar_root) if y > 0.0 else math.atan(scalar_root)) / scalar_root
 
 
 def _time_to_mid(sigma, r, h, half, w0, w1, w2, w_peak, a_p, u_max, hs, bias):
@@ -597,7 +835,7 @@ def _half_of(profile: Profile) -> _Half:
     reg = profile.regularisation
     bias = reg.bias if isinstance(reg, VelocityBias) else 0.0
     r, h = profile.arc_lengths[0], profile.arc_lengths[1]
-    half = 0.5 * profile.length
+    half = 0.5 * profile.length_m
     w_peak = profile.w_peak
     t = profile.arc_t
     q_p = math.sqrt(w_peak)
@@ -625,22 +863,22 @@ def time_at(profile: Profile, s: np.ndarray | float) -> np.ndarray:
     Examples
     --------
     >>> p = plan_profile(10.0, 2.0, 1.0, 1.0, regularisation=StartSpeed(0.01))
-    >>> float(time_at(p, p.s_f)) == p.duration
+    >>> float(time_at(p, p.s_f)) == p.duration_s
     True
     """
     s = np.asarray(s, dtype=np.float64)
     if profile.status is ProfileStatus.DIVERGENT:
         return np.where(s <= profile.s0, 0.0, _INF)
     half = _half_of(profile)
-    sigma = np.clip(s - profile.s0, 0.0, profile.length)
+    sigma = np.clip(s - profile.s0, 0.0, profile.length_m)
     second = sigma > half.half
-    mirrored = np.where(second, profile.length - sigma, sigma)
+    mirrored = np.where(second, profile.length_m - sigma, sigma)
     to_mid = _time_to_mid(mirrored.ravel(), *half[:-1]).reshape(mirrored.shape)
     t = np.where(second, half.t_mid + to_mid, half.t_mid - to_mid)
     if isinstance(profile.regularisation, Truncation):
         return t
     t = np.where(s <= profile.s0, 0.0, t)
-    return np.where(s >= profile.s_f, profile.duration, t)
+    return np.where(s >= profile.s_f, profile.duration_s, t)
 
 
 def _sigma_from_time_to_mid(tau: np.ndarray, half: _Half) -> np.ndarray:
@@ -727,7 +965,7 @@ def s_at_time(profile: Profile, t: np.ndarray | float) -> np.ndarray:
     Examples
     --------
     >>> p = plan_profile(10.0, 2.0, 1.0, 1.0, regularisation=StartSpeed(0.01))
-    >>> round(float(s_at_time(p, p.duration / 2)), 12)
+    >>> round(float(s_at_time(p, p.duration_s / 2)), 12)
     5.0
     """
     t = np.asarray(t, dtype=np.float64)
@@ -741,12 +979,22 @@ def s_at_time(profile: Profile, t: np.ndarray | float) -> np.ndarray:
     else:
         sigma = _sigma_from_time_to_mid(tau, half)
     sigma = sigma.reshape(t.shape)
-    return profile.s0 + np.where(second, profile.length - sigma, sigma)
+    return profile.s0 + np.where(second, profile.length_m - sigma, sigma)
 
 
 def kinematics_at_time(profile: Profile, t: np.ndarray | float
                        ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(s, ds/dt, d^2s/dt^2) at times t: the time-based view of the profile (eq. 5).
+
+    Parameters
+    ----------
+    profile : Profile
+    t : np.ndarray or float, [s]
+        On the profile's clock.
+
+    Returns
+    -------
+    s, ds/dt, d^2s/dt^2 : np.ndarray, the shape of t, [m], [m/s], [m/s^2]
 
     Without a bias, ds/dt = sqrt(w(s)) and d^2s/dt^2 = a(s). Under a velocity bias,
     ds/dt = sqrt(w) + b and d^2s/dt^2 = (a / sqrt(w)) (sqrt(w) + b), where a / sqrt(w) is
@@ -755,7 +1003,7 @@ def kinematics_at_time(profile: Profile, t: np.ndarray | float
     Examples
     --------
     >>> p = plan_profile(10.0, 2.0, 1.0, 1.0, regularisation=StartSpeed(0.01))
-    >>> s, v, a = kinematics_at_time(p, p.duration / 2)
+    >>> s, v, a = kinematics_at_time(p, p.duration_s / 2)
     >>> round(float(v), 12), round(float(a), 12)
     (2.0, 0.0)
     """
@@ -767,46 +1015,44 @@ def kinematics_at_time(profile: Profile, t: np.ndarray | float
     q = samples.v
     om = math.sqrt(profile.u_max)
     with np.errstate(divide="ignore", invalid="ignore"):
-        ratio = np.where(q > 0.0, samples.a / q, np.where(s - profile.s0 < 0.5 * profile.length,
+        ratio = np.where(q > 0.0, samples.a / q, np.where(s - profile.s0 < 0.5 * profile.length_m,
                                                           om, -om))
     ratio = np.where((s <= profile.s0) | (s >= profile.s_f), 0.0, ratio)
     return s, q + reg.bias, ratio * (q + reg.bias)
 
 
-# --------------------------------------------------------------------------- records
+# --------------------------------------------------------------------------- speed slope
 
-def as_record(profile: Profile) -> dict:
-    """The profile as plain JSON-ready data (what ``eventplan profile --json`` prints).
+def speed_slope(profile: Profile, s: np.ndarray | float) -> tuple[np.ndarray, np.ndarray]:
+    """v_d(s) = sqrt(w(s)) and its slope v_d'(s) = a(s) / v_d(s) [1/s].
 
-    Infinite values (the duration of a divergent profile) become ``None``.
+    The stability analysis of eq. 6 needs it: the tracking error decays where
+    k_v + v_d'(s) > 0, and max(-v_d') = sqrt(u_max) (on the final arc). Where v_d = 0 at the
+    ends of an unregularised profile, the slope is the one-sided limit, +sqrt(u_max) at s0
+    and -sqrt(u_max) at s_f (w = u_max (s - s0)^2 there); outside the path it is 0.
+
+    Parameters
+    ----------
+    profile : Profile
+    s : np.ndarray or float, [m]
+
+    Returns
+    -------
+    v_d : np.ndarray, the shape of s, [m/s]
+    dv_d_ds : np.ndarray, the shape of s, [1/s]
 
     Examples
     --------
-    >>> rec = as_record(plan_profile(10.0, 2.0, 1.0, 1.0))
-    >>> rec["case"], rec["duration"], rec["switch_points"][0]
-    ('A', None, 1.0)
+    >>> p = plan_profile(1.0, 0.5, 1.0, 20.0)
+    >>> round(float(speed_slope(p, 0.99)[1]), 4), round(-(20.0 ** 0.5), 4)
+    (-4.4721, -4.4721)
     """
-    def fin(x: float) -> float | None:
-        return x if math.isfinite(x) else None
-
-    reg = profile.regularisation
-    return {
-        "bound": "u",
-        "status": str(profile.status),
-        "case": str(profile.case),
-        "s0": profile.s0,
-        "length": profile.length,
-        "limits": {"v_max": profile.v_max, "a_max": profile.a_max, "u_max": profile.u_max},
-        "regularisation": None if reg is None else {"kind": reg.kind, **vars(reg)},
-        "switch_points": list(profile.switch_points),
-        "arc_lengths": list(profile.arc_lengths),
-        "arc_levels": list(profile.arc_levels),
-        "arc_start_w": list(profile.arc_w),
-        "arc_start_a": list(profile.arc_a),
-        "arc_start_t": [fin(x) for x in profile.arc_t[:-1]],
-        "arc_times": [fin(x) for x in profile.arc_times],
-        "duration": fin(profile.duration),
-        "a_peak": profile.a_peak,
-        "w_peak": profile.w_peak,
-        "v_peak": profile.v_peak,
-    }
+    samples = evaluate(profile, s)
+    v, a = samples.v, samples.a
+    s_arr = np.asarray(s, dtype=np.float64)
+    root = math.sqrt(profile.u_max)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        slope = np.where(v > 0.0, a / np.where(v > 0.0, v, 1.0), 0.0)
+    slope = np.where((v == 0.0) & (s_arr == profile.s0), root, slope)
+    slope = np.where((v == 0.0) & (s_arr == profile.s_f), -root, slope)
+    return v, slope

@@ -26,17 +26,9 @@ profile over s is still well defined, its duration is infinite and its status is
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
-from trajgen.errors import LimitError
-
-
-def _positive(name: str, value: float, unit: str) -> float:
-    value = float(value)
-    if not (math.isfinite(value) and value > 0.0):
-        raise LimitError(f"{name} = {value!r} [{unit}] should be a finite number larger than zero")
-    return value
+from trajgen.validation import check_positive
 
 
 @dataclass(frozen=True)
@@ -59,7 +51,8 @@ class StartSpeed:
     kind = "w0"
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "w0", _positive("start/stop squared speed w0", self.w0, "m^2/s^2"))
+        object.__setattr__(self, "w0", check_positive("start/stop squared speed w0", self.w0,
+                                                      "m^2/s^2"))
 
 
 @dataclass(frozen=True)
@@ -82,7 +75,7 @@ class Truncation:
     kind = "delta"
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "delta", _positive("truncation delta", self.delta, "m"))
+        object.__setattr__(self, "delta", check_positive("truncation delta", self.delta, "m"))
 
 
 @dataclass(frozen=True)
@@ -105,7 +98,7 @@ class VelocityBias:
     kind = "bias"
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "bias", _positive("velocity bias b", self.bias, "m/s"))
+        object.__setattr__(self, "bias", check_positive("velocity bias b", self.bias, "m/s"))
 
 
 Regularisation = StartSpeed | Truncation | VelocityBias

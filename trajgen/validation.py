@@ -16,6 +16,8 @@ from trajgen.errors import LimitError
 
 __all__ = ["check_finite", "check_nonnegative", "check_positive"]
 
+_INF = math.inf
+
 
 def _number(name: str, value: object, unit: str, error: type[Exception]) -> float:
     if isinstance(value, bool):
@@ -95,11 +97,13 @@ def check_positive(name: str, value: object, unit: str = "",
     --------
     >>> check_positive("maximum velocity v_max", 2, "m/s")
     2.0
-    >>> check_positive("maximum velocity v_max", 0.0, "m/s")
+    >>> check_positive("maximum velocity v_max", 0.0, "m/s")  # doctest: +ELLIPSIS
     Traceback (most recent call last):
     ...
-    trajgen.errors.LimitError: maximum velocity v_max = 0.0 [m/s] should be a finite number larger than zero
+    trajgen.errors.LimitError: maximum velocity v_max = 0.0 [m/s] should be a finite number ...
     """
+    if type(value) is float and 0.0 < value < _INF:  # the fast path of a planner
+        return value
     number = _number(name, value, unit, error)
     if not (number > 0.0 and math.isfinite(number)):
         raise error(f"{name} = {number!r}{_unit(unit)} should be a finite number larger than zero")
@@ -136,6 +140,8 @@ def check_nonnegative(name: str, value: object, unit: str = "",
     >>> check_nonnegative("k_p", 0, "1/s^2")
     0.0
     """
+    if type(value) is float and 0.0 <= value < _INF:
+        return value
     number = _number(name, value, unit, error)
     if not (number >= 0.0 and math.isfinite(number)):
         raise error(f"{name} = {number!r}{_unit(unit)} should be a finite number larger than "

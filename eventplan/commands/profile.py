@@ -1,27 +1,32 @@
 """``eventplan profile``: plan one profile from the command line (thin over trajgen.profile).
 
-Data on stdout (a table, or ``--json``: the same data as ``trajgen.profile.as_record``),
-messages on stderr. Exit codes: 0 planned, 1 error in the input or the run (a limit that
-breaks its rule, a CasADi solve that fails), 2 bad usage.
+Data on stdout (a table, or ``--json``: exactly the profile's ``to_dict()``, with the CasADi
+check's ``OcpResult.to_dict()`` under ``"casadi"`` when asked), messages on stderr. Exit
+codes: 0 planned, 1 error in the input or the run (a limit that breaks its rule, a CasADi
+solve that fails: one line ``error: ...``), 2 bad usage.
 """
 
 from __future__ import annotations
 
 import json
-import math
+from typing import Any
 
 import click
 
-from trajgen.errors import TrajgenError
+from eventplan.cli_support import InputError, fail_cleanly
+from trajgen.profile import PathProfile
 
 # Without --w0 the CasADi check regularises the cost instead: the switching points of
 # ∫ ds / sqrt(w + eps) do not depend on eps (trajgen.ocp), so this checks the pure profile.
 CHECK_EPS_FRACTION = 1e-3
 
 
-def _fmt(x: float | None) -> str:
-    if x is None or (isinstance(x, float) and math.isinf(x)):
-        return "inf"
+def _fmt(x: float | str | None) -> str:
+    # to_dict's encoding: "inf"/"-inf" for infinities, None for undefined.
+    if x is None:
+        return "-"
+    if isinstance(x, str):
+        return x
     return f"{x:.6g}"
 
 
@@ -32,7 +37,7 @@ def _table(rec: dict) -> str:
                                                     if k != "kind")
     lines = [
         f"case {rec['case']}  status {rec['status']}  regularisation {reg_text}",
-        f"duration {_fmt(rec['duration'])} s  a_peak {_fmt(rec['a_peak'])} m/s^2  "
+        f"duration {_fmt(rec['duration_s'])} s  a_peak {_fmt(rec['a_peak'])} m/s^2  "
         f"w_peak {_fmt(rec['w_peak'])} m^2/s^2  v_peak {_fmt(rec['v_peak'])} m/s",
         "switch points s1..s6 [m]: " + " ".join(_fmt(x) for x in rec["switch_points"]),
         f"{'arc':>3} {bound:>13} {'s_start [m]':>12} {'length [m]':>11} {'w_start':>11} "
@@ -77,6 +82,7 @@ def _table(rec: dict) -> str:
               help="Solve the regularised problem with CasADi and compare switching points.")
 @click.option("--intervals", type=click.IntRange(min=8), default=200, show_default=True,
               help="Grid intervals of the CasADi check.")
+@fail_cleanly
 def profile_command(length, v_max, a_max, u_max, j_max, w0, delta, bias, as_json, plot,
                     check_casadi, intervals):
     """Plan the minimum-time s-domain profile of SPEC eq. 4 (any case A-D)."""
@@ -92,16 +98,17 @@ def profile_command(length, v_max, a_max, u_max, j_max, w0, delta, bias, as_json
                                "profile reaches rest in finite time without one")
     if j_max is not None and check_casadi:
         raise click.UsageError("--check-casadi applies to --u-max profiles")
-    try:
-        rec, profile = _plan(length, v_max, a_max, u_max, j_max, w0, delta, bias)
-        if check_casadi:
-            rec["casadi"] = _check(length, v_max, a_max, u_max, w0, intervals)
-    except TrajgenError as err:
-        raise click.ClickException(str(err)) from err
+    profile = _plan(length, v_max, a_max, u_max, j_max, w0, delta, bias)
+    rec = profile.to_dict()
+    if check_casadi:
+        rec["casadi"] = _check(length, v_max, a_max, u_max, w0, intervals)
     if plot:
         from trajgen.plotting import figure_profile
 
-        figure_profile(profile).savefig(plot, dpi=110)
+        try:
+            figure_profile(profile).savefig(plot, dpi=110)
+        except ValueError as err:  # matplotlib: an unknown file extension
+            raise InputError(f"cannot write plot {plot!r}: {err}") from None
         click.echo(f"figure written to {plot}", err=True)
     if as_json:
         click.echo(json.dumps(rec, indent=2, allow_nan=False))
@@ -109,36 +116,23 @@ def profile_command(length, v_max, a_max, u_max, j_max, w0, delta, bias, as_json
         click.echo(_table(rec))
 
 
-def _plan(length, v_max, a_max, u_max, j_max, w0, delta, bias):
+def _plan(length, v_max, a_max, u_max, j_max, w0, delta, bias) -> PathProfile:
     if j_max is not None:
-        from trajgen.jerk import as_record, plan_jerk_limited
+        from trajgen.jerk import plan_jerk_limited
 
-        profile = plan_jerk_limited(length, v_max, a_max, j_max)
-        return as_record(profile), profile
-    from trajgen.profile import as_record, plan_profile
+        return plan_jerk_limited(length, v_max, a_max, j_max)
+    from trajgen.profile import plan_profile
     from trajgen.regularisation import StartSpeed, Truncation, VelocityBias
 
     reg = (StartSpeed(w0) if w0 is not None else Truncation(delta) if delta is not None
            else VelocityBias(bias) if bias is not None else None)
-    profile = plan_profile(length, v_max, a_max, u_max, regularisation=reg)
-    return as_record(profile), profile
+    return plan_profile(length, v_max, a_max, u_max, regularisation=reg)
 
 
-def _check(length, v_max, a_max, u_max, w0, intervals) -> dict:
+def _check(length, v_max, a_max, u_max, w0, intervals) -> dict[str, Any]:
     from trajgen.ocp import CostEpsilon, solve_ocp
     from trajgen.regularisation import StartSpeed
 
     reg = StartSpeed(w0) if w0 is not None else CostEpsilon(CHECK_EPS_FRACTION * v_max**2)
     result = solve_ocp(length, v_max, a_max, u_max, regularisation=reg, n_intervals=intervals)
-    return {
-        "regularisation": f"{reg.kind} = {reg.w0 if w0 is not None else reg.eps:g}",
-        "n_intervals": result.n_intervals,
-        "grid_step": length / result.n_intervals,
-        "iterations": result.iterations,
-        "cost": result.cost,
-        "switch_points": list(result.switch_points),
-        "closed_form_switch_points": list(result.closed_form_switch_points),
-        "max_switch_deviation": result.max_switch_deviation,
-        "max_w_deviation": result.max_w_deviation,
-        "max_a_deviation": result.max_a_deviation,
-    }
+    return result.to_dict()

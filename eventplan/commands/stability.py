@@ -7,7 +7,7 @@ import math
 
 import click
 
-from verification.stability.errors import StabilityError
+from eventplan.cli_support import InputError, fail_cleanly
 from verification.stability.report import DEFAULTS, StabilityReport, analyse
 
 __all__ = ["stability_command", "plot_region"]
@@ -47,6 +47,13 @@ def _text(report: StabilityReport) -> str:
 
 def plot_region(report: StabilityReport, path: str) -> None:
     """Draw the sampled stable (k_p, k_v) region with the chosen gains marked, to ``path``.
+
+    Parameters
+    ----------
+    report : StabilityReport
+        The analysis whose gains, period and delay are drawn.
+    path : str
+        The image file to write (PNG).
 
     The region is shaded from the eigenvalue verdict on a grid; the boundary curve is the
     D-decomposition of :func:`verification.stability.sampled.stability_boundary`.
@@ -168,6 +175,7 @@ def plot_region(report: StabilityReport, path: str) -> None:
     type=click.Path(dir_okay=False),
     help="Draw the stable (k_p, k_v) region with the gains marked to FILE.png.",
 )
+@fail_cleanly
 def stability_command(
     k_p: float,
     k_v: float,
@@ -190,21 +198,19 @@ def stability_command(
     (docs/stability.md). Exit 0 whatever the verdict; 1 on bad input.
     """  # fmt: skip
     try:
+        delay_int = int(delay)
+    except ValueError:
+        raise InputError(
+            f"delay {delay!r} samples should be a non-negative integer number of samples"
+        ) from None
+    report = analyse(
+        k_p, k_v, period_s, delay_int, length_m, v_max, a_max, u_max, k0, k1, k2, mass_kg
+    )
+    if plot_path:
         try:
-            delay_int = int(delay)
-        except ValueError:
-            raise click.ClickException(
-                f"delay {delay!r} samples should be a non-negative integer number of samples"
-            ) from None
-        report = analyse(
-            k_p, k_v, period_s, delay_int, length_m, v_max, a_max, u_max, k0, k1, k2, mass_kg
-        )
-        if plot_path:
             plot_region(report, plot_path)
-    except StabilityError as error:
-        raise click.ClickException(str(error)) from None
-    except OSError as error:
-        raise click.ClickException(f"cannot write plot {plot_path!r}: {error.strerror}") from None
+        except OSError as error:
+            raise InputError(f"cannot write plot {plot_path!r}: {error.strerror}") from None
     if as_json:
         click.echo(json.dumps(report.to_dict(), indent=2))
     else:

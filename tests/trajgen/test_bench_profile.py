@@ -1,4 +1,4 @@
-"""The profile benchmark runs end to end and reports every row it promises."""
+"""The profile benchmark runs end to end, reports every row it promises and meets its targets."""
 
 from __future__ import annotations
 
@@ -23,7 +23,15 @@ def test_benchmark_runs_and_reports_targets():
     for key in ("plan_profile (w0)", "plan_jerk_limited", "state_at (one s)",
                 "CasADi/ipopt solve (N = 200)", "ruckig calculate (j = u v)"):
         assert times[key] > 0.0
-    assert set(report["targets_met"]) == {"planning under 5 us", "evaluation over 1e7 points/s"}
+    targets = report["targets_met"]
+    assert set(targets) == {"planning under 5 us", "evaluation over 1e7 points/s"}
+    for name, target in targets.items():
+        # each target with its measured figure, its threshold and a verdict that agrees
+        assert isinstance(target["met"], bool) and target["measured"] > 0.0, name
+        below = target["measured"] < target["threshold"]
+        assert target["met"] == (below if name.startswith("planning") else not below), name
+    missed = {name: target["measured"] for name, target in targets.items() if not target["met"]}
+    assert not missed, f"benchmark targets missed (measured): {missed}"
     assert report["ratios"]["CasADi solve / plan_profile"] > 100.0
     checks = report["checks"]
     assert abs(checks["jerk_duration_s"] - checks["ruckig_duration_s"]) < 1e-6

@@ -89,7 +89,7 @@ def test_symbolic_arc_times_agree_with_the_planner():
         p = plan_profile(length, v, a, u, regularisation=StartSpeed(w0))
         expected = np.real_if_close(np.array(times[p.case](length, v * v, a, u, w0),
                                              dtype=complex))
-        assert np.allclose(expected, p.arc_times, rtol=1e-9, atol=1e-12 * p.duration)
+        assert np.allclose(expected, p.arc_times, rtol=1e-9, atol=1e-12 * p.duration_s)
 
 
 def test_arc_time_antiderivatives_differentiate_back():

@@ -34,7 +34,7 @@ def test_hard_case(spec):
     if spec["bound"] == "jerk":
         p = plan_jerk_limited(length, v_max, a_max, spec["j_max"])
         x = jerk_evaluate(p, np.linspace(0.0, length, 1001)[1:-1])
-        assert p.duration == pytest.approx(ruckig_trajectory(length, v_max, a_max,
+        assert p.duration_s == pytest.approx(ruckig_trajectory(length, v_max, a_max,
                                                              spec["j_max"]).duration,
                                            rel=1e-6)
         s = np.linspace(0.0, length, 201)
@@ -53,7 +53,7 @@ def test_hard_case(spec):
             delta = reg.delta if isinstance(reg, Truncation) else 0.0
             s = np.linspace(delta, length - delta, 201)
             t = time_at(p, s)
-            assert math.isfinite(p.duration) and np.all(np.diff(t) >= -1e-12 * p.duration)
+            assert math.isfinite(p.duration_s) and np.all(np.diff(t) >= -1e-12 * p.duration_s)
             assert np.allclose(s_at_time(p, t), s, rtol=0, atol=1e-8 * length)
     assert np.all(np.abs(x.a) <= a_max * (1 + 1e-12))
     assert np.all(x.w <= v_max**2 * (1 + 1e-12))
@@ -65,13 +65,13 @@ def test_hard_case(spec):
         assert p.arc_lengths == pytest.approx(expect["arc_lengths"], rel=rel,
                                               abs=rel * length)
     if "duration" in expect:
-        assert p.duration == pytest.approx(expect["duration"], rel=rel)
+        assert p.duration_s == pytest.approx(expect["duration"], rel=rel)
 
 
 def test_tiny_and_huge_bias_limits():
     """The two bias extremes behave as the file says: log growth, and L / b."""
     tiny = plan_profile(10.0, 2.0, 1.0, 1.0, regularisation=VelocityBias(1e-12))
     smaller = plan_profile(10.0, 2.0, 1.0, 1.0, regularisation=VelocityBias(1e-13))
-    assert smaller.duration - tiny.duration == pytest.approx(2 * math.log(10), rel=1e-6)
+    assert smaller.duration_s - tiny.duration_s == pytest.approx(2 * math.log(10), rel=1e-6)
     huge = plan_profile(10.0, 2.0, 1.0, 1.0, regularisation=VelocityBias(1e6))
-    assert huge.duration == pytest.approx(10.0 / 1e6, rel=3e-6)
+    assert huge.duration_s == pytest.approx(10.0 / 1e6, rel=3e-6)

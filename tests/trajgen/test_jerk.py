@@ -15,7 +15,6 @@ from tests.trajgen.ruckig_oracle import ruckig_trajectory
 from trajgen import derivation
 from trajgen.errors import LimitError
 from trajgen.jerk import (
-    as_record,
     jerk_evaluate,
     jerk_kinematics_at_time,
     jerk_s_at_time,
@@ -32,14 +31,14 @@ jerk_limits = st.tuples(log_uniform(-2, 2), log_uniform(-1, 1), log_uniform(-1, 
 @given(jerk_limits)
 def test_duration_equals_ruckig(lim):
     p = plan_jerk_limited(*lim)
-    assert p.duration == pytest.approx(ruckig_trajectory(*lim).duration, rel=1e-6)
+    assert p.duration_s == pytest.approx(ruckig_trajectory(*lim).duration, rel=1e-6)
 
 
 @given(jerk_limits)
 def test_motion_equals_ruckig_at_every_time(lim):
     p = plan_jerk_limited(*lim)
     trajectory = ruckig_trajectory(*lim)
-    t = np.linspace(0.0, p.duration, 41)
+    t = np.linspace(0.0, p.duration_s, 41)
     s, v, a = jerk_kinematics_at_time(p, t)
     expected = np.array([[x[0] for x in trajectory.at_time(ti)] for ti in t])
     assert np.allclose(s, expected[:, 0], atol=1e-6 * lim[0], rtol=0)
@@ -69,10 +68,10 @@ def test_each_case_and_its_finite_s_domain_time(limits, case):
     p = plan_jerk_limited(*limits)
     assert p.case is case and p.status == "ok"
     # t = ∫ ds / v(s) converges although v(s0) = 0: v ~ s^(2/3) near rest.
-    points = [x for x in p.arc_starts[1:] if 0.0 < x < p.length]
-    total = quad(lambda s: 1.0 / jerk_state_at(p, s)[1], 0.0, p.length, points=points,
+    points = [x for x in p.arc_starts[1:] if 0.0 < x < p.length_m]
+    total = quad(lambda s: 1.0 / jerk_state_at(p, s)[1], 0.0, p.length_m, points=points,
                  limit=400)[0]
-    assert total == pytest.approx(p.duration, rel=1e-6)
+    assert total == pytest.approx(p.duration_s, rel=1e-6)
 
 
 def test_start_matches_the_symbolic_derivation():
@@ -93,7 +92,7 @@ def test_comparable_limits_agree_with_the_u_bound_at_full_speed():
     j_profile = plan_jerk_limited(length, v_max, a_max, u_max * v_max)
     s = 0.5 * length
     assert evaluate(u_profile, s).v == j_profile.v_peak == v_max
-    assert math.isinf(u_profile.duration) and math.isfinite(j_profile.duration)
+    assert math.isinf(u_profile.duration_s) and math.isfinite(j_profile.duration_s)
 
 
 def test_invalid_jerk_limit_is_named():
@@ -103,6 +102,6 @@ def test_invalid_jerk_limit_is_named():
 
 
 def test_record():
-    rec = as_record(plan_jerk_limited(10.0, 2.0, 1.0, 1.0))
-    assert rec["bound"] == "jerk" and rec["duration"] == 8.0 and rec["case"] == "A"
+    rec = plan_jerk_limited(10.0, 2.0, 1.0, 1.0).to_dict()
+    assert rec["bound"] == "jerk" and rec["duration_s"] == 8.0 and rec["case"] == "A"
     assert rec["arc_times"] == [1.0, 1.0, 1.0, 2.0, 1.0, 1.0, 1.0]

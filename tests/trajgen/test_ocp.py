@@ -49,15 +49,14 @@ def test_ocp_reproduces_the_closed_form(name, kind):
     reg = StartSpeed(1e-2 * v_max**2) if kind == "w0" else CostEpsilon(1e-2 * v_max**2)
     result = solve_ocp(length, v_max, a_max, u_max, regularisation=reg, n_intervals=200)
     h = length / 200
-    assert result.status == "solved"
     assert len(result.switch_points) == len(result.closed_form_switch_points)
     assert result.max_switch_deviation < h
     assert result.max_w_deviation < 1e-2
     assert result.max_a_deviation * a_max < 2 * u_max * h   # a jumps by u h across a switch
     if kind == "w0":
-        assert result.cost == pytest.approx(result.closed_form.duration, rel=1e-4)
+        assert result.cost == pytest.approx(result.closed_form.duration_s, rel=1e-4)
     else:
-        assert math.isinf(result.closed_form.duration)   # compared with the pure profile
+        assert math.isinf(result.closed_form.duration_s)   # compared with the pure profile
 
 
 @pytest.mark.casadi

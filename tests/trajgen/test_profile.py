@@ -18,7 +18,6 @@ from trajgen.profile import (
     Case,
     ProfileStatus,
     arc_parameters,
-    as_record,
     evaluate,
     kinematics_at_time,
     plan_profile,
@@ -57,7 +56,7 @@ def test_each_case_has_the_textbook_arcs(case, expected):
     r, h, c = expected
     assert p.arc_lengths == pytest.approx((r, h, r, c, r, h, r), rel=REL, abs=1e-15)
     assert p.arc_levels == (1.0, 0.0, -1.0, 0.0, -1.0, 0.0, 1.0)
-    assert p.status is ProfileStatus.DIVERGENT and p.duration == math.inf
+    assert p.status is ProfileStatus.DIVERGENT and p.duration_s == math.inf
 
 
 def test_case_a_is_the_papers_table():
@@ -193,11 +192,11 @@ def test_duration_and_t_of_s_equal_quadrature(case, reg):
     lo = p.s0 + (reg.delta if isinstance(reg, Truncation) else 0.0)
     hi = p.s_f - (reg.delta if isinstance(reg, Truncation) else 0.0)
     assert p.status is ProfileStatus.OK
-    assert p.duration == pytest.approx(_quad_time(p, lo, hi), rel=1e-11)
-    assert sum(p.arc_times) == pytest.approx(p.duration, rel=1e-13)
+    assert p.duration_s == pytest.approx(_quad_time(p, lo, hi), rel=1e-11)
+    assert sum(p.arc_times) == pytest.approx(p.duration_s, rel=1e-13)
     for s in np.linspace(lo, hi, 9)[1:-1]:
         assert float(time_at(p, s)) == pytest.approx(_quad_time(p, lo, s), rel=1e-11)
-    assert float(time_at(p, hi)) == pytest.approx(p.duration, rel=1e-13)
+    assert float(time_at(p, hi)) == pytest.approx(p.duration_s, rel=1e-13)
 
 
 @given(limits(), st.data())
@@ -213,9 +212,9 @@ def test_time_is_increasing_and_inverts(lim, data):
     # eps |s| / v, which the tolerance allows for.
     bias = reg.bias if isinstance(reg, VelocityBias) else 0.0
     slack = 8 * np.finfo(float).eps * (abs(p.s0) + length) / (state_at(p, lo)[1] + bias)
-    assert t[0] == pytest.approx(0.0, abs=1e-12 * p.duration + slack)
-    assert t[-1] == pytest.approx(p.duration, rel=1e-12, abs=slack)
-    assert np.all(np.diff(t) > -1e-13 * p.duration)
+    assert t[0] == pytest.approx(0.0, abs=1e-12 * p.duration_s + slack)
+    assert t[-1] == pytest.approx(p.duration_s, rel=1e-12, abs=slack)
+    assert np.all(np.diff(t) > -1e-13 * p.duration_s)
     assert np.all(t[1:] > t[0])
     assert np.allclose(s_at_time(p, t), s, rtol=0, atol=1e-9 * length)
 
@@ -235,14 +234,14 @@ def test_divergence_without_regularisation():
     assert s_at_time(p, [0.0, 1e6]).tolist() == [0.0, 0.0]
     assert p.arc_times[0] == p.arc_times[6] == math.inf
     assert all(math.isfinite(x) for x in p.arc_times[1:6])
-    assert as_record(p)["duration"] is None
+    assert p.to_dict()["duration_s"] == "inf"   # docs/conventions.md: inf is "inf"
 
 
 def test_truncation_duration_grows_like_log_one_over_delta():
     """Arc 1 from rest: t = ln(r/delta)/sqrt(u_max), so the duration gains 2 ln(10)/sqrt(u) per
     decade of delta."""
     u_max = 4.0
-    durations = [plan_profile(10.0, 2.0, 1.0, u_max, regularisation=Truncation(d)).duration
+    durations = [plan_profile(10.0, 2.0, 1.0, u_max, regularisation=Truncation(d)).duration_s
                  for d in (1e-3, 1e-4, 1e-5, 1e-6)]
     steps = np.diff(durations)
     assert steps == pytest.approx([2 * math.log(10) / math.sqrt(u_max)] * 3, rel=1e-12)
@@ -257,14 +256,14 @@ def test_time_before_and_after_the_timed_part(reg):
         assert float(time_at(p, p.s0 + 0.5 * reg.delta)) < 0.0
         assert float(s_at_time(p, -1e9)) == pytest.approx(p.s0, abs=1e-12)
     else:
-        assert p.arc_t[0] == 0.0 and p.arc_t[-1] == pytest.approx(p.duration, rel=1e-15)
+        assert p.arc_t[0] == 0.0 and p.arc_t[-1] == pytest.approx(p.duration_s, rel=1e-15)
         assert float(s_at_time(p, -1.0)) == p.s0 and float(s_at_time(p, 1e9)) == p.s_f
 
 
 def test_kinematics_in_time_are_consistent_derivatives():
     for reg in (StartSpeed(0.01), VelocityBias(0.05), Truncation(0.01)):
         p = plan_profile(*EXAMPLES[Case.A], regularisation=reg)
-        t = np.linspace(0.0, p.duration, 20001)
+        t = np.linspace(0.0, p.duration_s, 20001)
         s, v, a = kinematics_at_time(p, t)
         dt = t[1] - t[0]
         assert np.allclose(np.gradient(s, dt)[1:-1], v[1:-1], atol=1e-5)
@@ -274,7 +273,7 @@ def test_kinematics_in_time_are_consistent_derivatives():
 def test_start_speed_equal_to_v_max_is_a_pure_cruise():
     p = plan_profile(3.0, 2.0, 1.0, 1.0, regularisation=StartSpeed(4.0))
     assert p.case is Case.B and p.arc_lengths[3] == 3.0
-    assert p.duration == pytest.approx(1.5, rel=1e-15)
+    assert p.duration_s == pytest.approx(1.5, rel=1e-15)
 
 
 # ------------------------------------------------------------------ continuity at thresholds
@@ -300,7 +299,7 @@ def test_cases_meet_continuously_at_thresholds(name):
     for p in (lo, hi):
         assert p.arc_lengths == pytest.approx(at.arc_lengths, rel=1e-7, abs=1e-8)
         assert p.arc_times == pytest.approx(at.arc_times, rel=1e-7, abs=1e-8)
-        assert p.duration == pytest.approx(at.duration, rel=1e-8)
+        assert p.duration_s == pytest.approx(at.duration_s, rel=1e-8)
         assert (p.a_peak, p.w_peak) == pytest.approx((at.a_peak, at.w_peak), rel=1e-8)
 
 
@@ -358,7 +357,7 @@ def test_limit_error_is_a_value_error():
 def test_record_is_json_ready():
     import json
 
-    rec = as_record(plan_profile(*EXAMPLES[Case.C], regularisation=VelocityBias(0.1)))
+    rec = plan_profile(*EXAMPLES[Case.C], regularisation=VelocityBias(0.1)).to_dict()
     text = json.dumps(rec, allow_nan=False)
     assert json.loads(text)["case"] == "C"
     assert rec["regularisation"] == {"kind": "bias", "bias": 0.1}
@@ -368,6 +367,6 @@ def test_record_is_json_ready():
 @pytest.mark.parametrize("delta", [0.5, 1.5, 2.5, 4.0], ids=["arc1", "arc2", "arc3", "cruise"])
 def test_truncation_starting_on_every_arc(delta):
     p = plan_profile(*EXAMPLES[Case.A], regularisation=Truncation(delta))
-    assert p.duration == pytest.approx(_quad_time(p, delta, p.s_f - delta), rel=1e-11)
+    assert p.duration_s == pytest.approx(_quad_time(p, delta, p.s_f - delta), rel=1e-11)
     assert float(time_at(p, delta)) == pytest.approx(0.0, abs=1e-14)
-    assert sum(p.arc_times) == pytest.approx(p.duration, rel=1e-13)
+    assert sum(p.arc_times) == pytest.approx(p.duration_s, rel=1e-13)

@@ -9,7 +9,7 @@ from click.testing import CliRunner
 
 from eventplan.cli import main
 from eventplan.commands.profile import profile_command
-from trajgen.profile import as_record, plan_profile
+from trajgen.profile import plan_profile
 from trajgen.regularisation import StartSpeed
 
 BASE = ["--length", "10", "--v-max", "2", "--a-max", "1"]
@@ -25,22 +25,23 @@ def test_registered_under_eventplan():
     assert "--check-casadi" in result.output and "--j-max" in result.output
 
 
-def test_json_is_the_api_record():
+def test_json_is_the_profiles_to_dict():
     result = run([*BASE, "--u-max", "1", "--w0", "0.01", "--json"])
     assert result.exit_code == 0, result.output
     rec = json.loads(result.output)
-    expected = as_record(plan_profile(10, 2, 1, 1, regularisation=StartSpeed(0.01)))
-    assert rec == json.loads(json.dumps(expected))
-    for key in ("case", "switch_points", "arc_times", "duration", "a_peak", "w_peak"):
+    expected = plan_profile(10, 2, 1, 1, regularisation=StartSpeed(0.01)).to_dict()
+    assert rec == expected
+    for key in ("case", "switch_points", "arc_times", "duration_s", "length_m", "a_peak",
+                "w_peak"):
         assert key in rec
     assert rec["case"] == "A" and len(rec["switch_points"]) == 6
 
 
-def test_unregularised_duration_is_null_in_json_and_inf_in_the_table():
+def test_unregularised_duration_is_inf_in_json_and_in_the_table():
     result = run([*BASE, "--u-max", "1", "--json"])
     assert result.exit_code == 0
     rec = json.loads(result.output)
-    assert rec["duration"] is None and rec["status"] == "divergent"
+    assert rec["duration_s"] == "inf" and rec["status"] == "divergent"
     table = run([*BASE, "--u-max", "1"])
     assert table.exit_code == 0
     assert "duration inf s" in table.output and table.output.startswith("case A  status divergent")
@@ -48,13 +49,13 @@ def test_unregularised_duration_is_null_in_json_and_inf_in_the_table():
 
 def test_jerk_limited_duration_is_finite():
     rec = json.loads(run([*BASE, "--j-max", "1", "--json"]).output)
-    assert rec["bound"] == "jerk" and rec["duration"] == 8.0
+    assert rec["bound"] == "jerk" and rec["duration_s"] == 8.0
 
 
 @pytest.mark.parametrize("reg", [["--delta", "0.001"], ["--bias", "0.05"]])
 def test_other_regularisations(reg):
     rec = json.loads(run([*BASE, "--u-max", "1", *reg, "--json"]).output)
-    assert rec["status"] == "ok" and rec["duration"] > 0
+    assert rec["status"] == "ok" and rec["duration_s"] > 0
 
 
 @pytest.mark.parametrize(("args", "message"), [
@@ -76,12 +77,12 @@ def test_bad_usage_exits_2(args, message):
 
 @pytest.mark.parametrize(("args", "message"), [
     (["--length", "-1", "--v-max", "2", "--a-max", "1", "--u-max", "1"],
-     "Error: path length L = -1.0 [m] should be a finite number larger than zero\n"),
+     "error: path length L = -1.0 [m] should be a finite number larger than zero\n"),
     ([*BASE, "--u-max", "1", "--w0", "9"],
-     "Error: start/stop squared speed w0 = 9.0 [m^2/s^2] should be at most w_max = "
+     "error: start/stop squared speed w0 = 9.0 [m^2/s^2] should be at most w_max = "
      "v_max^2 = 4.0\n"),
     ([*BASE, "--u-max", "1", "--delta", "0"],
-     "Error: truncation delta = 0.0 [m] should be a finite number larger than zero\n"),
+     "error: truncation delta = 0.0 [m] should be a finite number larger than zero\n"),
 ])
 def test_bad_input_exits_1_with_the_rule(args, message):
     result = run(args)

@@ -57,19 +57,23 @@ BASE = ["--kp", "1", "--kv", "2"]
 @pytest.mark.parametrize(
     ("args", "line"),
     [
-        (["--kp", "-1", "--kv", "2"], "k_p -1.0 1/s^2 should be larger than or equal to zero"),
-        (["--kp", "1", "--kv", "-2"], "k_v -2.0 1/s should be larger than or equal to zero"),
-        ([*BASE, "--period", "-0.1"], "period -0.1 s should be larger than zero"),
+        (["--kp", "-1", "--kv", "2"], "k_p = -1.0 [1/s^2]"
+         " should be a finite number larger than or equal to zero"),
+        (["--kp", "1", "--kv", "-2"], "k_v = -2.0 [1/s]"
+         " should be a finite number larger than or equal to zero"),
+        ([*BASE, "--period", "-0.1"], "period = -0.1 [s]"
+         " should be a finite number larger than zero"),
         ([*BASE, "--delay", "1.5"],
          "delay '1.5' samples should be a non-negative integer number of samples"),
         ([*BASE, "--delay", "-1"], "delay -1 samples should be larger than or equal to zero"),
-        ([*BASE, "--k0", "-0.5"], "k0 -0.5 m/s^2 should be larger than or equal to zero"),
+        ([*BASE, "--k0", "-0.5"], "k0 = -0.5 [m/s^2]"
+         " should be a finite number larger than or equal to zero"),
     ],
 )  # fmt: skip
 def test_bad_input_exits_one_with_one_line(args, line):
     result = _run(args)
     assert result.exit_code == 1
-    assert result.stderr.strip().splitlines() == [f"Error: {line}"]
+    assert result.stderr.strip().splitlines() == [f"error: {line}"]
     assert "Traceback" not in result.output
 
 
@@ -91,7 +95,7 @@ def test_plot_to_a_missing_folder_is_one_line(tmp_path):
     result = _run([*GAINS, "--plot", str(tmp_path / "no" / "such" / "r.png")])
     assert result.exit_code == 1
     assert len(result.stderr.strip().splitlines()) == 1
-    assert result.stderr.startswith("Error: cannot write plot")
+    assert result.stderr.startswith("error: cannot write plot")
 
 
 @pytest.mark.parametrize(
@@ -99,7 +103,6 @@ def test_plot_to_a_missing_folder_is_one_line(tmp_path):
     [
         "continuous",
         "sampled",
-        "profile",
         "path_tracking",
         "stall",
         "synchronised",

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import re
 import warnings
 
 import control
@@ -78,7 +79,8 @@ def test_natural_frequency_damping_and_step(k_p, k_v, damping):
 
 
 def test_bad_gains_are_refused():
-    with pytest.raises(InvalidParameterError, match="k_v -1.0 1/s should be larger than"):
+    message = "k_v = -1.0 [1/s] should be a finite number larger than"
+    with pytest.raises(InvalidParameterError, match=re.escape(message)):
         closed_loop_poles(1.0, -1.0)
-    with pytest.raises(ValueError, match="k_p inf 1/s\\^2 should be finite"):
+    with pytest.raises(ValueError, match=re.escape("k_p = inf [1/s^2] should be a finite number")):
         analyse_continuous(math.inf, 1.0)

@@ -14,19 +14,25 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import trajgen.profile as trajgen_profile
+from trajgen.control import default_bias_shape, path_force
+from trajgen.profile import plan_profile, speed_slope
 from verification.stability.path_tracking import (
     analyse_event_based,
-    default_bias_shape,
     goal_linearisation,
     kv_min,
     lyapunov_certificate,
     max_negative_speed_slope,
-    path_force,
 )
-from verification.stability.profile import evaluate, plan_profile, speed_slope
 from verification.stability.simulate import simulate_along_path
 
 PERIOD, DELAY = 0.001, 1
+
+
+def evaluate(profile, s):
+    """(w, a) of trajgen's profile at s."""
+    samples = trajgen_profile.evaluate(profile, s)
+    return samples.w, samples.a
+
 limits = st.tuples(
     st.floats(0.02, 3.0),  # length [m]
     st.floats(0.05, 2.0),  # v_max [m/s]
@@ -70,26 +76,9 @@ def test_largest_negative_speed_slope_is_sqrt_u_max_on_the_final_arc(lims):
     assert kv_min(profile) == value == math.sqrt(profile.u_max)
 
 
-@given(limits)
-def test_profile_agrees_with_trajgen(lims):
-    ours = plan_profile(*lims)
-    theirs = trajgen_profile.plan_profile(*lims)
-    assert str(theirs.case.value) == ours.case
-    s = np.linspace(0.0, ours.length_m, 5001)
-    w, a = evaluate(ours, s)
-    samples = trajgen_profile.evaluate(theirs, s)
-    assert np.allclose(w, samples.w, atol=1e-9 * ours.v_max**2)
-    assert np.allclose(a, samples.a, atol=1e-9 * ours.a_max)
-    # The k_v condition from trajgen's own evaluation: the largest -v_d' = -a / v.
-    inside = samples.v > 1e-6 * ours.v_max
-    assert float(np.max(-samples.a[inside] / samples.v[inside])) == pytest.approx(
-        kv_min(ours), rel=1e-4
-    )
-
-
 def _tracking_error(profile, traj):
-    w, _ = evaluate(profile, traj.position)
-    return np.sqrt(w) - traj.velocity
+    w, _ = evaluate(profile, traj.position_m)
+    return np.sqrt(w) - traj.velocity_m_s
 
 
 def test_error_equation_of_spec_holds_along_a_simulation():
@@ -98,11 +87,11 @@ def test_error_equation_of_spec_holds_along_a_simulation():
     k_v, k0, k1, k2 = 6.0, 0.3, 1.0, 20.0
     traj = simulate_along_path(profile, k_v, k0, k1, k2, 1e-4, 0, 0.0, 0.0, 3.0)
     e = _tracking_error(profile, traj)
-    _, slope = speed_slope(profile, traj.position)
-    b = k0 * default_bias_shape(profile.length_m - traj.position, k1, k2)
+    _, slope = speed_slope(profile, traj.position_m)
+    b = k0 * default_bias_shape(profile.length_m - traj.position_m, k1, k2)
     predicted = -(k_v + slope) * e - b
     measured = np.gradient(e, traj.time_s)
-    keep = (traj.position > 0.01) & (traj.position < 0.49)
+    keep = (traj.position_m > 0.01) & (traj.position_m < 0.49)
     assert np.max(np.abs(measured[keep] - predicted[keep])) < 0.02 * np.max(np.abs(b))
 
 
@@ -113,7 +102,7 @@ def _final_arc_run(k_v, where, rel_error, period, delay):
     e0 = -rel_error * v0  # a little too fast
     traj = simulate_along_path(profile, k_v, 0.0, 0.0, 0.0, period, delay, s0, v0 - e0, 1.5)
     e = _tracking_error(profile, traj)
-    on_arc = (traj.position > profile.arc_starts[6]) & (traj.position < profile.length_m)
+    on_arc = (traj.position_m > profile.arc_starts[6]) & (traj.position_m < profile.length_m)
     last = int(np.flatnonzero(~on_arc)[0]) - 1 if not on_arc.all() else len(e) - 1
     return profile, traj, e, e0, last
 
@@ -151,7 +140,7 @@ def test_error_never_grows_over_the_profile_above_kv_min(kv_ratio, where, size, 
     period = 1e-4
     traj = simulate_along_path(profile, k_v, 0.0, 0.0, 0.0, period, 0, s0, v0 - e0, 1.0)
     e = np.abs(_tracking_error(profile, traj))
-    inside = traj.position < profile.length_m
+    inside = traj.position_m < profile.length_m
     e = e[inside]
     # The hold makes a(s) lag by T/2: a forcing of order T u_m v_m / 2 that the decay at rate
     # k_v - sqrt(u_m) balances; above that floor |e| must decrease at every step.
@@ -160,7 +149,8 @@ def test_error_never_grows_over_the_profile_above_kv_min(kv_ratio, where, size, 
     assert np.all(e[:-1][growing] < floor)
     # and at least as fast as the slowest rate, k_v - sqrt(u_m), on the final arc
     t_last = traj.time_s[inside][-1]
-    assert e[-1] < max(abs(e0) * math.exp(-(k_v - 4.0) * t_last) * 1.01, floor)
+    # (the decay of the initial error plus the forced floor: their sum, by superposition)
+    assert e[-1] < abs(e0) * math.exp(-(k_v - 4.0) * t_last) * 1.01 + floor
 
 
 @given(st.floats(0.2, 0.8), st.sampled_from([0.6, 1.4]), st.floats(0.05, 0.5))
@@ -177,7 +167,7 @@ def test_goal_condition_both_sides_by_simulation(kv_ratio, side, sigma_frac):
     traj = simulate_along_path(
         profile, k_v, k0, k1, k2, PERIOD, DELAY, profile.length_m - sigma0, 0.0, 12.0
     )
-    sigma_end = profile.length_m - traj.position[-1]
+    sigma_end = profile.length_m - traj.position_m[-1]
     if goal.is_stable:
         assert abs(sigma_end) < 0.05 * sigma0
     else:
@@ -187,7 +177,7 @@ def test_goal_condition_both_sides_by_simulation(kv_ratio, side, sigma_frac):
 def test_goal_is_approached_from_past_it_too():
     profile = plan_profile(0.5, 0.5, 1.0, 16.0)
     traj = simulate_along_path(profile, 10.0, 0.2, 1.0, 50.0, PERIOD, DELAY, 0.52, 0.0, 8.0)
-    assert abs(traj.position[-1] - 0.5) < 1e-4
+    assert abs(traj.position_m[-1] - 0.5) < 1e-4
     assert goal_linearisation(16.0, 10.0, 0.2, 1.0, 50.0).is_stable
 
 
@@ -197,14 +187,18 @@ def test_lyapunov_function_decreases_and_region_converges(kv_ratio, k0, s_init, 
     k_v, k1, k2 = kv_ratio * kv_min(profile), 1.0, 30.0
     cert = lyapunov_certificate(profile, k_v, k0, k1, k2)
     traj = simulate_along_path(profile, k_v, k0, k1, k2, 1e-4, 0, s_init, v_init, 4.0)
-    phi = np.interp(traj.position, cert.s_grid, cert.potential)
-    energy = 0.5 * traj.velocity**2 + phi
+    phi = np.interp(traj.position_m, cert.s_grid, cert.potential)
+    energy = 0.5 * traj.velocity_m_s**2 + phi
     # dE/dt = -k_v s'^2 in continuous time; the sampled run may exceed it by O(T^2) per step.
-    assert np.max(np.diff(energy)) < 1e-6
+    # Phi is known on the certificate's grid only (np.interp holds it constant beyond), so
+    # only steps that start and end on the grid are checked.
+    on_grid = (traj.position_m > cert.s_grid[0]) & (traj.position_m < cert.s_grid[-1])
+    steps = on_grid[:-1] & on_grid[1:]
+    assert np.max(np.diff(energy)[steps], initial=-np.inf) < 1e-6
     if cert.contains(s_init, v_init):
         final = simulate_along_path(profile, k_v, k0, k1, k2, PERIOD, DELAY, s_init, v_init, 25.0)
-        assert abs(final.position[-1] - profile.length_m) < 2e-3
-        assert abs(final.velocity[-1]) < 2e-3
+        assert abs(final.position_m[-1] - profile.length_m) < 2e-3
+        assert abs(final.velocity_m_s[-1]) < 2e-3
 
 
 def test_certificate_statuses():
@@ -232,8 +226,8 @@ def test_certificate_statuses():
     assert stable_rest
     start = stable_rest[0] + 2e-3
     traj = simulate_along_path(profile, 2.0, 0.2, 1.0, 50.0, PERIOD, DELAY, start, 0.0, 20.0)
-    assert abs(traj.position[-1] - stable_rest[0]) < 1e-3
-    assert abs(traj.velocity[-1]) < 1e-4
+    assert abs(traj.position_m[-1] - stable_rest[0]) < 1e-3
+    assert abs(traj.velocity_m_s[-1]) < 1e-4
 
 
 def test_event_based_verdict_combines_both_conditions():
@@ -276,7 +270,7 @@ def test_full_law_splits_into_along_path_and_cross_path_dynamics():
     offset = 0.01 * offset / np.linalg.norm(offset)
     xs, vs, n = _simulate_3d(k_p, k_v, k0, k1, k2, p0, p1, p0 + offset, np.zeros(3), profile, 3.0)
     along = simulate_along_path(profile, k_v, k0, k1, k2, PERIOD, DELAY, 0.0, 0.0, 3.0)
-    assert np.allclose((xs - p0) @ n, along.position, atol=1e-12)
+    assert np.allclose((xs - p0) @ n, along.position_m, atol=1e-12)
     cross = (xs - p0) - np.outer((xs - p0) @ n, n)
     # Cross-path: e'' + k_v e' + k_p e = 0 (critically damped here): (1 + 5t) e^{-5t}.
     t = np.arange(len(xs)) * PERIOD

@@ -44,7 +44,7 @@ def _simulated_verdict(k_p, k_v, period, delay, inertia_ratio=1.0) -> str:
     assume(abs(math.log(radius)) > 2e-4)
     n_steps = int(min(math.ceil(25.0 / abs(math.log(radius))), 150_000))
     traj = simulate_pd_error(k_p, k_v, period, delay, 1.0, 0.0, n_steps, inertia_ratio)
-    size = max(abs(traj.position[-1]), abs(traj.velocity[-1]) * period)
+    size = max(abs(traj.position_m[-1]), abs(traj.velocity_m_s[-1]) * period)
     if traj.status == "diverged" or size > 1e3:
         return "diverged"
     if size < 1e-4:
@@ -161,13 +161,17 @@ def test_jury_conditions_for_no_delay_are_the_textbook_triangle():
 @pytest.mark.parametrize(
     ("args", "text"),
     [
-        ((-1.0, 1.0, 0.01, 1), "k_p -1.0 1/s^2 should be larger than or equal to zero"),
-        ((1.0, -2.0, 0.01, 1), "k_v -2.0 1/s should be larger than or equal to zero"),
-        ((1.0, 1.0, -0.01, 1), "period -0.01 s should be larger than zero"),
-        ((1.0, 1.0, 0.0, 1), "period 0.0 s should be larger than zero"),
+        ((-1.0, 1.0, 0.01, 1), "k_p = -1.0 [1/s^2]"
+         " should be a finite number larger than or equal to zero"),
+        ((1.0, -2.0, 0.01, 1), "k_v = -2.0 [1/s]"
+         " should be a finite number larger than or equal to zero"),
+        ((1.0, 1.0, -0.01, 1), "period = -0.01 [s]"
+         " should be a finite number larger than zero"),
+        ((1.0, 1.0, 0.0, 1), "period = 0.0 [s]"
+         " should be a finite number larger than zero"),
         ((1.0, 1.0, 0.01, 1.5), "delay 1.5 samples should be a non-negative integer"),
         ((1.0, 1.0, 0.01, -1), "delay -1 samples should be larger than or equal to zero"),
-        ((float("nan"), 1.0, 0.01, 1), "k_p nan 1/s^2 should be finite"),
+        ((float("nan"), 1.0, 0.01, 1), "k_p = nan [1/s^2] should be a finite number"),
     ],
 )
 def test_bad_input_gets_a_clear_error(args, text):

@@ -3,14 +3,15 @@
 from __future__ import annotations
 
 import math
+import re
 
 import numpy as np
 import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
+from trajgen.profile import plan_profile
 from verification.stability import InvalidParameterError
-from verification.stability.profile import plan_profile
 from verification.stability.simulate import simulate_along_path
 from verification.stability.stall import (
     effective_mass,
@@ -27,12 +28,12 @@ MASS = 12.0
 def test_event_based_force_is_constant_and_bounded_while_held(where, k_v, k0):
     """Simulate eq. 6-7, hold the arm when it reaches s_b, compare the command with the bound."""
     free = simulate_along_path(PROFILE, k_v, k0, 1.0, 50.0, 0.001, 1, 0.0, 0.0, 6.0)
-    s_b_index = int(np.argmax(free.position >= where * PROFILE.length_m))
+    s_b_index = int(np.argmax(free.position_m >= where * PROFILE.length_m))
     t_b = free.time_s[s_b_index]
     held = simulate_along_path(
         PROFILE, k_v, k0, 1.0, 50.0, 0.001, 1, 0.0, 0.0, t_b + 2.0, blocked=(t_b, t_b + 5.0)
     )
-    s_b = held.position[-1]
+    s_b = held.position_m[-1]
     late = held.command[(held.time_s > t_b + 0.5) & np.isfinite(held.command)]
     assert np.ptp(late) < 1e-9  # the force does not grow however long the arm is held
     stall = stall_force_event_based(PROFILE, s_b, k_v, k0, 1.0, 50.0, MASS)
@@ -93,5 +94,6 @@ def test_effective_mass_of_a_matrix_and_errors():
         effective_mass(np.eye(2), n)
     with pytest.raises(InvalidParameterError, match="direction is required"):
         effective_mass(lam)
-    with pytest.raises(InvalidParameterError, match="task_inertia -1.0 kg should be larger"):
+    message = "task_inertia = -1.0 [kg] should be a finite number larger"
+    with pytest.raises(InvalidParameterError, match=re.escape(message)):
         effective_mass(-1.0)

@@ -7,9 +7,12 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from verification.stability import SYNC_DEFAULTS, InvalidParameterError, plan_profile
+from trajgen.errors import SyncError
+from trajgen.profile import plan_profile
+from trajgen.sync import action_references, action_set, printed_max_reference
+from verification.stability import SYNC_DEFAULTS, InvalidParameterError
 from verification.stability.report import recommend_gains
-from verification.stability.synchronised import common_reference, simulate_synchronised
+from verification.stability.synchronised import simulate_synchronised
 
 # the documented gains and limits for synchronised events
 GAINS = {k: SYNC_DEFAULTS[k] for k in ("k_p", "k_v", "k0", "k1", "k2")}
@@ -23,8 +26,10 @@ LIMITS = {k: SYNC_DEFAULTS[k] for k in ("v_max", "a_max", "u_max")}
 def test_reference_is_bounded_by_own_progress(progress, lengths):
     lengths = np.array(lengths[: len(progress)])
     s = np.array(progress)
-    _, r_min = common_reference(s, lengths, "min")
-    _, r_max = common_reference(s, lengths, "max")
+    # the simulation's reference is trajgen.sync's: min (r_i <= s_i) and the printed max
+    action = action_set(lengths.tolist())
+    r_min = action_references(action, s)
+    r_max = np.asarray(action.ratios) * printed_max_reference(action, s)
     assert np.all(r_min <= s + 1e-12)
     assert np.all(r_max >= s - 1e-12)
 
@@ -36,7 +41,8 @@ def test_reference_is_bounded_by_own_progress(progress, lengths):
 def test_reference_is_monotone_when_progress_is(s_before, steps):
     lengths = np.array([0.6, 0.3, 0.45])
     before, after = np.array(s_before), np.array(s_before) + np.array(steps)
-    assert np.all(common_reference(after, lengths)[1] >= common_reference(before, lengths)[1])
+    action = action_set(lengths.tolist())
+    assert np.all(action_references(action, after) >= action_references(action, before))
 
 
 @settings(max_examples=8, deadline=None)  # each example is a 6 s, 3000-step two-robot run
@@ -53,7 +59,7 @@ def test_group_stops_and_restarts_without_oscillation(t_block, hold, who):
     )
     assert run.halted  # every robot at rest by the end of the block, not only the blocked one
     assert run.status == "resumed"  # and all reach their goals once it is released
-    assert run.speed_reversals == 0 and run.max_backward_speed < 1e-9
+    assert run.speed_reversals == 0 and run.max_backward_speed_m_s < 1e-9
     assert run.max_reference_lead <= 1e-12  # r_i <= s_i throughout
     assert run.min_reference_step >= -1e-12  # monotone references (to rounding)
     assert run.halt_time_s < 0.5
@@ -67,7 +73,7 @@ def test_max_lets_the_free_robot_run_on():
     with_min = simulate_synchronised([0.6, 0.3], mode="min", **kwargs)
     with_max = simulate_synchronised([0.6, 0.3], mode="max", **kwargs)
     during = (with_min.time_s > 2.5) & (with_min.time_s < 8.5)
-    assert np.all(np.abs(with_min.speed[during, 1]) < 0.01)
+    assert np.all(np.abs(with_min.speed_m_s[during, 1]) < 0.01)
     assert with_min.halted and not with_max.halted
     assert with_max.progress[-1, 1] == pytest.approx(0.3, abs=1e-3)  # robot 2 finished alone
     assert with_max.max_reference_lead > 0.05  # its reference ran ahead of robot 1
@@ -92,11 +98,14 @@ def test_underdamped_gains_oscillate():
     assert run.speed_reversals > 0
 
 
-def test_bad_lengths_are_refused():
-    with pytest.raises(InvalidParameterError, match="should be finite and non-zero"):
-        common_reference(np.array([0.1, 0.2]), np.array([0.0, 1.0]))
+def test_bad_lengths_and_modes_are_refused():
+    with pytest.raises(SyncError, match="should be a finite number other than zero"):
+        action_set([0.0, 1.0])
+    kwargs = dict(**LIMITS, **GAINS, period_s=0.002, duration_s=0.01)
+    with pytest.raises(InvalidParameterError, match="lengths"):
+        simulate_synchronised([0.0, 0.3], **kwargs)
     with pytest.raises(InvalidParameterError, match="mode 'mean' should be 'min' or 'max'"):
-        common_reference(np.array([0.1, 0.2]), np.array([1.0, 1.0]), "mean")
+        simulate_synchronised([0.6, 0.3], mode="mean", **kwargs)
 
 
 def test_sync_defaults_are_what_recommend_gains_picks():

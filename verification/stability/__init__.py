@@ -1,11 +1,13 @@
 """Stability analysis of the time-based (eq. 5) and non-time-based (eq. 6-7) control laws.
 
-Topic modules: :mod:`.continuous` (eq. 5 in continuous time), :mod:`.sampled` (eq. 5 sampled
-with hold and delay: eigenvalues, symbolic Schur-Cohn, margins), :mod:`.profile` (the s-domain
-profile's ``w(s)``), :mod:`.path_tracking` (eq. 6-7 along the path: k_v condition, goal,
-Lyapunov region), :mod:`.stall` (blocked-arm forces), :mod:`.synchronised` (SPEC §2.4),
-:mod:`.simulate` (sampled simulations for the checks), :mod:`.report` (everything for one gain
-set) and :mod:`.cli` (``eventplan stability``). See docs/stability.md.
+Topic modules: :mod:`.continuous` (eq. 5 in continuous time), :mod:`.sampled` (eq. 5
+sampled with hold and delay: eigenvalues, symbolic Schur-Cohn, margins),
+:mod:`.path_tracking` (eq. 6-7 along the path: k_v condition, goal, Lyapunov region),
+:mod:`.stall` (blocked-arm forces), :mod:`.synchronised` (SPEC §2.4), :mod:`.simulate`
+(sampled simulations for the checks), :mod:`.report` (everything for one gain set) and
+:mod:`.status` (the result enums). The profile, the common reference and the control laws
+are trajgen's (``trajgen.profile``, ``trajgen.sync``, ``trajgen.control``); the command is
+``eventplan stability``. See docs/stability.md.
 """
 
 from verification.stability.continuous import ContinuousAnalysis, analyse_continuous
@@ -23,7 +25,6 @@ from verification.stability.path_tracking import (
     kv_min,
     lyapunov_certificate,
 )
-from verification.stability.profile import Profile, plan_profile
 from verification.stability.report import (
     DEFAULTS,
     SYNC_DEFAULTS,
@@ -41,7 +42,8 @@ from verification.stability.sampled import (
     jury_conditions,
 )
 from verification.stability.stall import stall_force_event_based, stall_force_time_based
-from verification.stability.synchronised import common_reference, simulate_synchronised
+from verification.stability.status import Region, RunStatus, Stability, StallStatus, SyncStatus
+from verification.stability.synchronised import simulate_synchronised
 
 __all__ = [
     "DEFAULTS",
@@ -53,15 +55,18 @@ __all__ = [
     "GoalAnalysis",
     "InvalidParameterError",
     "LyapunovCertificate",
-    "Profile",
+    "Region",
+    "RunStatus",
     "SampledAnalysis",
+    "Stability",
     "StabilityError",
     "StabilityReport",
+    "StallStatus",
+    "SyncStatus",
     "analyse",
     "analyse_continuous",
     "analyse_event_based",
     "analyse_sampled",
-    "common_reference",
     "gain_interval",
     "goal_linearisation",
     "is_stable_eigen",
@@ -69,7 +74,6 @@ __all__ = [
     "jury_conditions",
     "kv_min",
     "lyapunov_certificate",
-    "plan_profile",
     "recommend_gains",
     "simulate_synchronised",
     "stall_force_event_based",

@@ -16,6 +16,7 @@ import numpy as np
 import scipy.optimize
 
 from verification.stability.errors import check_nonnegative
+from verification.stability.status import Stability
 
 __all__ = ["ContinuousAnalysis", "analyse_continuous", "closed_loop_poles", "loop_transfer"]
 
@@ -26,7 +27,7 @@ class ContinuousAnalysis:
 
     Attributes
     ----------
-    status : str
+    status : Stability
         ``"stable"`` (both poles in the open left half-plane), ``"marginal"`` (a pole on the
         imaginary axis, none in the right half-plane) or ``"unstable"``.
     poles : tuple of complex
@@ -48,7 +49,7 @@ class ContinuousAnalysis:
         Gain crossover frequency, where ``|L| = 1`` [rad/s].
     """
 
-    status: str
+    status: Stability
     poles: tuple[complex, ...]
     natural_frequency_rad_s: float
     damping: float
@@ -62,7 +63,7 @@ class ContinuousAnalysis:
     @property
     def is_stable(self) -> bool:
         """True when both closed-loop poles lie in the open left half-plane."""
-        return self.status == "stable"
+        return self.status is Stability.STABLE
 
 
 def closed_loop_poles(k_p: float, k_v: float) -> np.ndarray:
@@ -184,7 +185,7 @@ def analyse_continuous(k_p: float, k_v: float) -> ContinuousAnalysis:
     Examples
     --------
     >>> result = analyse_continuous(100.0, 20.0)
-    >>> result.status, round(result.damping, 3), round(result.natural_frequency_rad_s, 3)
+    >>> str(result.status), round(result.damping, 3), round(result.natural_frequency_rad_s, 3)
     ('stable', 1.0, 10.0)
     """
     poles = closed_loop_poles(k_p, k_v)
@@ -193,15 +194,15 @@ def analyse_continuous(k_p: float, k_v: float) -> ContinuousAnalysis:
     # Stable iff k_p > 0 and k_v > 0 (Routh on s**2 + k_v s + k_p); test the coefficients,
     # not the rounded roots, so the verdict on the boundary is exact.
     if k_p > 0.0 and k_v > 0.0:
-        status = "stable"
+        status = Stability.STABLE
     elif max_real > 1e-12 * max(1.0, k_v):
-        status = "unstable"
+        status = Stability.UNSTABLE
     else:
-        status = "marginal"
+        status = Stability.MARGINAL
     omega_n = math.sqrt(k_p)
     damping = k_v / (2.0 * omega_n) if omega_n > 0.0 else math.inf
     rise = settling = overshoot = math.nan
-    if status == "stable":
+    if status is Stability.STABLE:
         rise, settling, overshoot = _step_metrics(k_p, k_v, poles)
     phase_margin = math.nan
     crossover = math.nan

@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import functools
+
+import trajgen.validation as _validation
 from verification.errors import VerificationError
 
 
@@ -20,79 +23,13 @@ class GainSelectionError(StabilityError, ValueError):
     """No gains meet the margins asked for with the given limits, period and delay."""
 
 
-def check_nonnegative(name: str, value: float, unit: str = "") -> float:
-    """Return ``value`` as a float, or raise if it is negative or not finite.
+# The scalar validators live in trajgen.validation (one home for every package); these are
+# they, raising this package's InvalidParameterError.
+check_nonnegative = functools.partial(_validation.check_nonnegative, error=InvalidParameterError)
+"""``check_nonnegative(name, value, unit="")``: ``value`` as a float if finite and >= 0."""
 
-    Parameters
-    ----------
-    name : str
-        The quantity's name, for the message.
-    value : float
-        The value to check.
-    unit : str, optional
-        Its unit, for the message.
-
-    Returns
-    -------
-    float
-        ``value``.
-
-    Raises
-    ------
-    InvalidParameterError
-        If ``value`` is not a finite real number >= 0.
-
-    Examples
-    --------
-    >>> check_nonnegative("k_p", 4.0)
-    4.0
-    """
-    try:
-        number = float(value)
-    except (TypeError, ValueError):
-        raise InvalidParameterError(f"{name} {value!r} should be a real number") from None
-    suffix = f" {unit}" if unit else ""
-    if not number == number or number in (float("inf"), float("-inf")):
-        raise InvalidParameterError(f"{name} {value!r}{suffix} should be finite")
-    if number < 0.0:
-        raise InvalidParameterError(
-            f"{name} {value!r}{suffix} should be larger than or equal to zero"
-        )
-    return number
-
-
-def check_positive(name: str, value: float, unit: str = "") -> float:
-    """Return ``value`` as a float, or raise if it is not finite and strictly positive.
-
-    Parameters
-    ----------
-    name : str
-        The quantity's name, for the message.
-    value : float
-        The value to check.
-    unit : str, optional
-        Its unit, for the message.
-
-    Returns
-    -------
-    float
-        ``value``.
-
-    Raises
-    ------
-    InvalidParameterError
-        If ``value`` is not a finite real number > 0.
-
-    Examples
-    --------
-    >>> check_positive("period_s", 0.001)
-    0.001
-    """
-    number = float(value) if isinstance(value, int | float) else value
-    if isinstance(number, float) and number == number and number <= 0.0:
-        suffix = f" {unit}" if unit else ""
-        raise InvalidParameterError(f"{name} {value!r}{suffix} should be larger than zero")
-    return check_nonnegative(name, value, unit)
+check_positive = functools.partial(_validation.check_positive, error=InvalidParameterError)
+"""``check_positive(name, value, unit="")``: ``value`` as a float if finite and > 0."""
 
 
 def check_delay(value: int) -> int:

@@ -16,95 +16,25 @@ expression. The cross-path error ``x_perp = (I - n n^T)(X - P0)`` obeys
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
 
+from trajgen.control import BiasShape, default_bias_shape, path_force
+from trajgen.profile import Profile
 from verification.stability.errors import check_nonnegative
-from verification.stability.profile import Profile, evaluate
+from verification.stability.status import Region, Stability
 
 __all__ = [
-    "BiasShape",
     "EventBasedAnalysis",
     "GoalAnalysis",
     "LyapunovCertificate",
     "analyse_event_based",
-    "bias",
-    "default_bias_shape",
     "goal_linearisation",
     "kv_min",
     "lyapunov_certificate",
     "max_negative_speed_slope",
-    "path_force",
 ]
-
-BiasShape = Callable[[np.ndarray, float, float], np.ndarray]
-
-
-def default_bias_shape(delta: np.ndarray | float, k1: float, k2: float) -> np.ndarray:
-    """``f(D) = sign(D) (1 - exp(-k1 |k2 D|))``: SPEC's [reconstructed] default for eq. 7.
-
-    Parameters
-    ----------
-    delta : float or np.ndarray, m
-        Remaining length ``s_f - s``.
-    k1 : float
-        Shape gain [-].
-    k2 : float
-        Length weight [1/m].
-
-    Returns
-    -------
-    np.ndarray, dimensionless; slope ``k1 k2`` at ``D = 0``.
-
-    Examples
-    --------
-    >>> float(default_bias_shape(0.0, 5.0, 10.0)), float(default_bias_shape(10.0, 5.0, 10.0))
-    (0.0, 1.0)
-    """
-    d = np.asarray(delta, dtype=float)
-    return np.sign(d) * -np.expm1(-k1 * np.abs(k2 * d))
-
-
-def bias(
-    profile: Profile,
-    s: np.ndarray | float,
-    k0: float,
-    k1: float,
-    k2: float,
-    shape: BiasShape = default_bias_shape,
-) -> np.ndarray:
-    """The along-path magnitude of eq. 7, ``k0 f(s_f - s)`` [m/s²].
-
-    Examples
-    --------
-    >>> from verification.stability.profile import plan_profile
-    >>> float(bias(plan_profile(1.0, 0.5, 1.0, 20.0), 1.0, 0.2, 5.0, 10.0))
-    0.0
-    """
-    return k0 * shape(profile.length_m - np.asarray(s, dtype=float), k1, k2)
-
-
-def path_force(
-    profile: Profile,
-    s: np.ndarray | float,
-    k_v: float,
-    k0: float,
-    k1: float,
-    k2: float,
-    shape: BiasShape = default_bias_shape,
-) -> np.ndarray:
-    """``F(s) = a(s) + k_v v_d(s) + b(s)``: the along-path law is ``s'' = F(s) - k_v s'``.
-
-    Examples
-    --------
-    >>> from verification.stability.profile import plan_profile
-    >>> float(path_force(plan_profile(1.0, 0.5, 1.0, 20.0), 0.5, 10.0, 0.0, 1.0, 1.0))
-    5.0
-    """
-    w, a = evaluate(profile, s)
-    return a + k_v * np.sqrt(w) + bias(profile, s, k0, k1, k2, shape)
 
 
 def max_negative_speed_slope(profile: Profile) -> tuple[float, tuple[float, float]]:
@@ -114,6 +44,7 @@ def max_negative_speed_slope(profile: Profile) -> tuple[float, tuple[float, floa
     quantity ``g = u_m w - a**2`` has ``dg/ds = 2 a (u_m - u) <= 0`` while ``a <= 0``, and
     ``g = 0`` on the final ``+u_m`` arc, so ``a**2 <= u_m w``, i.e. ``-v_d' <= sqrt(u_m)``, on
     the whole deceleration phase, with equality exactly on the final arc.
+    (``trajgen.profile.speed_slope`` evaluates v_d' itself.)
 
     Parameters
     ----------
@@ -128,20 +59,29 @@ def max_negative_speed_slope(profile: Profile) -> tuple[float, tuple[float, floa
 
     Examples
     --------
-    >>> from verification.stability.profile import plan_profile
+    >>> from trajgen.profile import plan_profile
     >>> value, where = max_negative_speed_slope(plan_profile(1.0, 0.5, 1.0, 16.0))
     >>> value, where
     (4.0, (0.9375, 1.0))
     """
-    return math.sqrt(profile.u_max), (profile.arc_starts[6], profile.length_m)
+    return math.sqrt(profile.u_max), (profile.arc_starts[6], profile.s_f)
 
 
 def kv_min(profile: Profile) -> float:
     """The k_v condition: ``e`` decays over the whole profile iff ``k_v > kv_min`` [1/s].
 
+    Parameters
+    ----------
+    profile : Profile
+
+    Returns
+    -------
+    float
+        ``max(-v_d') = sqrt(u_m)`` [1/s].
+
     Examples
     --------
-    >>> from verification.stability.profile import plan_profile
+    >>> from trajgen.profile import plan_profile
     >>> kv_min(plan_profile(1.0, 0.5, 1.0, 16.0))
     4.0
     """
@@ -158,8 +98,8 @@ class GoalAnalysis:
 
     Attributes
     ----------
-    status : str
-        ``"stable"``, ``"unstable"`` or ``"marginal"``.
+    status : Stability
+        ``stable``, ``unstable`` or ``marginal``.
     condition : float
         ``k_v sqrt(u_m) + k0 k1 k2 - u_m`` [1/s²]; the goal is asymptotically stable iff it is
         > 0 (with ``k_v > 0`` and ``k0 k1 k2 > 0``).
@@ -169,7 +109,7 @@ class GoalAnalysis:
         Eigenvalues of the two one-sided linearisations [1/s].
     """
 
-    status: str
+    status: Stability
     condition: float
     stiffness_approach: float
     stiffness_overshoot: float
@@ -179,7 +119,7 @@ class GoalAnalysis:
     @property
     def is_stable(self) -> bool:
         """True when the goal is asymptotically stable."""
-        return self.status == "stable"
+        return self.status is Stability.STABLE
 
 
 def goal_linearisation(
@@ -209,7 +149,7 @@ def goal_linearisation(
     Examples
     --------
     >>> g = goal_linearisation(16.0, 3.0, 1.0, 2.0, 3.0)
-    >>> g.status, g.condition
+    >>> str(g.status), g.condition
     ('stable', 2.0)
     """
     u_m = check_nonnegative("u_max", u_max, "1/s^2")
@@ -224,11 +164,11 @@ def goal_linearisation(
     eig_plus = np.roots([1.0, k_v, stiff_plus]).astype(complex)
     eig_minus = np.roots([1.0, k_v, stiff_minus]).astype(complex)
     if k_v > 0.0 and stiff_plus > 0.0 and stiff_minus > 0.0:
-        status = "stable"
+        status = Stability.STABLE
     elif stiff_plus < 0.0:
-        status = "unstable"  # a saddle on the approach side
+        status = Stability.UNSTABLE  # a saddle on the approach side
     else:
-        status = "marginal"
+        status = Stability.MARGINAL
     return GoalAnalysis(
         status=status,
         condition=condition,
@@ -249,9 +189,9 @@ class LyapunovCertificate:
 
     Attributes
     ----------
-    status : str
-        ``"global"`` (F vanishes only at the goal: the whole (s, s') plane is certified),
-        ``"local"`` (certified below ``level``) or ``"none"`` (nothing certified: the goal is
+    status : Region
+        ``global`` (F vanishes only at the goal: the whole (s, s') plane is certified),
+        ``local`` (certified below ``level``) or ``none`` (nothing certified: the goal is
         not an isolated zero of F, e.g. without bias).
     level : float
         The certified level of E [m²/s²]; ``inf`` when global, 0 when none.
@@ -264,7 +204,7 @@ class LyapunovCertificate:
         ``Phi`` on ``s_grid``.
     """
 
-    status: str
+    status: Region
     level: float
     s_interval: tuple[float, float]
     spurious_equilibria: tuple[float, ...]
@@ -272,16 +212,27 @@ class LyapunovCertificate:
     potential: np.ndarray
 
     def contains(self, s: float, s_dot: float) -> bool:
-        """True when ``(s [m], s' [m/s])`` lies in the certified region.
+        """True when ``(s, s')`` lies in the certified region.
+
+        Parameters
+        ----------
+        s : float
+            Path length [m].
+        s_dot : float
+            Speed along the path [m/s].
+
+        Returns
+        -------
+        bool
 
         Examples
         --------
-        >>> from verification.stability.profile import plan_profile
+        >>> from trajgen.profile import plan_profile
         >>> cert = lyapunov_certificate(plan_profile(1.0, 0.5, 1.0, 16.0), 3.0, 0.2, 5.0, 10.0)
         >>> cert.contains(0.999, 0.0), cert.contains(0.5, 0.0)
         (True, False)
         """
-        if self.status == "global":
+        if self.status is Region.GLOBAL:
             return True
         if not self.s_interval[0] < s < self.s_interval[1]:
             return False
@@ -320,17 +271,17 @@ def lyapunov_certificate(
 
     Examples
     --------
-    >>> from verification.stability.profile import plan_profile
-    >>> lyapunov_certificate(plan_profile(1.0, 0.5, 1.0, 16.0), 5.0, 0.2, 5.0, 10.0).status
+    >>> from trajgen.profile import plan_profile
+    >>> str(lyapunov_certificate(plan_profile(1.0, 0.5, 1.0, 16.0), 5.0, 0.2, 5.0, 10.0).status)
     'global'
     """
     k_v = check_nonnegative("k_v", k_v, "1/s")
     for name, value in (("k0", k0), ("k1", k1), ("k2", k2)):
         check_nonnegative(name, value)
-    length = profile.length_m
-    s_grid = np.linspace(-0.5 * length, 1.5 * length, n_grid)
-    goal_index = int(np.argmin(np.abs(s_grid - length)))
-    s_grid[goal_index] = length
+    length, goal = profile.length_m, profile.s_f
+    s_grid = np.linspace(profile.s0 - 0.5 * length, profile.s0 + 1.5 * length, n_grid)
+    goal_index = int(np.argmin(np.abs(s_grid - goal)))
+    s_grid[goal_index] = goal
     force = path_force(profile, s_grid, k_v, k0, k1, k2, shape)
     steps = np.diff(s_grid)
     work = np.concatenate([[0.0], np.cumsum(0.5 * (force[1:] + force[:-1]) * steps)])
@@ -343,7 +294,7 @@ def lyapunov_certificate(
     others = [int(i) for i in candidates if abs(i - goal_index) > 2]
     if not others:
         return LyapunovCertificate(
-            status="global",
+            status=Region.GLOBAL,
             level=math.inf,
             s_interval=(-math.inf, math.inf),
             spurious_equilibria=(),
@@ -360,9 +311,9 @@ def lyapunov_certificate(
     spurious = tuple(float(s_grid[i]) for i in others)
     if level <= tol * length:
         return LyapunovCertificate(
-            status="none",
+            status=Region.NONE,
             level=0.0,
-            s_interval=(length, length),
+            s_interval=(goal, goal),
             spurious_equilibria=spurious,
             s_grid=s_grid,
             potential=potential,
@@ -373,7 +324,7 @@ def lyapunov_certificate(
     s_lo = float(s_grid[left[-1]]) if left.size else -math.inf
     s_hi = float(s_grid[goal_index + right[0]]) if right.size else math.inf
     return LyapunovCertificate(
-        status="local",
+        status=Region.LOCAL,
         level=level,
         s_interval=(s_lo, s_hi),
         spurious_equilibria=spurious,
@@ -388,9 +339,9 @@ class EventBasedAnalysis:
 
     Attributes
     ----------
-    status : str
-        ``"stable"`` when the k_v condition and the goal condition both hold, else
-        ``"unstable"``.
+    status : Stability
+        ``stable`` when the k_v condition and the goal condition both hold, else
+        ``unstable``.
     kv_min : float
         ``max(-v_d') = sqrt(u_m)`` [1/s]; the tracking error decays iff ``k_v > kv_min``.
     kv_condition : bool
@@ -401,7 +352,7 @@ class EventBasedAnalysis:
         Steady ``s' - v_d`` on the cruise arc where the bias is ~k0: ``k0 / k_v`` [m/s].
     """
 
-    status: str
+    status: Stability
     kv_min: float
     kv_condition: bool
     goal: GoalAnalysis
@@ -411,7 +362,7 @@ class EventBasedAnalysis:
     @property
     def is_stable(self) -> bool:
         """True when both conditions hold."""
-        return self.status == "stable"
+        return self.status is Stability.STABLE
 
 
 def analyse_event_based(
@@ -433,9 +384,9 @@ def analyse_event_based(
 
     Examples
     --------
-    >>> from verification.stability.profile import plan_profile
+    >>> from trajgen.profile import plan_profile
     >>> r = analyse_event_based(plan_profile(1.0, 0.5, 1.0, 16.0), 5.0, 0.2, 5.0, 10.0)
-    >>> r.status, r.kv_min, r.goal.condition
+    >>> str(r.status), r.kv_min, r.goal.condition
     ('stable', 4.0, 14.0)
     """
     bound = kv_min(profile)
@@ -443,7 +394,7 @@ def analyse_event_based(
     certificate = lyapunov_certificate(profile, k_v, k0, k1, k2)
     ok = bool(k_v > bound) and goal.is_stable
     return EventBasedAnalysis(
-        status="stable" if ok else "unstable",
+        status=Stability.STABLE if ok else Stability.UNSTABLE,
         kv_min=bound,
         kv_condition=bool(k_v > bound),
         goal=goal,

@@ -6,10 +6,17 @@ import math
 from dataclasses import dataclass
 from typing import Any
 
+from trajgen.errors import LimitError
+from trajgen.profile import Profile, plan_profile
+from trajgen.serialise import json_number
 from verification.stability.continuous import ContinuousAnalysis, analyse_continuous
-from verification.stability.errors import GainSelectionError, check_nonnegative, check_positive
+from verification.stability.errors import (
+    GainSelectionError,
+    InvalidParameterError,
+    check_nonnegative,
+    check_positive,
+)
 from verification.stability.path_tracking import EventBasedAnalysis, analyse_event_based
-from verification.stability.profile import Profile, plan_profile
 from verification.stability.sampled import SampledAnalysis, analyse_sampled
 from verification.stability.stall import (
     EventBasedStall,
@@ -18,6 +25,7 @@ from verification.stability.stall import (
     stall_force_time_based,
     trapezoidal_time_plan,
 )
+from verification.stability.status import Stability
 
 __all__ = [
     "DEFAULTS",
@@ -68,20 +76,21 @@ class StabilityReport:
 
     Attributes
     ----------
-    status : str
-        ``"stable"`` when the continuous, sampled and event-based verdicts all are.
+    status : Stability
+        ``stable`` when the continuous, sampled and event-based verdicts all are.
     inputs : dict
         The parameters analysed (SI units).
     continuous : ContinuousAnalysis
     discrete : SampledAnalysis
-    profile : Profile
+    profile : trajgen.profile.Profile
+        The s-domain profile (trajgen's planner, no regularisation).
     event_based : EventBasedAnalysis
     stall_event_based : EventBasedStall
     stall_time_based : TimeBasedStall
         Held from the middle of the time plan's cruise until 1 s later.
     """
 
-    status: str
+    status: Stability
     inputs: dict[str, float | int]
     continuous: ContinuousAnalysis
     discrete: SampledAnalysis
@@ -91,25 +100,27 @@ class StabilityReport:
     stall_time_based: TimeBasedStall
 
     def to_dict(self) -> dict[str, Any]:
-        """The report as JSON-ready data (complex poles as ``[re, im]``, inf as ``None``)."""
+        """The report as JSON-ready data (what ``eventplan stability --json`` prints).
 
-        def num(x: float) -> float | str | None:
-            # JSON has no infinities: "inf" means unbounded, null means not defined (nan).
-            if math.isnan(x):
-                return None
-            return float(x) if math.isfinite(x) else ("inf" if x > 0 else "-inf")
+        Returns
+        -------
+        dict
+            Complex poles as ``[re, im]``; infinity as ``"inf"``, undefined (NaN) as ``null``
+            (``trajgen.serialise.json_number``).
+        """
+        num = json_number
 
         def poles(zs: tuple[complex, ...]) -> list[list[float]]:
             return [[float(z.real), float(z.imag)] for z in zs]
 
         c, d, e = self.continuous, self.discrete, self.event_based
         return {
-            "status": self.status,
+            "status": str(self.status),
             "inputs": {k: v if isinstance(v, int) else num(v) for k, v in self.inputs.items()},
             "continuous": {
                 "poles": poles(c.poles),
                 "stable": c.is_stable,
-                "status": c.status,
+                "status": str(c.status),
                 "damping": num(c.damping),
                 "natural_frequency": num(c.natural_frequency_rad_s),
                 "rise_time": num(c.rise_time_s),
@@ -132,15 +143,15 @@ class StabilityReport:
                 "delay_margin": num(d.delay_margin_s),
             },
             "event_based": {
-                "profile_case": self.profile.case,
+                "profile_case": str(self.profile.case),
                 "kv_min": num(e.kv_min),
                 "kv_condition": e.kv_condition,
                 "goal_condition": num(e.goal.condition),
                 "goal_stable": e.goal.is_stable,
                 "stable": e.is_stable,
-                "lyapunov_region": e.certificate.status,
+                "lyapunov_region": str(e.certificate.status),
                 "lyapunov_level": num(e.certificate.level),
-                "spurious_equilibria": list(e.certificate.spurious_equilibria[:10]),
+                "spurious_equilibria": [num(x) for x in e.certificate.spurious_equilibria[:10]],
                 "cruise_speed_excess": num(e.cruise_speed_excess),
             },
             "stall": {
@@ -198,7 +209,7 @@ def analyse(
 
     Examples
     --------
-    >>> analyse(DEFAULTS["k_p"], DEFAULTS["k_v"]).status
+    >>> str(analyse(DEFAULTS["k_p"], DEFAULTS["k_v"]).status)
     'stable'
     """
     check_nonnegative("mass", mass_kg, "kg")
@@ -206,7 +217,10 @@ def analyse(
         check_positive("force_limit", force_limit_n, "N")
     continuous = analyse_continuous(k_p, k_v)
     discrete = analyse_sampled(k_p, k_v, period_s, delay)
-    profile = plan_profile(length_m, v_max, a_max, u_max)
+    try:
+        profile = plan_profile(length_m, v_max, a_max, u_max)
+    except LimitError as error:  # this package's error, with trajgen's message
+        raise InvalidParameterError(str(error)) from None
     event = analyse_event_based(profile, k_v, k0, k1, k2)
     stall_e = stall_force_event_based(profile, 0.5 * length_m, k_v, k0, k1, k2, mass_kg)
     plan = trapezoidal_time_plan(length_m, v_max, a_max)
@@ -222,7 +236,7 @@ def analyse(
         "mass_kg": float(mass_kg), "force_limit_n": float(force_limit_n),
     }  # fmt: skip
     return StabilityReport(
-        status="stable" if ok else "unstable",
+        status=Stability.STABLE if ok else Stability.UNSTABLE,
         inputs=inputs,
         continuous=continuous,
         discrete=discrete,
@@ -239,8 +253,6 @@ class GainChoice:
 
     Attributes
     ----------
-    status : str
-        ``"chosen"``.
     k_p, k_v : float
         Gains [1/s², 1/s].
     binding : str
@@ -251,7 +263,6 @@ class GainChoice:
         The sampled loop with these gains.
     """
 
-    status: str
     k_p: float
     k_v: float
     binding: str
@@ -322,7 +333,7 @@ def recommend_gains(
 
     Examples
     --------
-    >>> from verification.stability.profile import plan_profile
+    >>> from trajgen.profile import plan_profile
     >>> choice = recommend_gains(plan_profile(0.5, 0.5, 1.0, 16.0), 0.1, 1.0, 10.0, 0.001, 1)
     >>> choice.binding, choice.k_v, choice.k_p
     ('kv_condition', 10.0, 25.0)
@@ -370,6 +381,4 @@ def recommend_gains(
             f"{result.gain_margin:.2f} at period {period_s:g} s, delay {delay}; should be >= "
             f"{min_phase_margin_deg:g} deg and >= {min_gain_margin:g}"
         )
-    return GainChoice(
-        status="chosen", k_p=k_p, k_v=k_v, binding=binding, kv_bounds=bounds, discrete=result
-    )
+    return GainChoice(k_p=k_p, k_v=k_v, binding=binding, kv_bounds=bounds, discrete=result)

@@ -28,6 +28,7 @@ import scipy.optimize
 import sympy as sp
 
 from verification.stability.errors import check_delay, check_nonnegative, check_positive
+from verification.stability.status import Stability
 
 __all__ = [
     "SampledAnalysis",
@@ -364,7 +365,7 @@ class SampledAnalysis:
 
     Attributes
     ----------
-    status : str
+    status : Stability
         ``"stable"`` or ``"unstable"`` (eigenvalue route).
     poles : tuple of complex
         Closed-loop poles in the z-plane.
@@ -388,7 +389,7 @@ class SampledAnalysis:
         Extra pure delay the loop tolerates, ``PM / crossover`` [s].
     """
 
-    status: str
+    status: Stability
     poles: tuple[complex, ...]
     spectral_radius: float
     stable_jury: bool
@@ -403,7 +404,7 @@ class SampledAnalysis:
     @property
     def is_stable(self) -> bool:
         """True when every closed-loop pole lies strictly inside the unit circle."""
-        return self.status == "stable"
+        return self.status is Stability.STABLE
 
 
 def analyse_sampled(k_p: float, k_v: float, period_s: float, delay: int) -> SampledAnalysis:
@@ -432,7 +433,7 @@ def analyse_sampled(k_p: float, k_v: float, period_s: float, delay: int) -> Samp
     Examples
     --------
     >>> result = analyse_sampled(100.0, 20.0, 0.001, 1)
-    >>> result.status, result.stable_jury, round(result.gain_margin, 1)
+    >>> str(result.status), result.stable_jury, round(result.gain_margin, 1)
     ('stable', True, 49.9)
     """
     alpha, beta, delay = _checked(k_p, k_v, period_s, delay)
@@ -452,7 +453,7 @@ def analyse_sampled(k_p: float, k_v: float, period_s: float, delay: int) -> Samp
             k_hi = float(gm)  # python-control's value; tests check it against the crossings
     delay_margin = phase_margin * math.pi / 180.0 / crossover if crossover > 0 else math.nan
     return SampledAnalysis(
-        status="stable" if stable else "unstable",
+        status=Stability.STABLE if stable else Stability.UNSTABLE,
         poles=tuple(complex(p) for p in poles),
         spectral_radius=radius,
         stable_jury=is_stable_jury(k_p, k_v, period_s, delay),

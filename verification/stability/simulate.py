@@ -9,20 +9,20 @@ rest) and the law at the initial state for eq. 6-7 (a run that starts mid-motion
 
 from __future__ import annotations
 
-import math
 from collections import deque
 from dataclasses import dataclass
 
 import numpy as np
 
+from trajgen.control import BiasShape, along_path_acceleration, default_bias_shape
+from trajgen.profile import Profile
 from verification.stability.errors import (
     InvalidParameterError,
     check_delay,
     check_nonnegative,
     check_positive,
 )
-from verification.stability.path_tracking import BiasShape, default_bias_shape
-from verification.stability.profile import Profile, evaluate_scalar
+from verification.stability.status import RunStatus
 
 __all__ = ["Trajectory", "simulate_along_path", "simulate_pd_error"]
 
@@ -33,20 +33,20 @@ class Trajectory:
 
     Attributes
     ----------
-    status : str
-        ``"finished"``, or ``"diverged"`` when the state left ``|x| < 1e12`` and the run stopped.
+    status : RunStatus
+        ``finished``, or ``diverged`` when the state left ``|x| < 1e12`` and the run stopped.
     time_s : np.ndarray, shape (n,), s
-    position : np.ndarray, shape (n,), m
+    position_m : np.ndarray, shape (n,), m
         Error ``e`` (eq. 5) or path length ``s`` (eq. 6).
-    velocity : np.ndarray, shape (n,), m/s
+    velocity_m_s : np.ndarray, shape (n,), m/s
     command : np.ndarray, shape (n,), m/s²
         The command held over ``[t_k, t_k + T)``.
     """
 
-    status: str
+    status: RunStatus
     time_s: np.ndarray
-    position: np.ndarray
-    velocity: np.ndarray
+    position_m: np.ndarray
+    velocity_m_s: np.ndarray
     command: np.ndarray
 
 
@@ -84,7 +84,7 @@ def simulate_pd_error(
     Examples
     --------
     >>> traj = simulate_pd_error(100.0, 20.0, 0.001, 1, 1.0, 0.0, 3000)
-    >>> bool(abs(traj.position[-1]) < 1e-6)
+    >>> bool(abs(traj.position_m[-1]) < 1e-6)
     True
     """
     k_p = check_nonnegative("k_p", k_p, "1/s^2")
@@ -95,7 +95,7 @@ def simulate_pd_error(
     pending: deque[float] = deque([0.0] * delay)
     e, e_dot = float(e0), float(e_dot0)
     pos, vel, cmd = [e], [e_dot], []
-    status = "finished"
+    status = RunStatus.FINISHED
     for _ in range(int(n_steps)):
         pending.append(-(k_p * e + k_v * e_dot))
         u = pending.popleft() / ratio
@@ -104,15 +104,15 @@ def simulate_pd_error(
         pos.append(e)
         vel.append(e_dot)
         if not abs(e) < 1e12:
-            status = "diverged"
+            status = RunStatus.DIVERGED
             break
     cmd.append(np.nan)
     n = len(pos)
     return Trajectory(
         status=status,
         time_s=np.arange(n) * period_s,
-        position=np.asarray(pos),
-        velocity=np.asarray(vel),
+        position_m=np.asarray(pos),
+        velocity_m_s=np.asarray(vel),
         command=np.asarray(cmd),
     )
 
@@ -156,14 +156,14 @@ def simulate_along_path(
     Returns
     -------
     Trajectory
-        ``position`` is ``s``, ``velocity`` is ``s'``.
+        ``position_m`` is ``s``, ``velocity_m_s`` is ``s'``.
 
     Examples
     --------
-    >>> from verification.stability.profile import plan_profile
+    >>> from trajgen.profile import plan_profile
     >>> p = plan_profile(0.5, 0.5, 1.0, 16.0)
     >>> traj = simulate_along_path(p, 8.0, 0.2, 5.0, 20.0, 0.001, 1, 0.0, 0.0, 6.0)
-    >>> bool(abs(traj.position[-1] - 0.5) < 1e-3)
+    >>> bool(abs(traj.position_m[-1] - 0.5) < 1e-3)
     True
     """
     k_v = check_nonnegative("k_v", k_v, "1/s")
@@ -175,16 +175,9 @@ def simulate_along_path(
     if blocked is not None and not blocked[0] <= blocked[1]:
         raise InvalidParameterError(f"blocked interval {blocked!r} s should have start <= end")
     n_steps = int(round(duration_s / period_s))
-    length = profile.length_m
 
     def law(s: float, s_dot: float) -> float:
-        w, a = evaluate_scalar(profile, s)
-        d = length - s
-        if shape is default_bias_shape:  # the same formula in plain floats, for speed
-            f = math.copysign(-math.expm1(-k1 * abs(k2 * d)), d) if d != 0.0 else 0.0
-        else:
-            f = float(shape(d, k1, k2))
-        return a + k_v * (math.sqrt(w) - s_dot) + k0 * f
+        return along_path_acceleration(profile, s, s_dot, k_v, k0, k1, k2, shape)
 
     s, s_dot = float(s_init), float(s_dot_init)
     # A run that starts mid-motion has a controller that was already running: the commands in
@@ -205,9 +198,9 @@ def simulate_along_path(
     cmd.append(np.nan)
     n = len(pos)
     return Trajectory(
-        status="finished",
+        status=RunStatus.FINISHED,
         time_s=np.arange(n) * period_s,
-        position=np.asarray(pos),
-        velocity=np.asarray(vel),
+        position_m=np.asarray(pos),
+        velocity_m_s=np.asarray(vel),
         command=np.asarray(cmd),
     )

@@ -19,9 +19,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from trajgen.control import BiasShape, default_bias_shape, path_force
+from trajgen.profile import Profile
 from verification.stability.errors import InvalidParameterError, check_nonnegative, check_positive
-from verification.stability.path_tracking import BiasShape, default_bias_shape, path_force
-from verification.stability.profile import Profile
+from verification.stability.status import StallStatus
 
 __all__ = [
     "EventBasedStall",
@@ -80,8 +81,6 @@ class EventBasedStall:
 
     Attributes
     ----------
-    status : str
-        ``"bounded"``.
     force_n : np.ndarray, shape like ``s_block``, N
         Contact force with the arm held at each ``s_block`` (constant in time).
     force_bound_n : float
@@ -90,7 +89,6 @@ class EventBasedStall:
         ``|Lambda n| max_s F(s)`` [N], the exact supremum over the blocking point.
     """
 
-    status: str
     force_n: np.ndarray
     force_bound_n: float
     force_sup_n: float
@@ -130,7 +128,7 @@ def stall_force_event_based(
 
     Examples
     --------
-    >>> from verification.stability.profile import plan_profile
+    >>> from trajgen.profile import plan_profile
     >>> r = stall_force_event_based(plan_profile(1.0, 0.5, 1.0, 16.0), 0.5, 8.0, 0.2, 5.0,
     ...                             10.0, 10.0)
     >>> round(float(r.force_n), 3), round(r.force_bound_n, 3)
@@ -140,10 +138,10 @@ def stall_force_event_based(
     k_v = check_nonnegative("k_v", k_v, "1/s")
     k0 = check_nonnegative("k0", k0, "m/s^2")
     force = mass * path_force(profile, s_block, k_v, k0, k1, k2, shape)
-    grid = np.linspace(0.0, profile.length_m, 20001)
+    grid = np.linspace(profile.s0, profile.s_f, 20001)
     sup = mass * float(np.max(path_force(profile, grid, k_v, k0, k1, k2, shape)))
     bound = mass * (profile.a_max + k_v * profile.v_max + k0)
-    return EventBasedStall(status="bounded", force_n=force, force_bound_n=bound, force_sup_n=sup)
+    return EventBasedStall(force_n=force, force_bound_n=bound, force_sup_n=sup)
 
 
 @dataclass(frozen=True)
@@ -152,22 +150,28 @@ class TimePlan:
 
     Attributes
     ----------
-    status : str
-        ``"planned"``.
     length_m, v_peak, a_max : float
         Length [m], peak speed [m/s], acceleration [m/s²].
     duration_s : float
         Time to the goal [s].
     """
 
-    status: str
     length_m: float
     v_peak: float
     a_max: float
     duration_s: float
 
     def evaluate(self, t: np.ndarray | float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """``s_d(t)`` [m], ``v_d(t)`` [m/s], ``a_d(t)`` [m/s²]; at rest at the goal after."""
+        """``s_d(t)`` [m], ``v_d(t)`` [m/s], ``a_d(t)`` [m/s²]; at rest at the goal after.
+
+        Parameters
+        ----------
+        t : float or np.ndarray, s
+
+        Returns
+        -------
+        s_d, v_d, a_d : np.ndarray, the shape of t
+        """
         t_arr = np.clip(np.asarray(t, dtype=float), 0.0, self.duration_s)
         t_acc = self.v_peak / self.a_max
         t_dec = self.duration_s - t_acc
@@ -193,6 +197,17 @@ class TimePlan:
 def trapezoidal_time_plan(length_m: float, v_max: float, a_max: float) -> TimePlan:
     """The classic time-based plan (trapezoidal speed) used as eq. 5's reference.
 
+    Parameters
+    ----------
+    length_m : float
+        Path length [m], > 0.
+    v_max, a_max : float
+        Limits [m/s, m/s²], > 0.
+
+    Returns
+    -------
+    TimePlan
+
     Examples
     --------
     >>> trapezoidal_time_plan(1.0, 0.5, 1.0).duration_s
@@ -203,9 +218,7 @@ def trapezoidal_time_plan(length_m: float, v_max: float, a_max: float) -> TimePl
     a_m = check_positive("a_max", a_max, "m/s^2")
     v_peak = min(v_m, math.sqrt(a_m * length))
     duration = length / v_peak + v_peak / a_m
-    return TimePlan(
-        status="planned", length_m=length, v_peak=v_peak, a_max=a_m, duration_s=duration
-    )
+    return TimePlan(length_m=length, v_peak=v_peak, a_max=a_m, duration_s=duration)
 
 
 @dataclass(frozen=True)
@@ -214,9 +227,9 @@ class TimeBasedStall:
 
     Attributes
     ----------
-    status : str
-        ``"limited"`` when the force limit was reached, else ``"growing"`` (still rising at the
-        last time asked) or ``"plateau"`` (the plan ended below the limit).
+    status : StallStatus
+        ``limited`` when the force limit was reached, else ``growing`` (still rising at the
+        last time asked) or ``plateau`` (the plan ended below the limit).
     time_s : np.ndarray, shape (n,), s
     force_n : np.ndarray, shape (n,), N
         Contact force, clipped at ``force_limit_n``.
@@ -228,7 +241,7 @@ class TimeBasedStall:
         Time held until the force limit [s]; ``inf`` if never.
     """
 
-    status: str
+    status: StallStatus
     time_s: np.ndarray
     force_n: np.ndarray
     growth_rate_n_per_s: float
@@ -239,7 +252,7 @@ class TimeBasedStall:
 def stall_force_time_based(
     plan: TimePlan,
     t_block: float,
-    time_s: np.ndarray,
+    time_s: np.ndarray | list[float],
     k_p: float,
     k_v: float,
     task_inertia: float | np.ndarray,
@@ -253,7 +266,7 @@ def stall_force_time_based(
     plan : TimePlan
     t_block : float
         When the arm is stopped [s].
-    time_s : np.ndarray, shape (n,), s
+    time_s : np.ndarray or list of float, shape (n,), s
         Times at which to report the force (>= ``t_block``).
     k_p, k_v : float
         Gains [1/s², 1/s].
@@ -292,11 +305,11 @@ def stall_force_time_based(
     over = np.flatnonzero(mass * np.abs(a_f + k_v * v_f + k_p * (s_f - s_b)) >= limit)
     time_to_limit = float(fine[over[0]] - t_block) if over.size else math.inf
     if over.size and t[-1] - t_block >= time_to_limit:
-        status = "limited"
+        status = StallStatus.LIMITED
     elif t[-1] >= plan.duration_s:
-        status = "plateau"
+        status = StallStatus.PLATEAU
     else:
-        status = "growing"
+        status = StallStatus.GROWING
     return TimeBasedStall(
         status=status,
         time_s=t,

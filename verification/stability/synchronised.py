@@ -1,5 +1,8 @@
 """Several robots on a common action reference (SPEC §2.4, eq. 8), with ``min`` in step 3.
 
+The reference is ``trajgen.sync.common_reference`` (``printed_max_reference`` for the
+source's ``max``), and each robot's law is ``trajgen.control.along_path_acceleration``.
+
 Robot ``i`` needs length ``l_i`` for its action; ``k_i = l_i / l_max``;
 ``s_c = min_i s_i / k_i`` (progress measured from each start); robot ``i`` is driven along its
 path by eq. 6-7 evaluated at its reference ``r_i = k_i s_c`` instead of its own progress:
@@ -26,57 +29,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from trajgen.control import along_path_acceleration, path_force
+from trajgen.profile import Profile, plan_profile
+from trajgen.sync import action_set, common_reference, printed_max_reference
 from verification.stability.errors import InvalidParameterError, check_nonnegative, check_positive
-from verification.stability.path_tracking import default_bias_shape, path_force
-from verification.stability.profile import Profile, evaluate_scalar, plan_profile
+from verification.stability.status import SyncStatus
 
-__all__ = ["SyncRun", "common_reference", "simulate_synchronised"]
-
-
-def common_reference(
-    progress: np.ndarray, lengths: np.ndarray, mode: str = "min"
-) -> tuple[float, np.ndarray]:
-    """``s_c`` and every robot's reference ``r_i = k_i s_c`` (eq. 8 steps 1-4).
-
-    Parameters
-    ----------
-    progress : np.ndarray, shape (n,), m
-        Each robot's progress ``s_i - s_i^0``.
-    lengths : np.ndarray, shape (n,), m
-        Each action's length ``l_i``, non-zero.
-    mode : {"min", "max"}
-        ``"min"`` is the reconstructed rule; ``"max"`` is the source's printed text.
-
-    Returns
-    -------
-    s_c : float, m
-    references : np.ndarray, shape (n,), m
-
-    Raises
-    ------
-    InvalidParameterError
-        On a zero length, mismatched shapes or an unknown mode.
-
-    Examples
-    --------
-    >>> s_c, r = common_reference(np.array([0.2, 0.3]), np.array([1.0, 0.5]))
-    >>> float(s_c), r.tolist()
-    (0.2, [0.2, 0.1])
-    """
-    s = np.asarray(progress, dtype=float)
-    lengths = np.asarray(lengths, dtype=float)
-    if s.shape != lengths.shape or s.ndim != 1:
-        raise InvalidParameterError(
-            f"progress shape {s.shape} and lengths shape {lengths.shape} should be equal (n,)"
-        )
-    if np.any(lengths == 0.0) or not np.all(np.isfinite(lengths)):
-        raise InvalidParameterError(f"lengths {lengths.tolist()} should be finite and non-zero")
-    if mode not in ("min", "max"):
-        raise InvalidParameterError(f"mode {mode!r} should be 'min' or 'max'")
-    k = lengths / np.max(np.abs(lengths))
-    ratios = s / k
-    s_c = float(np.min(ratios) if mode == "min" else np.max(ratios))
-    return s_c, k * s_c
+__all__ = ["SyncRun", "simulate_synchronised"]
 
 
 @dataclass(frozen=True)
@@ -85,21 +44,21 @@ class SyncRun:
 
     Attributes
     ----------
-    status : str
-        ``"resumed"`` when every robot reached its goal after the block, else ``"unfinished"``.
+    status : SyncStatus
+        ``resumed`` when every robot reached its goal after the block, else ``unfinished``.
     time_s : np.ndarray, shape (n_steps,), s
     progress : np.ndarray, shape (n_steps, n), m
-    speed : np.ndarray, shape (n_steps, n), m/s
+    speed_m_s : np.ndarray, shape (n_steps, n), m/s
     reference : np.ndarray, shape (n_steps, n), m
     halted : bool
-        At the end of the block every robot was at rest (``|s_i'| < halt_speed``) short of its
+        At the end of the block every robot was at rest (``|s_i'| < halt_speed_m_s``) short of its
         goal: the group stopped because one robot was held, not because it had finished.
     halt_time_s : float
         Time after the block started until every robot was at rest [s]; ``inf`` if never.
-    max_backward_speed : float
+    max_backward_speed_m_s : float
         Largest ``-s_i'`` over the run [m/s]: 0 means no robot ever moved backwards.
     speed_reversals : int
-        Number of sign changes of any ``s_i'`` beyond ``halt_speed``: oscillation.
+        Number of sign changes of any ``s_i'`` beyond ``halt_speed_m_s``: oscillation.
     max_reference_lead : float
         Largest ``r_i - s_i`` [m]: <= 0 with ``min`` (the reference never leads).
     min_reference_step : float
@@ -113,14 +72,14 @@ class SyncRun:
         free robot satisfies ``k_p (s_i - r_i) = F_i(r_i)``, so the slack tends to at most this.
     """
 
-    status: str
+    status: SyncStatus
     time_s: np.ndarray
     progress: np.ndarray
-    speed: np.ndarray
+    speed_m_s: np.ndarray
     reference: np.ndarray
     halted: bool
     halt_time_s: float
-    max_backward_speed: float
+    max_backward_speed_m_s: float
     speed_reversals: int
     max_reference_lead: float
     min_reference_step: float
@@ -144,7 +103,7 @@ def simulate_synchronised(
     blocked_robot: int | None = None,
     blocked: tuple[float, float] = (0.0, 0.0),
     mode: str = "min",
-    halt_speed: float = 1e-3,
+    halt_speed_m_s: float = 1e-3,
     goal_tolerance: float = 1e-3,
 ) -> SyncRun:
     """Simulate n robots (double integrators, sampled with hold) on the common reference.
@@ -169,7 +128,7 @@ def simulate_synchronised(
         ``(t_start, t_end)`` [s].
     mode : {"min", "max"}
         Step 3 of eq. 8.
-    halt_speed : float
+    halt_speed_m_s : float
         Speed below which a robot counts as stopped [m/s].
     goal_tolerance : float
         Distance to the goal that counts as arrived [m].
@@ -182,7 +141,7 @@ def simulate_synchronised(
     --------
     >>> run = simulate_synchronised([0.6, 0.3], 0.5, 1.0, 16.0, 100.0, 20.0, 0.2, 5.0, 20.0,
     ...                             0.002, 6.0, blocked_robot=0, blocked=(1.0, 2.5))
-    >>> run.status, run.halted, run.speed_reversals
+    >>> str(run.status), run.halted, run.speed_reversals
     ('resumed', True, 0)
     """
     lengths_arr = np.asarray(lengths, dtype=float)
@@ -194,6 +153,9 @@ def simulate_synchronised(
     n = lengths_arr.size
     if blocked_robot is not None and not 0 <= blocked_robot < n:
         raise InvalidParameterError(f"blocked_robot {blocked_robot!r} should be in [0, {n})")
+    if mode not in ("min", "max"):
+        raise InvalidParameterError(f"mode {mode!r} should be 'min' or 'max'")
+    halt_speed = halt_speed_m_s
     scale = lengths_arr / lengths_arr.max()
     profiles: list[Profile] = [
         plan_profile(length, v_max * k, a_max * k, u_max)
@@ -205,19 +167,18 @@ def simulate_synchronised(
     progress = np.empty((n_steps + 1, n))
     speed = np.empty((n_steps + 1, n))
     reference = np.empty((n_steps + 1, n))
-    common_reference(s, lengths_arr, mode)  # validates once; the loop repeats its formula
-    pick = min if mode == "min" else max
+    action = action_set(lengths_arr.tolist(), name="synchronised")
+    ratios = np.asarray(action.ratios)
+    reference_of = common_reference if mode == "min" else printed_max_reference
     for k in range(n_steps + 1):
-        s_c = pick(float(s_i) / k_i for s_i, k_i in zip(s, scale, strict=True))
-        r = scale * s_c
+        r = ratios * reference_of(action, s)
         progress[k], speed[k], reference[k] = s, v, r
         if k == n_steps:
             break
         u = np.empty(n)
         for i, prof in enumerate(profiles):
-            w, a = evaluate_scalar(prof, float(r[i]))
-            b = k0 * float(default_bias_shape(prof.length_m - r[i], k1, k2))
-            u[i] = a + k_v * (math.sqrt(w) - v[i]) + k_p * (r[i] - s[i]) + b
+            u[i] = along_path_acceleration(prof, float(s[i]), float(v[i]), k_v, k0, k1, k2,
+                                           reference=float(r[i]), k_p=k_p)
         s, v = s + period_s * v + 0.5 * period_s**2 * u, v + period_s * u
         t_next = (k + 1) * period_s
         if blocked_robot is not None and blocked[0] <= t_next <= blocked[1]:
@@ -240,21 +201,22 @@ def simulate_synchronised(
         reversals += int(np.count_nonzero(np.diff(nz)))
     goal_error = np.abs(progress[-1] - lengths_arr)
     return SyncRun(
-        status="resumed" if np.all(goal_error < goal_tolerance) else "unfinished",
+        status=SyncStatus.RESUMED if np.all(goal_error < goal_tolerance)
+        else SyncStatus.UNFINISHED,
         time_s=time,
         progress=progress,
-        speed=speed,
+        speed_m_s=speed,
         reference=reference,
         halted=halted,
         halt_time_s=halt_time,
-        max_backward_speed=float(max(0.0, -np.min(speed))),
+        max_backward_speed_m_s=float(max(0.0, -np.min(speed))),
         speed_reversals=reversals,
         max_reference_lead=float(np.max(reference - progress)),
         min_reference_step=float(np.min(np.diff(reference, axis=0))),
         goal_error=goal_error,
         max_slack=float(np.max(progress - reference)),
         slack_bound=max(
-            float(np.max(path_force(p, np.linspace(0, p.length_m, 4001), k_v, k0, k1, k2)))
+            float(np.max(path_force(p, np.linspace(p.s0, p.s_f, 4001), k_v, k0, k1, k2)))
             for p in profiles
         )
         / k_p

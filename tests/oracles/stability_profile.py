@@ -1,10 +1,12 @@
-"""The s-domain minimum-time profile of SPEC §2.2, as far as the stability analysis needs it.
+"""Test oracle: an independent s-domain profile of SPEC §2.2 (eq. 4), for cross-checks only.
 
-This is the analysis' own evaluation of the piecewise-polynomial ``w(s) = v(s)**2``, a pure
-function of the limits and the path length, kept independent of ``trajgen`` so that the tests
-can cross-check the two. The profile is ``u = da/ds`` in ``[+u_m | 0 | -u_m | 0 | -u_m | 0 |
-+u_m]`` on arcs of lengths ``[r, h, r, c, r, h, r]`` (ramp ``r``, acceleration plateau ``h``,
-cruise ``c``), with the four cases
+It was the stability analysis' own planner; the product now uses ``trajgen.profile`` alone,
+and this re-implementation (built by accumulating the arcs from rest, where trajgen solves
+the switching points in closed form from both ends) is kept here so that
+``tests/trajgen/test_profile_oracle.py`` can cross-check the two. The profile is
+``u = da/ds`` in ``[+u_m | 0 | -u_m | 0 | -u_m | 0 | +u_m]`` on arcs of lengths
+``[r, h, r, c, r, h, r]`` (ramp ``r``, acceleration plateau ``h``, cruise ``c``), with the four
+cases
 
 - ``"A"``: both ``a_m`` and ``w_m = v_m**2`` reached (``h > 0``, ``c > 0``; eq. 4's table);
 - ``"B"``: ``w_m`` reached, ``a_m`` not (``h = 0``);
@@ -20,7 +22,17 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from verification.stability.errors import InvalidParameterError, check_positive
+
+class InvalidParameterError(ValueError):
+    """A limit or the length is not positive and finite."""
+
+
+def check_positive(name: str, value: float, unit: str = "") -> float:
+    """``value`` as a float, or raise unless it is finite and > 0."""
+    number = float(value)
+    if not (number > 0.0 and math.isfinite(number)):
+        raise InvalidParameterError(f"{name} {value!r} {unit} should be finite and > 0")
+    return number
 
 __all__ = ["Profile", "evaluate", "evaluate_scalar", "plan_profile", "speed_slope"]
 
