@@ -60,6 +60,10 @@ def _carry_core(builder: NetBuilder, with_feedback: bool) -> NetBuilder:
 def carry_printed() -> PetriNet:
     """The 9-place, 7-transition net as printed: one workpiece, then a deadlock.
 
+    Returns
+    -------
+    PetriNet
+
     Examples
     --------
     >>> net = carry_printed()
@@ -70,7 +74,12 @@ def carry_printed() -> PetriNet:
 
 
 def carry_no_feedback() -> PetriNet:
-    """The printed net plus the vision source t0 (-> P1) with no feedback: P1 is unbounded."""
+    """The printed net plus the vision source t0 (-> P1) with no feedback: P1 is unbounded.
+
+    Returns
+    -------
+    PetriNet
+    """
     builder = _carry_core(NetBuilder("carry-no-feedback"), with_feedback=False)
     builder.transition("t0", {}, {"P1": 1}, name=TRANSITION_MEANINGS["t0"])
     return builder.build()
@@ -78,6 +87,10 @@ def carry_no_feedback() -> PetriNet:
 
 def carry_feedback() -> PetriNet:
     """The vision source guarded by the feedback place P0: 1-safe, P0 + P1 = 1, live.
+
+    Returns
+    -------
+    PetriNet
 
     Examples
     --------

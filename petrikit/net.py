@@ -126,7 +126,12 @@ class PetriNet:
 
     @cached_property
     def incidence(self) -> np.ndarray:
-        """Incidence matrix C = N+ - N-, shape (n_places, n_transitions)."""
+        """Incidence matrix C = N+ - N-, shape (n_places, n_transitions).
+
+        Returns
+        -------
+        np.ndarray, shape (n_places, n_transitions), int64, read-only
+        """
         c: np.ndarray = self.post - self.pre
         c.setflags(write=False)
         return c
@@ -137,11 +142,41 @@ class PetriNet:
         return int(np.count_nonzero(self.pre) + np.count_nonzero(self.post))
 
     def place_index(self, place: str | int) -> int:
-        """Row index of a place given by id or index."""
+        """Row index of a place given by id or index.
+
+        Parameters
+        ----------
+        place : str or int
+            A place id, or an index (checked).
+
+        Returns
+        -------
+        int
+
+        Raises
+        ------
+        NetDefinitionError
+            If there is no such place.
+        """
         return self._lookup(place, self._place_index, "place")
 
     def transition_index(self, transition: str | int) -> int:
-        """Column index of a transition given by id or index."""
+        """Column index of a transition given by id or index.
+
+        Parameters
+        ----------
+        transition : str or int
+            A transition id, or an index (checked).
+
+        Returns
+        -------
+        int
+
+        Raises
+        ------
+        NetDefinitionError
+            If there is no such transition.
+        """
         return self._lookup(transition, self._transition_index, "transition")
 
     @staticmethod
@@ -156,18 +191,51 @@ class PetriNet:
             raise NetDefinitionError(f"unknown {kind} '{key}'") from None
 
     def preset(self, transition: str | int) -> tuple[str, ...]:
-        """Ids of the input places of a transition."""
+        """Ids of the input places of a transition.
+
+        Parameters
+        ----------
+        transition : str or int
+
+        Returns
+        -------
+        tuple of str
+        """
         t = self.transition_index(transition)
         return tuple(self.place_ids[p] for p in np.flatnonzero(self.pre[:, t]))
 
     def postset(self, transition: str | int) -> tuple[str, ...]:
-        """Ids of the output places of a transition."""
+        """Ids of the output places of a transition.
+
+        Parameters
+        ----------
+        transition : str or int
+
+        Returns
+        -------
+        tuple of str
+        """
         t = self.transition_index(transition)
         return tuple(self.place_ids[p] for p in np.flatnonzero(self.post[:, t]))
 
     # -- semantics ----------------------------------------------------------
     def marking(self, tokens: Mapping[str, int] | Sequence[int] | np.ndarray) -> np.ndarray:
-        """A marking as an integer array from a place->tokens mapping or a sequence."""
+        """A marking as an integer array from a place->tokens mapping or a sequence.
+
+        Parameters
+        ----------
+        tokens : mapping of str to int, sequence of int or np.ndarray
+            Tokens per place id (absent places hold none), or one count per place in order.
+
+        Returns
+        -------
+        np.ndarray, shape (n_places,), int64
+
+        Raises
+        ------
+        NetDefinitionError
+            If a place is unknown or the sequence has the wrong length.
+        """
         if isinstance(tokens, Mapping):
             m = np.zeros(self.n_places, dtype=TOKEN_DTYPE)
             for place, count in tokens.items():
@@ -181,6 +249,10 @@ class PetriNet:
     def enabled(self, marking: np.ndarray) -> np.ndarray:
         """Which transitions the marking enables: t is enabled iff M >= N- e_t.
 
+        Parameters
+        ----------
+        marking : np.ndarray, shape (n_places,), int
+
         Returns
         -------
         np.ndarray, shape (n_transitions,), bool
@@ -190,12 +262,31 @@ class PetriNet:
         return enabled
 
     def is_enabled(self, marking: np.ndarray, transition: str | int) -> bool:
-        """Whether one transition is enabled in the marking."""
+        """Whether one transition is enabled in the marking.
+
+        Parameters
+        ----------
+        marking : np.ndarray, shape (n_places,), int
+        transition : str or int
+
+        Returns
+        -------
+        bool
+        """
         t = self.transition_index(transition)
         return bool(np.all(self.pre[:, t] <= np.asarray(marking)))
 
     def fire(self, marking: np.ndarray, transition: str | int) -> np.ndarray:
         """The marking M' = M + C e_t reached by firing an enabled transition.
+
+        Parameters
+        ----------
+        marking : np.ndarray, shape (n_places,), int
+        transition : str or int
+
+        Returns
+        -------
+        np.ndarray, shape (n_places,), int64
 
         Raises
         ------
@@ -235,7 +326,16 @@ class PetriNet:
         return m
 
     def format_marking(self, marking: np.ndarray) -> str:
-        """A marking as ``{P1: 1, P3: 2}``, listing only marked places."""
+        """A marking as ``{P1: 1, P3: 2}``, listing only marked places.
+
+        Parameters
+        ----------
+        marking : np.ndarray, shape (n_places,), int
+
+        Returns
+        -------
+        str
+        """
         m = np.asarray(marking)
         parts = [f"{self.place_ids[p]}: {int(m[p])}" for p in np.flatnonzero(m)]
         return "{" + ", ".join(parts) + "}"
@@ -283,7 +383,27 @@ class NetBuilder:
         self._arcs: list[tuple[str, str, int]] = []
 
     def place(self, place_id: str, tokens: int = 0, name: str | None = None) -> NetBuilder:
-        """Add a place with an initial token count."""
+        """Add a place with an initial token count.
+
+        Parameters
+        ----------
+        place_id : str
+            Unique among places and transitions.
+        tokens : int
+            Initial marking, >= 0.
+        name : str, optional
+            Human-readable name; default the id.
+
+        Returns
+        -------
+        NetBuilder
+            This builder, for chaining.
+
+        Raises
+        ------
+        NetDefinitionError
+            On a duplicate id or a bad token count.
+        """
         if place_id in self._places or place_id in self._transitions:
             raise NetDefinitionError(f"duplicate id '{place_id}'")
         if isinstance(tokens, bool) or not isinstance(tokens, (int, np.integer)) or tokens < 0:
@@ -300,7 +420,27 @@ class NetBuilder:
         outputs: Mapping[str, int] | None = None,
         name: str | None = None,
     ) -> NetBuilder:
-        """Add a transition, with optional input and output arcs ``{place: weight}``."""
+        """Add a transition, with optional input and output arcs ``{place: weight}``.
+
+        Parameters
+        ----------
+        transition_id : str
+            Unique among places and transitions.
+        inputs, outputs : mapping of str to int, optional
+            Arc weights from input places and to output places.
+        name : str, optional
+            Human-readable name; default the id.
+
+        Returns
+        -------
+        NetBuilder
+            This builder, for chaining.
+
+        Raises
+        ------
+        NetDefinitionError
+            On a duplicate id or a bad weight.
+        """
         if transition_id in self._places or transition_id in self._transitions:
             raise NetDefinitionError(f"duplicate id '{transition_id}'")
         self._transitions[transition_id] = name or transition_id
@@ -311,7 +451,25 @@ class NetBuilder:
         return self
 
     def arc(self, source: str, target: str, weight: int = 1) -> NetBuilder:
-        """Add an arc place->transition or transition->place; parallel arcs add up."""
+        """Add an arc place->transition or transition->place; parallel arcs add up.
+
+        Parameters
+        ----------
+        source, target : str
+            Node ids: one place and one transition.
+        weight : int
+            Positive.
+
+        Returns
+        -------
+        NetBuilder
+            This builder, for chaining.
+
+        Raises
+        ------
+        NetDefinitionError
+            On a weight that is not a positive integer.
+        """
         if isinstance(weight, bool) or not isinstance(weight, (int, np.integer)) or weight < 1:
             raise NetDefinitionError(
                 f"arc {source} -> {target} has weight {weight!r}; must be a positive integer"
@@ -320,7 +478,17 @@ class NetBuilder:
         return self
 
     def build(self) -> PetriNet:
-        """Validate the arcs and return the frozen net."""
+        """Validate the arcs and return the frozen net.
+
+        Returns
+        -------
+        PetriNet
+
+        Raises
+        ------
+        NetDefinitionError
+            If an arc names an unknown node or joins two nodes of one kind.
+        """
         place_ids = tuple(self._places)
         transition_ids = tuple(self._transitions)
         p_index = {p: i for i, p in enumerate(place_ids)}

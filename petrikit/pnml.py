@@ -94,6 +94,14 @@ def read_pnml(path: str | Path) -> PetriNet:
 def read_pnml_document(path: str | Path) -> PNMLDocument:
     """Read a PNML file into a :class:`PNMLDocument` (net plus file statistics).
 
+    Parameters
+    ----------
+    path : str or Path
+
+    Returns
+    -------
+    PNMLDocument
+
     Raises
     ------
     PNMLError
@@ -142,6 +150,17 @@ def parse_pnml(data: bytes | str, source: str = "<input>") -> PetriNet:
 
 def parse_pnml_document(data: bytes | str, source: str = "<input>") -> PNMLDocument:
     """Parse PNML text into a :class:`PNMLDocument`.
+
+    Parameters
+    ----------
+    data : bytes or str
+        The PNML text.
+    source : str
+        The file name used in error messages.
+
+    Returns
+    -------
+    PNMLDocument
 
     Raises
     ------
@@ -501,6 +520,11 @@ def write_pnml(net: PetriNet) -> bytes:
 
 def write_pnml_file(net: PetriNet, path: str | Path) -> None:
     """Write a net to a PNML file (see :func:`write_pnml`).
+
+    Parameters
+    ----------
+    net : PetriNet
+    path : str or Path
 
     Raises
     ------

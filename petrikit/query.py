@@ -309,6 +309,16 @@ right=IntConstant(value=4)))
 def parse_predicate(text: str, net: PetriNet | None = None) -> StateFormula:
     """Parse a state predicate without EF/AG (e.g. ``'P1 <= 1 or fireable(t)'``).
 
+    Parameters
+    ----------
+    text : str
+    net : PetriNet, optional
+        When given, every name is checked against the net.
+
+    Returns
+    -------
+    StateFormula
+
     Raises
     ------
     QueryError
@@ -356,6 +366,14 @@ def format_predicate(formula: StateFormula) -> str:
 
     ``parse_predicate(format_predicate(f))`` is equivalent to ``f`` on every marking.
 
+    Parameters
+    ----------
+    formula : StateFormula
+
+    Returns
+    -------
+    str
+
     Raises
     ------
     QueryError
@@ -389,6 +407,15 @@ def _format(formula: StateFormula, top: bool = False) -> str:
 
 
 def format_query(formula: ExistsFinally | AllGlobally) -> str:
-    """Write an EF/AG formula in the query language (see :func:`format_predicate`)."""
+    """Write an EF/AG formula in the query language (see :func:`format_predicate`).
+
+    Parameters
+    ----------
+    formula : ExistsFinally or AllGlobally
+
+    Returns
+    -------
+    str
+    """
     kind = "EF" if isinstance(formula, ExistsFinally) else "AG"
     return f"{kind} {format_predicate(formula.formula)}"

@@ -31,7 +31,17 @@ class StateSpaceBounds:
     max_tokens_per_marking: int
 
     def is_k_safe(self, k: int) -> bool:
-        """Whether no place exceeds ``k`` tokens in the explored markings."""
+        """Whether no place exceeds ``k`` tokens in the explored markings.
+
+        Parameters
+        ----------
+        k : int
+            Tokens.
+
+        Returns
+        -------
+        bool
+        """
         return bool(self.max_tokens_in_place <= k)
 
     @property
@@ -41,7 +51,19 @@ class StateSpaceBounds:
 
 
 def state_space_bounds(graph: ReachabilityGraph, chunk: int = 1 << 20) -> StateSpaceBounds:
-    """Per-place maxima and minima and the largest marking total, in chunks of states."""
+    """Per-place maxima and minima and the largest marking total, in chunks of states.
+
+    Parameters
+    ----------
+    graph : ReachabilityGraph
+        Complete or partial (then the maxima are lower bounds).
+    chunk : int
+        States read at a time.
+
+    Returns
+    -------
+    StateSpaceBounds
+    """
     n_places = graph.net.n_places
     maxima = np.zeros(n_places, dtype=np.int64)
     minima = np.full(n_places, np.iinfo(np.int64).max, dtype=np.int64)

@@ -120,7 +120,7 @@ class CoverabilityResult:
         Unbounded place id -> :class:`PumpingWitness`.
     missing_witnesses : tuple of str
         Unbounded places for which no witness was constructed within the witness limits
-        (``witness_max_length``, ``witness_max_seconds``); empty in every case the test-suite
+        (``witness_max_firings``, ``witness_max_seconds``); empty in every case the test-suite
         exercises (see the docs). Such a place is still proven unbounded by the tree.
     coverability_set : tuple of tuple
         The distinct node labels; entries are ints, or None for omega.
@@ -208,6 +208,16 @@ def json_bound(bound: int | float | None) -> int | str | None:
 def check_pumping_witness(net: PetriNet, witness: PumpingWitness) -> bool:
     """Fire a witness and check M1 -pump-> M2 >= M1 with more tokens in its place.
 
+    Parameters
+    ----------
+    net : PetriNet
+    witness : PumpingWitness
+
+    Returns
+    -------
+    bool
+        True when both sequences fire and the inequalities hold.
+
     Examples
     --------
     >>> from petrikit.models import carry_no_feedback
@@ -246,7 +256,7 @@ def coverability(
     net: PetriNet,
     max_nodes: int = 200_000,
     max_seconds: float | None = None,
-    witness_max_length: int = 20_000,
+    witness_max_firings: int = 20_000,
     witness_max_seconds: float | None = None,
 ) -> CoverabilityResult:
     """Build the Karp-Miller coverability tree and decide boundedness.
@@ -258,7 +268,7 @@ def coverability(
         Largest number of tree nodes; beyond it the result is ``'partial_max_nodes'``.
     max_seconds : float, optional
         Wall-time limit [s]; when hit the result is ``'partial_max_seconds'``.
-    witness_max_length : int
+    witness_max_firings : int
         Longest concrete firing sequence tried when building a witness.
     witness_max_seconds : float, optional
         Wall-time budget [s] for building all witnesses (on top of ``max_seconds``); places
@@ -376,7 +386,7 @@ def coverability(
         if time.perf_counter() - witness_start >= witness_max_seconds:
             missing.append(p)
             continue
-        w = _witness_for(net, nodes, net.place_index(p), witness_max_length)
+        w = _witness_for(net, nodes, net.place_index(p), witness_max_firings)
         if w is None:
             missing.append(p)
         else:

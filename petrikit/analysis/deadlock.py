@@ -54,6 +54,14 @@ class DeadlockResult:
 def deadlocks(graph: ReachabilityGraph) -> DeadlockResult:
     """Dead markings of the explored graph; BFS order makes the first one nearest M0.
 
+    Parameters
+    ----------
+    graph : ReachabilityGraph
+
+    Returns
+    -------
+    DeadlockResult
+
     Examples
     --------
     >>> from petrikit.analysis.reachability import explore

@@ -27,6 +27,7 @@ from petrikit.formula import (
     evaluate,
     evaluate_int,
 )
+from petrikit.limits import DEFAULT_MAX_SECONDS, DIRECTED_WALK_SHARE
 from petrikit.net import PetriNet
 
 
@@ -46,6 +47,15 @@ def _skeleton(formula: StateFormula, atoms: dict) -> sympy.Basic:
 
 def is_propositionally_unsatisfiable(formula: StateFormula) -> bool:
     """Whether the formula is false whatever truth its atoms take (so in every marking).
+
+    Parameters
+    ----------
+    formula : StateFormula
+
+    Returns
+    -------
+    bool
+        True when the boolean skeleton (atoms as free variables) is unsatisfiable.
 
     Examples
     --------
@@ -106,13 +116,33 @@ def directed_witness(
     max_depth: int = 400,
     greediness: float = 0.9,
     seed: int = 0,
-    max_seconds: float = 30.0,
+    max_seconds: float = DEFAULT_MAX_SECONDS * DIRECTED_WALK_SHARE,
 ) -> Witness | None:
     """Search for a reachable marking satisfying ``target`` by distance-guided walks.
 
     Each step takes, with probability ``greediness``, a successor of least distance to the
     target (ties at random), else a random successor. Seeded: the same call gives the same
     answer.
+
+    Parameters
+    ----------
+    net : PetriNet
+    target : StateFormula
+    n_walks, max_depth : int
+        Number of walks and firings per walk.
+    greediness : float
+        Probability, in [0, 1], of a greedy step.
+    seed : int
+        Seed of the random generator.
+    max_seconds : float
+        Wall-clock budget [s]; by default the
+        :data:`petrikit.limits.DIRECTED_WALK_SHARE` of the default run (20 s).
+
+    Returns
+    -------
+    Witness or None
+        A firing sequence to a satisfying marking, or None when the walks found none (which
+        proves nothing).
 
     Examples
     --------

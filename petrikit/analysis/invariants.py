@@ -98,24 +98,44 @@ class SemiflowSet:
         return self.status == COMPLETE
 
     def supports(self) -> tuple[frozenset[str], ...]:
-        """The support (ids with a non-zero entry) of each semiflow."""
+        """The support (ids with a non-zero entry) of each semiflow.
+
+        Returns
+        -------
+        tuple of frozenset of str
+        """
         return tuple(
             frozenset(self.ids[i] for i, v in enumerate(vec) if v) for vec in self.vectors
         )
 
     def covered(self) -> frozenset[str]:
-        """Ids that lie in the support of at least one listed semiflow."""
+        """Ids that lie in the support of at least one listed semiflow.
+
+        Returns
+        -------
+        frozenset of str
+        """
         out: set[str] = set()
         for support in self.supports():
             out |= support
         return frozenset(out)
 
     def as_dicts(self) -> list[dict[str, int]]:
-        """Each semiflow as ``{id: weight}`` over its support, for JSON output."""
+        """Each semiflow as ``{id: weight}`` over its support, for JSON output.
+
+        Returns
+        -------
+        list of dict of str to int
+        """
         return [{self.ids[i]: v for i, v in enumerate(vec) if v} for vec in self.vectors]
 
     def format(self) -> list[str]:
-        """Each semiflow as text, e.g. ``'P0 + P1'`` or ``'2*p + q'``."""
+        """Each semiflow as text, e.g. ``'P0 + P1'`` or ``'2*p + q'``.
+
+        Returns
+        -------
+        list of str
+        """
         lines = []
         for vec in self.vectors:
             terms = [

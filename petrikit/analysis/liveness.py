@@ -132,6 +132,16 @@ def liveness(graph: ReachabilityGraph) -> LivenessResult:
     Quasi-liveness ``TRUE`` verdicts hold even on a partial graph (a transition that fired
     is quasi-live); everything else needs the complete graph with edges.
 
+    Parameters
+    ----------
+    graph : ReachabilityGraph
+        Complete with edges for every verdict; partial graphs give quasi-liveness TRUEs and a
+        FALSE liveness when a dead marking was found.
+
+    Returns
+    -------
+    LivenessResult
+
     Examples
     --------
     >>> from petrikit.analysis.reachability import explore

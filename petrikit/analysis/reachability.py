@@ -183,19 +183,48 @@ class ReachabilityGraph:
         return self.edge_offsets is not None
 
     def marking(self, state: int) -> np.ndarray:
-        """The marking of a state as an int64 array."""
+        """The marking of a state as an int64 array.
+
+        Parameters
+        ----------
+        state : int
+
+        Returns
+        -------
+        np.ndarray, shape (n_places,), int64, tokens
+        """
         marking: np.ndarray = self.markings[state].astype(np.int64)
         return marking
 
     def path_to(self, state: int) -> tuple[int, ...]:
-        """State indices from M0 to ``state`` along the BFS tree."""
+        """State indices from M0 to ``state`` along the BFS tree.
+
+        Parameters
+        ----------
+        state : int
+
+        Returns
+        -------
+        tuple of int
+            Starts with 0 and ends with ``state``.
+        """
         path = [state]
         while self.parent[path[-1]] >= 0:
             path.append(int(self.parent[path[-1]]))
         return tuple(reversed(path))
 
     def trace(self, state: int) -> tuple[str, ...]:
-        """A shortest firing sequence (transition ids) from M0 to ``state``."""
+        """A shortest firing sequence (transition ids) from M0 to ``state``.
+
+        Parameters
+        ----------
+        state : int
+
+        Returns
+        -------
+        tuple of str
+            As long as the BFS distance of ``state`` from M0.
+        """
         path = self.path_to(state)
         net = self.net
         sequence = []
@@ -206,7 +235,22 @@ class ReachabilityGraph:
         return tuple(sequence)
 
     def successors(self, state: int) -> list[tuple[str, int]]:
-        """``(transition id, target state)`` for each edge out of an expanded state."""
+        """``(transition id, target state)`` for each edge out of an expanded state.
+
+        Parameters
+        ----------
+        state : int
+            An expanded state (``< n_expanded``).
+
+        Returns
+        -------
+        list of (str, int)
+
+        Raises
+        ------
+        GraphError
+            If the exploration did not store edges.
+        """
         offsets, targets, labels = self.edge_offsets, self.edge_targets, self.edge_labels
         if offsets is None or targets is None or labels is None:
             raise GraphError("this exploration did not store edges")
@@ -217,7 +261,16 @@ class ReachabilityGraph:
         ]
 
     def index_of(self, marking: np.ndarray) -> int | None:
-        """The state index of a marking, or None if it was not reached."""
+        """The state index of a marking, or None if it was not reached.
+
+        Parameters
+        ----------
+        marking : np.ndarray, shape (n_places,), int
+
+        Returns
+        -------
+        int or None
+        """
         index = self._index
         if index is None:
             rows = self.markings
@@ -254,6 +307,14 @@ def compile_net(net: PetriNet) -> CompiledNet:
     Each transition is also filed under one input place (the one whose tokens it needs
     most, ties to the first), so the explorer tests only transitions filed under a marked
     place; transitions without input places go in an extra last row.
+
+    Parameters
+    ----------
+    net : PetriNet
+
+    Returns
+    -------
+    CompiledNet
     """
     def csr(matrix: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         columns = matrix.T
@@ -385,6 +446,8 @@ def explore(
         Bounds on states, memory and time; see :class:`ExplorationLimits`.
     progress : callable, optional
         Called with a :class:`Progress` about every ``progress_every_s`` seconds.
+    progress_every_s : float
+        Interval between progress calls [s].
 
     Returns
     -------

@@ -34,7 +34,17 @@ class WalkSample:
     step_transition: np.ndarray
 
     def trace(self, row: int) -> tuple[str, ...]:
-        """The firing sequence from M0 to the marking of ``row``."""
+        """The firing sequence from M0 to the marking of ``row``.
+
+        Parameters
+        ----------
+        row : int
+            A row of ``markings``.
+
+        Returns
+        -------
+        tuple of str
+        """
         walk = self.walk_of[row]
         start = row
         while start > 0 and self.walk_of[start - 1] == walk:
@@ -43,7 +53,13 @@ class WalkSample:
         return tuple(self.net.transition_ids[int(t)] for t in steps)
 
     def dead_rows(self) -> np.ndarray:
-        """Rows whose marking enables no transition."""
+        """Rows whose marking enables no transition.
+
+        Returns
+        -------
+        np.ndarray, int
+            Row indices into ``markings``.
+        """
         pre = self.net.pre
         enabled_any = np.zeros(len(self.markings), dtype=bool)
         for t in range(self.net.n_transitions):
@@ -52,7 +68,12 @@ class WalkSample:
         return np.flatnonzero(~enabled_any)
 
     def fired(self) -> np.ndarray:
-        """Which transitions fired in some walk, shape (n_transitions,), bool."""
+        """Which transitions fired in some walk, shape (n_transitions,), bool.
+
+        Returns
+        -------
+        np.ndarray, shape (n_transitions,), bool
+        """
         fired = np.zeros(self.net.n_transitions, dtype=bool)
         steps = self.step_transition[self.step_transition >= 0]
         fired[np.unique(steps)] = True
@@ -71,6 +92,7 @@ def random_walks(
 
     Parameters
     ----------
+    net : PetriNet
     n_walks, max_depth : int
         Number of walks and firings per walk.
     greedy_share : float
@@ -79,6 +101,10 @@ def random_walks(
         Seed: the same arguments give the same sample.
     max_rows : int
         Cap on recorded markings (memory: ``max_rows * n_places * 8`` bytes).
+
+    Returns
+    -------
+    WalkSample
 
     Examples
     --------

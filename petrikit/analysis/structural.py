@@ -321,6 +321,14 @@ def _positive_semiflow(matrix: np.ndarray, ids: tuple[str, ...]) -> PositiveVect
 def is_conservative_lp(net: PetriNet) -> PositiveVectorResult:
     """Decide conservativeness: is there a P-semiflow y >= 1 (y^T C = 0)?
 
+    Parameters
+    ----------
+    net : PetriNet
+
+    Returns
+    -------
+    PositiveVectorResult
+
     Examples
     --------
     >>> from petrikit.models import carry_feedback, carry_printed
@@ -332,6 +340,14 @@ def is_conservative_lp(net: PetriNet) -> PositiveVectorResult:
 
 def is_consistent_lp(net: PetriNet) -> PositiveVectorResult:
     """Decide consistency: is there a T-semiflow x >= 1 (C x = 0)?
+
+    Parameters
+    ----------
+    net : PetriNet
+
+    Returns
+    -------
+    PositiveVectorResult
 
     Examples
     --------

@@ -112,27 +112,52 @@ class ModelContext:
 
     @cached_property
     def graph(self) -> ReachabilityGraph:
-        """The reachability graph, complete or stopped by the limits."""
+        """The reachability graph, complete or stopped by the limits.
+
+        Returns
+        -------
+        ReachabilityGraph
+        """
         return explore(self.net, self.limits, self.progress)
 
     @cached_property
     def bounds(self) -> StateSpaceBounds:
-        """Token maxima over the explored markings."""
+        """Token maxima over the explored markings.
+
+        Returns
+        -------
+        StateSpaceBounds
+        """
         return state_space_bounds(self.graph)
 
     @cached_property
     def liveness(self) -> LivenessResult:
-        """Liveness verdicts of the explored graph."""
+        """Liveness verdicts of the explored graph.
+
+        Returns
+        -------
+        LivenessResult
+        """
         return liveness(self.graph)
 
     @cached_property
     def walks(self) -> WalkSample:
-        """Random and deadlock-directed walks, for witnesses beyond the explored part."""
+        """Random and deadlock-directed walks, for witnesses beyond the explored part.
+
+        Returns
+        -------
+        WalkSample
+        """
         return random_walks(self.net, self.walk_count, self.walk_depth)
 
     @cached_property
     def walks_reach_deadlock(self) -> bool:
-        """Whether some random walk ended in a dead marking (shared by two examinations)."""
+        """Whether some random walk ended in a dead marking (shared by two examinations).
+
+        Returns
+        -------
+        bool
+        """
         return bool(len(self.walks.dead_rows()))
 
     @property
@@ -141,7 +166,12 @@ class ModelContext:
         return self.graph.is_complete
 
     def samples(self) -> list[np.ndarray]:
-        """Marking sets known to be reachable: the explored part, then the walks."""
+        """Marking sets known to be reachable: the explored part, then the walks.
+
+        Returns
+        -------
+        list of np.ndarray, each of shape (n, n_places)
+        """
         found = [self.graph.markings]
         if not self.complete:
             found.append(self.walks.markings)
@@ -149,7 +179,13 @@ class ModelContext:
 
     @cached_property
     def lp_bounds(self) -> LPBoundsResult:
-        """Per-place upper bounds from the state-equation LP (its status says if complete)."""
+        """Per-place upper bounds from the state-equation LP, within a share of the limits.
+
+        Returns
+        -------
+        LPBoundsResult
+            Its status says whether every place was bounded in time.
+        """
         return lp_place_bounds(self.net,
                                max_seconds=share_of(self.limits.max_seconds, LP_BOUNDS_SHARE))
 

@@ -44,6 +44,16 @@ FORMULA_EXAMINATIONS = ("UpperBounds", "ReachabilityCardinality", "ReachabilityF
 def answer_examination(context: ModelContext, examination: str) -> list[Answer]:
     """All answer lines of one examination for the context's net.
 
+    Parameters
+    ----------
+    context : ModelContext
+    examination : str
+        One of :data:`EXAMINATIONS`.
+
+    Returns
+    -------
+    list of Answer
+
     Raises
     ------
     ExaminationError
@@ -153,7 +163,31 @@ def answer_examinations(
     limits: ExplorationLimits | None = None,
     progress: Callable[[Progress], None] | None = None,
 ) -> list[Answer]:
-    """Answer several examinations of one net, sharing one exploration."""
+    """Answer several examinations of one net, sharing one exploration.
+
+    Parameters
+    ----------
+    net : PetriNet
+    examinations : sequence of str
+        Each one of :data:`EXAMINATIONS`.
+    model_dir : Path, optional
+        The MCC model folder, needed by the formula examinations.
+    limits : ExplorationLimits, optional
+        The run's limits (default: :mod:`petrikit.limits`); the LP bounds and the directed
+        walks get shares of ``max_seconds``.
+    progress : callable, optional
+        Called with a :class:`~petrikit.analysis.reachability.Progress` while exploring.
+
+    Returns
+    -------
+    list of Answer
+        In the order of ``examinations``.
+
+    Raises
+    ------
+    ExaminationError
+        For an unknown examination or a missing formula file.
+    """
     needs_edges = "Liveness" in examinations
     limits = limits or ExplorationLimits(store_edges=needs_edges)
     if limits.store_edges != needs_edges:

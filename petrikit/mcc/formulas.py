@@ -117,6 +117,10 @@ def read_examination(model_dir: str | Path, examination: str) -> tuple[Property,
     examination : str
         ``'UpperBounds'``, ``'ReachabilityCardinality'`` or ``'ReachabilityFireability'``.
 
+    Returns
+    -------
+    tuple of Property
+
     Raises
     ------
     QueryError
@@ -134,6 +138,23 @@ def read_examination(model_dir: str | Path, examination: str) -> tuple[Property,
 
 def parse_properties(data: bytes | str, source: str = "<input>") -> tuple[Property, ...]:
     """Parse the text of an MCC examination file into properties.
+
+    Parameters
+    ----------
+    data : bytes or str
+        The XML text.
+    source : str
+        The file name used in error messages.
+
+    Returns
+    -------
+    tuple of Property
+        In document order.
+
+    Raises
+    ------
+    QueryError
+        As :func:`read_properties`.
 
     Examples
     --------
