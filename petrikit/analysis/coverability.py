@@ -27,7 +27,7 @@ from typing import Any
 
 import numpy as np
 
-from petrikit.errors import LimitError
+from petrikit.errors import FiringError, LimitError, NetDefinitionError
 from petrikit.limits import COVERABILITY_SHARE, DEFAULT_MAX_SECONDS, share_of
 from petrikit.net import PetriNet
 from petrikit.verdict import Verdict
@@ -228,7 +228,7 @@ def check_pumping_witness(net: PetriNet, witness: PumpingWitness) -> bool:
     try:
         m1 = net.fire_sequence(witness.prefix)
         m2 = net.fire_sequence(witness.pump, m1)
-    except ValueError:  # FiringError, or an unknown transition id
+    except (FiringError, NetDefinitionError):  # not enabled, or an unknown transition id
         return False
     p = net.place_index(witness.place)
     return bool(

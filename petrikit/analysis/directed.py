@@ -10,6 +10,7 @@
 
 from __future__ import annotations
 
+import enum
 import time
 from dataclasses import dataclass
 
@@ -101,12 +102,38 @@ def _distance(formula: StateFormula, net: PetriNet, markings: np.ndarray,
     return (~holds).astype(float)
 
 
+class SearchStatus(enum.StrEnum):
+    """How a directed witness search ended."""
+
+    FOUND = "found"
+    WALKS_EXHAUSTED = "walks_exhausted"
+    TIME_LIMIT = "time_limit"
+
+
 @dataclass(frozen=True)
 class Witness:
-    """A marking satisfying a target and the firing sequence from M0 that reaches it."""
+    """The outcome of :func:`directed_witness`.
 
-    marking: np.ndarray
+    Attributes
+    ----------
+    status : SearchStatus
+        ``FOUND``, or why not: every walk ended without reaching the target
+        (``WALKS_EXHAUSTED``) or the budget ran out (``TIME_LIMIT``). Not finding a witness
+        proves nothing.
+    marking : np.ndarray or None, shape (n_places,), tokens
+        A reachable marking satisfying the target (when found).
+    trace : tuple of str
+        The firing sequence from M0 that reaches it (empty when not found).
+    """
+
+    status: SearchStatus
+    marking: np.ndarray | None
     trace: tuple[str, ...]
+
+    @property
+    def found(self) -> bool:
+        """Whether a witness was found."""
+        return self.status is SearchStatus.FOUND
 
 
 def directed_witness(
@@ -117,7 +144,7 @@ def directed_witness(
     greediness: float = 0.9,
     seed: int = 0,
     max_seconds: float = DEFAULT_MAX_SECONDS * DIRECTED_WALK_SHARE,
-) -> Witness | None:
+) -> Witness:
     """Search for a reachable marking satisfying ``target`` by distance-guided walks.
 
     Each step takes, with probability ``greediness``, a successor of least distance to the
@@ -140,9 +167,8 @@ def directed_witness(
 
     Returns
     -------
-    Witness or None
-        A firing sequence to a satisfying marking, or None when the walks found none (which
-        proves nothing).
+    Witness
+        A firing sequence to a satisfying marking, or the reason there is none.
 
     Examples
     --------
@@ -161,7 +187,8 @@ def directed_witness(
         trace: list[int] = []
         for _ in range(max_depth + 1):
             if _distance(target, net, marking[None, :])[0] == 0:
-                return Witness(marking, tuple(net.transition_ids[t] for t in trace))
+                return Witness(SearchStatus.FOUND, marking,
+                               tuple(net.transition_ids[t] for t in trace))
             enabled = np.flatnonzero(np.all(pre <= marking[:, None], axis=0))
             if enabled.size == 0 or time.perf_counter() - started > max_seconds:
                 break
@@ -175,5 +202,5 @@ def directed_witness(
             trace.append(int(enabled[choice]))
             marking = successors[choice]
         if time.perf_counter() - started > max_seconds:
-            break
-    return None
+            return Witness(SearchStatus.TIME_LIMIT, None, ())
+    return Witness(SearchStatus.WALKS_EXHAUSTED, None, ())

@@ -200,7 +200,7 @@ def decide_reachable(
     if not refute_first and (verdict := refuted()) is not None:
         return verdict
     witness = directed_witness(net, target, max_seconds=directed_seconds)
-    if witness is not None:
+    if witness.found:
         return ReachabilityVerdict(Verdict.TRUE, Technique.DIRECTED_WALK, witness.trace,
                                    witness.marking)
     return ReachabilityVerdict(Verdict.UNKNOWN, Technique.NONE)

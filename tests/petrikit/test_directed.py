@@ -27,7 +27,7 @@ def test_directed_witness_is_a_real_firing_sequence():
     net = carry_feedback()
     target = parse_predicate("P9 >= 1 and P5 >= 1", net)
     witness = directed_witness(net, target)
-    assert witness is not None
+    assert witness.found
     reached = net.fire_sequence(witness.trace)
     assert np.array_equal(reached, witness.marking)
     assert evaluate(target, net, reached[None, :]).all()
@@ -36,12 +36,15 @@ def test_directed_witness_is_a_real_firing_sequence():
 def test_directed_witness_reaches_far_in_an_unbounded_net():
     net = carry_no_feedback()
     witness = directed_witness(net, parse_predicate("P1 >= 50 and P9 >= 1", net))
-    assert witness is not None and witness.trace.count("t0") >= 49
+    assert witness.found and witness.trace.count("t0") >= 49
 
 
 def test_unreachable_target_gives_none():
     net = carry_feedback()
-    assert directed_witness(net, parse_predicate("P0 + P1 >= 2", net), n_walks=3) is None
+    missed = directed_witness(net, parse_predicate("P0 + P1 >= 2", net), n_walks=3)
+    assert missed.status == "walks_exhausted" and missed.marking is None and not missed.found
+    timed = directed_witness(net, parse_predicate("P0 + P1 >= 2", net), max_seconds=1e-9)
+    assert timed.status == "time_limit" and not timed.found
 
 
 def test_query_beyond_a_partial_graph_uses_the_directed_search():
@@ -60,7 +63,7 @@ def test_every_witness_found_is_sound(net, place, tokens):
     place_id = net.place_ids[place % net.n_places]
     target = parse_predicate(f"{place_id} >= {tokens}", net)
     witness = directed_witness(net, target, n_walks=5, max_depth=50)
-    if witness is not None:
+    if witness.found:
         reached = net.fire_sequence(witness.trace)
         assert np.array_equal(reached, witness.marking)
         assert evaluate(target, net, reached[None, :]).all()
