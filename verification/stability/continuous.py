@@ -15,7 +15,7 @@ import control
 import numpy as np
 import scipy.optimize
 
-from verification.stability.errors import check_nonnegative
+from verification.stability.inputs import Gains
 from verification.stability.status import Stability
 
 __all__ = ["ContinuousAnalysis", "analyse_continuous", "closed_loop_poles", "loop_transfer"]
@@ -90,9 +90,11 @@ def closed_loop_poles(k_p: float, k_v: float) -> np.ndarray:
     >>> sorted(float(p) for p in closed_loop_poles(4.0, 5.0).real)
     [-4.0, -1.0]
     """
-    k_p = check_nonnegative("k_p", k_p, "1/s^2")
-    k_v = check_nonnegative("k_v", k_v, "1/s")
-    return np.roots([1.0, k_v, k_p]).astype(complex)
+    return _poles(Gains(k_p, k_v))
+
+
+def _poles(gains: Gains) -> np.ndarray:
+    return np.roots([1.0, gains.k_v, gains.k_p]).astype(complex)
 
 
 def loop_transfer(k_p: float, k_v: float) -> control.TransferFunction:
@@ -114,9 +116,11 @@ def loop_transfer(k_p: float, k_v: float) -> control.TransferFunction:
     >>> loop_transfer(1.0, 2.0).num[0][0].tolist()
     [2.0, 1.0]
     """
-    k_p = check_nonnegative("k_p", k_p, "1/s^2")
-    k_v = check_nonnegative("k_v", k_v, "1/s")
-    return control.tf([k_v, k_p], [1.0, 0.0, 0.0])
+    return _loop_transfer(Gains(k_p, k_v))
+
+
+def _loop_transfer(gains: Gains) -> control.TransferFunction:
+    return control.tf([gains.k_v, gains.k_p], [1.0, 0.0, 0.0])
 
 
 def _crossover(k_p: float, k_v: float) -> float:
@@ -188,8 +192,13 @@ def analyse_continuous(k_p: float, k_v: float) -> ContinuousAnalysis:
     >>> str(result.status), round(result.damping, 3), round(result.natural_frequency_rad_s, 3)
     ('stable', 1.0, 10.0)
     """
-    poles = closed_loop_poles(k_p, k_v)
-    k_p, k_v = float(k_p), float(k_v)
+    return _analyse_continuous(Gains(k_p, k_v))
+
+
+def _analyse_continuous(gains: Gains) -> ContinuousAnalysis:
+    """:func:`analyse_continuous` for validated gains."""
+    poles = _poles(gains)
+    k_p, k_v = gains.k_p, gains.k_v
     max_real = float(np.max(poles.real))
     # Stable iff k_p > 0 and k_v > 0 (Routh on s**2 + k_v s + k_p); test the coefficients,
     # not the rounded roots, so the verdict on the boundary is exact.
@@ -214,7 +223,7 @@ def analyse_continuous(k_p: float, k_v: float) -> ContinuousAnalysis:
         phase_margin = math.degrees(math.atan2(k_v * crossover, k_p))
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
-            _, pm_control, *_ = control.stability_margins(loop_transfer(k_p, k_v))
+            _, pm_control, *_ = control.stability_margins(_loop_transfer(gains))
         if np.isfinite(pm_control):
             phase_margin = float(pm_control)
     return ContinuousAnalysis(

@@ -23,6 +23,7 @@ import numpy as np
 from trajgen.control import BiasShape, default_bias_shape, path_force
 from trajgen.profile import Profile
 from verification.stability.errors import check_nonnegative
+from verification.stability.inputs import BiasGains
 from verification.stability.status import Region, Stability
 
 __all__ = [
@@ -154,11 +155,16 @@ def goal_linearisation(
     """
     u_m = check_nonnegative("u_max", u_max, "1/s^2")
     k_v = check_nonnegative("k_v", k_v, "1/s")
-    k0 = check_nonnegative("k0", k0, "m/s^2")
-    k1 = check_nonnegative("k1", k1)
-    k2 = check_nonnegative("k2", k2, "1/m")
-    slope = k1 * k2 if bias_slope is None else check_nonnegative("bias_slope", bias_slope, "1/m")
-    k_bias = k0 * slope
+    bias = BiasGains(k0, k1, k2)
+    slope = None if bias_slope is None else check_nonnegative("bias_slope", bias_slope, "1/m")
+    return _goal(u_m, k_v, bias, slope)
+
+
+def _goal(u_m: float, k_v: float, bias: BiasGains, bias_slope: float | None = None
+          ) -> GoalAnalysis:
+    """:func:`goal_linearisation` for validated values."""
+    slope = bias.k1 * bias.k2 if bias_slope is None else bias_slope
+    k_bias = bias.k0 * slope
     condition = k_v * math.sqrt(u_m) + k_bias - u_m
     stiff_plus, stiff_minus = condition, k_bias
     eig_plus = np.roots([1.0, k_v, stiff_plus]).astype(complex)
@@ -276,8 +282,13 @@ def lyapunov_certificate(
     'global'
     """
     k_v = check_nonnegative("k_v", k_v, "1/s")
-    for name, value in (("k0", k0), ("k1", k1), ("k2", k2)):
-        check_nonnegative(name, value)
+    return _lyapunov(profile, k_v, BiasGains(k0, k1, k2), shape, n_grid)
+
+
+def _lyapunov(profile: Profile, k_v: float, bias: BiasGains, shape: BiasShape = default_bias_shape,
+              n_grid: int = 20001) -> LyapunovCertificate:
+    """:func:`lyapunov_certificate` for validated values."""
+    k0, k1, k2 = bias.k0, bias.k1, bias.k2
     length, goal = profile.length_m, profile.s_f
     s_grid = np.linspace(profile.s0 - 0.5 * length, profile.s0 + 1.5 * length, n_grid)
     goal_index = int(np.argmin(np.abs(s_grid - goal)))
@@ -389,9 +400,16 @@ def analyse_event_based(
     >>> str(r.status), r.kv_min, r.goal.condition
     ('stable', 4.0, 14.0)
     """
+    k_v = check_nonnegative("k_v", k_v, "1/s")
+    return _analyse_event_based(profile, k_v, BiasGains(k0, k1, k2))
+
+
+def _analyse_event_based(profile: Profile, k_v: float, bias: BiasGains) -> EventBasedAnalysis:
+    """:func:`analyse_event_based` for validated values."""
+    k0 = bias.k0
     bound = kv_min(profile)
-    goal = goal_linearisation(profile.u_max, k_v, k0, k1, k2)
-    certificate = lyapunov_certificate(profile, k_v, k0, k1, k2)
+    goal = _goal(profile.u_max, k_v, bias)
+    certificate = _lyapunov(profile, k_v, bias)
     ok = bool(k_v > bound) and goal.is_stable
     return EventBasedAnalysis(
         status=Stability.STABLE if ok else Stability.UNSTABLE,

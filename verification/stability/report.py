@@ -9,21 +9,22 @@ from typing import Any
 from trajgen.errors import LimitError
 from trajgen.profile import Profile, plan_profile
 from trajgen.serialise import json_number
-from verification.stability.continuous import ContinuousAnalysis, analyse_continuous
+from verification.stability.continuous import ContinuousAnalysis, _analyse_continuous
 from verification.stability.errors import (
     GainSelectionError,
     InvalidParameterError,
     check_nonnegative,
     check_positive,
 )
-from verification.stability.path_tracking import EventBasedAnalysis, analyse_event_based
-from verification.stability.sampled import SampledAnalysis, analyse_sampled
+from verification.stability.inputs import BiasGains, Gains, Sampling
+from verification.stability.path_tracking import EventBasedAnalysis, _analyse_event_based
+from verification.stability.sampled import SampledAnalysis, _analyse_sampled, analyse_sampled
 from verification.stability.stall import (
     EventBasedStall,
     TimeBasedStall,
-    stall_force_event_based,
-    stall_force_time_based,
-    trapezoidal_time_plan,
+    _stall_event_based,
+    _stall_time_based,
+    _trapezoid,
 )
 from verification.stability.status import Stability
 
@@ -212,28 +213,33 @@ def analyse(
     >>> str(analyse(DEFAULTS["k_p"], DEFAULTS["k_v"]).status)
     'stable'
     """
-    check_nonnegative("mass", mass_kg, "kg")
-    if force_limit_n != math.inf:
-        check_positive("force_limit", force_limit_n, "N")
-    continuous = analyse_continuous(k_p, k_v)
-    discrete = analyse_sampled(k_p, k_v, period_s, delay)
+    # The edge: every input validated once, into frozen values; what follows trusts them.
+    mass = check_nonnegative("mass", mass_kg, "kg")
+    limit = check_positive("force_limit", force_limit_n, "N") if force_limit_n != math.inf \
+        else math.inf
+    gains = Gains(k_p, k_v)
+    sampling = Sampling(period_s, delay)
     try:
         profile = plan_profile(length_m, v_max, a_max, u_max)
     except LimitError as error:  # this package's error, with trajgen's message
         raise InvalidParameterError(str(error)) from None
-    event = analyse_event_based(profile, k_v, k0, k1, k2)
-    stall_e = stall_force_event_based(profile, 0.5 * length_m, k_v, k0, k1, k2, mass_kg)
-    plan = trapezoidal_time_plan(length_m, v_max, a_max)
+    bias = BiasGains(k0, k1, k2)
+
+    continuous = _analyse_continuous(gains)
+    discrete = _analyse_sampled(gains, sampling)
+    event = _analyse_event_based(profile, gains.k_v, bias)
+    stall_e = _stall_event_based(profile, 0.5 * profile.length_m, gains.k_v, bias.k0, bias.k1,
+                                 bias.k2, mass)
+    plan = _trapezoid(profile.length_m, profile.v_max, profile.a_max)
     t_block = 0.5 * plan.duration_s
-    stall_t = stall_force_time_based(
-        plan, t_block, [t_block, t_block + 1.0], k_p, k_v, mass_kg, force_limit_n=force_limit_n
-    )
+    stall_t = _stall_time_based(plan, t_block, [t_block, t_block + 1.0], gains.k_p, gains.k_v,
+                                mass, limit)
     ok = continuous.is_stable and discrete.is_stable and event.is_stable
     inputs = {
-        "k_p": float(k_p), "k_v": float(k_v), "period_s": float(period_s), "delay": int(delay),
-        "length_m": float(length_m), "v_max": float(v_max), "a_max": float(a_max),
-        "u_max": float(u_max), "k0": float(k0), "k1": float(k1), "k2": float(k2),
-        "mass_kg": float(mass_kg), "force_limit_n": float(force_limit_n),
+        "k_p": gains.k_p, "k_v": gains.k_v, "period_s": sampling.period_s,
+        "delay": sampling.delay, "length_m": profile.length_m, "v_max": profile.v_max,
+        "a_max": profile.a_max, "u_max": profile.u_max, "k0": bias.k0, "k1": bias.k1,
+        "k2": bias.k2, "mass_kg": mass, "force_limit_n": float(limit),
     }  # fmt: skip
     return StabilityReport(
         status=Stability.STABLE if ok else Stability.UNSTABLE,
@@ -344,9 +350,10 @@ def recommend_gains(
     u_m = profile.u_max
     check_positive("kv_factor", kv_factor)
     zeta = check_positive("damping", damping)
-    k_bias = check_nonnegative("k0", k0) * check_nonnegative("k1", k1) * check_nonnegative("k2", k2)
+    bias = BiasGains(k0, k1, k2)
+    k_bias = bias.k0 * bias.k1 * bias.k2
     lead = 4.0 * zeta**2
-    a_plus = profile.a_max + k0
+    a_plus = profile.a_max + bias.k0
     bounds = {
         "kv_condition": kv_factor * math.sqrt(u_m),
         "goal_damping": 2.0 * math.sqrt(u_m) + 2.0 * math.sqrt(k_bias),

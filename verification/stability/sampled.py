@@ -27,7 +27,8 @@ import numpy as np
 import scipy.optimize
 import sympy as sp
 
-from verification.stability.errors import check_delay, check_nonnegative, check_positive
+from verification.stability.errors import check_delay
+from verification.stability.inputs import Gains, Sampling
 from verification.stability.status import Stability
 
 __all__ = [
@@ -47,12 +48,14 @@ __all__ = [
 _ALPHA, _BETA, _Z = sp.symbols("alpha beta z", real=True)
 
 
-def _checked(k_p: float, k_v: float, period_s: float, delay: int) -> tuple[float, float, int]:
-    k_p = check_nonnegative("k_p", k_p, "1/s^2")
-    k_v = check_nonnegative("k_v", k_v, "1/s")
-    period_s = check_positive("period", period_s, "s")
-    delay = check_delay(delay)
-    return k_p * period_s**2, k_v * period_s, delay
+def _checked(k_p: float, k_v: float, period_s: float, delay: int) -> tuple[Gains, Sampling]:
+    """The edge: plain numbers to validated values (each public function calls it once)."""
+    return Gains(k_p, k_v), Sampling(period_s, delay)
+
+
+def _alpha_beta(gains: Gains, sampling: Sampling) -> tuple[float, float]:
+    """The dimensionless gains ``alpha = k_p T**2`` and ``beta = k_v T``."""
+    return gains.k_p * sampling.period_s**2, gains.k_v * sampling.period_s
 
 
 def closed_loop_matrix(k_p: float, k_v: float, period_s: float, delay: int) -> np.ndarray:
@@ -86,10 +89,11 @@ def closed_loop_matrix(k_p: float, k_v: float, period_s: float, delay: int) -> n
     >>> closed_loop_matrix(0.0, 0.0, 0.1, 1).shape
     (3, 3)
     """
-    k_p = check_nonnegative("k_p", k_p, "1/s^2")
-    k_v = check_nonnegative("k_v", k_v, "1/s")
-    period_s = check_positive("period", period_s, "s")
-    delay = check_delay(delay)
+    return _matrix(*_checked(k_p, k_v, period_s, delay))
+
+
+def _matrix(gains: Gains, sampling: Sampling) -> np.ndarray:
+    k_p, k_v, period_s, delay = gains.k_p, gains.k_v, sampling.period_s, sampling.delay
     phi = np.array([[1.0, period_s], [0.0, 1.0]])
     gamma = np.array([0.5 * period_s**2, period_s])
     gain = np.array([k_p, k_v])
@@ -127,7 +131,11 @@ def discrete_poles(k_p: float, k_v: float, period_s: float, delay: int) -> np.nd
     >>> bool(np.max(np.abs(discrete_poles(100.0, 20.0, 0.001, 1))) < 1)
     True
     """
-    return np.linalg.eigvals(closed_loop_matrix(k_p, k_v, period_s, delay)).astype(complex)
+    return _discrete_poles(*_checked(k_p, k_v, period_s, delay))
+
+
+def _discrete_poles(gains: Gains, sampling: Sampling) -> np.ndarray:
+    return np.linalg.eigvals(_matrix(gains, sampling)).astype(complex)
 
 
 def characteristic_polynomial(k_p: float, k_v: float, period_s: float, delay: int) -> np.ndarray:
@@ -151,8 +159,9 @@ def characteristic_polynomial(k_p: float, k_v: float, period_s: float, delay: in
     >>> characteristic_polynomial(2.0, 1.0, 1.0, 0).tolist()
     [1.0, 0.0, 1.0]
     """
-    alpha, beta, delay = _checked(k_p, k_v, period_s, delay)
-    coeffs = np.zeros(delay + 3)
+    gains, sampling = _checked(k_p, k_v, period_s, delay)
+    alpha, beta = _alpha_beta(gains, sampling)
+    coeffs = np.zeros(sampling.delay + 3)
     coeffs[:3] = [1.0, -2.0, 1.0]
     coeffs[-2] += 0.5 * alpha + beta
     coeffs[-1] += 0.5 * alpha - beta
@@ -162,12 +171,29 @@ def characteristic_polynomial(k_p: float, k_v: float, period_s: float, delay: in
 def is_stable_eigen(k_p: float, k_v: float, period_s: float, delay: int) -> bool:
     """True when every closed-loop eigenvalue lies strictly inside the unit circle.
 
+    Parameters
+    ----------
+    k_p, k_v : float
+        Gains [1/s², 1/s], >= 0.
+    period_s : float
+        Sampling period [s], > 0.
+    delay : int
+        Computation delay [samples], >= 0.
+
+    Returns
+    -------
+    bool
+
     Examples
     --------
     >>> is_stable_eigen(100.0, 20.0, 0.001, 1), is_stable_eigen(100.0, 20.0, 0.2, 1)
     (True, False)
     """
-    return bool(np.max(np.abs(discrete_poles(k_p, k_v, period_s, delay))) < 1.0)
+    return _stable_eigen(*_checked(k_p, k_v, period_s, delay))
+
+
+def _stable_eigen(gains: Gains, sampling: Sampling) -> bool:
+    return bool(np.max(np.abs(_discrete_poles(gains, sampling))) < 1.0)
 
 
 @functools.lru_cache(maxsize=16)
@@ -231,13 +257,30 @@ def _jury_numeric(delay: int) -> tuple[Callable[[float, float], float], ...]:
 def is_stable_jury(k_p: float, k_v: float, period_s: float, delay: int) -> bool:
     """True when the symbolic Schur-Cohn conditions of :func:`jury_conditions` all hold.
 
+    Parameters
+    ----------
+    k_p, k_v : float
+        Gains [1/s², 1/s], >= 0.
+    period_s : float
+        Sampling period [s], > 0.
+    delay : int
+        Computation delay [samples], >= 0.
+
+    Returns
+    -------
+    bool
+
     Examples
     --------
     >>> is_stable_jury(100.0, 20.0, 0.001, 1), is_stable_jury(100.0, 20.0, 0.2, 1)
     (True, False)
     """
-    alpha, beta, delay = _checked(k_p, k_v, period_s, delay)
-    return all(f(alpha, beta) > 0.0 for f in _jury_numeric(delay))
+    return _stable_jury(*_checked(k_p, k_v, period_s, delay))
+
+
+def _stable_jury(gains: Gains, sampling: Sampling) -> bool:
+    alpha, beta = _alpha_beta(gains, sampling)
+    return all(f(alpha, beta) > 0.0 for f in _jury_numeric(sampling.delay))
 
 
 def loop_transfer(k_p: float, k_v: float, period_s: float, delay: int) -> control.TransferFunction:
@@ -245,12 +288,30 @@ def loop_transfer(k_p: float, k_v: float, period_s: float, delay: int) -> contro
 
     ``L(z) = z**-d (alpha (z+1)/2 + beta (z-1)) / (z-1)**2``, sample time ``period_s``.
 
+    Parameters
+    ----------
+    k_p, k_v : float
+        Gains [1/s², 1/s], >= 0.
+    period_s : float
+        Sampling period [s], > 0.
+    delay : int
+        Computation delay [samples], >= 0.
+
+    Returns
+    -------
+    control.TransferFunction
+
     Examples
     --------
     >>> loop_transfer(1.0, 1.0, 0.1, 1).dt
     0.1
     """
-    alpha, beta, delay = _checked(k_p, k_v, period_s, delay)
+    return _loop_transfer(*_checked(k_p, k_v, period_s, delay))
+
+
+def _loop_transfer(gains: Gains, sampling: Sampling) -> control.TransferFunction:
+    alpha, beta = _alpha_beta(gains, sampling)
+    delay, period_s = sampling.delay, sampling.period_s
     den = np.polymul([1.0, -2.0, 1.0], np.r_[1.0, np.zeros(delay)])
     return control.tf([0.5 * alpha + beta, 0.5 * alpha - beta], den, period_s)
 
@@ -310,10 +371,14 @@ def gain_interval(k_p: float, k_v: float, period_s: float, delay: int) -> tuple[
     >>> lo, round(hi, 1)
     (0.0, 49.9)
     """
-    alpha, beta, delay = _checked(k_p, k_v, period_s, delay)
-    if not is_stable_eigen(k_p, k_v, period_s, delay):
+    return _gain_interval(*_checked(k_p, k_v, period_s, delay))
+
+
+def _gain_interval(gains: Gains, sampling: Sampling) -> tuple[float, float]:
+    alpha, beta = _alpha_beta(gains, sampling)
+    if not _stable_eigen(gains, sampling):
         return (math.nan, math.nan)
-    crossings = _unit_circle_gains(alpha, beta, delay)
+    crossings = _unit_circle_gains(alpha, beta, sampling.delay)
     below = [k for k in crossings if k < 1.0]
     above = [k for k in crossings if k > 1.0]
     return (max(below) if below else 0.0, min(above) if above else math.inf)
@@ -345,8 +410,8 @@ def stability_boundary(period_s: float, delay: int, n_points: int = 400) -> np.n
     >>> stability_boundary(0.01, 1, 10).shape
     (10, 2)
     """
-    period_s = check_positive("period", period_s, "s")
-    delay = check_delay(delay)
+    sampling = Sampling(period_s, delay)
+    period_s, delay = sampling.period_s, sampling.delay
     thetas = np.linspace(1e-4, math.pi - 1e-4, n_points)
     out = np.empty((n_points, 2))
     for i, theta in enumerate(thetas):
@@ -436,18 +501,21 @@ def analyse_sampled(k_p: float, k_v: float, period_s: float, delay: int) -> Samp
     >>> str(result.status), result.stable_jury, round(result.gain_margin, 1)
     ('stable', True, 49.9)
     """
-    alpha, beta, delay = _checked(k_p, k_v, period_s, delay)
-    poles = discrete_poles(k_p, k_v, period_s, delay)
+    return _analyse_sampled(*_checked(k_p, k_v, period_s, delay))
+
+
+def _analyse_sampled(gains: Gains, sampling: Sampling) -> SampledAnalysis:
+    """:func:`analyse_sampled` for validated gains and sampling."""
+    alpha, beta = _alpha_beta(gains, sampling)
+    poles = _discrete_poles(gains, sampling)
     radius = float(np.max(np.abs(poles)))
     stable = radius < 1.0
-    k_lo, k_hi = gain_interval(k_p, k_v, period_s, delay) if stable else (math.nan, math.nan)
+    k_lo, k_hi = _gain_interval(gains, sampling) if stable else (math.nan, math.nan)
     phase_margin = crossover = math.nan
     if stable and (alpha > 0.0 or beta > 0.0):
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
-            gm, pm, _, _, wgc, _ = control.stability_margins(
-                loop_transfer(k_p, k_v, period_s, delay)
-            )
+            gm, pm, _, _, wgc, _ = control.stability_margins(_loop_transfer(gains, sampling))
         phase_margin, crossover = float(pm), float(wgc)
         if np.isfinite(gm) and gm > 1.0:
             k_hi = float(gm)  # python-control's value; tests check it against the crossings
@@ -456,7 +524,7 @@ def analyse_sampled(k_p: float, k_v: float, period_s: float, delay: int) -> Samp
         status=Stability.STABLE if stable else Stability.UNSTABLE,
         poles=tuple(complex(p) for p in poles),
         spectral_radius=radius,
-        stable_jury=is_stable_jury(k_p, k_v, period_s, delay),
+        stable_jury=_stable_jury(gains, sampling),
         gain_margin=k_hi,
         gain_margin_lower=k_lo,
         inertia_ratio_max=(math.inf if k_lo == 0.0 else 1.0 / k_lo) if stable else math.nan,

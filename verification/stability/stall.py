@@ -137,6 +137,13 @@ def stall_force_event_based(
     mass = effective_mass(task_inertia, direction)
     k_v = check_nonnegative("k_v", k_v, "1/s")
     k0 = check_nonnegative("k0", k0, "m/s^2")
+    return _stall_event_based(profile, s_block, k_v, k0, k1, k2, mass, shape)
+
+
+def _stall_event_based(profile: Profile, s_block: np.ndarray | float, k_v: float, k0: float,
+                       k1: float, k2: float, mass: float,
+                       shape: BiasShape = default_bias_shape) -> EventBasedStall:
+    """:func:`stall_force_event_based` for validated values and an effective mass [kg]."""
     force = mass * path_force(profile, s_block, k_v, k0, k1, k2, shape)
     grid = np.linspace(profile.s0, profile.s_f, 20001)
     sup = mass * float(np.max(path_force(profile, grid, k_v, k0, k1, k2, shape)))
@@ -216,6 +223,11 @@ def trapezoidal_time_plan(length_m: float, v_max: float, a_max: float) -> TimePl
     length = check_positive("length", length_m, "m")
     v_m = check_positive("v_max", v_max, "m/s")
     a_m = check_positive("a_max", a_max, "m/s^2")
+    return _trapezoid(length, v_m, a_m)
+
+
+def _trapezoid(length: float, v_m: float, a_m: float) -> TimePlan:
+    """:func:`trapezoidal_time_plan` for validated limits."""
     v_peak = min(v_m, math.sqrt(a_m * length))
     duration = length / v_peak + v_peak / a_m
     return TimePlan(length_m=length, v_peak=v_peak, a_max=a_m, duration_s=duration)
@@ -292,6 +304,12 @@ def stall_force_time_based(
     limit = (
         check_positive("force_limit", force_limit_n, "N") if force_limit_n != math.inf else math.inf
     )
+    return _stall_time_based(plan, t_block, time_s, k_p, k_v, mass, limit)
+
+
+def _stall_time_based(plan: TimePlan, t_block: float, time_s: np.ndarray | list[float],
+                      k_p: float, k_v: float, mass: float, limit: float) -> TimeBasedStall:
+    """:func:`stall_force_time_based` for validated gains, a mass [kg] and a limit [N]."""
     t = np.asarray(time_s, dtype=float)
     if np.any(t < t_block):
         raise InvalidParameterError(f"time_s should be >= t_block {t_block!r} s")
