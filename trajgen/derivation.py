@@ -56,6 +56,11 @@ CASES = ("A", "B", "C", "D")
 def hamiltonian() -> sp.Expr:
     """H = 1/sqrt(w) + lambda_w * dw/ds + lambda_a * da/ds (normal case, lambda_0 = 1).
 
+    Returns
+    -------
+    sp.Expr
+        H = 1/sqrt(w) + lambda_w * dw/ds + lambda_a * da/ds (normal case, lambda_0 = 1).
+
     Examples
     --------
     >>> hamiltonian()
@@ -66,6 +71,11 @@ def hamiltonian() -> sp.Expr:
 
 def costate_equations() -> dict[sp.Symbol, sp.Expr]:
     """d lambda / ds = -dH/dx.
+
+    Returns
+    -------
+    dict[sp.Symbol, sp.Expr]
+        d lambda / ds = -dH/dx.
 
     Examples
     --------
@@ -78,6 +88,11 @@ def costate_equations() -> dict[sp.Symbol, sp.Expr]:
 
 def switching_function() -> tuple[sp.Expr, sp.Expr]:
     """(dH/du, the minimising u): H is linear in u, so u = -u_max sign(lambda_a).
+
+    Returns
+    -------
+    tuple[sp.Expr, sp.Expr]
+        (dH/du, the minimising u): H is linear in u, so u = -u_max sign(lambda_a).
 
     Examples
     --------
@@ -97,6 +112,11 @@ def singular_arc_condition() -> tuple[sp.Expr, list]:
     On a singular arc lambda_a = 0 on an interval, so d lambda_a/ds = -2 lambda_w = 0, so
     lambda_w = 0 there and d lambda_w/ds = w^(-3/2)/2 must vanish too.
 
+    Returns
+    -------
+    tuple[sp.Expr, list]
+        What a singular arc needs, and its (empty) set of solutions.
+
     Examples
     --------
     >>> singular_arc_condition()
@@ -113,6 +133,11 @@ def singular_arc_condition() -> tuple[sp.Expr, list]:
 
 def switching_function_curvature() -> sp.Expr:
     """d^2 lambda_a / ds^2 along an unconstrained arc: -w^(-3/2), negative for every w > 0.
+
+    Returns
+    -------
+    sp.Expr
+        d^2 lambda_a / ds^2 along an unconstrained arc: -w^(-3/2), negative for every w > 0.
 
     Examples
     --------
@@ -164,6 +189,20 @@ def boundary_arc_controls() -> dict[str, dict]:
 def arc_solution(w_start: sp.Expr, a_start: sp.Expr, level: sp.Expr) -> tuple[sp.Expr, sp.Expr]:
     """(w(sigma), a(sigma)) on an arc of constant u = level, by integrating eq. 3.
 
+    Parameters
+    ----------
+    w_start : sympy.Expr
+        w at the start of the arc [m^2/s^2].
+    a_start : sympy.Expr
+        a at the start of the arc [m/s^2].
+    level : sympy.Expr
+        The constant u on the arc [1/s^2].
+
+    Returns
+    -------
+    tuple[sp.Expr, sp.Expr]
+        (w(sigma), a(sigma)) on an arc of constant u = level, by integrating eq. 3.
+
     Examples
     --------
     >>> arc_solution(w0, 0, u_max)
@@ -178,6 +217,11 @@ def arc_solution(w_start: sp.Expr, a_start: sp.Expr, level: sp.Expr) -> tuple[sp
 @cache
 def profile_states() -> tuple[tuple[sp.Expr, sp.Expr], ...]:
     """(w, a) at the eight arc boundaries s0, s1, ..., s6, s_f, in terms of r, h, c, w0.
+
+    Returns
+    -------
+    tuple[tuple[sp.Expr, sp.Expr], ...]
+        (w, a) at the eight arc boundaries s0, s1, ..., s6, s_f, in terms of r, h, c, w0.
 
     Examples
     --------
@@ -212,6 +256,16 @@ def case_arc_lengths(case: str) -> dict[sp.Symbol, sp.Expr]:
     A: a_max at the end of arc 1 and w_max at the end of arc 3; B: w_max with h = 0;
     C: a_max with c = 0; D: h = c = 0; and 4r + 2h + c = L in all four.
 
+    Parameters
+    ----------
+    case : str
+        The case, ``"A"``, ``"B"``, ``"C"`` or ``"D"`` (``trajgen.profile``).
+
+    Returns
+    -------
+    dict[sp.Symbol, sp.Expr]
+        r, h, c of a case, solved from its defining equations.
+
     Examples
     --------
     >>> case_arc_lengths("C")
@@ -228,6 +282,16 @@ def case_arc_lengths(case: str) -> dict[sp.Symbol, sp.Expr]:
 def terminal_residuals(case: str) -> tuple[sp.Expr, sp.Expr]:
     """x(s_f) - [w0, 0] for the case's r, h, c: both simplify to zero.
 
+    Parameters
+    ----------
+    case : str
+        The case, ``"A"``, ``"B"``, ``"C"`` or ``"D"`` (``trajgen.profile``).
+
+    Returns
+    -------
+    tuple[sp.Expr, sp.Expr]
+        x(s_f) - [w0, 0] for the case's r, h, c: both simplify to zero.
+
     Examples
     --------
     >>> terminal_residuals("A")
@@ -240,6 +304,16 @@ def terminal_residuals(case: str) -> tuple[sp.Expr, sp.Expr]:
 
 def peaks(case: str) -> tuple[sp.Expr, sp.Expr]:
     """(a_peak, w_peak) of a case: a at the end of arc 1, w at the end of arc 3.
+
+    Parameters
+    ----------
+    case : str
+        The case, ``"A"``, ``"B"``, ``"C"`` or ``"D"`` (``trajgen.profile``).
+
+    Returns
+    -------
+    tuple[sp.Expr, sp.Expr]
+        (a_peak, w_peak) of a case: a at the end of arc 1, w at the end of arc 3.
 
     Examples
     --------
@@ -255,6 +329,16 @@ def case_validity(case: str) -> list[sp.Expr]:
     """Expressions that must be >= 0 for the case to be the solution.
 
     h >= 0, c >= 0, a_max - a_peak >= 0 and w_max - w_peak >= 0.
+
+    Parameters
+    ----------
+    case : str
+        The case, ``"A"``, ``"B"``, ``"C"`` or ``"D"`` (``trajgen.profile``).
+
+    Returns
+    -------
+    list[sp.Expr]
+        Expressions that must be >= 0 for the case to be the solution.
 
     Examples
     --------
@@ -294,6 +378,11 @@ def thresholds() -> dict[str, sp.Expr]:
 def continuity() -> dict[str, tuple[sp.Expr, sp.Expr, sp.Expr]]:
     """(r, h, c) of one case minus its neighbour's, at their threshold: all zero.
 
+    Returns
+    -------
+    dict[str, tuple[sp.Expr, sp.Expr, sp.Expr]]
+        (r, h, c) of one case minus its neighbour's, at their threshold: all zero.
+
     Examples
     --------
     >>> continuity()["A|C"]
@@ -318,6 +407,11 @@ def arc_time_antiderivatives() -> dict[str, sp.Expr]:
     Symbols ``w_s``, ``a_s`` (real) and ``u_max`` (> 0); the antiderivatives vanish at
     sigma = 0 and the time on an arc of length l is their value at l.
 
+    Returns
+    -------
+    dict[str, sp.Expr]
+        ∫ d sigma / sqrt(w(sigma)) on an arc that starts at (w_s, a_s), for u > 0, 0, < 0.
+
     Examples
     --------
     >>> sorted(arc_time_antiderivatives())
@@ -338,6 +432,16 @@ def case_arc_times(case: str) -> list[sp.Expr]:
 
     Evaluated from :func:`arc_time_antiderivatives`; arcs 5-7 use the profile's symmetry
     (arc 8 - k is arc k run backwards, so it takes the same time).
+
+    Parameters
+    ----------
+    case : str
+        The case, ``"A"``, ``"B"``, ``"C"`` or ``"D"`` (``trajgen.profile``).
+
+    Returns
+    -------
+    list[sp.Expr]
+        The time on each of the seven arcs of a case, closed form, for w0 > 0.
 
     Examples
     --------
@@ -397,6 +501,11 @@ def divergence_at_start() -> dict[str, sp.Expr]:
 def jerk_identity() -> sp.Expr:
     """jerk = d a(s(t)) / dt, with da/ds = u and ds/dt = v: returns ``u*v``.
 
+    Returns
+    -------
+    sp.Expr
+        jerk = d a(s(t)) / dt, with da/ds = u and ds/dt = v: returns ``u*v``.
+
     Examples
     --------
     >>> jerk_identity()
@@ -417,6 +526,11 @@ def jerk_bound_start() -> dict[str, sp.Expr]:
     Solves dw/ds = 2a, da/ds = j_max/sqrt(w) with the ansatz w = k sigma^p, then integrates
     d sigma / sqrt(w); the result equals the time-domain (6 sigma / j_max)^(1/3) of a
     constant-jerk start.
+
+    Returns
+    -------
+    dict[str, sp.Expr]
+        Near rest under |u| <= j_max / sqrt(w): w = k sigma^p with p = 4/3, and a finite time.
 
     Examples
     --------

@@ -65,6 +65,17 @@ class ActionSet:
 def action_set(lengths: Mapping[str, float] | Sequence[float], name: str = "T") -> ActionSet:
     """Build an :class:`ActionSet` from l_i per robot (a mapping, or a sequence for robots 0..n-1).
 
+    Parameters
+    ----------
+    lengths : mapping of str to float, or sequence of float
+        l_i per robot [m] (or [rad]), none zero.
+    name : str
+        The event the action belongs to.
+
+    Returns
+    -------
+    ActionSet
+
     Raises
     ------
     SyncError
@@ -110,6 +121,10 @@ def normalised_progress(action: ActionSet, progress: np.ndarray | Sequence[float
     action : ActionSet
     progress : np.ndarray, shape (..., n_robots), [m]
         s_i - s_i^0 for each robot (any leading shape: cycles, samples).
+
+    Returns
+    -------
+    np.ndarray, the shape of ``progress``, [m]
 
     Examples
     --------
@@ -167,6 +182,15 @@ def printed_max_reference(action: ActionSet, progress: np.ndarray | Sequence[flo
                           ) -> np.ndarray | float:
     """max_i s_i / k_i, as the source prints step 3. Wrong: it does not stop a blocked group.
 
+    Parameters
+    ----------
+    action : ActionSet
+    progress : np.ndarray, shape (..., n_robots), [m]
+
+    Returns
+    -------
+    float, or np.ndarray of the leading shape of ``progress``
+
     Examples
     --------
     >>> printed_max_reference(action_set([0.4, 0.8]), [0.0, 0.3])  # arm 0 is blocked
@@ -198,6 +222,15 @@ class ReferenceSequence:
     def index(self, name: str) -> int:
         """Position of the action set of event ``name``.
 
+        Parameters
+        ----------
+        name : str
+            The event.
+
+        Returns
+        -------
+        int
+
         Raises
         ------
         SyncError
@@ -213,6 +246,17 @@ class ReferenceSequence:
 def reference_sequence(sets: Sequence[ActionSet | Mapping[str, float] | Sequence[float]],
                        names: Sequence[str] | None = None) -> ReferenceSequence:
     """Build S_c (eq. 8) from the action sets T_1 ... T_f of a task, in event order.
+
+    Parameters
+    ----------
+    sets : sequence of ActionSet, mapping or sequence of float
+        The action sets, each as :func:`action_set` takes it (or already built).
+    names : sequence of str, optional
+        The event of each set; by default each ActionSet's own name, else T1, T2, ...
+
+    Returns
+    -------
+    ReferenceSequence
 
     Raises
     ------
