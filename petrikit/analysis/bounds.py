@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -29,6 +30,21 @@ class StateSpaceBounds:
     place_minima: np.ndarray
     max_tokens_in_place: int
     max_tokens_per_marking: int
+
+    def to_dict(self) -> dict[str, Any]:
+        """The bounds as JSON-ready data (per place, in net order).
+
+        Returns
+        -------
+        dict
+            ``status``, ``place_bounds``, ``place_minima`` (lists of int),
+            ``max_tokens_in_place``, ``max_tokens_per_marking``.
+        """
+        return {"status": self.status.value,
+                "place_bounds": [int(v) for v in self.place_bounds],
+                "place_minima": [int(v) for v in self.place_minima],
+                "max_tokens_in_place": self.max_tokens_in_place,
+                "max_tokens_per_marking": self.max_tokens_per_marking}
 
     def is_k_safe(self, k: int) -> bool:
         """Whether no place exceeds ``k`` tokens in the explored markings.

@@ -13,6 +13,7 @@ from __future__ import annotations
 import enum
 import time
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 import sympy
@@ -134,6 +135,18 @@ class Witness:
     def found(self) -> bool:
         """Whether a witness was found."""
         return self.status is SearchStatus.FOUND
+
+    def to_dict(self) -> dict[str, Any]:
+        """The outcome as JSON-ready data.
+
+        Returns
+        -------
+        dict
+            ``status``, ``marking`` (tokens per place, or null), ``trace``.
+        """
+        return {"status": self.status.value,
+                "marking": None if self.marking is None else [int(v) for v in self.marking],
+                "trace": list(self.trace)}
 
 
 def directed_witness(

@@ -97,6 +97,18 @@ class SemiflowSet:
         """Whether every minimal semiflow is listed."""
         return self.status == COMPLETE
 
+    def to_dict(self) -> dict[str, Any]:
+        """The semiflow set as JSON-ready data.
+
+        Returns
+        -------
+        dict
+            ``status``, ``kind``, ``semiflows`` (each ``{id: weight}`` over its support),
+            ``max_rows_seen``, ``seconds``.
+        """
+        return {"status": self.status.value, "kind": self.kind, "semiflows": self.as_dicts(),
+                "max_rows_seen": self.max_rows_seen, "seconds": self.seconds}
+
     def supports(self) -> tuple[frozenset[str], ...]:
         """The support (ids with a non-zero entry) of each semiflow.
 

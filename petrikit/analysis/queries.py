@@ -129,6 +129,19 @@ class ReachabilityVerdict:
     trace: tuple[str, ...] = ()
     marking: np.ndarray | None = None
 
+    def to_dict(self) -> dict[str, Any]:
+        """The verdict as JSON-ready data.
+
+        Returns
+        -------
+        dict
+            ``reachable`` (true, false or null), ``technique``, ``trace``, ``marking``
+            (tokens per place in net order, or null).
+        """
+        return {"reachable": self.reachable.to_json(), "technique": self.technique.value,
+                "trace": list(self.trace),
+                "marking": None if self.marking is None else [int(v) for v in self.marking]}
+
 
 def decide_reachable(
     net: PetriNet,

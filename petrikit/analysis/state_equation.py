@@ -20,6 +20,7 @@ import itertools
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 from scipy.optimize import LinearConstraint as _SciPyConstraint
@@ -138,6 +139,22 @@ class StateEquationResult:
     subproblems: int
     message: str
 
+    def to_dict(self) -> dict[str, Any]:
+        """The result as JSON-ready data.
+
+        Returns
+        -------
+        dict
+            ``status``, ``firing_counts`` and ``marking`` (lists of int, or null),
+            ``subproblems``, ``message``.
+        """
+        def ints(vector: np.ndarray | None) -> list[int] | None:
+            return None if vector is None else [int(v) for v in vector]
+
+        return {"status": self.status.value, "firing_counts": ints(self.firing_counts),
+                "marking": ints(self.marking), "subproblems": self.subproblems,
+                "message": self.message}
+
 
 @dataclass(frozen=True)
 class LinearBoundResult:
@@ -165,6 +182,18 @@ class LinearBoundResult:
     is_optimal: bool
     integer: bool
     message: str
+
+    def to_dict(self) -> dict[str, Any]:
+        """The result as JSON-ready data (``bound`` is null unless ``status`` is bounded).
+
+        Returns
+        -------
+        dict
+            ``status``, ``bound``, ``is_optimal``, ``integer``, ``message``.
+        """
+        return {"status": self.status.value, "bound": self.bound,
+                "is_optimal": self.is_optimal, "integer": self.integer,
+                "message": self.message}
 
 
 def _as_constraint(net: PetriNet, c: ConstraintLike, k: int) -> MarkingConstraint:

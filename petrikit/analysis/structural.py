@@ -134,6 +134,17 @@ class PositiveVectorResult:
     vector: dict[str, int]
     message: str
 
+    def to_dict(self) -> dict[str, Any]:
+        """The result as JSON-ready data.
+
+        Returns
+        -------
+        dict
+            ``status``, ``holds`` (true, false or null), ``vector``, ``message``.
+        """
+        return {"status": self.status.value, "holds": self.holds.to_json(),
+                "vector": dict(self.vector), "message": self.message}
+
 
 @dataclass(frozen=True)
 class LPBoundsResult:
@@ -156,6 +167,17 @@ class LPBoundsResult:
     bounds: dict[str, int | None]
     seconds: float
 
+    def to_dict(self) -> dict[str, Any]:
+        """The result as JSON-ready data (a bound the LP could not give is null).
+
+        Returns
+        -------
+        dict
+            ``status``, ``bounds``, ``seconds``.
+        """
+        return {"status": self.status.value, "bounds": dict(self.bounds),
+                "seconds": self.seconds}
+
 
 @dataclass(frozen=True)
 class ClassCheck:
@@ -174,6 +196,17 @@ class ClassCheck:
     holds: bool
     offending_node: str | None
     reason: str
+
+    def to_dict(self) -> dict[str, Any]:
+        """The check as JSON-ready data.
+
+        Returns
+        -------
+        dict
+            ``holds``, ``offending_node`` (null when it holds), ``reason``.
+        """
+        return {"holds": self.holds, "offending_node": self.offending_node,
+                "reason": self.reason}
 
 
 @dataclass(frozen=True)

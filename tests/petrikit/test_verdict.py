@@ -67,3 +67,37 @@ def test_package_errors_subclass_the_builtin_they_refine():
         to_dot(explore(carry_feedback()), max_states=2)
     with pytest.raises(GraphError, match="did not store edges"):
         no_edges.successors(0)
+
+
+def test_every_result_serialises_to_strict_json():
+    from petrikit.analysis.bounds import state_space_bounds
+    from petrikit.analysis.coverability import coverability
+    from petrikit.analysis.deadlock import deadlocks
+    from petrikit.analysis.directed import directed_witness
+    from petrikit.analysis.invariants import invariant_analysis, p_semiflows
+    from petrikit.analysis.queries import check_query, decide_reachable
+    from petrikit.analysis.state_equation import max_linear, state_equation_feasible
+    from petrikit.analysis.structural import (
+        classify,
+        is_conservative_lp,
+        lp_place_bounds,
+        structural_boundedness,
+    )
+    from petrikit.query import parse_predicate
+
+    for net in (carry_feedback(), carry_no_feedback()):
+        graph = explore(net, ExplorationLimits(max_states=200))
+        target = parse_predicate("P1 >= 1", net)
+        results = [
+            state_space_bounds(graph), coverability(net), deadlocks(graph),
+            directed_witness(net, target), invariant_analysis(net), p_semiflows(net),
+            check_query(net, "EF P1 >= 1", graph), decide_reachable(net, target, graph),
+            max_linear(net, net.marking({"P1": 1})),
+            state_equation_feasible(net, [(net.marking({"P1": 1}), ">=", 1)]),
+            classify(net), classify(net).ordinary, is_conservative_lp(net),
+            lp_place_bounds(net), structural_boundedness(net), liveness(graph),
+            verify_net(net),
+        ]
+        for result in results:
+            data = result.to_dict()
+            assert json.loads(json.dumps(data, allow_nan=False)) == data, type(result)
