@@ -310,3 +310,32 @@ def test_logged_tool_pose_and_twist_match_the_model(world, models):
 
     np.testing.assert_allclose(matrix_from_quaternion(data["tool_quat"][0, 0]), T[:3, :3],
                                atol=1e-12)
+
+
+def test_workpieces_appear_one_after_another(world):
+    """The next workpiece appears while the last is held; a grasp takes the nearest one."""
+    first = world.workpiece
+    T = world.tool_pose(0)
+    p.resetBasePositionAndOrientation(first, list(T[:3, 3]), [0, 0, 0, 1],
+                                      physicsClientId=world.client)
+    assert world.grasp(0).status == "grasped"
+    second = world.add_workpiece((0.55, -0.45, 0.325))
+    assert world.workpiece == second and world.workpieces == [first, second]
+    assert world.held_payload(0).mass_kg == pytest.approx(world.config.workpiece_mass_kg)
+    # arm 2 at the held one (a handover): both hold the same body, half each
+    p.resetBasePositionAndOrientation(second, [5.0, 5.0, 0.3], [0, 0, 0, 1],
+                                      physicsClientId=world.client)
+    T2 = world.tool_pose(1)
+    p.resetBasePositionAndOrientation(first, list(T2[:3, 3]), [0, 0, 0, 1],
+                                      physicsClientId=world.client)
+    world.release(0)
+    assert world.grasp(1).status == "grasped"
+    assert world.held_workpiece(1) == first  # the nearest, not the current one
+    T1 = world.tool_pose(0)
+    p.resetBasePositionAndOrientation(second, list(T1[:3, 3]), [0, 0, 0, 1],
+                                      physicsClientId=world.client)
+    assert world.grasp(0).status == "grasped"
+    assert world.held_workpiece(0) == second
+    # different bodies: each arm carries a whole one
+    assert world.held_payload(0).mass_kg == pytest.approx(world.config.workpiece_mass_kg)
+    assert world.held_payload(1).mass_kg == pytest.approx(world.config.workpiece_mass_kg)

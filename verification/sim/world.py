@@ -188,17 +188,13 @@ class TwoArmWorld:
         self._contact_torque = [np.zeros(6), np.zeros(6)]
         self.table = self._box(cfg.table_size, cfg.table_centre, mass=0.0,
                                rgba=(0.55, 0.4, 0.25, 1.0))
-        self.workpiece = self._box((cfg.workpiece_size_m,) * 3, cfg.workpiece_start_m,
-                                   mass=cfg.workpiece_mass_kg, rgba=(0.1, 0.5, 0.9, 1.0))
-        p.changeDynamics(self.workpiece, -1, lateralFriction=0.8, physicsClientId=c)
-        for arm in self.arms:  # the gripper's fingers are not modelled: no gripper contact
-            for link in (4, 5):
-                p.setCollisionFilterPair(arm.body, self.workpiece, link, -1, 0,
-                                         physicsClientId=c)
+        self.workpieces: list[int] = []
+        self.workpiece = self.add_workpiece(cfg.workpiece_start_m)
         self._make_stick()
         self.t_s = 0.0
         self.step_count = 0
         self._grasps: dict[int, int] = {}
+        self._held: dict[int, int] = {}  # arm -> the workpiece body it holds
         self._payloads: dict[int, Payload] = {}
         self._pushes: list[StickPush] = []
         self._filters = [MedianFilter(cfg.contact_filter_steps, (N_LINK_SLOTS, 3)),
@@ -218,6 +214,34 @@ class TwoArmWorld:
                                  baseVisualShapeIndex=vis,
                                  basePosition=[float(v) for v in centre],
                                  physicsClientId=self.client)
+
+    def add_workpiece(self, centre_m) -> int:
+        """Put a new workpiece into the world (the next one of a task); it becomes current.
+
+        The current workpiece (:attr:`workpiece`) is the one the camera looks for; the
+        earlier ones stay where they are (held, or delivered).
+
+        Parameters
+        ----------
+        centre_m : sequence of 3 float, m
+            Where its centre appears.
+
+        Returns
+        -------
+        int
+            Its PyBullet body id.
+        """
+        cfg = self.config
+        body = self._box((cfg.workpiece_size_m,) * 3, centre_m, mass=cfg.workpiece_mass_kg,
+                         rgba=(0.1, 0.5, 0.9, 1.0))
+        p.changeDynamics(body, -1, lateralFriction=0.8, physicsClientId=self.client)
+        for arm in self.arms:  # the gripper's fingers are not modelled: no gripper contact
+            for link in (4, 5):
+                p.setCollisionFilterPair(arm.body, body, link, -1, 0,
+                                         physicsClientId=self.client)
+        self.workpieces.append(body)
+        self.workpiece = body
+        return body
 
     def _make_stick(self) -> None:
         s = self.config.stick
@@ -278,14 +302,20 @@ class TwoArmWorld:
         """
         return self.arms[arm].link_pose(LINKS.tool_index)
 
-    def workpiece_pose(self) -> np.ndarray:
-        """True world pose of the workpiece.
+    def workpiece_pose(self, body: int | None = None) -> np.ndarray:
+        """True world pose of a workpiece.
+
+        Parameters
+        ----------
+        body : int, optional
+            Which workpiece (default the current one, :attr:`workpiece`).
 
         Returns
         -------
         np.ndarray, shape (4, 4)
         """
-        pos, quat = p.getBasePositionAndOrientation(self.workpiece, physicsClientId=self.client)
+        body = self.workpiece if body is None else body
+        pos, quat = p.getBasePositionAndOrientation(body, physicsClientId=self.client)
         T = np.eye(4)
         T[:3, :3] = np.array(p.getMatrixFromQuaternion(quat)).reshape(3, 3)
         T[:3, 3] = pos
@@ -304,6 +334,22 @@ class TwoArmWorld:
         bool
         """
         return arm in self._grasps
+
+    def held_workpiece(self, arm: int) -> int | None:
+        """The workpiece body ``arm`` holds, or None.
+
+        Parameters
+        ----------
+        arm : int
+            0 (arm 1) or 1 (arm 2).
+
+        Returns
+        -------
+        int or None
+            A body id of :attr:`workpieces`.
+        """
+        self._check_arm(arm)
+        return self._held.get(arm)
 
     def held_payload(self, arm: int) -> Payload | None:
         """The part of the workpiece that ``arm`` carries now, as a link-6 payload.
@@ -325,7 +371,8 @@ class TwoArmWorld:
         held = self._payloads.get(arm)
         if held is None:
             return None
-        return self._payload_share(held.com, 0.5 if len(self._grasps) == 2 else 1.0)
+        shared = sum(1 for body in self._held.values() if body == self._held[arm]) == 2
+        return self._payload_share(held.com, 0.5 if shared else 1.0)
 
     # ------------------------------------------------------------------ events
     def grasp(self, arm: int) -> GraspEvent:
@@ -349,19 +396,24 @@ class TwoArmWorld:
         if arm in self._grasps:
             raise SimStateError(f"arm {arm + 1} already holds the workpiece")
         T_tool = self.tool_pose(arm)
-        T_wp = self.workpiece_pose()
+        # the workpiece nearest to the tool point: the current one, or the one the other
+        # arm holds at a handover
+        poses = {body: self.workpiece_pose(body) for body in self.workpieces}
+        body = min(poses, key=lambda b: float(np.linalg.norm(T_tool[:3, 3] - poses[b][:3, 3])))
+        T_wp = poses[body]
         dist = float(np.linalg.norm(T_tool[:3, 3] - T_wp[:3, 3]))
         if dist > self.config.grasp_tolerance_m:
             ev = GraspEvent(GraspStatus.OUT_OF_TOLERANCE, arm, self.t_s, dist, None)
             self._event("grasp_failed", arm=arm, distance_m=dist)
             return ev
         rel = np.linalg.inv(T_tool) @ T_wp
-        cid = p.createConstraint(self.arms[arm].body, LINKS.tool_index, self.workpiece, -1,
+        cid = p.createConstraint(self.arms[arm].body, LINKS.tool_index, body, -1,
                                  p.JOINT_FIXED, [0, 0, 0], [float(v) for v in rel[:3, 3]],
                                  [0, 0, 0], quaternion_from_matrix(rel[:3, :3]),
                                  physicsClientId=self.client)
         p.changeConstraint(cid, maxForce=1e4, physicsClientId=self.client)
         self._grasps[arm] = cid
+        self._held[arm] = body
         payload = self._payload_of(arm, rel)
         self._payloads[arm] = payload
         self._update_models()
@@ -385,6 +437,7 @@ class TwoArmWorld:
         if arm not in self._grasps:
             return GraspEvent(GraspStatus.NOT_HELD, arm, self.t_s, None, None)
         p.removeConstraint(self._grasps.pop(arm), physicsClientId=self.client)
+        self._held.pop(arm, None)
         self._payloads.pop(arm, None)
         self._update_models()
         self._event("release", arm=arm)
