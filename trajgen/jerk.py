@@ -27,7 +27,8 @@ from typing import Any, ClassVar
 
 import numpy as np
 
-from trajgen.profile import Case, ProfileStatus, Samples, check_limits
+from trajgen.errors import LimitError
+from trajgen.profile import Case, ProfileStatus, Samples, _overflow_message, check_limits
 from trajgen.serialise import json_number, json_numbers
 from trajgen.validation import check_finite
 
@@ -285,8 +286,10 @@ def plan_jerk_limited(length_m: float, v_max: float, a_max: float, j_max: float,
     if case is Case.A or case is Case.B:
         v_p = v_max
     s_f = s0 + length
-    starts = (s0, s0 + s1, s0 + s2, s0 + s3, max(s_f - s3, s0 + s3), s_f - s2, s_f - s1)
     duration = 4.0 * t1 + 2.0 * t2 + t4
+    if not (v_p * v_p < _INF and abs(s_f - s0 - length) <= 1e-9 * length and duration < _INF):
+        raise LimitError(_overflow_message(length, v_max, a_max, j_max, "j_max", s0))
+    starts = (s0, s0 + s1, s0 + s2, s0 + s3, max(s_f - s3, s0 + s3), s_f - s2, s_f - s1)
     times = (t1, t2, t1, t4, t1, t2, t1)
     b = (0.0, t1, t1 + t2, 2.0 * t1 + t2)
     arc_t = (*b, duration - b[3], duration - b[2], duration - b[1], duration)

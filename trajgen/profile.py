@@ -413,19 +413,39 @@ def check_limits(length_m: float, v_max: float, a_max: float, bound: float,
     Raises
     ------
     LimitError
-        Naming the quantity, its value and the rule broken.
+        Naming the quantity, its value and the rule broken: each must be a finite number
+        larger than zero, between :data:`MAGNITUDE_MIN` and :data:`MAGNITUDE_MAX`.
 
     Examples
     --------
     >>> check_limits(1, 2, 3, 4)
     (1.0, 2.0, 3.0, 4.0)
     """
-    return (
+    values = (
         check_positive("path length L", length_m, "m"),
         check_positive("maximum velocity v_max", v_max, "m/s"),
         check_positive("maximum acceleration a_max", a_max, "m/s^2"),
         check_positive(bound_name, bound, bound_unit),
     )
+    lo, hi = MAGNITUDE_MIN, MAGNITUDE_MAX
+    if not (lo <= min(values) and max(values) <= hi):
+        _out_of_range(values, bound_name, bound_unit)
+    return values
+
+
+MAGNITUDE_MIN, MAGNITUDE_MAX = 1e-100, 1e100
+"""The range of a length or a limit that the planner computes in floating point: squares,
+products and ratios of the inputs stay normal numbers (far beyond any physical motion)."""
+
+
+def _out_of_range(values: tuple[float, ...], bound_name: str, bound_unit: str) -> None:
+    names = (("path length L", "m"), ("maximum velocity v_max", "m/s"),
+             ("maximum acceleration a_max", "m/s^2"), (bound_name, bound_unit))
+    for value, (name, unit) in zip(values, names, strict=True):
+        if not MAGNITUDE_MIN <= value <= MAGNITUDE_MAX:
+            raise LimitError(f"{name} = {value!r} [{unit}] should be between "
+                             f"{MAGNITUDE_MIN:g} and {MAGNITUDE_MAX:g} (the range the planner "
+                             "computes in floating point; use other units)")
 
 
 # --------------------------------------------------------------------------- planning
@@ -529,6 +549,9 @@ def plan_profile(length_m: float, v_max: float, a_max: float, u_max: float, *,
     w2 = w1 + 2.0 * a_p * h               # end of arc 2
     w_peak = w_max if (case is Case.A or case is Case.B) else w2 + a_p * r
     s_f = s0 + length
+    # w_peak >= every w, |a| <= a_max; and s0 + L must keep L (s0 not too large for it)
+    if not (w_peak < _INF and abs(s_f - s0 - length) <= 1e-9 * length):
+        raise LimitError(_overflow_message(length, v_max, a_max, u_max, "u_max", s0))
     s1 = s0 + r
     s2 = s1 + h
     s3 = s2 + r
@@ -601,6 +624,14 @@ def plan_profile(length_m: float, v_max: float, a_max: float, u_max: float, *,
 
 
 _new_object = object.__new__
+
+
+def _overflow_message(length: float, v_max: float, a_max: float, bound: float,
+                      bound_name: str, s0: float) -> str:
+    return (f"path length L = {length!r} [m], v_max = {v_max!r} [m/s], a_max = {a_max!r} "
+            f"[m/s^2], {bound_name} = {bound!r}, s0 = {s0!r} [m] cannot be planned in "
+            "floating point: the peak w = v^2 overflows or s0 + L loses L (use other units "
+            "or a smaller s0)")
 
 
 # --------------------------------------------------------------------------- evaluation in s

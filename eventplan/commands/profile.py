@@ -9,6 +9,7 @@ solve that fails: one line ``error: ...``), 2 bad usage.
 from __future__ import annotations
 
 import json
+from pathlib import Path
 from typing import Any
 
 import click
@@ -105,6 +106,8 @@ def profile_command(length, v_max, a_max, u_max, j_max, w0, delta, bias, as_json
     if plot:
         from trajgen.plotting import figure_profile
 
+        # matplotlib adds ".png" to a name without a suffix: name the file that is written.
+        plot = plot if Path(plot).suffix else f"{plot}.png"
         try:
             figure_profile(profile).savefig(plot, dpi=110)
         except ValueError as err:  # matplotlib: an unknown file extension

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import math
+from pathlib import Path
 
 import click
 
@@ -207,10 +208,14 @@ def stability_command(
         k_p, k_v, period_s, delay_int, length_m, v_max, a_max, u_max, k0, k1, k2, mass_kg
     )
     if plot_path:
+        # matplotlib adds ".png" to a name without a suffix: name the file that is written.
+        plot_path = plot_path if Path(plot_path).suffix else f"{plot_path}.png"
         try:
             plot_region(report, plot_path)
         except OSError as error:
             raise InputError(f"cannot write plot {plot_path!r}: {error.strerror}") from None
+        except ValueError as error:  # matplotlib: an unknown file extension
+            raise InputError(f"cannot write plot {plot_path!r}: {error}") from None
     if as_json:
         click.echo(json.dumps(report.to_dict(), indent=2))
     else:

@@ -14,6 +14,7 @@ from scipy.integrate import quad, solve_ivp
 
 from tests.trajgen.profile_strategies import limits, regularisations
 from trajgen.errors import LimitError
+from trajgen.jerk import plan_jerk_limited
 from trajgen.profile import (
     Case,
     ProfileStatus,
@@ -370,3 +371,33 @@ def test_truncation_starting_on_every_arc(delta):
     assert p.duration_s == pytest.approx(_quad_time(p, delta, p.s_f - delta), rel=1e-11)
     assert float(time_at(p, delta)) == pytest.approx(0.0, abs=1e-14)
     assert sum(p.arc_times) == pytest.approx(p.duration_s, rel=1e-13)
+
+
+@pytest.mark.parametrize("scale", [1e-300, 1e-101, 1e101, 1e300])
+@pytest.mark.parametrize("which", range(4))
+def test_limits_outside_the_floating_point_range_are_refused(scale, which):
+    args = [1.0, 1.0, 1.0, 1.0]
+    args[which] = scale
+    with pytest.raises(LimitError, match="should be between 1e-100 and 1e"):
+        plan_profile(*args)
+
+
+def test_every_profile_in_the_range_is_finite():
+    """The extremes of the accepted range plan finite profiles with JSON-ready data."""
+    import itertools
+    import json
+
+    for args in itertools.product([1e-100, 1.0, 1e100], repeat=4):
+        for p in (plan_profile(*args), plan_profile(*args, regularisation=VelocityBias(1e-3))):
+            json.dumps(p.to_dict(), allow_nan=False)
+            x = p.evaluate([p.s0, p.s0 + p.length_m / 3, p.s_f])
+            assert np.all(np.isfinite(x.w)) and np.all(np.isfinite(x.a)), args
+            assert math.isfinite(p.v_peak), args
+
+
+@pytest.mark.parametrize("plan", [plan_profile, plan_jerk_limited])
+def test_a_start_that_swallows_the_length_is_refused(plan):
+    """s0 + L == s0 in floating point: the arcs would all start at s0."""
+    with pytest.raises(LimitError, match="s0 \\+ L loses L"):
+        plan(1.0, 1.0, 1.0, 1.0, s0=1e300)
+    assert plan(1.0, 1.0, 1.0, 1.0, s0=1e6).length_m == 1.0

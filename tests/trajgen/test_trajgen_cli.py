@@ -107,3 +107,32 @@ def test_check_casadi_reports_numerical_switch_points():
     assert check["max_switch_deviation"] < check["grid_step"]
     text = run([*BASE, "--u-max", "1", "--check-casadi"]).output
     assert "CasADi (epsilon = 0.004, N = 200" in text and "largest deviation" in text
+
+
+def test_plot_without_a_suffix_names_the_file_it_writes(tmp_path):
+    out = tmp_path / "p2"
+    result = run([*BASE, "--u-max", "1", "--plot", str(out)])
+    assert result.exit_code == 0, result.output
+    assert (tmp_path / "p2.png").exists() and not out.exists()
+    assert f"figure written to {out}.png" in result.output
+
+
+@pytest.mark.parametrize(("plot", "message"), [
+    ("no/such/folder/p.png", "No such file or directory"),
+    ("p.qqq", "cannot write plot"),
+])
+def test_a_plot_that_cannot_be_written_is_one_line(tmp_path, plot, message):
+    result = run([*BASE, "--u-max", "1", "--plot", str(tmp_path / plot)])
+    assert result.exit_code == 1
+    lines = result.output.strip().splitlines()
+    assert lines[-1].startswith("error: ") and message in lines[-1]
+    assert "Traceback" not in result.output
+
+
+def test_limits_beyond_floating_point_are_refused_in_one_line():
+    result = run(["--length", "1e300", "--v-max", "1e300", "--a-max", "1e300", "--u-max",
+                  "1e300", "--json"])
+    assert result.exit_code == 1
+    assert result.output == ("error: path length L = 1e+300 [m] should be between 1e-100 and "
+                             "1e+100 (the range the planner computes in floating point; use "
+                             "other units)\n")

@@ -125,3 +125,33 @@ def test_every_verification_error_shares_one_root():
 
     for error in (RobotError, SimError, StabilityError):
         assert issubclass(error, VerificationError)
+
+
+@pytest.mark.parametrize(
+    ("args", "line"),
+    [
+        (["--kp", "1e300", "--kv", "10"], "k_p = 1e+300 [1/s^2] should be at most 1e+12"),
+        (["--kp", "25", "--kv", "1e300"], "k_v = 1e+300 [1/s] should be at most 1e+12"),
+        ([*BASE, "--period", "1e300"], "period = 1e+300 [s] should be at most 1000"),
+        ([*BASE, "--length", "1e300"], "path length L = 1e+300 [m] should be between"),
+    ],
+)  # fmt: skip
+def test_huge_values_are_one_line_not_an_overflow(args, line):
+    result = _run([*args, "--json"])
+    assert result.exit_code == 1
+    lines = result.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith(f"error: {line}")
+    assert result.stdout == ""
+
+
+def test_plot_without_a_suffix_names_the_file_it_writes(tmp_path):
+    result = _run([*GAINS, "--plot", str(tmp_path / "r2")])
+    assert result.exit_code == 0
+    assert (tmp_path / "r2.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert result.stderr.strip() == f"wrote {tmp_path / 'r2'}.png"
+
+
+def test_a_large_delay_answers_with_the_numeric_schur_cohn_test():
+    data = json.loads(_run([*GAINS, "--delay", "100", "--json"]).stdout)
+    assert data["discrete"]["stable"] is True and data["discrete"]["stable_jury"] is True
+    assert data["inputs"]["delay"] == 100

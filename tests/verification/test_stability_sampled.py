@@ -178,3 +178,22 @@ def test_bad_input_gets_a_clear_error(args, text):
     with pytest.raises(InvalidParameterError, match=re.escape(text)) as info:
         analyse_sampled(*args)
     assert isinstance(info.value, ValueError) and isinstance(info.value, StabilityError)
+
+
+@given(
+    st.floats(1e-3, 1e4),
+    st.floats(1e-3, 1e3),
+    st.sampled_from([1e-3, 1e-2, 0.05]),
+    st.integers(0, 40),
+)
+def test_numeric_schur_cohn_agrees_with_the_eigenvalues(k_p, k_v, period, delay):
+    from verification.stability.sampled import is_stable_schur_cohn
+
+    radius = float(np.max(np.abs(discrete_poles(k_p, k_v, period, delay))))
+    if abs(radius - 1.0) < 1e-6:
+        return  # on the boundary, rounding decides
+    assert is_stable_schur_cohn(k_p, k_v, period, delay) == (radius < 1.0)
+    if delay <= 3:
+        assert is_stable_schur_cohn(k_p, k_v, period, delay) == is_stable_jury(
+            k_p, k_v, period, delay
+        )

@@ -94,7 +94,14 @@ def closed_loop_poles(k_p: float, k_v: float) -> np.ndarray:
 
 
 def _poles(gains: Gains) -> np.ndarray:
-    return np.roots([1.0, gains.k_v, gains.k_p]).astype(complex)
+    poles = np.roots([1.0, gains.k_v, gains.k_p]).astype(complex)
+    # Widely separated real poles: the small one loses its digits (it may even round to 0);
+    # it is k_p / (the large one), by Vieta's product. Ordinary gains never take this branch.
+    if poles.size == 2 and gains.k_p > 0.0 and not np.any(poles.imag):
+        big = int(np.argmax(np.abs(poles)))
+        if abs(poles[1 - big]) < 1e-6 * abs(poles[big]):
+            poles[1 - big] = gains.k_p / poles[big]
+    return poles
 
 
 def loop_transfer(k_p: float, k_v: float) -> control.TransferFunction:

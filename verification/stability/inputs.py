@@ -9,9 +9,28 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from verification.stability.errors import check_delay, check_nonnegative, check_positive
+from verification.stability.errors import (
+    InvalidParameterError,
+    check_delay,
+    check_nonnegative,
+    check_positive,
+)
 
-__all__ = ["BiasGains", "Gains", "Sampling"]
+__all__ = ["GAIN_MAX", "PERIOD_MAX_S", "BiasGains", "Gains", "Sampling"]
+
+GAIN_MAX = 1e12
+"""Largest k_p [1/s²] and k_v [1/s] analysed: far beyond any robot's, and small enough that the
+margins' formulas (k_v**4, k_p**2, k_p T**2) stay finite in floating point."""
+
+PERIOD_MAX_S = 1e3
+"""Largest control period analysed [s] (with :data:`GAIN_MAX`, ``k_p T**2`` stays finite)."""
+
+
+def _at_most(name: str, value: float, bound: float, unit: str) -> float:
+    if value > bound:
+        raise InvalidParameterError(f"{name} = {value!r} [{unit}] should be at most {bound:g} "
+                                    "(the range the analysis computes in floating point)")
+    return value
 
 
 @dataclass(frozen=True)
@@ -21,14 +40,14 @@ class Gains:
     Parameters
     ----------
     k_p : float
-        Position gain [1/s²].
+        Position gain [1/s²], at most :data:`GAIN_MAX`.
     k_v : float
-        Velocity gain [1/s].
+        Velocity gain [1/s], at most :data:`GAIN_MAX`.
 
     Raises
     ------
     InvalidParameterError
-        A gain is negative or not finite.
+        A gain is negative, not finite, or above :data:`GAIN_MAX`.
 
     Examples
     --------
@@ -40,8 +59,10 @@ class Gains:
     k_v: float
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "k_p", check_nonnegative("k_p", self.k_p, "1/s^2"))
-        object.__setattr__(self, "k_v", check_nonnegative("k_v", self.k_v, "1/s"))
+        k_p = _at_most("k_p", check_nonnegative("k_p", self.k_p, "1/s^2"), GAIN_MAX, "1/s^2")
+        k_v = _at_most("k_v", check_nonnegative("k_v", self.k_v, "1/s"), GAIN_MAX, "1/s")
+        object.__setattr__(self, "k_p", k_p)
+        object.__setattr__(self, "k_v", k_v)
 
 
 @dataclass(frozen=True)
@@ -85,7 +106,7 @@ class Sampling:
     Parameters
     ----------
     period_s : float
-        Control period T [s], finite and > 0.
+        Control period T [s], > 0 and at most :data:`PERIOD_MAX_S`.
     delay : int
         Computation delay d [samples], an integer >= 0.
 
@@ -104,5 +125,6 @@ class Sampling:
     delay: int
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "period_s", check_positive("period", self.period_s, "s"))
+        period = _at_most("period", check_positive("period", self.period_s, "s"), PERIOD_MAX_S, "s")
+        object.__setattr__(self, "period_s", period)
         object.__setattr__(self, "delay", check_delay(self.delay))

@@ -40,6 +40,7 @@ __all__ = [
     "gain_interval",
     "is_stable_eigen",
     "is_stable_jury",
+    "is_stable_schur_cohn",
     "jury_conditions",
     "loop_transfer",
     "stability_boundary",
@@ -283,6 +284,57 @@ def _stable_jury(gains: Gains, sampling: Sampling) -> bool:
     return all(f(alpha, beta) > 0.0 for f in _jury_numeric(sampling.delay))
 
 
+JURY_SYMBOLIC_MAX_DELAY = 3
+"""Largest delay for which :func:`analyse_sampled` evaluates the symbolic Schur-Cohn
+conditions (built in sympy in under a second); beyond, the same recursion runs on the numeric
+coefficients (:func:`is_stable_schur_cohn`), so that any delay answers at once."""
+
+
+def is_stable_schur_cohn(k_p: float, k_v: float, period_s: float, delay: int) -> bool:
+    """The Schur-Cohn recursion of :func:`jury_conditions`, on the numeric coefficients.
+
+    ``p`` of degree m (``c_m .. c_0``) is Schur stable iff ``|c_0| < |c_m|`` and
+    ``(c_m p(z) - c_0 z**m p(1/z)) / z`` is. O(d**2) operations, so fast for any delay; an
+    independent check of the eigenvalue verdict, like the symbolic conditions.
+
+    Parameters
+    ----------
+    k_p, k_v : float
+        Gains [1/s², 1/s], >= 0.
+    period_s : float
+        Sampling period [s], > 0.
+    delay : int
+        Computation delay [samples], >= 0.
+
+    Returns
+    -------
+    bool
+
+    Examples
+    --------
+    >>> is_stable_schur_cohn(100.0, 20.0, 0.001, 1), is_stable_schur_cohn(100.0, 20.0, 0.2, 1)
+    (True, False)
+    >>> is_stable_schur_cohn(25.0, 10.0, 0.001, 50)
+    True
+    """
+    return _stable_schur_cohn(*_checked(k_p, k_v, period_s, delay))
+
+
+def _stable_schur_cohn(gains: Gains, sampling: Sampling) -> bool:
+    alpha, beta = _alpha_beta(gains, sampling)
+    coeffs = np.zeros(sampling.delay + 3)    # c_m .. c_0 of p(z)
+    coeffs[:3] = [1.0, -2.0, 1.0]
+    coeffs[-2] += 0.5 * alpha + beta
+    coeffs[-1] += 0.5 * alpha - beta
+    while coeffs.size > 1:
+        c_m, c_0 = coeffs[0], coeffs[-1]
+        if not c_m * c_m - c_0 * c_0 > 0.0:
+            return False
+        coeffs = (c_m * coeffs - c_0 * coeffs[::-1])[:-1]
+        coeffs /= np.max(np.abs(coeffs))   # the roots do not change; the scale stays 1
+    return True
+
+
 def loop_transfer(k_p: float, k_v: float, period_s: float, delay: int) -> control.TransferFunction:
     """The sampled loop broken at the plant input, as a python-control discrete system.
 
@@ -437,7 +489,10 @@ class SampledAnalysis:
     spectral_radius : float
         Largest pole modulus [-].
     stable_jury : bool
-        The symbolic Schur-Cohn verdict; equal to ``status == "stable"`` off the boundary.
+        The Schur-Cohn verdict, an independent check of the eigenvalues (equal to
+        ``status == "stable"`` off the boundary): the symbolic conditions of
+        :func:`jury_conditions` up to :data:`JURY_SYMBOLIC_MAX_DELAY`, the same recursion
+        on the numeric coefficients beyond.
     gain_margin : float
         Upper gain margin ``K_hi`` of :func:`gain_interval` [-] (python-control's value).
     gain_margin_lower : float
@@ -524,7 +579,8 @@ def _analyse_sampled(gains: Gains, sampling: Sampling) -> SampledAnalysis:
         status=Stability.STABLE if stable else Stability.UNSTABLE,
         poles=tuple(complex(p) for p in poles),
         spectral_radius=radius,
-        stable_jury=_stable_jury(gains, sampling),
+        stable_jury=(_stable_jury(gains, sampling) if sampling.delay <= JURY_SYMBOLIC_MAX_DELAY
+                     else _stable_schur_cohn(gains, sampling)),
         gain_margin=k_hi,
         gain_margin_lower=k_lo,
         inertia_ratio_max=(math.inf if k_lo == 0.0 else 1.0 / k_lo) if stable else math.nan,
