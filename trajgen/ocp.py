@@ -37,6 +37,10 @@ from trajgen.regularisation import StartSpeed
 from trajgen.serialise import json_number, json_numbers
 from trajgen.validation import check_positive
 
+DEFAULT_MAX_SECONDS = 600.0
+"""Default wall-time limit of one solve [s]: the same default as ``petrikit.limits`` (trajgen
+imports no other package, so the number is repeated here, once)."""
+
 
 @dataclass(frozen=True)
 class CostEpsilon:
@@ -236,7 +240,8 @@ def _hausdorff(x: tuple[float, ...], y: tuple[float, ...]) -> float:
 
 def solve_ocp(length_m: float, v_max: float, a_max: float, u_max: float, *,
               regularisation: StartSpeed | CostEpsilon, n_intervals: int = 200,
-              tolerance: float = 1e-10, max_iterations: int = 3000) -> OcpResult:
+              tolerance: float = 1e-10, max_iterations: int = 3000,
+              max_seconds: float = DEFAULT_MAX_SECONDS) -> OcpResult:
     """Solve the regularised s-domain minimum-time problem with CasADi/ipopt and compare.
 
     Parameters
@@ -251,6 +256,9 @@ def solve_ocp(length_m: float, v_max: float, a_max: float, u_max: float, *,
         Ipopt's ``tol``.
     max_iterations : int
         Ipopt's ``max_iter``; reaching it is a failure.
+    max_seconds : float
+        Wall-time limit of the solve [s] (ipopt's ``max_wall_time``), > 0; reaching it is a
+        failure (an :class:`~trajgen.errors.OcpError` saying so), never a partial answer.
 
     Returns
     -------
@@ -269,6 +277,7 @@ def solve_ocp(length_m: float, v_max: float, a_max: float, u_max: float, *,
     if not isinstance(n_intervals, int) or n_intervals < 8:
         raise LimitError(f"grid intervals n_intervals = {n_intervals!r} should be an integer "
                          "of at least 8")
+    max_seconds = check_positive("time limit max_seconds", max_seconds, "s")
     w_max = v_max * v_max
     if isinstance(regularisation, StartSpeed):
         closed_form = plan_profile(length, v_max, a_max, u_max, regularisation=regularisation)
@@ -311,7 +320,7 @@ def solve_ocp(length_m: float, v_max: float, a_max: float, u_max: float, *,
     opti.set_initial(U, np.zeros(n))
     opti.solver("ipopt", {"print_time": False},
                 {"print_level": 0, "sb": "yes", "tol": tolerance, "max_iter": max_iterations,
-                 "acceptable_iter": 0})
+                 "acceptable_iter": 0, "max_wall_time": max_seconds})
     started = time.perf_counter()
     try:
         solution = opti.solve()

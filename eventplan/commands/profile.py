@@ -83,9 +83,12 @@ def _table(rec: dict) -> str:
               help="Solve the regularised problem with CasADi and compare switching points.")
 @click.option("--intervals", type=click.IntRange(min=8), default=200, show_default=True,
               help="Grid intervals of the CasADi check.")
+@click.option("--max-seconds", type=click.FloatRange(min=0.0, min_open=True), default=None,
+              help="Wall-time limit of the CasADi check [s] (default: "
+                   "trajgen.ocp.DEFAULT_MAX_SECONDS, 600).")
 @fail_cleanly
 def profile_command(length, v_max, a_max, u_max, j_max, w0, delta, bias, as_json, plot,
-                    check_casadi, intervals):
+                    check_casadi, intervals, max_seconds):
     """Plan the minimum-time s-domain profile of SPEC eq. 4 (any case A-D)."""
     if (u_max is None) == (j_max is None):
         raise click.UsageError("give exactly one of --u-max and --j-max")
@@ -102,7 +105,7 @@ def profile_command(length, v_max, a_max, u_max, j_max, w0, delta, bias, as_json
     profile = _plan(length, v_max, a_max, u_max, j_max, w0, delta, bias)
     rec = profile.to_dict()
     if check_casadi:
-        rec["casadi"] = _check(length, v_max, a_max, u_max, w0, intervals)
+        rec["casadi"] = _check(length, v_max, a_max, u_max, w0, intervals, max_seconds)
     if plot:
         from trajgen.plotting import figure_profile
 
@@ -132,10 +135,11 @@ def _plan(length, v_max, a_max, u_max, j_max, w0, delta, bias) -> PathProfile:
     return plan_profile(length, v_max, a_max, u_max, regularisation=reg)
 
 
-def _check(length, v_max, a_max, u_max, w0, intervals) -> dict[str, Any]:
-    from trajgen.ocp import CostEpsilon, solve_ocp
+def _check(length, v_max, a_max, u_max, w0, intervals, max_seconds) -> dict[str, Any]:
+    from trajgen.ocp import DEFAULT_MAX_SECONDS, CostEpsilon, solve_ocp
     from trajgen.regularisation import StartSpeed
 
     reg = StartSpeed(w0) if w0 is not None else CostEpsilon(CHECK_EPS_FRACTION * v_max**2)
-    result = solve_ocp(length, v_max, a_max, u_max, regularisation=reg, n_intervals=intervals)
+    result = solve_ocp(length, v_max, a_max, u_max, regularisation=reg, n_intervals=intervals,
+                       max_seconds=DEFAULT_MAX_SECONDS if max_seconds is None else max_seconds)
     return result.to_dict()

@@ -109,3 +109,8 @@ def test_invalid_arguments(kwargs, message):
 def test_cost_epsilon_validates():
     with pytest.raises(LimitError, match="cost regularisation eps = -1.0"):
         CostEpsilon(-1)
+
+
+def test_the_time_limit_is_validated():
+    with pytest.raises(LimitError, match=r"time limit max_seconds = 0.0 \[s\] should be"):
+        solve_ocp(*CASES["A"], regularisation=StartSpeed(0.04), max_seconds=0.0)

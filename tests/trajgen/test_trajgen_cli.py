@@ -136,3 +136,12 @@ def test_limits_beyond_floating_point_are_refused_in_one_line():
     assert result.output == ("error: path length L = 1e+300 [m] should be between 1e-100 and "
                              "1e+100 (the range the planner computes in floating point; use "
                              "other units)\n")
+
+
+@pytest.mark.casadi
+def test_check_casadi_honours_its_time_limit():
+    result = run([*BASE, "--u-max", "1", "--check-casadi", "--intervals", "20000",
+                  "--max-seconds", "0.2"])
+    assert result.exit_code == 1
+    assert result.output.startswith("error: CasADi/ipopt did not solve")
+    assert "Maximum_WallTime_Exceeded" in result.output
