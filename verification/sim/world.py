@@ -124,6 +124,11 @@ class StickPush:
                 "should be >= 0 (approach_m > 0)")
 
 
+#: PyBullet link indices of the wrist and the gripper (links 5 and 6, frame 6, tool): they
+#: collide neither with a workpiece (the gripper holds it) nor with the other arm's.
+GRIPPER_LINKS = (4, 5, 6, LINKS.tool_index)
+
+
 def _rotation_z_to(direction: np.ndarray) -> np.ndarray:
     z = direction / np.linalg.norm(direction)
     helper = np.array([0.0, 0.0, 1.0]) if abs(z[2]) < 0.9 else np.array([1.0, 0.0, 0.0])
@@ -150,6 +155,10 @@ class TwoArmWorld:
     step_count : int
     arms : list of PyBulletArm
     log : StepLog or None
+    last_filtered_force_n : list of float, N
+        Per arm, the magnitude of the net contact force after the sliding median
+        (``config.contact_filter_steps``) in the last step; what a force metric should read,
+        because the raw first-contact impulses reach kN.
 
     Notes
     -----
@@ -181,6 +190,12 @@ class TwoArmWorld:
                            urdf_dir=self._urdf_dir.name, name=f"puma560_arm{i + 1}")
             arm.reset(cfg.idle_poses[i])
             self.arms.append(arm)
+        # At a handover the two grippers meet at the workpiece; without fingers modelled their
+        # wrists and tools would collide with each other where real fingers interleave.
+        for link_a in GRIPPER_LINKS:
+            for link_b in GRIPPER_LINKS:
+                p.setCollisionFilterPair(self.arms[0].body, self.arms[1].body, link_a, link_b, 0,
+                                         physicsClientId=c)
         self._base_models = [arm.model for arm in self.arms]
         # the plant's own rigid links (payload included while held), for its rotor torques
         self._plant_models: list[Puma560] = list(self._base_models)
@@ -203,6 +218,8 @@ class TwoArmWorld:
                                 MedianFilter(cfg.contact_filter_steps, (6,))]
         self.log = StepLog(log_steps) if log_steps else None
         self.last_contacts: list[ContactSample] = [NO_CONTACT, NO_CONTACT]
+        # |net contact force| on each arm after the sliding median of the last step [N]
+        self.last_filtered_force_n = [0.0, 0.0]
 
     # ------------------------------------------------------------------ building
     def _box(self, size, centre, mass: float, rgba) -> int:
@@ -236,12 +253,28 @@ class TwoArmWorld:
                          rgba=(0.1, 0.5, 0.9, 1.0))
         p.changeDynamics(body, -1, lateralFriction=0.8, physicsClientId=self.client)
         for arm in self.arms:  # the gripper's fingers are not modelled: no gripper contact
-            for link in (4, 5):
+            for link in GRIPPER_LINKS:
                 p.setCollisionFilterPair(arm.body, body, link, -1, 0,
                                          physicsClientId=self.client)
         self.workpieces.append(body)
         self.workpiece = body
         return body
+
+    def retire_workpiece(self, body: int) -> None:
+        """Take a delivered workpiece out of the scene (onto a shelf out of every reach).
+
+        Parameters
+        ----------
+        body : int
+            A workpiece that no arm holds.
+        """
+        if body not in self.workpieces:
+            raise SimStateError(f"body {body} is not a workpiece of this world")
+        if body in self._held.values():
+            raise SimStateError(f"workpiece {body} is held: release it first")
+        shelf = (5.0 + 0.1 * self.workpieces.index(body), 5.0, 0.5 * self.config.workpiece_size_m)
+        p.resetBasePositionAndOrientation(body, shelf, [0, 0, 0, 1], physicsClientId=self.client)
+        p.resetBaseVelocity(body, [0, 0, 0], [0, 0, 0], physicsClientId=self.client)
 
     def _make_stick(self) -> None:
         s = self.config.stick
@@ -579,6 +612,7 @@ class TwoArmWorld:
             filtered.append(self._filters[i](sample.force_n, is_zero=none))
             torques.append(self._torque_filters[i](sample.torque_n_m, is_zero=none))
             self.last_contacts[i] = sample
+        self.last_filtered_force_n = [float(np.linalg.norm(f.sum(axis=0))) for f in filtered]
         if self.log is None:
             return
         # the massless tool link's centre-of-mass frame is the tool frame (exact, see arm.py)

@@ -1,0 +1,1 @@
+"""The reference controller of a task: paths, continuous laws, synchronisation."""

@@ -1,0 +1,270 @@
+"""The continuous controller of one arm: eq. 5 or eq. 6–7 in task space over computed torque.
+
+The action reference of a step (s, its rate and its acceleration, :class:`Reference`) comes
+from one of three places:
+
+- event-based (eq. 6–7, :func:`event_reference`): the arm's own measured s; the desired
+  speed ``v_d(s)`` and acceleration ``a(s)`` are the profile's at that s, plus the bias
+  ``k0 f(s_f - s)`` of eq. 7 along the path;
+- time-based (eq. 5, :func:`time_reference`): the profile planned in time, read at the
+  time since the event started (the baseline that a block defeats);
+- synchronised (SPEC §2.4, :mod:`eventplan.controller.sync`): the common action reference.
+
+:func:`task_acceleration` turns a reference into the commanded task-space acceleration with
+the laws of :mod:`trajgen.control` (the same functions the stability analysis uses), for the
+position and for the orientation (the rotation error as the position error of the angular
+part), and :func:`arm_torque` into joint torques by the task-space computed torque of
+:mod:`verification.robot.control`, saturated at the motors' limits.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.spatial.transform import Rotation
+
+from eventplan.controller.paths import ArmPath
+from eventplan.task.model import Bias, Gains
+from trajgen.control import bias, event_based_law, time_based_law
+from trajgen.profile import Profile
+from verification.robot import Puma560
+from verification.robot.control import task_space_computed_torque
+
+__all__ = ["ArmState", "Reference", "arm_state", "arm_torque", "event_reference",
+           "task_acceleration", "time_reference"]
+
+
+@dataclass(frozen=True)
+class ArmState:
+    """The measured state of one arm and of its tool.
+
+    Attributes
+    ----------
+    q_rad : np.ndarray, shape (6,), rad
+        Joint angles.
+    qd_rad_s : np.ndarray, shape (6,), rad/s
+        Joint rates.
+    position_m : np.ndarray, shape (3,), m
+        Tool point (world).
+    rotation : np.ndarray, shape (3, 3)
+        Tool orientation (world).
+    velocity_m_s : np.ndarray, shape (3,), m/s
+        Tool point velocity.
+    omega_rad_s : np.ndarray, shape (3,), rad/s
+        Tool angular velocity.
+    """
+
+    q_rad: np.ndarray
+    qd_rad_s: np.ndarray
+    position_m: np.ndarray
+    rotation: np.ndarray
+    velocity_m_s: np.ndarray
+    omega_rad_s: np.ndarray
+
+    @property
+    def pose(self) -> np.ndarray:
+        """The tool pose, world from tool: shape (4, 4)."""
+        T = np.eye(4)
+        T[:3, :3] = self.rotation
+        T[:3, 3] = self.position_m
+        return T
+
+
+def arm_state(model: Puma560, q_rad: np.ndarray, qd_rad_s: np.ndarray) -> ArmState:
+    """The tool's pose and twist from the joint measurements (forward kinematics, Jacobian).
+
+    Parameters
+    ----------
+    model : Puma560
+        The controller's model of the arm.
+    q_rad : np.ndarray, shape (6,), rad
+        Measured joint angles.
+    qd_rad_s : np.ndarray, shape (6,), rad/s
+        Measured joint rates.
+
+    Returns
+    -------
+    ArmState
+        The measured state.
+    """
+    T = model.fkine(q_rad)
+    twist = model.jacob0(q_rad) @ qd_rad_s
+    return ArmState(q_rad=np.asarray(q_rad, dtype=float), qd_rad_s=np.asarray(qd_rad_s, float),
+                    position_m=T[:3, 3].copy(), rotation=T[:3, :3].copy(),
+                    velocity_m_s=twist[:3], omega_rad_s=twist[3:])
+
+
+@dataclass(frozen=True)
+class Reference:
+    """The desired state of an arm's action reference at one instant.
+
+    Attributes
+    ----------
+    s : float
+        Desired action reference [m] (or [rad] for a turn alone).
+    v : float
+        Its desired rate [m/s].
+    a : float
+        Its desired acceleration, bias included [m/s²].
+    """
+
+    s: float
+    v: float
+    a: float
+
+
+def _profile_state(profile: Profile, s: float) -> tuple[float, float]:
+    """(v_d, a) of the profile at s, read at the nearer end outside [0, L]."""
+    samples = profile.evaluate(np.array([min(max(s, profile.s0), profile.s_f)]))
+    return float(samples.v[0]), float(samples.a[0])
+
+
+def event_reference(path: ArmPath, s: float, bias_gains: Bias) -> Reference:
+    """Eq. 6–7: the reference at the arm's own measured s, with the bias of eq. 7.
+
+    Parameters
+    ----------
+    path : ArmPath
+        The step's path.
+    s : float
+        The measured action reference (:meth:`ArmPath.measure`) [m].
+    bias_gains : Bias
+        k0, k1, k2 of eq. 7.
+
+    Returns
+    -------
+    Reference
+        At ``s`` itself: the along-path position error is zero by construction, and the arm
+        is driven by the velocity field ``v_d(s)`` and the bias.
+    """
+    v_d, a_d = _profile_state(path.profile, s)
+    b = float(bias(path.profile, s, bias_gains.k0, bias_gains.k1, bias_gains.k2))
+    return Reference(s=s, v=v_d, a=a_d + b)
+
+
+def time_reference(t_s: float, time_profile: Profile) -> Reference:
+    """Eq. 5: the reference planned in time, read ``t_s`` after the step started.
+
+    Parameters
+    ----------
+    t_s : float
+        Time since the step started [s].
+    time_profile : Profile
+        The step's limits planned with a finite duration (a regularisation), for the path's
+        length.
+
+    Returns
+    -------
+    Reference
+        The time-indexed reference; past the duration, the goal at rest.
+    """
+    if t_s >= time_profile.duration_s:
+        return Reference(s=time_profile.length_m, v=0.0, a=0.0)
+    s, v, a = time_profile.kinematics_at_time(np.array([max(t_s, 0.0)]))
+    return Reference(s=float(s[0]) - time_profile.s0, v=float(v[0]), a=float(a[0]))
+
+
+def task_acceleration(path: ArmPath, ref: Reference, state: ArmState, gains: Gains,
+                      *, event_based: bool = True) -> np.ndarray:
+    """The commanded task-space acceleration ``[u_lin; u_ang]`` for a reference.
+
+    Position: ``u = A_d + k_v (V_d - V) + k_p (X_d - X)`` with ``X_d = X_d(ref.s)``,
+    ``V_d = ref.v dX/ds``, ``A_d = ref.a dX/ds`` (eq. 6, or eq. 5 when ``event_based`` is
+    False: the same formula with the references planned in time). Orientation: the same law
+    on the rotation error ``rotvec(R_d R^T)`` with the orientation gains.
+
+    Parameters
+    ----------
+    path : ArmPath
+        The step's path.
+    ref : Reference
+        The action reference's desired state.
+    state : ArmState
+        The measured state.
+    gains : Gains
+        k_p, k_v and the orientation gains.
+    event_based : bool
+        Eq. 6 (True) or eq. 5 (False); the formula is the same, the source of ``ref`` differs.
+
+    Returns
+    -------
+    np.ndarray, shape (6,)
+        ``[m/s², rad/s²]``.
+    """
+    law = event_based_law if event_based else time_based_law
+    linear, angular = path.directions()
+    x_d, r_d = path.pose_at(ref.s)
+    u_lin = law(ref.a * linear, ref.v * linear, x_d, state.velocity_m_s, state.position_m,
+                gains.k_p, gains.k_v)
+    error = Rotation.from_matrix(r_d @ state.rotation.T).as_rotvec()
+    u_ang = law(ref.a * angular, ref.v * angular, error, state.omega_rad_s, np.zeros(3),
+                gains.k_p_rot, gains.k_v_rot)
+    return np.concatenate([u_lin, u_ang])
+
+
+def hold_acceleration(pose: np.ndarray, state: ArmState, gains: Gains) -> np.ndarray:
+    """Hold a tool pose at rest: eq. 5 with a constant reference.
+
+    Parameters
+    ----------
+    pose : np.ndarray, shape (4, 4)
+        The pose held (world).
+    state : ArmState
+        The measured state.
+    gains : Gains
+        The gains of the hold.
+
+    Returns
+    -------
+    np.ndarray, shape (6,)
+        ``[m/s², rad/s²]``.
+    """
+    zero = np.zeros(3)
+    u_lin = time_based_law(zero, zero, pose[:3, 3], state.velocity_m_s, state.position_m,
+                           gains.k_p, gains.k_v)
+    error = Rotation.from_matrix(pose[:3, :3] @ state.rotation.T).as_rotvec()
+    u_ang = time_based_law(zero, zero, error, state.omega_rad_s, zero, gains.k_p_rot,
+                           gains.k_v_rot)
+    return np.concatenate([u_lin, u_ang])
+
+
+def arm_torque(model: Puma560, state: ArmState, u: np.ndarray) -> tuple[np.ndarray, bool]:
+    """Joint torques for a task-space acceleration, saturated at the motors' limits.
+
+    Parameters
+    ----------
+    model : Puma560
+        The controller's model (payload included while the arm holds the workpiece).
+    state : ArmState
+        The measured state.
+    u : np.ndarray, shape (6,)
+        Commanded task-space acceleration ``[m/s², rad/s²]``.
+
+    Returns
+    -------
+    tau_n_m : np.ndarray, shape (6,), N·m
+        The torques sent.
+    saturated : bool
+        Whether any joint hit its limit (and was clipped).
+    """
+    tau = task_space_computed_torque(model, state.q_rad, state.qd_rad_s, u)
+    clipped = np.clip(tau, -model.tau_max, model.tau_max)
+    return clipped, bool(np.any(np.abs(tau) > model.tau_max * (1.0 + 1e-12)))
+
+
+def speed(state: ArmState) -> float:
+    """The tool point's speed [m/s].
+
+    Parameters
+    ----------
+    state : ArmState
+        The measured state.
+
+    Returns
+    -------
+    float
+        ``|V|`` [m/s].
+    """
+    return math.hypot(*state.velocity_m_s)

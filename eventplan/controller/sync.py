@@ -1,0 +1,152 @@
+"""A synchronised step: the arms track one common action reference (SPEC §2.4).
+
+The group is driven as one robot would be by eq. 6–7: a common reference ``c`` on the scale
+[0, l_max] follows the velocity field of one profile planned for l_max,
+``c'' = a(c) + k_v (v_d(c) - c') + k0 f(l_max - c)``, and arm i tracks ``X_d(k_i c)`` with
+``V_d = k_i c' dX/ds`` and ``A_d = k_i c'' dX/ds`` (eq. 6 at the common reference, not at its
+own s). The common reference may never lead the arms: it is capped at
+``min_i s_i / k_i + lead`` — SPEC's s_c = min_i s_i / k_i, measured from the arms, plus a
+small lead (``SYNC_LEAD_M``) that lets the group start. When one arm is blocked its s_i
+stops, the cap holds c, and every arm's reference stops with it.
+
+Why not each arm on its own s with s_c = min (the printed method taken literally): an arm
+driven by the velocity field at its own s, held back only by ``k_p (X_d(k_i s_c) - X)``,
+parks ``(a + k_v v_d + b) / k_p`` ahead of its reference when its partner is blocked —
+about 54 mm with the carry gains, a squeeze on a workpiece that both hold (issue 9 §2).
+Here the free arm's reference and its velocity and acceleration feed-forward all stop, so it
+holds within the lead of its partner's scaled position (docs/controller.md).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from eventplan.controller.law import Reference
+from eventplan.controller.paths import ArmPath
+from eventplan.task.model import Bias, Gains, Limits
+from trajgen.control import bias
+from trajgen.profile import Profile, plan_profile
+from trajgen.sync import ActionSet, action_set, normalised_progress
+
+__all__ = ["SYNC_LEAD_M", "GroupReference", "advance", "start_group"]
+
+#: How far (on the common scale) the common reference may lead the slowest arm [m].
+SYNC_LEAD_M = 1e-3
+
+
+@dataclass(frozen=True)
+class GroupReference:
+    """The common action reference of a synchronised step, between two control cycles.
+
+    Attributes
+    ----------
+    action : ActionSet
+        The arms and their path lengths (``k_i = l_i / l_max``).
+    profile : Profile
+        One profile for the common scale, planned for l_max with the event's limits.
+    c : float
+        The common reference [m], in [0, l_max].
+    c_dot : float
+        Its rate [m/s].
+    c_ddot : float
+        Its acceleration over the last cycle [m/s²].
+    capped : bool
+        Whether the arms held it back in the last cycle (a blocked or lagging arm).
+    """
+
+    action: ActionSet
+    profile: Profile
+    c: float
+    c_dot: float
+    c_ddot: float
+    capped: bool
+
+    def reference(self, arm_index: int) -> Reference:
+        """Arm i's reference: ``k_i c``, ``k_i c'``, ``k_i c''``.
+
+        Parameters
+        ----------
+        arm_index : int
+            The arm's position in ``action.robots``.
+
+        Returns
+        -------
+        Reference
+            In the arm's own path coordinate.
+        """
+        k = self.action.ratios[arm_index]
+        return Reference(s=k * self.c, v=k * self.c_dot, a=k * self.c_ddot)
+
+
+def start_group(name: str, paths: list[ArmPath], limits: Limits) -> GroupReference:
+    """The common reference at the start of a synchronised step (at rest, c = 0).
+
+    Parameters
+    ----------
+    name : str
+        The event's transition.
+    paths : list of ArmPath
+        One per arm of the step, in the step's order.
+    limits : Limits
+        The event's limits, for the common profile.
+
+    Returns
+    -------
+    GroupReference
+        At rest at the start.
+    """
+    action = action_set({p.arm: p.s_f for p in paths}, name=name)
+    profile = plan_profile(action.l_max, limits.v_max, limits.a_max, limits.u_max)
+    return GroupReference(action=action, profile=profile, c=0.0, c_dot=0.0, c_ddot=0.0,
+                          capped=False)
+
+
+def advance(group: GroupReference, progress: np.ndarray, rates: np.ndarray, gains: Gains,
+            bias_gains: Bias, dt_s: float) -> GroupReference:
+    """One control cycle of the common reference.
+
+    Parameters
+    ----------
+    group : GroupReference
+        The reference after the last cycle.
+    progress : np.ndarray, shape (n_arms,)
+        Each arm's measured s_i, in ``action.robots`` order [m].
+    rates : np.ndarray, shape (n_arms,)
+        Each arm's measured ds_i/dt [m/s].
+    gains : Gains
+        The event's gains (k_v of the velocity field).
+    bias_gains : Bias
+        The event's bias (eq. 7 on the common scale).
+    dt_s : float
+        The control period [s].
+
+    Returns
+    -------
+    GroupReference
+        Advanced by one cycle and capped at ``min_i s_i / k_i + SYNC_LEAD_M``.
+    """
+    profile = group.profile
+    c = min(max(group.c, profile.s0), profile.s_f)
+    samples = profile.evaluate(np.array([c]))
+    v_d, a_d = float(samples.v[0]), float(samples.a[0])
+    b = float(bias(profile, group.c, bias_gains.k0, bias_gains.k1, bias_gains.k2))
+    c_ddot = a_d + gains.k_v * (v_d - group.c_dot) + b
+    c_dot = group.c_dot + c_ddot * dt_s
+    c_next = group.c + c_dot * dt_s
+    scaled = normalised_progress(group.action, progress)
+    pacer = int(np.argmin(scaled))
+    lead = float(scaled[pacer]) + SYNC_LEAD_M
+    capped = c_next > lead
+    if capped:
+        # Held back (or pushed back) by the slowest arm: c sits at its scaled position plus
+        # the lead, moves at its measured rate (not a difference of positions, which a
+        # blocked arm's contact chatter would turn into noise) and feeds no acceleration
+        # forward: the free arms hold where the blocked one is.
+        c_next = lead
+        k = group.action.ratios[pacer]
+        c_dot = float(np.clip(rates[pacer] / k, -profile.v_max, profile.v_max))
+        c_ddot = 0.0
+    return GroupReference(action=group.action, profile=profile, c=c_next, c_dot=c_dot,
+                          c_ddot=c_ddot, capped=capped)

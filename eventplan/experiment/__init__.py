@@ -1,0 +1,1 @@
+"""The paper's experiment (SPEC §4): the carry task in closed loop, its scenarios and metrics."""

@@ -1,0 +1,689 @@
+"""The carry task in closed loop: supervisor, event table, controller and the PyBullet plant.
+
+Every control cycle (1 kHz):
+
+1. measure both arms (joint angles and rates → tool pose and twist);
+2. the supervisor (:mod:`petrikit.supervisor`) starts every startable transition whose arms
+   are free, in the net's transition order (the documented deterministic choice);
+3. every running event advances its current step (a path motion under eq. 6–7, eq. 5 for the
+   time-based baseline, the common reference for a synchronised step; a gripper action; the
+   vision system); a finished step starts the next, and when the last is done the
+   transition fires;
+4. free arms hold their last pose; the torques (task-space computed torque, saturated) go to
+   the plant.
+
+Online event planning: the vision event (t0 of the carry net) completes when the camera
+locates a workpiece that no event has claimed yet; the located position fills every
+``from_vision`` pose of the pick that follows (the next t1 takes it). A path step ends by the
+completion rule: the tool within ``COMPLETION_TOL_M`` of the goal, slower than
+``COMPLETION_SPEED_M_S``, turned to within ``COMPLETION_ANGLE_RAD``, for ``DWELL_S``.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from enum import StrEnum
+from typing import Any
+
+import numpy as np
+from scipy.spatial.transform import Rotation
+
+from eventplan.controller.law import (
+    ArmState,
+    Reference,
+    arm_state,
+    arm_torque,
+    event_reference,
+    hold_acceleration,
+    task_acceleration,
+    time_reference,
+)
+from eventplan.controller.paths import ArmPath, plan_arm_path
+from eventplan.controller.sync import GroupReference, advance, start_group
+from eventplan.experiment.blocks import BLOCK_LINKS, Block
+from eventplan.experiment.world_setup import world_config
+from eventplan.task.model import EventRow, Gains, Limits, Motion, MotionStep, TaskModel
+from petrikit.supervisor import SupervisorState, complete, initial_state, start, startable
+from trajgen.profile import Profile, plan_profile
+from trajgen.regularisation import StartSpeed
+from trajgen.serialise import json_number
+from verification.robot import Puma560
+from verification.robot.urdf import COLLISION_RADII
+from verification.sim.scenarios import controller_model
+from verification.sim.world import StickPush, TwoArmWorld
+
+__all__ = ["COMPLETION_TOL_M", "ControllerKind", "RunConfig", "RunResult", "run_task"]
+
+COMPLETION_TOL_M = 1e-3
+COMPLETION_SPEED_M_S = 5e-3
+COMPLETION_ANGLE_RAD = math.radians(0.5)
+DWELL_S = 0.05
+GRIPPER_S = 0.2
+VISION_PERIOD_S = 0.1
+#: A workpiece delivered within this of its release pose counts (issue 9 §4).
+DELIVERY_TOL_M = 5e-3
+#: The stick comes in from this far away at its hand's speed, and presses this deep.
+STICK_APPROACH_M = 0.15
+STICK_DEPTH_M = 0.01
+#: The time-based baseline starts at this fraction of v_max (eq. 5 needs a finite duration).
+TIME_START_SPEED_FRACTION = 0.02
+#: A tool slower than this has stopped (stop latency) [m/s].
+STOPPED_SPEED_M_S = 1e-3
+
+
+class ControllerKind(StrEnum):
+    """Which continuous law drives the path motions."""
+
+    EVENT = "event"
+    """Eq. 6–7, indexed by the travelled path length (the method)."""
+    TIME = "time"
+    """Eq. 5, planned in time (the baseline)."""
+
+
+class RunStatus(StrEnum):
+    """How a run ended."""
+
+    COMPLETED = "completed"
+    TIME_LIMIT = "time_limit"
+    GRASP_FAILED = "grasp_failed"
+    DEADLOCK = "deadlock"
+
+
+@dataclass(frozen=True)
+class RunConfig:
+    """What to run.
+
+    Attributes
+    ----------
+    controller : ControllerKind
+        The law of the path motions.
+    workpieces : int
+        How many workpieces appear, one after another.
+    seed : int
+        Seed of the world's noise and of where the workpieces appear.
+    blocks : tuple of Block
+        Sticks put in the arms' way.
+    max_time_s : float, s
+        Simulated time after which the run stops (status ``time_limit``).
+    jitter_m : float, m
+        The second and later workpieces appear up to this far (x and y) from ``start_m``.
+    """
+
+    controller: ControllerKind = ControllerKind.EVENT
+    workpieces: int = 3
+    seed: int = 0
+    blocks: tuple[Block, ...] = ()
+    max_time_s: float = 300.0
+    jitter_m: float = 0.03
+
+
+@dataclass
+class _Step:
+    step: MotionStep
+    t_start_s: float
+    paths: dict[str, ArmPath] = field(default_factory=dict)
+    time_profiles: dict[str, Profile] = field(default_factory=dict)
+    group: GroupReference | None = None
+    group_time_profile: Profile | None = None
+    dwell_s: float = 0.0
+    hold: dict[str, np.ndarray] = field(default_factory=dict)
+
+
+@dataclass
+class _Event:
+    transition: str
+    row: EventRow
+    index: int = 0
+    step: _Step | None = None
+    location: np.ndarray | None = None
+
+
+@dataclass
+class _BlockWatch:
+    block: Block
+    push: StickPush | None = None
+    contact_s: float | None = None
+    stopped_s: float | None = None
+    partner_stopped_s: float | None = None
+    event: str | None = None
+    synchronised: bool = False
+    forces: list[float] = field(default_factory=list)
+    saturated_steps: int = 0
+    block_steps: int = 0
+    speed_after: float = 0.0
+    gap_drift_m: float = 0.0
+    v_max: float | None = None
+    resumed: bool = False
+
+
+@dataclass(frozen=True)
+class RunResult:
+    """What one run measured (issue 9 §4).
+
+    Attributes
+    ----------
+    status : RunStatus
+        How it ended.
+    reason : str or None
+        Why it failed, when it did.
+    success : bool
+        Every workpiece delivered within ``DELIVERY_TOL_M`` of the release pose.
+    delivered : int
+        Workpieces released by the last arm.
+    delivery_errors_m : tuple of float, m
+        Per workpiece, the distance of the releasing tool from the release pose when it let
+        go (what the arms are responsible for).
+    workpiece_errors_m : tuple of float, m
+        Per workpiece, the distance of the workpiece's centre from the release pose then:
+        the tool error plus where the gripper held it, which the vision estimate
+        (σ = 2 mm per axis) decided at the pick.
+    cycle_time_s : tuple of float, s
+        Per workpiece, the time from the previous delivery (or the start) to its delivery.
+    overlap_s : float, s
+        Time during which both arms were in path motions of different events at once.
+    events : tuple of dict
+        Every firing: ``t_s``, ``transition``, ``arms``, ``marking`` (place → tokens).
+    blocks : tuple of dict
+        Per block, its metrics (see docs/experiment.md).
+    saturated_fraction : float
+        Fraction of control cycles in which some joint torque was clipped.
+    sim_time_s, wall_time_s : float, s
+        Simulated and wall-clock time.
+    controller : ControllerKind
+        The law used.
+    """
+
+    status: RunStatus
+    reason: str | None
+    success: bool
+    delivered: int
+    delivery_errors_m: tuple[float, ...]
+    workpiece_errors_m: tuple[float, ...]
+    cycle_time_s: tuple[float, ...]
+    overlap_s: float
+    events: tuple[dict[str, Any], ...]
+    blocks: tuple[dict[str, Any], ...]
+    saturated_fraction: float
+    sim_time_s: float
+    wall_time_s: float
+    controller: ControllerKind
+
+    @property
+    def real_time_factor(self) -> float:
+        """Simulated time per wall-clock time."""
+        return self.sim_time_s / self.wall_time_s if self.wall_time_s > 0 else math.inf
+
+    def to_dict(self) -> dict[str, Any]:
+        """The result as JSON-ready data (docs/conventions.md).
+
+        Returns
+        -------
+        dict
+            One key per attribute, plus ``real_time_factor``.
+        """
+        return {
+            "status": str(self.status), "reason": self.reason, "success": self.success,
+            "delivered": self.delivered,
+            "controller": str(self.controller),
+            "delivery_errors_m": [json_number(x) for x in self.delivery_errors_m],
+            "workpiece_errors_m": [json_number(x) for x in self.workpiece_errors_m],
+            "cycle_time_s": [json_number(x) for x in self.cycle_time_s],
+            "overlap_s": json_number(self.overlap_s), "events": list(self.events),
+            "blocks": list(self.blocks),
+            "saturated_fraction": json_number(self.saturated_fraction),
+            "sim_time_s": json_number(self.sim_time_s),
+            "wall_time_s": json_number(self.wall_time_s),
+            "real_time_factor": json_number(self.real_time_factor),
+        }
+
+
+class _Run:
+    """One closed-loop run (the stateful edge: it owns the PyBullet world)."""
+
+    def __init__(self, task: TaskModel, config: RunConfig,
+                 progress: Callable[[float, int], None] | None) -> None:
+        self.task, self.config, self.progress = task, config, progress
+        self.world_config = world_config(task, seed=config.seed)
+        self.world = TwoArmWorld(self.world_config)
+        self.dt = self.world_config.dt_s
+        self.arm_names = [arm.name for arm in task.arms]
+        self.base_models = [controller_model(self.world_config, i) for i in range(2)]
+        self.models: list[Puma560] = list(self.base_models)
+        self.net = task.net
+        self.sup: SupervisorState = initial_state(self.net)
+        self.busy: dict[str, str | None] = dict.fromkeys(self.arm_names)
+        self.running: dict[str, _Event] = {}
+        self.states: list[ArmState] = [arm_state(self.models[i], *self.world.state(i))
+                                       for i in range(2)]
+        self.hold_pose = {name: self.states[i].pose for i, name in enumerate(self.arm_names)}
+        first_row = next(iter(task.events.values()))
+        self.hold_gains: Gains = first_row.gains
+        self.rng = np.random.default_rng(config.seed + 1)
+        self.spawned = 1
+        self.claimed: set[int] = set()
+        self.pending_location: np.ndarray | None = None
+        self.pick_location: np.ndarray | None = None
+        self.failure: str | None = None
+        self.last_delivery: str | None = None  # the event that delivers the last workpiece
+        self.next_vision_s = 0.0
+        self.events: list[dict[str, Any]] = []
+        self.delivery_errors: list[float] = []
+        self.workpiece_errors: list[float] = []
+        self.delivery_times: list[float] = []
+        self.overlap_s = 0.0
+        self.saturated_steps = 0
+        self.steps = 0
+        self.status: RunStatus | None = None
+        self.watches = [_BlockWatch(b) for b in config.blocks]
+        self.prev_points: dict[int, np.ndarray] = {}
+        # The initial marking of the carry net already holds a located workpiece (SPEC §3:
+        # P1 "the vision system has the position of a recognised workpiece"): the camera
+        # looks once before the first cycle, and that location is the first pick's.
+        self._vision()
+
+    # ------------------------------------------------------------------ the loop
+    def run(self) -> RunResult:
+        wall = time.perf_counter()
+        try:
+            while self.status is None:
+                self.cycle()
+                if self.world.t_s >= self.config.max_time_s and self.status is None:
+                    self.status = RunStatus.TIME_LIMIT
+        finally:
+            self.world.close()
+        wall = time.perf_counter() - wall
+        delivered = len(self.delivery_errors)
+        cycle_times = tuple(b - a for a, b in zip([0.0, *self.delivery_times],
+                                                  self.delivery_times, strict=False))
+        success = (self.status is RunStatus.COMPLETED
+                   and delivered == self.config.workpieces
+                   and all(e <= DELIVERY_TOL_M for e in self.delivery_errors))
+        if self.status is RunStatus.TIME_LIMIT:
+            self.failure = (f"the simulated time limit {self.config.max_time_s:g} s was "
+                            f"reached with {delivered} of {self.config.workpieces} delivered")
+        elif self.status is RunStatus.DEADLOCK:
+            self.failure = "no event running and none can start (the net is dead)"
+        return RunResult(
+            status=self.status, reason=self.failure, success=success, delivered=delivered,
+            delivery_errors_m=tuple(self.delivery_errors),
+            workpiece_errors_m=tuple(self.workpiece_errors), cycle_time_s=cycle_times,
+            overlap_s=self.overlap_s, events=tuple(self.events),
+            blocks=tuple(self._block_record(w) for w in self.watches),
+            saturated_fraction=self.saturated_steps / max(self.steps, 1),
+            sim_time_s=self.world.t_s, wall_time_s=wall, controller=self.config.controller)
+
+    def cycle(self) -> None:
+        world = self.world
+        self.states = [arm_state(self.models[i], *world.state(i)) for i in range(2)]
+        self._schedule_blocks()
+        self._start_events()
+        u = dict.fromkeys(self.arm_names)
+        moving: dict[str, str] = {}
+        for transition in list(self.running):
+            event = self.running[transition]
+            self._advance(event, u, moving)
+            if self.status is not None:
+                return
+        if not self.running and not startable(self.net, self.sup):
+            self.status = RunStatus.DEADLOCK
+            return
+        taus, saturated = [], False
+        for i, name in enumerate(self.arm_names):
+            accel = u[name]
+            if accel is None:
+                accel = hold_acceleration(self.hold_pose[name], self.states[i], self.hold_gains)
+            tau, clipped = arm_torque(self.models[i], self.states[i], accel)
+            saturated |= clipped
+            taus.append(tau)
+        world.step(taus)
+        self.steps += 1
+        self.saturated_steps += saturated
+        if len(moving) == 2 and len(set(moving.values())) == 2:
+            self.overlap_s += self.dt
+        self._watch_blocks(saturated)
+        if self.progress is not None and self.steps % 1000 == 0:
+            self.progress(world.t_s, len(self.delivery_errors))
+
+    # ------------------------------------------------------------------ supervisor
+    def _start_events(self) -> None:
+        for t in startable(self.net, self.sup):
+            transition = self.net.transition_ids[t]
+            row = self.task.events[transition]
+            if any(self.busy[arm] is not None for arm in row.arms):
+                continue
+            self.sup = start(self.net, self.sup, t)
+            for arm in row.arms:
+                self.busy[arm] = transition
+            event = _Event(transition, row)
+            if any(self.task.poses[p].from_vision for s in row.steps for p in s.targets):
+                event.location = self._take_location(row)
+            self.running[transition] = event
+            self._begin_step(event)
+
+    def _take_location(self, row: EventRow) -> np.ndarray | None:
+        """The located workpiece of this pick: the first event that needs one takes the
+        newest location, and the pick's later events (the grasp) keep using it."""
+        if self.pending_location is not None:
+            self.pick_location, self.pending_location = self.pending_location, None
+        return self.pick_location
+
+    def _fire(self, event: _Event) -> None:
+        self.sup = complete(self.net, self.sup, event.transition)
+        del self.running[event.transition]
+        for arm in event.row.arms:
+            self.busy[arm] = None
+        marking = {pid: int(v) for pid, v in zip(self.net.place_ids, self.sup.marking,
+                                                  strict=True) if v}
+        self.events.append({"t_s": round(self.world.t_s, 6), "transition": event.transition,
+                            "arms": list(event.row.arms), "marking": marking})
+        for w in self.watches:
+            if w.event == event.transition and w.contact_s is not None:
+                w.resumed = True
+        if event.transition == self._spawn_after():
+            self._spawn_next()
+        if event.transition == self.last_delivery:
+            self.status = RunStatus.COMPLETED
+
+    def _spawn_after(self) -> str:
+        """The event after which the pick area is clear: the first synchronised one."""
+        return next((t for t, r in self.task.events.items() if r.synchronised), "")
+
+    def _spawn_next(self) -> None:
+        if self.spawned >= self.config.workpieces:
+            return
+        jitter = self.rng.uniform(-self.config.jitter_m, self.config.jitter_m, 2)
+        centre = np.array(self.task.workpiece.start_m, dtype=float)
+        centre[:2] += jitter
+        self.world.add_workpiece(tuple(centre))
+        self.spawned += 1
+
+    # ------------------------------------------------------------------ steps
+    def _begin_step(self, event: _Event) -> None:
+        step = event.row.steps[event.index]
+        state = _Step(step=step, t_start_s=self.world.t_s)
+        event.step = state
+        index = {name: i for i, name in enumerate(self.arm_names)}
+        if step.motion in (Motion.CARTESIAN, Motion.JOINT):
+            for arm, target in zip(step.arms, step.targets, strict=True):
+                pose = self.task.poses[target]
+                goal = pose.transform(event.location if pose.from_vision else None)
+                path = plan_arm_path(arm, self.states[index[arm]].pose, goal, event.row.limits)
+                if path is None:
+                    state.hold[arm] = goal
+                    continue
+                state.paths[arm] = path
+                if self.config.controller is ControllerKind.TIME:
+                    state.time_profiles[arm] = _time_profile(path.s_f, event.row.limits)
+            if event.row.synchronised and len(state.paths) > 1:
+                state.group = start_group(event.transition, list(state.paths.values()),
+                                          event.row.limits)
+                if self.config.controller is ControllerKind.TIME:
+                    state.group_time_profile = _time_profile(state.group.action.l_max,
+                                                             event.row.limits)
+        for arm in step.arms:
+            self.hold_pose[arm] = self.states[index[arm]].pose
+
+    def _advance(self, event: _Event, u: dict[str, np.ndarray | None],
+                 moving: dict[str, str]) -> None:
+        step = event.step
+        assert step is not None
+        index = {name: i for i, name in enumerate(self.arm_names)}
+        done = False
+        if step.step.motion is Motion.VISION:
+            done = self._vision()
+        elif step.step.motion in (Motion.GRIPPER_CLOSE, Motion.GRIPPER_OPEN):
+            for arm in step.step.arms:
+                u[arm] = hold_acceleration(self.hold_pose[arm], self.states[index[arm]],
+                                           event.row.gains)
+            if self.world.t_s - step.t_start_s >= GRIPPER_S:
+                done = self._gripper(event, step.step)
+        else:
+            done = self._path_step(event, step, u, moving, index)
+        if self.status is not None:
+            return
+        if done:
+            for arm, path in step.paths.items():
+                self.hold_pose[arm] = _pose(*path.pose_at(path.s_f))
+            for arm, goal in step.hold.items():
+                self.hold_pose[arm] = goal
+            event.index += 1
+            if event.index == len(event.row.steps):
+                self._fire(event)
+            else:
+                self._begin_step(event)
+
+    def _path_step(self, event: _Event, step: _Step, u: dict[str, np.ndarray | None],
+                   moving: dict[str, str], index: dict[str, int]) -> bool:
+        row = event.row
+        t = self.world.t_s - step.t_start_s
+        measured = {arm: path.measure(self.states[index[arm]].position_m,
+                                      self.states[index[arm]].rotation)
+                    for arm, path in step.paths.items()}
+        refs: dict[str, Reference] = {}
+        if step.group is not None:
+            arms = step.group.action.robots
+            if self.config.controller is ControllerKind.EVENT:
+                rates = np.array([step.paths[a].rate(self.states[index[a]].velocity_m_s,
+                                                     self.states[index[a]].omega_rad_s)
+                                  for a in arms])
+                step.group = advance(step.group, np.array([measured[a] for a in arms]), rates,
+                                     row.gains, row.bias, self.dt)
+                refs = {a: step.group.reference(k) for k, a in enumerate(arms)}
+            else:
+                assert step.group_time_profile is not None
+                common = time_reference(t, step.group_time_profile)
+                refs = {a: Reference(k * common.s, k * common.v, k * common.a)
+                        for a, k in zip(arms, step.group.action.ratios, strict=True)}
+        else:
+            for arm, path in step.paths.items():
+                if self.config.controller is ControllerKind.EVENT:
+                    refs[arm] = event_reference(path, measured[arm], row.bias)
+                else:
+                    refs[arm] = time_reference(t, step.time_profiles[arm])
+        for arm, path in step.paths.items():
+            u[arm] = task_acceleration(path, refs[arm], self.states[index[arm]], row.gains,
+                                       event_based=self.config.controller is ControllerKind.EVENT)
+            moving[arm] = event.transition
+        for arm, goal in step.hold.items():
+            u[arm] = hold_acceleration(goal, self.states[index[arm]], row.gains)
+        arrived = all(self._at_goal(path, self.states[index[arm]])
+                      for arm, path in step.paths.items())
+        if self.config.controller is ControllerKind.TIME:
+            profiles = ([step.group_time_profile] if step.group_time_profile is not None
+                        else list(step.time_profiles.values()))
+            arrived &= all(t >= p.duration_s for p in profiles if p is not None)
+        step.dwell_s = step.dwell_s + self.dt if arrived else 0.0
+        return step.dwell_s >= DWELL_S
+
+    @staticmethod
+    def _at_goal(path: ArmPath, state: ArmState) -> bool:
+        position, rotation = path.pose_at(path.s_f)
+        angle = float(np.linalg.norm(Rotation.from_matrix(rotation @ state.rotation.T)
+                                     .as_rotvec()))
+        return (float(np.linalg.norm(position - state.position_m)) <= COMPLETION_TOL_M
+                and float(np.linalg.norm(state.velocity_m_s)) <= COMPLETION_SPEED_M_S
+                and angle <= COMPLETION_ANGLE_RAD)
+
+    def _vision(self) -> bool:
+        if self.world.t_s < self.next_vision_s:
+            return False
+        self.next_vision_s = self.world.t_s + VISION_PERIOD_S
+        body = self.world.workpiece
+        if body in self.claimed or any(self.world.held_workpiece(i) == body for i in range(2)):
+            return False
+        seen = self.world.locate_workpiece()
+        if seen.position_m is None:
+            return False
+        self.claimed.add(body)
+        self.pending_location = np.asarray(seen.position_m, dtype=float)
+        return True
+
+    def _gripper(self, event: _Event, step: MotionStep) -> bool:
+        index = {name: i for i, name in enumerate(self.arm_names)}
+        for arm in step.arms:
+            i = index[arm]
+            if step.motion is Motion.GRIPPER_CLOSE:
+                grasp = self.world.grasp(i)
+                if str(grasp.status) != "grasped":
+                    self.status = RunStatus.GRASP_FAILED
+                    self.failure = (f"{event.transition}: {arm} could not grasp "
+                                    f"(tool {grasp.distance_m} m from the workpiece)")
+                    return False
+            else:
+                body = self.world.held_workpiece(i)
+                others = [j for j in range(2) if j != i and self.world.held_workpiece(j) == body]
+                if body is not None and not others:
+                    # the last arm lets go: a delivery, measured against the goal it was sent to
+                    goal = self.hold_pose[arm][:3, 3]
+                    self.delivery_errors.append(float(np.linalg.norm(
+                        self.world.tool_pose(i)[:3, 3] - goal)))
+                    self.workpiece_errors.append(float(np.linalg.norm(
+                        self.world.workpiece_pose(body)[:3, 3] - goal)))
+                    self.delivery_times.append(self.world.t_s)
+                    self.world.release(i)
+                    self.world.retire_workpiece(body)
+                    if len(self.delivery_errors) == self.config.workpieces:
+                        self.last_delivery = event.transition
+                else:
+                    self.world.release(i)
+        self.models = [self.base_models[i].with_payload(self.world.held_payload(i))
+                       for i in range(2)]
+        return True
+
+    # ------------------------------------------------------------------ blocks
+    def _schedule_blocks(self) -> None:
+        lead = STICK_APPROACH_M / self.world_config.stick.speed_m_s
+        for w in self.watches:
+            b = w.block
+            arm = b.arm - 1
+            link, fraction = BLOCK_LINKS[b.link]
+            point = self.world.link_point(arm, link, fraction)
+            previous = self.prev_points.get(arm * 10 + link, point)
+            self.prev_points[arm * 10 + link] = point
+            if w.push is not None or self.world.t_s < b.start_s - lead:
+                continue
+            velocity = (point - previous) / self.dt
+            speed = float(np.linalg.norm(velocity))
+            if speed > 0.01:
+                direction = -velocity / speed
+            else:
+                radial = point - self.task.arms[arm].base_m
+                radial[2] = 0.0
+                direction = -radial / max(float(np.linalg.norm(radial)), 1e-9)
+            ahead = point + velocity * (b.start_s - self.world.t_s)
+            radius = COLLISION_RADII["forearm" if b.link != "upper_arm" else "upper_arm"]
+            target = ahead - radius * direction
+            w.push = StickPush(_point(target), _point(direction),
+                               t_start_s=self.world.t_s, hold_s=b.duration_s + lead,
+                               depth_m=STICK_DEPTH_M, approach_m=STICK_APPROACH_M)
+            self.world.push_stick(w.push)
+
+    def _watch_blocks(self, saturated: bool) -> None:
+        t = self.world.t_s
+        for w in self.watches:
+            b = w.block
+            arm = b.arm - 1
+            if w.push is None or t < b.start_s - 0.5:
+                continue
+            force = self.world.last_filtered_force_n[arm]
+            in_block = b.start_s - 0.3 <= t <= b.end_s + 0.3
+            if in_block:
+                w.block_steps += 1
+                w.saturated_steps += saturated
+                w.forces.append(force)
+                if w.contact_s is None and force > 1.0:
+                    w.contact_s = t
+                    transition = self.busy[self.arm_names[arm]]
+                    w.event = transition
+                    if transition is not None:
+                        row = self.task.events[transition]
+                        w.synchronised = row.synchronised
+                        w.v_max = row.limits.v_max
+            if w.contact_s is None:
+                continue
+            speed = float(np.linalg.norm(self.states[arm].velocity_m_s))
+            if w.stopped_s is None and speed < STOPPED_SPEED_M_S:
+                w.stopped_s = t
+            if w.synchronised and w.partner_stopped_s is None:
+                other = 1 - arm
+                if float(np.linalg.norm(self.states[other].velocity_m_s)) < STOPPED_SPEED_M_S:
+                    w.partner_stopped_s = t
+            if b.end_s + 0.3 < t <= b.end_s + 3.0:
+                w.speed_after = max(w.speed_after, speed)
+            if w.synchronised and in_block and w.event in self.running:
+                step = self.running[w.event].step
+                if step is not None and step.group is not None and len(step.paths) == 2:
+                    w.gap_drift_m = max(w.gap_drift_m, _gap_drift(step, self.states,
+                                                                  self.arm_names))
+
+    def _block_record(self, w: _BlockWatch) -> dict[str, Any]:
+        forces = np.array(w.forces) if w.forces else np.zeros(1)
+        steady = forces[len(forces) // 2:] if len(forces) > 10 else forces
+        contact = w.contact_s
+        return {
+            **w.block.to_dict(), "touched": contact is not None, "event": w.event,
+            "synchronised": w.synchronised,
+            "stop_latency_s": json_number(w.stopped_s - contact)
+            if contact is not None and w.stopped_s is not None else None,
+            "partner_stop_latency_s": json_number(w.partner_stopped_s - contact)
+            if contact is not None and w.partner_stopped_s is not None else None,
+            "force_peak_n": json_number(float(forces.max())),
+            "force_steady_n": json_number(float(np.median(steady))),
+            "saturated_fraction": json_number(w.saturated_steps / max(w.block_steps, 1)),
+            "speed_after_release_max": json_number(w.speed_after),
+            "v_max": json_number(w.v_max) if w.v_max is not None else None,
+            "tool_gap_drift_m": json_number(w.gap_drift_m) if w.synchronised else None,
+            "resumed": w.resumed,
+        }
+
+
+def _gap_drift(step: _Step, states: list[ArmState], names: list[str]) -> float:
+    """|distance between the tools - its nominal value at the same common reference|."""
+    assert step.group is not None
+    arms = step.group.action.robots
+    nominal = [step.paths[a].pose_at(k * step.group.c)[0]
+               for a, k in zip(arms, step.group.action.ratios, strict=True)]
+    actual = [states[names.index(a)].position_m for a in arms]
+    return abs(float(np.linalg.norm(actual[0] - actual[1]))
+               - float(np.linalg.norm(nominal[0] - nominal[1])))
+
+
+def _point(x: np.ndarray) -> tuple[float, float, float]:
+    return float(x[0]), float(x[1]), float(x[2])
+
+
+def _pose(position: np.ndarray, rotation: np.ndarray) -> np.ndarray:
+    T = np.eye(4)
+    T[:3, :3] = rotation
+    T[:3, 3] = position
+    return T
+
+
+def _time_profile(length: float, limits: Limits) -> Profile:
+    w0 = (TIME_START_SPEED_FRACTION * limits.v_max) ** 2
+    return plan_profile(length, limits.v_max, limits.a_max, limits.u_max,
+                        regularisation=StartSpeed(w0))
+
+
+def run_task(task: TaskModel, config: RunConfig | None = None, *,
+             progress: Callable[[float, int], None] | None = None) -> RunResult:
+    """Run a task in closed loop in the PyBullet world.
+
+    Parameters
+    ----------
+    task : TaskModel
+        The task (two arms).
+    config : RunConfig, optional
+        What to run (default: the event-based law, 3 workpieces, no block).
+    progress : callable, optional
+        Called every simulated second with (simulated time [s], workpieces delivered).
+
+    Returns
+    -------
+    RunResult
+        The measured metrics.
+    """
+    return _Run(task, config or RunConfig(), progress).run()

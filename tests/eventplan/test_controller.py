@@ -1,0 +1,128 @@
+"""The reference controller's pure parts: paths, the laws, the common reference."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from eventplan.controller.law import (
+    ArmState,
+    Reference,
+    event_reference,
+    task_acceleration,
+    time_reference,
+)
+from eventplan.controller.paths import plan_arm_path
+from eventplan.controller.sync import SYNC_LEAD_M, advance, start_group
+from eventplan.task.model import Bias, Gains, Limits
+from trajgen.control import default_bias_shape
+from trajgen.paths import rotation_about
+
+LIMITS = Limits(v_max=0.4, a_max=1.0, u_max=16.0)
+GAINS = Gains(k_p=225.0, k_v=30.0, k_p_rot=400.0, k_v_rot=40.0)
+BIAS = Bias(k0=0.2, k1=1.0, k2=200.0)
+
+
+I3 = np.eye(3)
+
+
+def _pose(position, rotation=I3):
+    T = np.eye(4)
+    T[:3, :3] = rotation
+    T[:3, 3] = position
+    return T
+
+
+def _state(position, rotation=I3, velocity=(0, 0, 0), omega=(0, 0, 0)):
+    return ArmState(np.zeros(6), np.zeros(6), np.asarray(position, float), rotation,
+                    np.asarray(velocity, float), np.asarray(omega, float))
+
+
+def test_the_action_reference_is_measured_from_the_tool():
+    R1 = rotation_about(np.array([0.0, 0.0, 1.0]), np.array([0.6]))[0]
+    path = plan_arm_path("arm1", _pose([0, 0, 0]), _pose([0.3, 0.4, 0], R1), LIMITS)
+    assert path.s_f == pytest.approx(0.5)
+    assert path.measure(np.array([0.15, 0.2, 0.0]), np.eye(3)) == pytest.approx(0.25)
+    # off the path: the projection; behind the start: negative (pushed back)
+    assert path.measure(np.array([0.15, 0.2, 0.3]), np.eye(3)) == pytest.approx(0.25)
+    assert path.measure(np.array([-0.03, -0.04, 0.0]), np.eye(3)) == pytest.approx(-0.05)
+    x, r = path.pose_at(0.25)
+    np.testing.assert_allclose(x, [0.15, 0.2, 0.0])
+    np.testing.assert_allclose(r, rotation_about(np.array([0.0, 0, 1]), np.array([0.3]))[0])
+    np.testing.assert_allclose(path.pose_at(9.0)[0], [0.3, 0.4, 0.0])  # clipped to the goal
+    assert path.rate(np.array([0.3, 0.4, 0.0]), np.zeros(3)) == pytest.approx(0.5)
+
+
+def test_a_reached_goal_plans_nothing_and_a_turn_alone_uses_the_angle():
+    assert plan_arm_path("arm1", _pose([0.1, 0, 0]), _pose([0.1, 0, 0]), LIMITS) is None
+    R1 = rotation_about(np.array([1.0, 0.0, 0.0]), np.array([0.5]))[0]
+    turn = plan_arm_path("arm1", _pose([0.1, 0, 0]), _pose([0.1, 0, 0], R1), LIMITS)
+    assert turn.segment is None and turn.s_f == pytest.approx(0.5)
+    assert turn.measure(np.array([0.1, 0, 0]),
+                        rotation_about(np.array([1.0, 0, 0]), np.array([0.2]))[0]) \
+        == pytest.approx(0.2)
+
+
+def test_the_event_reference_starts_by_the_bias_and_stops_at_the_goal():
+    path = plan_arm_path("arm1", _pose([0, 0, 0]), _pose([0.5, 0, 0]), LIMITS)
+    start = event_reference(path, 0.0, BIAS)
+    assert start.v == 0.0
+    assert start.a == pytest.approx(BIAS.k0 * default_bias_shape(0.5, BIAS.k1, BIAS.k2))
+    goal = event_reference(path, 0.5, BIAS)
+    assert goal.v == pytest.approx(0.0, abs=1e-12) and goal.a == pytest.approx(0.0, abs=1e-12)
+    # past the goal the bias pushes back
+    assert event_reference(path, 0.51, BIAS).a < 0
+
+
+def test_on_the_reference_the_law_is_the_feed_forward():
+    path = plan_arm_path("arm1", _pose([0, 0, 0]), _pose([0.5, 0, 0]), LIMITS)
+    ref = Reference(s=0.2, v=0.3, a=0.7)
+    u = task_acceleration(path, ref, _state([0.2, 0, 0], velocity=(0.3, 0, 0)), GAINS)
+    np.testing.assert_allclose(u, [0.7, 0, 0, 0, 0, 0], atol=1e-12)
+    # a cross-path error is pulled back with k_p, a speed error with k_v
+    u = task_acceleration(path, ref, _state([0.2, 0.01, 0], velocity=(0.2, 0, 0)), GAINS)
+    np.testing.assert_allclose(u[:3], [0.7 + 30 * 0.1, -2.25, 0], atol=1e-12)
+
+
+def test_the_time_reference_runs_on_and_ends_at_rest():
+    from eventplan.experiment.runner import _time_profile
+    profile = _time_profile(0.5, LIMITS)
+    assert math.isfinite(profile.duration_s)
+    mid = time_reference(profile.duration_s / 2, profile)
+    assert mid.s == pytest.approx(0.25, rel=1e-6) and mid.v > 0.3
+    end = time_reference(profile.duration_s + 1.0, profile)
+    assert (end.s, end.v, end.a) == (0.5, 0.0, 0.0)
+
+
+def _group(l1=0.5, l2=0.25):
+    p1 = plan_arm_path("arm1", _pose([0, 0, 0]), _pose([l1, 0, 0]), LIMITS)
+    p2 = plan_arm_path("arm2", _pose([0, 1, 0]), _pose([0, 1, l2]), LIMITS)
+    return start_group("t3", [p1, p2], LIMITS)
+
+
+def test_the_common_reference_moves_both_arms_in_proportion():
+    group = _group()
+    assert group.action.ratios == (1.0, 0.5)
+    for _ in range(2000):  # the arms follow it exactly
+        s = np.array([group.c, 0.5 * group.c])
+        group = advance(group, s, np.array([group.c_dot, 0.5 * group.c_dot]), GAINS, BIAS, 1e-3)
+    assert 0.0 < group.c <= 0.5
+    assert group.reference(1).s == pytest.approx(0.5 * group.reference(0).s)
+
+
+def test_a_blocked_arm_holds_the_common_reference_and_its_partner():
+    group = _group()
+    for _ in range(1500):
+        s = np.array([group.c, 0.5 * group.c])
+        group = advance(group, s, np.array([group.c_dot, 0.5 * group.c_dot]), GAINS, BIAS, 1e-3)
+    blocked_at = 0.5 * group.c
+    free_at = group.c
+    for _ in range(3000):  # arm 2 stands still; arm 1 still at its last reference
+        group = advance(group, np.array([free_at, blocked_at]), np.array([0.0, 0.0]), GAINS,
+                        BIAS, 1e-3)
+        assert group.c <= blocked_at / 0.5 + SYNC_LEAD_M + 1e-12
+    assert group.capped and group.c_ddot == 0.0 and group.c_dot == 0.0
+    assert group.reference(0).s == pytest.approx(free_at + SYNC_LEAD_M, abs=1e-9)
+    assert group.reference(0).v == 0.0 and group.reference(0).a == 0.0
