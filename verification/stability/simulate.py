@@ -14,7 +14,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from trajgen.control import BiasShape, along_path_acceleration, default_bias_shape
+from trajgen.control import (
+    BiasShape,
+    along_path_acceleration,
+    default_bias_shape,
+    time_based_law,
+)
 from trajgen.profile import Profile
 from verification.stability.errors import (
     InvalidParameterError,
@@ -97,7 +102,7 @@ def simulate_pd_error(
     pos, vel, cmd = [e], [e_dot], []
     status = RunStatus.FINISHED
     for _ in range(int(n_steps)):
-        pending.append(-(k_p * e + k_v * e_dot))
+        pending.append(time_based_law(0.0, 0.0, 0.0, e_dot, e, k_p, k_v))  # eq. 5, error
         u = pending.popleft() / ratio
         e, e_dot = e + period_s * e_dot + 0.5 * period_s**2 * u, e_dot + period_s * u
         cmd.append(u)

@@ -19,7 +19,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from trajgen.control import BiasShape, default_bias_shape, path_force
+from trajgen.control import BiasShape, default_bias_shape, path_force, time_based_law
 from trajgen.profile import Profile
 from verification.stability.errors import InvalidParameterError, check_nonnegative, check_positive
 from verification.stability.status import StallStatus
@@ -315,12 +315,15 @@ def _stall_time_based(plan: TimePlan, t_block: float, time_s: np.ndarray | list[
         raise InvalidParameterError(f"time_s should be >= t_block {t_block!r} s")
     s_b = float(plan.evaluate(t_block)[0])
     s_d, v_d, a_d = plan.evaluate(t)
-    raw = mass * np.abs(a_d + k_v * v_d + k_p * (s_d - s_b))
+    # eq. 5 with the arm held at s_b (V = 0): the whole command goes into the obstacle
+    held = np.full_like(s_d, s_b)
+    raw = mass * np.abs(time_based_law(a_d, v_d, s_d, np.zeros_like(v_d), held, k_p, k_v))
     force = np.minimum(raw, limit)
     plateau = mass * k_p * (plan.length_m - s_b)
     fine = np.linspace(t_block, max(plan.duration_s, t_block) + 1e-9, 20001)
     s_f, v_f, a_f = plan.evaluate(fine)
-    over = np.flatnonzero(mass * np.abs(a_f + k_v * v_f + k_p * (s_f - s_b)) >= limit)
+    u_f = time_based_law(a_f, v_f, s_f, np.zeros_like(v_f), np.full_like(s_f, s_b), k_p, k_v)
+    over = np.flatnonzero(mass * np.abs(u_f) >= limit)
     time_to_limit = float(fine[over[0]] - t_block) if over.size else math.inf
     if over.size and t[-1] - t_block >= time_to_limit:
         status = StallStatus.LIMITED
