@@ -207,6 +207,46 @@ def rotation_about(axis: np.ndarray, angle_rad: np.ndarray) -> np.ndarray:
     return np.eye(3) + np.sin(angle) * skew + (1.0 - np.cos(angle)) * (skew @ skew)
 
 
+def rotation_vector(rotation: np.ndarray) -> np.ndarray:
+    """The log map of SO(3), the inverse of :func:`rotation_about`: axis times angle.
+
+    Closed form, for one matrix per call (the control loop's rotation error); accurate near
+    0 (first-order series) and near pi (from the symmetric part).
+
+    Parameters
+    ----------
+    rotation : np.ndarray, shape (3, 3)
+        A rotation matrix.
+
+    Returns
+    -------
+    np.ndarray, shape (3,), [rad]
+        ``k theta`` with theta in [0, pi].
+
+    Examples
+    --------
+    >>> R = rotation_about(np.array([0.0, 0.6, 0.8]), np.array([0.5]))[0]
+    >>> rotation_vector(R).round(12).tolist()
+    [0.0, 0.3, 0.4]
+    """
+    r = np.asarray(rotation, dtype=np.float64)
+    cos = min(max(0.5 * (r[0, 0] + r[1, 1] + r[2, 2] - 1.0), -1.0), 1.0)
+    skew = np.array([r[2, 1] - r[1, 2], r[0, 2] - r[2, 0], r[1, 0] - r[0, 1]])
+    angle = math.acos(cos)
+    if angle < 1e-6:
+        return 0.5 * skew  # sin(theta) ~ theta: v = theta k = skew / 2 to second order
+    if angle < math.pi - 1e-4:
+        return skew * (angle / (2.0 * math.sin(angle)))
+    # near pi: the symmetric part is (R + R^T) / 2 = cos I + (1 - cos) k k^T, so
+    # ((R + R^T) / 2 + I) / 2 ~ k k^T; take its largest column, the skew part gives the sign
+    sym = 0.5 * (0.5 * (r + r.T) + np.eye(3))
+    j = int(np.argmax(np.diag(sym)))
+    axis = sym[:, j] / math.sqrt(max(sym[j, j], 1e-300))
+    if axis @ skew < 0:
+        axis = -axis
+    return axis / np.linalg.norm(axis) * angle
+
+
 @dataclass(frozen=True, eq=False)
 class OrientationChange:
     """A rotation R0 -> R1 about one fixed axis, indexed by the angle turned through.

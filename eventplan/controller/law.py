@@ -23,11 +23,11 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.spatial.transform import Rotation
 
 from eventplan.controller.paths import ArmPath
 from eventplan.task.model import Bias, Gains
 from trajgen.control import bias, event_based_law, time_based_law
+from trajgen.paths import rotation_vector
 from trajgen.profile import Profile
 from verification.robot import Puma560
 from verification.robot.control import task_space_computed_torque
@@ -198,7 +198,7 @@ def task_acceleration(path: ArmPath, ref: Reference, state: ArmState, gains: Gai
     x_d, r_d = path.pose_at(ref.s)
     u_lin = law(ref.a * linear, ref.v * linear, x_d, state.velocity_m_s, state.position_m,
                 gains.k_p, gains.k_v)
-    error = Rotation.from_matrix(r_d @ state.rotation.T).as_rotvec()
+    error = rotation_vector(r_d @ state.rotation.T)
     u_ang = law(ref.a * angular, ref.v * angular, error, state.omega_rad_s, np.zeros(3),
                 gains.k_p_rot, gains.k_v_rot)
     return np.concatenate([u_lin, u_ang])
@@ -224,7 +224,7 @@ def hold_acceleration(pose: np.ndarray, state: ArmState, gains: Gains) -> np.nda
     zero = np.zeros(3)
     u_lin = time_based_law(zero, zero, pose[:3, 3], state.velocity_m_s, state.position_m,
                            gains.k_p, gains.k_v)
-    error = Rotation.from_matrix(pose[:3, :3] @ state.rotation.T).as_rotvec()
+    error = rotation_vector(pose[:3, :3] @ state.rotation.T)
     u_ang = time_based_law(zero, zero, error, state.omega_rad_s, zero, gains.k_p_rot,
                            gains.k_v_rot)
     return np.concatenate([u_lin, u_ang])

@@ -19,10 +19,9 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.spatial.transform import Rotation
 
 from eventplan.task.model import Limits
-from trajgen.paths import CartesianSegment, OrientationChange, rotation_about
+from trajgen.paths import CartesianSegment, OrientationChange, rotation_about, rotation_vector
 from trajgen.profile import Profile, plan_profile
 
 __all__ = ["ArmPath", "MIN_LENGTH_M", "MIN_TURN_RAD", "plan_arm_path"]
@@ -90,7 +89,7 @@ class ArmPath:
         if self.segment is not None:
             return float((position_m - self.p0_m) @ self.segment.direction_cosines)
         assert self.turn is not None
-        turned = Rotation.from_matrix(rotation @ self.r0.T).as_rotvec()
+        turned = rotation_vector(rotation @ self.r0.T)
         return float(turned @ self.turn.axis)
 
     def rate(self, velocity_m_s: np.ndarray, omega_rad_s: np.ndarray) -> float:
@@ -170,7 +169,7 @@ def plan_arm_path(arm: str, start: np.ndarray, goal: np.ndarray, limits: Limits)
     p0, p1 = np.array(start[:3, 3]), np.array(goal[:3, 3])
     r0, r1 = _orthonormal(start[:3, :3]), _orthonormal(goal[:3, :3])
     distance = float(np.linalg.norm(p1 - p0))
-    angle = float(np.linalg.norm(Rotation.from_matrix(r1 @ r0.T).as_rotvec()))
+    angle = float(np.linalg.norm(rotation_vector(r1 @ r0.T)))
     segment = CartesianSegment.between(p0, p1) if distance >= MIN_LENGTH_M else None
     turn = OrientationChange.between(r0, r1) if angle >= MIN_TURN_RAD else None
     if segment is None and turn is None:

@@ -29,7 +29,6 @@ from enum import StrEnum
 from typing import Any
 
 import numpy as np
-from scipy.spatial.transform import Rotation
 
 from eventplan.controller.law import (
     ArmState,
@@ -47,6 +46,7 @@ from eventplan.experiment.blocks import BLOCK_LINKS, Block
 from eventplan.experiment.world_setup import world_config
 from eventplan.task.model import EventRow, Gains, Limits, Motion, MotionStep, TaskModel
 from petrikit.supervisor import SupervisorState, complete, initial_state, start, startable
+from trajgen.paths import rotation_vector
 from trajgen.profile import Profile, plan_profile
 from trajgen.regularisation import StartSpeed
 from trajgen.serialise import json_number
@@ -501,8 +501,7 @@ class _Run:
     @staticmethod
     def _at_goal(path: ArmPath, state: ArmState) -> bool:
         position, rotation = path.pose_at(path.s_f)
-        angle = float(np.linalg.norm(Rotation.from_matrix(rotation @ state.rotation.T)
-                                     .as_rotvec()))
+        angle = float(np.linalg.norm(rotation_vector(rotation @ state.rotation.T)))
         return (float(np.linalg.norm(position - state.position_m)) <= COMPLETION_TOL_M
                 and float(np.linalg.norm(state.velocity_m_s)) <= COMPLETION_SPEED_M_S
                 and angle <= COMPLETION_ANGLE_RAD)
