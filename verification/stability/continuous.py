@@ -10,11 +10,14 @@ from __future__ import annotations
 import math
 import warnings
 from dataclasses import dataclass
+from typing import Any
 
 import control
 import numpy as np
 import scipy.optimize
 
+from trajgen.serialise import json_number
+from verification.stability._json import json_poles
 from verification.stability.inputs import Gains
 from verification.stability.status import Stability
 
@@ -64,6 +67,31 @@ class ContinuousAnalysis:
     def is_stable(self) -> bool:
         """True when both closed-loop poles lie in the open left half-plane."""
         return self.status is Stability.STABLE
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready data (the ``continuous`` part of ``eventplan stability --json``).
+
+        Returns
+        -------
+        dict
+            ``poles`` as ``[re, im]``, ``stable``, ``status``, ``damping``,
+            ``natural_frequency`` [rad/s], ``rise_time``, ``settling_time`` [s],
+            ``overshoot_percent``, ``gain_margin``, ``phase_margin_deg``; inf as ``"inf"``,
+            undefined as ``null``.
+        """
+        num = json_number
+        return {
+            "poles": json_poles(self.poles),
+            "stable": self.is_stable,
+            "status": str(self.status),
+            "damping": num(self.damping),
+            "natural_frequency": num(self.natural_frequency_rad_s),
+            "rise_time": num(self.rise_time_s),
+            "settling_time": num(self.settling_time_s),
+            "overshoot_percent": num(self.overshoot_percent),
+            "gain_margin": num(self.gain_margin),
+            "phase_margin_deg": num(self.phase_margin_deg),
+        }
 
 
 def closed_loop_poles(k_p: float, k_v: float) -> np.ndarray:

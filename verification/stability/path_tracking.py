@@ -17,11 +17,14 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
 from trajgen.control import BiasShape, default_bias_shape, path_force
 from trajgen.profile import Profile
+from trajgen.serialise import json_number, json_numbers
+from verification.stability._json import json_poles
 from verification.stability.errors import check_nonnegative
 from verification.stability.inputs import BiasGains
 from verification.stability.status import Region, Stability
@@ -122,6 +125,24 @@ class GoalAnalysis:
         """True when the goal is asymptotically stable."""
         return self.status is Stability.STABLE
 
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready data.
+
+        Returns
+        -------
+        dict
+            ``status``, ``condition``, the two stiffnesses and the eigenvalues as
+            ``[re, im]`` pairs.
+        """
+        return {
+            "status": str(self.status),
+            "condition": json_number(self.condition),
+            "stiffness_approach": json_number(self.stiffness_approach),
+            "stiffness_overshoot": json_number(self.stiffness_overshoot),
+            "eigenvalues_approach": json_poles(self.eigenvalues_approach),
+            "eigenvalues_overshoot": json_poles(self.eigenvalues_overshoot),
+        }
+
 
 def goal_linearisation(
     u_max: float, k_v: float, k0: float, k1: float, k2: float, bias_slope: float | None = None
@@ -216,6 +237,22 @@ class LyapunovCertificate:
     spurious_equilibria: tuple[float, ...]
     s_grid: np.ndarray
     potential: np.ndarray
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready data, without the grid and the potential on it.
+
+        Returns
+        -------
+        dict
+            ``status``, ``level`` (``"inf"`` when global), ``s_interval`` and
+            ``spurious_equilibria`` [m].
+        """
+        return {
+            "status": str(self.status),
+            "level": json_number(self.level),
+            "s_interval": json_numbers(self.s_interval),
+            "spurious_equilibria": json_numbers(self.spurious_equilibria),
+        }
 
     def contains(self, s: float, s_dot: float) -> bool:
         """True when ``(s, s')`` lies in the certified region.
@@ -374,6 +411,29 @@ class EventBasedAnalysis:
     def is_stable(self) -> bool:
         """True when both conditions hold."""
         return self.status is Stability.STABLE
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready data (the ``event_based`` part of ``eventplan stability --json``).
+
+        Returns
+        -------
+        dict
+            ``kv_min``, ``kv_condition``, ``goal_condition``, ``goal_stable``, ``stable``,
+            ``lyapunov_region``, ``lyapunov_level``, ``spurious_equilibria`` (the first 10)
+            and ``cruise_speed_excess``.
+        """
+        num = json_number
+        return {
+            "kv_min": num(self.kv_min),
+            "kv_condition": self.kv_condition,
+            "goal_condition": num(self.goal.condition),
+            "goal_stable": self.goal.is_stable,
+            "stable": self.is_stable,
+            "lyapunov_region": str(self.certificate.status),
+            "lyapunov_level": num(self.certificate.level),
+            "spurious_equilibria": json_numbers(self.certificate.spurious_equilibria[:10]),
+            "cruise_speed_excess": num(self.cruise_speed_excess),
+        }
 
 
 def analyse_event_based(

@@ -110,51 +110,13 @@ class StabilityReport:
             (``trajgen.serialise.json_number``).
         """
         num = json_number
-
-        def poles(zs: tuple[complex, ...]) -> list[list[float]]:
-            return [[float(z.real), float(z.imag)] for z in zs]
-
-        c, d, e = self.continuous, self.discrete, self.event_based
         return {
             "status": str(self.status),
             "inputs": {k: v if isinstance(v, int) else num(v) for k, v in self.inputs.items()},
-            "continuous": {
-                "poles": poles(c.poles),
-                "stable": c.is_stable,
-                "status": str(c.status),
-                "damping": num(c.damping),
-                "natural_frequency": num(c.natural_frequency_rad_s),
-                "rise_time": num(c.rise_time_s),
-                "settling_time": num(c.settling_time_s),
-                "overshoot_percent": num(c.overshoot_percent),
-                "gain_margin": num(c.gain_margin),
-                "phase_margin_deg": num(c.phase_margin_deg),
-            },
-            "discrete": {
-                "poles": poles(d.poles),
-                "stable": d.is_stable,
-                "stable_jury": d.stable_jury,
-                "spectral_radius": num(d.spectral_radius),
-                "gain_margin": num(d.gain_margin),
-                "gain_margin_lower": num(d.gain_margin_lower),
-                "inertia_ratio_max": num(d.inertia_ratio_max),
-                "inertia_ratio_min": num(d.inertia_ratio_min),
-                "phase_margin_deg": num(d.phase_margin_deg),
-                "crossover": num(d.crossover_rad_s),
-                "delay_margin": num(d.delay_margin_s),
-            },
-            "event_based": {
-                "profile_case": str(self.profile.case),
-                "kv_min": num(e.kv_min),
-                "kv_condition": e.kv_condition,
-                "goal_condition": num(e.goal.condition),
-                "goal_stable": e.goal.is_stable,
-                "stable": e.is_stable,
-                "lyapunov_region": str(e.certificate.status),
-                "lyapunov_level": num(e.certificate.level),
-                "spurious_equilibria": [num(x) for x in e.certificate.spurious_equilibria[:10]],
-                "cruise_speed_excess": num(e.cruise_speed_excess),
-            },
+            "continuous": self.continuous.to_dict(),
+            "discrete": self.discrete.to_dict(),
+            "event_based": {"profile_case": str(self.profile.case),
+                            **self.event_based.to_dict()},
             "stall": {
                 "force_bound_event_based": num(self.stall_event_based.force_bound_n),
                 "force_sup_event_based": num(self.stall_event_based.force_sup_n),
@@ -274,6 +236,20 @@ class GainChoice:
     binding: str
     kv_bounds: dict[str, float]
     discrete: SampledAnalysis
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready data.
+
+        Returns
+        -------
+        dict
+            ``k_p``, ``k_v``, ``binding``, ``kv_bounds`` and ``discrete``
+            (:meth:`SampledAnalysis.to_dict`).
+        """
+        return {"k_p": json_number(self.k_p), "k_v": json_number(self.k_v),
+                "binding": self.binding,
+                "kv_bounds": {k: json_number(v) for k, v in self.kv_bounds.items()},
+                "discrete": self.discrete.to_dict()}
 
 
 def recommend_gains(

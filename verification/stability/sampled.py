@@ -21,12 +21,15 @@ import math
 import warnings
 from collections.abc import Callable
 from dataclasses import dataclass
+from typing import Any
 
 import control
 import numpy as np
 import scipy.optimize
 import sympy as sp
 
+from trajgen.serialise import json_number
+from verification.stability._json import json_poles
 from verification.stability.errors import check_delay
 from verification.stability.inputs import Gains, Sampling
 from verification.stability.status import Stability
@@ -525,6 +528,32 @@ class SampledAnalysis:
     def is_stable(self) -> bool:
         """True when every closed-loop pole lies strictly inside the unit circle."""
         return self.status is Stability.STABLE
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready data (the ``discrete`` part of ``eventplan stability --json``).
+
+        Returns
+        -------
+        dict
+            ``poles`` as ``[re, im]``, ``stable``, ``stable_jury``, ``spectral_radius``,
+            ``gain_margin``, ``gain_margin_lower``, ``inertia_ratio_max``,
+            ``inertia_ratio_min``, ``phase_margin_deg``, ``crossover`` [rad/s],
+            ``delay_margin`` [s]; inf as ``"inf"``, undefined as ``null``.
+        """
+        num = json_number
+        return {
+            "poles": json_poles(self.poles),
+            "stable": self.is_stable,
+            "stable_jury": self.stable_jury,
+            "spectral_radius": num(self.spectral_radius),
+            "gain_margin": num(self.gain_margin),
+            "gain_margin_lower": num(self.gain_margin_lower),
+            "inertia_ratio_max": num(self.inertia_ratio_max),
+            "inertia_ratio_min": num(self.inertia_ratio_min),
+            "phase_margin_deg": num(self.phase_margin_deg),
+            "crossover": num(self.crossover_rad_s),
+            "delay_margin": num(self.delay_margin_s),
+        }
 
 
 def analyse_sampled(k_p: float, k_v: float, period_s: float, delay: int) -> SampledAnalysis:

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 from collections import deque
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -21,6 +22,7 @@ from trajgen.control import (
     time_based_law,
 )
 from trajgen.profile import Profile
+from verification.stability._json import json_array
 from verification.stability.errors import (
     InvalidParameterError,
     check_delay,
@@ -53,6 +55,18 @@ class Trajectory:
     position_m: np.ndarray
     velocity_m_s: np.ndarray
     command: np.ndarray
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready data (the arrays as lists; the last command, not held, is ``null``).
+
+        Returns
+        -------
+        dict
+        """
+        return {"status": str(self.status), "time_s": json_array(self.time_s),
+                "position_m": json_array(self.position_m),
+                "velocity_m_s": json_array(self.velocity_m_s),
+                "command": json_array(self.command)}
 
 
 def simulate_pd_error(

@@ -16,11 +16,14 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
 from trajgen.control import BiasShape, default_bias_shape, path_force, time_based_law
 from trajgen.profile import Profile
+from trajgen.serialise import json_number
+from verification.stability._json import json_array
 from verification.stability.errors import InvalidParameterError, check_nonnegative, check_positive
 from verification.stability.status import StallStatus
 
@@ -92,6 +95,17 @@ class EventBasedStall:
     force_n: np.ndarray
     force_bound_n: float
     force_sup_n: float
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready data.
+
+        Returns
+        -------
+        dict
+            ``force_n`` (a list), ``force_bound_n``, ``force_sup_n`` [N].
+        """
+        return {"force_n": json_array(self.force_n), "force_bound_n": json_number(
+            self.force_bound_n), "force_sup_n": json_number(self.force_sup_n)}
 
 
 def stall_force_event_based(
@@ -167,6 +181,17 @@ class TimePlan:
     v_peak: float
     a_max: float
     duration_s: float
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready data.
+
+        Returns
+        -------
+        dict
+            The four fields.
+        """
+        return {"length_m": json_number(self.length_m), "v_peak": json_number(self.v_peak),
+                "a_max": json_number(self.a_max), "duration_s": json_number(self.duration_s)}
 
     def evaluate(self, t: np.ndarray | float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """``s_d(t)`` [m], ``v_d(t)`` [m/s], ``a_d(t)`` [m/s²]; at rest at the goal after.
@@ -259,6 +284,24 @@ class TimeBasedStall:
     growth_rate_n_per_s: float
     plateau_n: float
     time_to_limit_s: float
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready data.
+
+        Returns
+        -------
+        dict
+            ``status``, ``time_s`` and ``force_n`` (lists), ``growth_rate_n_per_s``,
+            ``plateau_n``, ``time_to_limit_s`` (``"inf"`` if never).
+        """
+        return {
+            "status": str(self.status),
+            "time_s": json_array(self.time_s),
+            "force_n": json_array(self.force_n),
+            "growth_rate_n_per_s": json_number(self.growth_rate_n_per_s),
+            "plateau_n": json_number(self.plateau_n),
+            "time_to_limit_s": json_number(self.time_to_limit_s),
+        }
 
 
 def stall_force_time_based(

@@ -26,12 +26,15 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
 from trajgen.control import along_path_acceleration, path_force
 from trajgen.profile import Profile, plan_profile
+from trajgen.serialise import json_number
 from trajgen.sync import action_set, common_reference, printed_max_reference
+from verification.stability._json import json_array
 from verification.stability.errors import InvalidParameterError, check_nonnegative, check_positive
 from verification.stability.status import SyncStatus
 
@@ -86,6 +89,32 @@ class SyncRun:
     goal_error: np.ndarray
     max_slack: float
     slack_bound: float
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready data (the arrays as nested lists).
+
+        Returns
+        -------
+        dict
+            Every field, floats by ``trajgen.serialise.json_number``.
+        """
+        num = json_number
+        return {
+            "status": str(self.status),
+            "time_s": json_array(self.time_s),
+            "progress": json_array(self.progress),
+            "speed_m_s": json_array(self.speed_m_s),
+            "reference": json_array(self.reference),
+            "halted": self.halted,
+            "halt_time_s": num(self.halt_time_s),
+            "max_backward_speed_m_s": num(self.max_backward_speed_m_s),
+            "speed_reversals": self.speed_reversals,
+            "max_reference_lead": num(self.max_reference_lead),
+            "min_reference_step": num(self.min_reference_step),
+            "goal_error": json_array(self.goal_error),
+            "max_slack": num(self.max_slack),
+            "slack_bound": num(self.slack_bound),
+        }
 
 
 def simulate_synchronised(
