@@ -373,6 +373,16 @@ class ConvergenceTable:
         """
         return np.array([row[self.columns.index(name)] for row in self.rows])
 
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready data.
+
+        Returns
+        -------
+        dict
+            ``columns`` and ``rows`` (lists; inf as ``"inf"``, NaN as ``null``).
+        """
+        return {"columns": list(self.columns), "rows": [json_numbers(row) for row in self.rows]}
+
     def to_text(self) -> str:
         """A plain fixed-width table.
 

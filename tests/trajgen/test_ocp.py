@@ -114,3 +114,14 @@ def test_cost_epsilon_validates():
 def test_the_time_limit_is_validated():
     with pytest.raises(LimitError, match=r"time limit max_seconds = 0.0 \[s\] should be"):
         solve_ocp(*CASES["A"], regularisation=StartSpeed(0.04), max_seconds=0.0)
+
+
+def test_convergence_table_to_dict_is_json_ready():
+    import json
+
+    from trajgen.ocp import ConvergenceTable
+
+    table = ConvergenceTable(("N", "cost_rel_error"), ((25, math.nan), (50, 1e-3)))
+    data = table.to_dict()
+    assert json.loads(json.dumps(data, allow_nan=False)) == data
+    assert data == {"columns": ["N", "cost_rel_error"], "rows": [[25, None], [50, 1e-3]]}
