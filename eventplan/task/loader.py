@@ -16,7 +16,7 @@ from typing import Any
 
 import numpy as np
 
-from eventplan.task import reach
+from eventplan.task import certify, reach
 from eventplan.task.errors import TaskError
 from eventplan.task.model import (
     Arm,
@@ -120,7 +120,8 @@ def _show(value: Any) -> str:
     return text if len(text) <= 60 else text[:57] + "..."
 
 
-def load_task(task: str | Path = "carry", *, check_reach: bool = True) -> TaskModel:
+def load_task(task: str | Path = "carry", *, check_reach: bool = True,
+              certify_gains: bool = True, allow_unsafe: bool = False) -> TaskModel:
     """Read and validate a task.
 
     Parameters
@@ -130,6 +131,11 @@ def load_task(task: str | Path = "carry", *, check_reach: bool = True) -> TaskMo
     check_reach : bool
         Also solve every pose by inverse kinematics and require 5° from every joint limit
         (:func:`eventplan.task.reach.check_reach`); default True.
+    certify_gains : bool
+        Also certify every event's gains by the stability analysis
+        (:func:`eventplan.task.certify.certify`, about 0.7 s); default True.
+    allow_unsafe : bool
+        Certify, but do not refuse gains that fail (``--allow-unsafe``).
 
     Returns
     -------
@@ -139,8 +145,8 @@ def load_task(task: str | Path = "carry", *, check_reach: bool = True) -> TaskMo
     Raises
     ------
     TaskError
-        The file is missing, is not TOML, or breaks a rule; the message names the file, the
-        key and the rule.
+        The file is missing, is not TOML, or breaks a rule (a pose out of reach, gains the
+        analysis does not certify); the message names the file, the key and the rule.
 
     Examples
     --------
@@ -163,6 +169,8 @@ def load_task(task: str | Path = "carry", *, check_reach: bool = True) -> TaskMo
     model = _task(_Table(data, "", str(path)), path, source)
     if check_reach:
         reach.check_reach(model)
+    if certify_gains and not allow_unsafe:
+        certify.check_certificates(model, certify.certify(model))
     return model
 
 

@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 from eventplan.task import BUILTIN_TASKS, Motion, TaskError, load_task
+from eventplan.task.certify import certify
 from eventplan.task.reach import JOINT_MARGIN_RAD, check_reach
 from petrikit.models import carry_feedback
 from petrikit.pnml import write_pnml_file
@@ -39,10 +40,10 @@ def test_a_vision_pose_is_filled_from_the_located_workpiece():
         pose.transform()
 
 
-def _load(tmp_path, text):
+def _load(tmp_path, text, **checks):
     path = tmp_path / "task.toml"
     path.write_text(text)
-    return load_task(path)
+    return load_task(path, **({"certify_gains": False} | checks))
 
 
 def _replace(old: str, new: str) -> str:
@@ -60,7 +61,7 @@ def _replace(old: str, new: str) -> str:
      "defaults.limits.v_max: should be > 0, got -0.4"),
     (_replace("limits = { v_max = 0.4,", "limits = { v_max = nan,"),
      "defaults.limits.v_max: should be finite, got nan"),
-    (_replace("k_v = 30.0", 'k_v = "fast"'), "defaults.gains.k_v: should be a number, got 'fast'"),
+    (_replace("k_v = 12.0", 'k_v = "fast"'), "defaults.gains.k_v: should be a number, got 'fast'"),
     (_replace('to = { arm1 = "above_pick" }', 'to = { arm1 = "release" }'),
      "events.t1.steps[0].to.arm1: pose 'release' belongs to arm2, not arm1"),
     (_replace('to = { arm1 = "above_pick" }', 'to = { arm1 = "nowhere" }'),
@@ -126,3 +127,29 @@ def test_a_pose_out_of_reach_or_near_a_limit_is_refused(tmp_path, position, rpy,
     with pytest.raises(TaskError, match=re.escape(message)):
         _load(tmp_path, text)
     _load(tmp_path, CARRY)  # the unchanged file loads
+
+
+def test_the_carry_gains_are_certified_for_every_motion():
+    task = load_task("carry")
+    certificates = certify(task)
+    assert {(c.motion.transition, c.motion.arm) for c in certificates} == {
+        ("t1", "arm1"), ("t2", "arm1"), ("t3", "arm1"), ("t3", "arm2"), ("t5", "arm2"),
+        ("t6", "arm1"), ("t7", "arm2")}
+    for c in certificates:
+        assert c.violations(task.events[c.motion.transition].gains.k_v) == []
+        assert c.stall_force_n <= c.force_allowed_n and c.stable
+    holding = {(c.motion.transition, c.motion.arm): c.motion.holding for c in certificates}
+    assert holding[("t3", "arm1")] and holding[("t5", "arm2")] and not holding[("t1", "arm1")]
+
+
+@pytest.mark.parametrize(("gains", "message"), [
+    ("k_p = 900.0, k_v = 60.0",
+     "events.t1: gains not certified for arm1 idle_1 -> above_pick: blocked-arm force 21.6 kg"),
+    ("k_p = 4.0, k_v = 3.0", "k_v = 3 1/s should exceed sqrt(u_m) = 4 1/s"),
+])
+def test_gains_that_fail_the_analysis_are_refused_unless_allowed(tmp_path, gains, message):
+    text = _replace("gains = { k_p = 36.0, k_v = 12.0,", "gains = { " + gains + ",")
+    with pytest.raises(TaskError, match=re.escape(message)) as caught:
+        _load(tmp_path, text, certify_gains=True)
+    assert str(caught.value).endswith("(--allow-unsafe runs it anyway)")
+    _load(tmp_path, text, certify_gains=True, allow_unsafe=True)
