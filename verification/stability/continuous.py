@@ -182,6 +182,9 @@ def _step_metrics(k_p: float, k_v: float, poles: np.ndarray) -> tuple[float, flo
     """
     rates = np.abs(poles.real)
     fast, slow = float(np.max(np.abs(poles))), float(np.min(rates))
+    if not (slow > 0.0 and math.isfinite(12.0 / slow) and math.isfinite(12.0 / fast)):
+        # rates beyond floating point (gains near 1e-300): the metrics are not defined here
+        return math.nan, math.nan, math.nan
     t_end = 12.0 / slow
     t = np.unique(np.concatenate([np.linspace(0.0, 12.0 / fast, 20001),
                                   np.linspace(0.0, t_end, 20001)]))  # fmt: skip

@@ -19,8 +19,9 @@ from verification.stability.errors import (
 __all__ = ["GAIN_MAX", "PERIOD_MAX_S", "BiasGains", "Gains", "Sampling"]
 
 GAIN_MAX = 1e12
-"""Largest k_p [1/s²] and k_v [1/s] analysed: far beyond any robot's, and small enough that the
-margins' formulas (k_v**4, k_p**2, k_p T**2) stay finite in floating point."""
+"""Largest k_p [1/s²], k_v [1/s] and bias gain (k0 [m/s²], k1, k2 [1/m]) analysed: far
+beyond any robot's, and small enough that the margins' formulas (k_v**4, k_p**2, k_p T**2,
+k0 k1 k2) stay finite in floating point."""
 
 PERIOD_MAX_S = 1e3
 """Largest control period analysed [s] (with :data:`GAIN_MAX`, ``k_p T**2`` stays finite)."""
@@ -72,16 +73,16 @@ class BiasGains:
     Parameters
     ----------
     k0 : float
-        Bias size [m/s²].
+        Bias size [m/s²], at most :data:`GAIN_MAX`.
     k1 : float
-        Shape gain [-].
+        Shape gain [-], at most :data:`GAIN_MAX`.
     k2 : float
-        Length weight [1/m].
+        Length weight [1/m], at most :data:`GAIN_MAX`.
 
     Raises
     ------
     InvalidParameterError
-        A gain is negative or not finite.
+        A gain is negative, not finite, or above :data:`GAIN_MAX`.
 
     Examples
     --------
@@ -94,9 +95,10 @@ class BiasGains:
     k2: float
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "k0", check_nonnegative("k0", self.k0, "m/s^2"))
-        object.__setattr__(self, "k1", check_nonnegative("k1", self.k1))
-        object.__setattr__(self, "k2", check_nonnegative("k2", self.k2, "1/m"))
+        for name, unit in (("k0", "m/s^2"), ("k1", ""), ("k2", "1/m")):
+            value = _at_most(name, check_nonnegative(name, getattr(self, name), unit), GAIN_MAX,
+                             unit or "-")
+            object.__setattr__(self, name, value)
 
 
 @dataclass(frozen=True)

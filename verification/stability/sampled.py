@@ -597,12 +597,21 @@ def _analyse_sampled(gains: Gains, sampling: Sampling) -> SampledAnalysis:
     k_lo, k_hi = _gain_interval(gains, sampling) if stable else (math.nan, math.nan)
     phase_margin = crossover = math.nan
     if stable and (alpha > 0.0 or beta > 0.0):
+        margins = None
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
-            gm, pm, _, _, wgc, _ = control.stability_margins(_loop_transfer(gains, sampling))
-        phase_margin, crossover = float(pm), float(wgc)
-        if np.isfinite(gm) and gm > 1.0:
-            k_hi = float(gm)  # python-control's value; tests check it against the crossings
+            try:
+                margins = control.stability_margins(_loop_transfer(gains, sampling))
+            except ValueError:
+                # python-control's frequency-response fit fails for dimensionless gains far
+                # below 1e-10 (k_p T**2, k_v T): the phase margin is then unknown (null in
+                # JSON) and the gain margin is the unit-circle crossings' own value.
+                margins = None
+        if margins is not None:
+            gm, pm, _, _, wgc, _ = margins
+            phase_margin, crossover = float(pm), float(wgc)
+            if np.isfinite(gm) and gm > 1.0:
+                k_hi = float(gm)  # python-control's value; tests check it against the crossings
     delay_margin = phase_margin * math.pi / 180.0 / crossover if crossover > 0 else math.nan
     return SampledAnalysis(
         status=Stability.STABLE if stable else Stability.UNSTABLE,
