@@ -33,6 +33,9 @@ SUBCOMMANDS: dict[str, Subcommand] = {
                        "Verify the carry-task nets (SPEC §3) and print the verdicts."),
     "profile": Subcommand("eventplan.commands.profile:profile_command",
                           "Plan the minimum-time s-domain profile of SPEC eq. 4 (any case A-D)."),
+    "run": Subcommand("eventplan.commands.run:run_command",
+                      "Run a scenario of the carry task in closed loop (SPEC §4) and print "
+                      "its metrics."),
     "sim": Subcommand("eventplan.commands.sim:sim_command",
                       "Run the PyBullet plant (two PUMA 560s at 1 kHz) and report contact "
                       "force, joint errors and the real-time factor."),

@@ -33,7 +33,7 @@ from trajgen.sync import ActionSet, action_set, normalised_progress
 __all__ = ["SYNC_LEAD_M", "GroupReference", "advance", "start_group"]
 
 #: How far (on the common scale) the common reference may lead the slowest arm [m].
-SYNC_LEAD_M = 1e-3
+SYNC_LEAD_M = 5e-4
 
 
 @dataclass(frozen=True)

@@ -36,15 +36,21 @@ class Block:
     link : str
         ``upper_arm``, ``forearm`` or ``wrist``.
     start_s : float, s
-        When the stick reaches the link (simulated time from the start of the run).
+        When the stick reaches the link: simulated time from the start of the run, or,
+        with ``during``, from the start of that event's first occurrence.
     duration_s : float, s
         How long it presses.
+    during : str or None
+        A transition, ``t1`` or ``t1@2`` (its second occurrence): the block is timed from
+        when that event starts (the named scenarios use this, so that a block lands in the
+        event it is meant for whatever the timing).
     """
 
     arm: int
     link: str
     start_s: float
     duration_s: float
+    during: str | None = None
 
     def __post_init__(self) -> None:
         if self.arm not in (1, 2):
@@ -55,17 +61,12 @@ class Block:
         for name, value in (("start", self.start_s), ("duration", self.duration_s)):
             if not math.isfinite(value) or value < 0:
                 raise InputError(f"block {name} {value} s should be a finite number >= 0")
-        if self.start_s < 0.5:
+        if self.during is None and self.start_s < 0.5:
             raise InputError(f"block start {self.start_s} s should be >= 0.5 s (the stick needs "
                              "0.3 s to come in)")
         if self.duration_s > MAX_BLOCK_S:
             raise InputError(f"block duration {self.duration_s} s should be at most "
                              f"{MAX_BLOCK_S:g} s")
-
-    @property
-    def end_s(self) -> float:
-        """When the stick starts to withdraw [s]."""
-        return self.start_s + self.duration_s
 
     def to_dict(self) -> dict[str, object]:
         """The block as JSON-ready data.
@@ -73,10 +74,10 @@ class Block:
         Returns
         -------
         dict
-            ``arm``, ``link``, ``start_s``, ``duration_s``.
+            ``arm``, ``link``, ``start_s``, ``duration_s``, ``during``.
         """
         return {"arm": self.arm, "link": self.link, "start_s": self.start_s,
-                "duration_s": self.duration_s}
+                "duration_s": self.duration_s, "during": self.during}
 
 
 def parse_block(text: str) -> Block:

@@ -70,6 +70,9 @@ STICK_APPROACH_M = 0.15
 STICK_DEPTH_M = 0.01
 #: The time-based baseline starts at this fraction of v_max (eq. 5 needs a finite duration).
 TIME_START_SPEED_FRACTION = 0.02
+#: The run's time series is sampled every this many control cycles (100 Hz).
+TRACE_EVERY = 10
+TRACE_KEYS = ("t_s", "s1", "s2", "speed1", "speed2", "force1", "force2")
 #: A tool slower than this has stopped (stop latency) [m/s].
 STOPPED_SPEED_M_S = 1e-3
 
@@ -144,6 +147,7 @@ class _Event:
 @dataclass
 class _BlockWatch:
     block: Block
+    start_s: float | None = None  # absolute, once known
     push: StickPush | None = None
     contact_s: float | None = None
     stopped_s: float | None = None
@@ -188,6 +192,12 @@ class RunResult:
         Every firing: ``t_s``, ``transition``, ``arms``, ``marking`` (place → tokens).
     blocks : tuple of dict
         Per block, its metrics (see docs/experiment.md).
+    intervals : tuple of dict
+        Every event: ``transition``, ``arms``, ``start_s``, ``end_s`` (None if unfinished).
+    trace : dict of str to np.ndarray
+        Time series at 100 Hz: ``t_s``, per arm ``s1``/``s2`` (the measured s of the path
+        it is on, NaN when none) [m], ``speed1``/``speed2`` [m/s], ``force1``/``force2``
+        (filtered contact force) [N].
     saturated_fraction : float
         Fraction of control cycles in which some joint torque was clipped.
     sim_time_s, wall_time_s : float, s
@@ -206,6 +216,8 @@ class RunResult:
     overlap_s: float
     events: tuple[dict[str, Any], ...]
     blocks: tuple[dict[str, Any], ...]
+    intervals: tuple[dict[str, Any], ...]
+    trace: dict[str, np.ndarray]
     saturated_fraction: float
     sim_time_s: float
     wall_time_s: float
@@ -222,7 +234,8 @@ class RunResult:
         Returns
         -------
         dict
-            One key per attribute, plus ``real_time_factor``.
+            One key per attribute except the time series (``trace``, in the npz log and
+            the plots), plus ``real_time_factor``.
         """
         return {
             "status": str(self.status), "reason": self.reason, "success": self.success,
@@ -233,6 +246,9 @@ class RunResult:
             "cycle_time_s": [json_number(x) for x in self.cycle_time_s],
             "overlap_s": json_number(self.overlap_s), "events": list(self.events),
             "blocks": list(self.blocks),
+            "intervals": [{**i, "start_s": json_number(i["start_s"]),
+                           "end_s": json_number(i["end_s"]) if i["end_s"] is not None else None}
+                          for i in self.intervals],
             "saturated_fraction": json_number(self.saturated_fraction),
             "sim_time_s": json_number(self.sim_time_s),
             "wall_time_s": json_number(self.wall_time_s),
@@ -279,6 +295,9 @@ class _Run:
         self.status: RunStatus | None = None
         self.watches = [_BlockWatch(b) for b in config.blocks]
         self.prev_points: dict[int, np.ndarray] = {}
+        self.event_starts: dict[str, list[float]] = {}
+        self.intervals: list[dict[str, Any]] = []
+        self.trace: dict[str, list[float]] = {key: [] for key in TRACE_KEYS}
         # The initial marking of the carry net already holds a located workpiece (SPEC §3:
         # P1 "the vision system has the position of a recognised workpiece"): the camera
         # looks once before the first cycle, and that location is the first pick's.
@@ -312,6 +331,8 @@ class _Run:
             workpiece_errors_m=tuple(self.workpiece_errors), cycle_time_s=cycle_times,
             overlap_s=self.overlap_s, events=tuple(self.events),
             blocks=tuple(self._block_record(w) for w in self.watches),
+            intervals=tuple(self.intervals),
+            trace={k: np.asarray(v) for k, v in self.trace.items()},
             saturated_fraction=self.saturated_steps / max(self.steps, 1),
             sim_time_s=self.world.t_s, wall_time_s=wall, controller=self.config.controller)
 
@@ -344,6 +365,8 @@ class _Run:
         if len(moving) == 2 and len(set(moving.values())) == 2:
             self.overlap_s += self.dt
         self._watch_blocks(saturated)
+        if self.steps % TRACE_EVERY == 0:
+            self._sample(moving)
         if self.progress is not None and self.steps % 1000 == 0:
             self.progress(world.t_s, len(self.delivery_errors))
 
@@ -355,6 +378,9 @@ class _Run:
             if any(self.busy[arm] is not None for arm in row.arms):
                 continue
             self.sup = start(self.net, self.sup, t)
+            self.event_starts.setdefault(transition, []).append(self.world.t_s)
+            self.intervals.append({"transition": transition, "arms": list(row.arms),
+                                   "start_s": self.world.t_s, "end_s": None})
             for arm in row.arms:
                 self.busy[arm] = transition
             event = _Event(transition, row)
@@ -373,6 +399,10 @@ class _Run:
     def _fire(self, event: _Event) -> None:
         self.sup = complete(self.net, self.sup, event.transition)
         del self.running[event.transition]
+        for interval in reversed(self.intervals):
+            if interval["transition"] == event.transition and interval["end_s"] is None:
+                interval["end_s"] = self.world.t_s
+                break
         for arm in event.row.arms:
             self.busy[arm] = None
         marking = {pid: int(v) for pid, v in zip(self.net.place_ids, self.sup.marking,
@@ -552,32 +582,68 @@ class _Run:
                        for i in range(2)]
         return True
 
+    def _sample(self, moving: dict[str, str]) -> None:
+        trace = self.trace
+        trace["t_s"].append(self.world.t_s)
+        for i, name in enumerate(self.arm_names):
+            s = math.nan
+            event = self.running.get(moving.get(name, ""))
+            if event is not None and event.step is not None and name in event.step.paths:
+                path = event.step.paths[name]
+                s = path.measure(self.states[i].position_m, self.states[i].rotation)
+            trace[f"s{i + 1}"].append(s)
+            trace[f"speed{i + 1}"].append(float(np.linalg.norm(self.states[i].velocity_m_s)))
+            trace[f"force{i + 1}"].append(self.world.last_filtered_force_n[i])
+
     # ------------------------------------------------------------------ blocks
     def _schedule_blocks(self) -> None:
         lead = STICK_APPROACH_M / self.world_config.stick.speed_m_s
         for w in self.watches:
             b = w.block
+            if w.start_s is None:
+                if b.during is None:
+                    w.start_s = b.start_s
+                else:
+                    transition, _, nth = b.during.partition("@")
+                    starts = self.event_starts.get(transition, [])
+                    occurrence = int(nth or 1)
+                    if len(starts) < occurrence:
+                        continue
+                    w.start_s = starts[occurrence - 1] + max(b.start_s, lead)
             arm = b.arm - 1
             link, fraction = BLOCK_LINKS[b.link]
             point = self.world.link_point(arm, link, fraction)
             previous = self.prev_points.get(arm * 10 + link, point)
             self.prev_points[arm * 10 + link] = point
-            if w.push is not None or self.world.t_s < b.start_s - lead:
+            if w.push is not None or self.world.t_s < w.start_s - lead:
                 continue
             velocity = (point - previous) / self.dt
             speed = float(np.linalg.norm(velocity))
+            link_radius = COLLISION_RADII["upper_arm" if b.link == "upper_arm" else "forearm"]
+            stick_radius = self.world_config.stick.radius_m
+            lead_s = w.start_s - self.world.t_s
             if speed > 0.01:
-                direction = -velocity / speed
+                # In the way: the stick comes in across the link's motion and stops with its
+                # side just ahead of the link, which then runs into it (a block, not a push).
+                n = velocity / speed
+                across = np.cross(n, [0.0, 0.0, 1.0])
+                if np.linalg.norm(across) < 0.3:
+                    across = np.cross(n, [1.0, 0.0, 0.0])
+                direction = across / np.linalg.norm(across)
+                if direction @ (self.task.arms[arm].base_m - point) < 0:
+                    direction = -direction  # from outside the arm's reach inwards
+                settle_s = lead_s + (link_radius + 0.03) / self.world_config.stick.speed_m_s
+                ahead = point + velocity * settle_s + n * (link_radius + stick_radius + 0.005)
+                target, depth = ahead, link_radius + 0.03
             else:
+                # A still link: the stick is pressed on it, towards the arm's base axis.
                 radial = point - self.task.arms[arm].base_m
                 radial[2] = 0.0
                 direction = -radial / max(float(np.linalg.norm(radial)), 1e-9)
-            ahead = point + velocity * (b.start_s - self.world.t_s)
-            radius = COLLISION_RADII["forearm" if b.link != "upper_arm" else "upper_arm"]
-            target = ahead - radius * direction
-            w.push = StickPush(_point(target), _point(direction),
-                               t_start_s=self.world.t_s, hold_s=b.duration_s + lead,
-                               depth_m=STICK_DEPTH_M, approach_m=STICK_APPROACH_M)
+                target, depth = point - link_radius * direction, STICK_DEPTH_M
+            w.push = StickPush(_point(target), _point(direction), t_start_s=self.world.t_s,
+                               hold_s=b.duration_s + lead, depth_m=depth,
+                               approach_m=STICK_APPROACH_M)
             self.world.push_stick(w.push)
 
     def _watch_blocks(self, saturated: bool) -> None:
@@ -585,10 +651,11 @@ class _Run:
         for w in self.watches:
             b = w.block
             arm = b.arm - 1
-            if w.push is None or t < b.start_s - 0.5:
+            if w.push is None or w.start_s is None or t < w.start_s - 0.5:
                 continue
+            end = w.start_s + b.duration_s
             force = self.world.last_filtered_force_n[arm]
-            in_block = b.start_s - 0.3 <= t <= b.end_s + 0.3
+            in_block = w.start_s - 0.3 <= t <= end + 0.3
             if in_block:
                 w.block_steps += 1
                 w.saturated_steps += saturated
@@ -610,7 +677,7 @@ class _Run:
                 other = 1 - arm
                 if float(np.linalg.norm(self.states[other].velocity_m_s)) < STOPPED_SPEED_M_S:
                     w.partner_stopped_s = t
-            if b.end_s + 0.3 < t <= b.end_s + 3.0:
+            if end + 0.3 < t <= end + 3.0:
                 w.speed_after = max(w.speed_after, speed)
             if w.synchronised and in_block and w.event in self.running:
                 step = self.running[w.event].step
@@ -623,7 +690,10 @@ class _Run:
         steady = forces[len(forces) // 2:] if len(forces) > 10 else forces
         contact = w.contact_s
         return {
-            **w.block.to_dict(), "touched": contact is not None, "event": w.event,
+            **w.block.to_dict(), "at_s": json_number(w.start_s) if w.start_s is not None
+            else None, "touched": contact is not None,
+            "contact_s": json_number(contact) if contact is not None else None,
+            "event": w.event,
             "synchronised": w.synchronised,
             "stop_latency_s": json_number(w.stopped_s - contact)
             if contact is not None and w.stopped_s is not None else None,

@@ -1,0 +1,126 @@
+"""``eventplan run``: a scenario of the carry task in closed loop in the PyBullet world.
+
+Data on stdout (a summary, or ``--json``: exactly :meth:`RunResult.to_dict` of the run),
+progress on stderr when it is a terminal, figures with ``--report DIR``. Exit codes: 0 ran
+(even when the task did not succeed: ``success`` says so), 1 bad input (a task file, a
+``--block`` value) or a failed run, 2 bad usage.
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+from dataclasses import replace
+from pathlib import Path
+
+import click
+
+from eventplan.cli_support import InputError, fail_cleanly
+from eventplan.experiment.blocks import parse_block
+
+__all__ = ["format_run", "run_command"]
+
+
+def format_run(data: dict) -> str:
+    """Human-readable lines for a run (the dict of ``RunResult.to_dict``).
+
+    Parameters
+    ----------
+    data : dict
+        A run's data.
+
+    Returns
+    -------
+    str
+        A few lines: outcome, cycle times, overlap, and one line per block.
+    """
+    def num(x, unit="", fmt=".3g"):
+        return "-" if x is None else (x if isinstance(x, str) else f"{x:{fmt}}{unit}")
+
+    cycles = ", ".join(num(c, " s", ".4g") for c in data["cycle_time_s"]) or "-"
+    errors = ", ".join(num(e * 1000, " mm", ".2g") for e in data["delivery_errors_m"]) or "-"
+    lines = [
+        f"{data['controller']}-based: {data['status']}, success {data['success']}, delivered "
+        f"{data['delivered']} (tool error at release {errors})"
+        + (f"; {data['reason']}" if data["reason"] else ""),
+        f"  cycle time {cycles}; both arms moving at once {num(data['overlap_s'], ' s', '.4g')};"
+        f" torque saturated {num(100 * data['saturated_fraction'], ' %', '.2g')} of cycles; "
+        f"{num(data['sim_time_s'], ' s', '.4g')} simulated at "
+        f"{num(data['real_time_factor'], 'x', '.3g')} real time",
+    ]
+    for b in data["blocks"]:
+        lines.append(
+            f"  block arm {b['arm']} {b['link']} at {num(b['at_s'], ' s', '.4g')} for "
+            f"{num(b['duration_s'], ' s', '.3g')}: "
+            + ("never touched the arm" if not b["touched"] else
+               f"in {b['event']}, stopped after {num(b['stop_latency_s'], ' s')}, "
+               f"force peak {num(b['force_peak_n'], ' N')} steady {num(b['force_steady_n'], ' N')}"
+               f", speed after release {num(b['speed_after_release_max'], ' m/s')} "
+               f"(v_max {num(b['v_max'], ' m/s')}), resumed {b['resumed']}"
+               + (f", tool gap drift {num(b['tool_gap_drift_m'] * 1000, ' mm')}"
+                  if b["tool_gap_drift_m"] is not None else "")))
+    return "\n".join(lines)
+
+
+def _progress(t_s: float, delivered: int) -> None:
+    click.echo(f"\r  t = {t_s:6.1f} s simulated, {delivered} delivered", err=True, nl=False)
+
+
+@click.command("run")
+@click.option("--scenario", default="nominal", show_default=True,
+              help="A named scenario (see --list).")
+@click.option("--task", "task_file", default="carry", show_default=True,
+              help="A task file (TOML), or the name of a built-in task.")
+@click.option("--controller", type=click.Choice(["event", "time"]), default="event",
+              show_default=True, help="Eq. 6-7 (event-based) or eq. 5 (time-based).")
+@click.option("--block", "blocks", multiple=True, metavar="ARM:LINK:START:DURATION",
+              help="Put the stick against ARM (1|2) LINK (upper_arm|forearm|wrist) at START "
+                   "s for DURATION s; repeatable.")
+@click.option("--workpieces", type=click.IntRange(1, 100), default=3, show_default=True,
+              help="How many workpieces appear.")
+@click.option("--seed", type=click.IntRange(0, 2**32 - 1), default=0, show_default=True,
+              help="Seed of the noise and of where workpieces appear.")
+@click.option("--max-time", "max_time_s", type=click.FloatRange(1.0, 36000.0), default=600.0,
+              show_default=True, help="Simulated time limit [s].")
+@click.option("--allow-unsafe", is_flag=True, help="Run gains the stability analysis refuses.")
+@click.option("--json", "as_json", is_flag=True, help="Print the run as JSON.")
+@click.option("--report", "report_dir", type=click.Path(file_okay=False, path_type=Path),
+              help="Write the figures (s(t), forces, Gantt) and run.json into this folder.")
+@click.option("--list", "list_scenarios", is_flag=True, help="List the scenarios and exit.")
+@fail_cleanly
+def run_command(scenario: str, task_file: str, controller: str, blocks: tuple[str, ...],
+                workpieces: int, seed: int, max_time_s: float, allow_unsafe: bool,
+                as_json: bool, report_dir: Path | None, list_scenarios: bool) -> None:
+    """Run a scenario of the carry task in closed loop (SPEC §4) and print its metrics."""
+    from eventplan.experiment.scenarios import SCENARIOS
+
+    if list_scenarios:
+        for s in SCENARIOS.values():
+            click.echo(f"{s.name:22s} {s.summary}")
+        return
+    if scenario not in SCENARIOS:
+        raise InputError(f"unknown scenario {scenario!r}; known: " + ", ".join(SCENARIOS))
+    extra = tuple(parse_block(b) for b in blocks)
+    from eventplan.experiment.runner import ControllerKind, RunConfig, run_task
+    from eventplan.task import load_task
+
+    task = load_task(task_file, allow_unsafe=allow_unsafe)
+    config = RunConfig(controller=ControllerKind(controller), workpieces=workpieces, seed=seed,
+                       blocks=SCENARIOS[scenario].blocks + extra, max_time_s=max_time_s)
+    progress = _progress if sys.stderr.isatty() else None
+    result = run_task(task, replace(config), progress=progress)
+    if progress is not None:
+        click.echo("", err=True)
+    data = result.to_dict()
+    if report_dir is not None:
+        from eventplan.experiment.plots import write_run_plots
+
+        written = write_run_plots([(f"{scenario} / {controller}-based", result)], report_dir)
+        (report_dir / "run.json").write_text(json.dumps(data, indent=2, allow_nan=False))
+        click.echo("wrote " + ", ".join(str(p) for p in [*written, report_dir / "run.json"]),
+                   err=True)
+    if as_json:
+        click.echo(json.dumps(data, indent=2, allow_nan=False))
+    else:
+        click.echo(f"scenario {scenario}, task {task.name}")
+        click.echo(format_run(data))
