@@ -47,6 +47,25 @@ DIRECTED_WALK_SHARE = 1 / 30
 """Share of ``max_seconds`` for the distance-guided witness search, per undecided formula."""
 
 
+MAX_TOKENS = 2**62
+"""Largest arc weight or initial token count a net accepts [tokens].
+
+A larger value is refused where the net is made (:class:`~petrikit.net.PetriNet`, the PNML
+reader), with the place or arc named. Reachable markings may grow past it: each analysis
+says what it does there (docs/petrikit.md, "Large numbers").
+"""
+
+LP_MAX_MAGNITUDE = 10**6
+"""Largest arc weight, initial token count or formula constant that the floating-point
+solvers (structural LP, LP place bounds, state equation) are trusted with [tokens].
+
+HiGHS works in doubles with tolerances of 1e-6 to 1e-9; below this magnitude they stay under
+one token. Past it those analyses return their ``unknown`` status with a message that says
+so, and the exact procedures (exploration, coverability in Python integers, Farkas
+semiflows) decide alone.
+"""
+
+
 def share_of(max_seconds: float, share: float) -> float:
     """The budget of one internal step: ``share * max_seconds``.
 

@@ -8,19 +8,40 @@ that they hash by value.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 from functools import cached_property
 
 import numpy as np
 
-from petrikit.errors import FiringError, NetDefinitionError
+from petrikit.errors import FiringError, NetDefinitionError, TokenOverflowError
+from petrikit.limits import MAX_TOKENS
 
 TOKEN_DTYPE = np.int64
+_INT64_MAX = int(np.iinfo(np.int64).max)
 
 
-def _frozen(array: np.ndarray) -> np.ndarray:
-    array = np.array(array, dtype=TOKEN_DTYPE, copy=True)
+def _too_many(value: int, what: str) -> NetDefinitionError:
+    return NetDefinitionError(
+        f"{what} is {value}; arc weights and initial tokens must be at most {MAX_TOKENS} "
+        "(2**62, petrikit.limits.MAX_TOKENS)")
+
+
+def _frozen(array: np.ndarray, what: str = "value") -> np.ndarray:
+    raw = np.asarray(array)
+    if raw.dtype.kind not in "iu" and raw.size:
+        # Python ints past int64, floats: check each value before numpy converts it.
+        for value in raw.reshape(-1).tolist():
+            if isinstance(value, float) and not (math.isfinite(value) and value.is_integer()):
+                raise NetDefinitionError(f"{what} holds {value!r}; tokens are integers")
+            if abs(int(value)) > MAX_TOKENS:
+                raise _too_many(int(value), what)
+    elif raw.dtype.kind == "u" and raw.size and int(raw.max()) > MAX_TOKENS:
+        raise _too_many(int(raw.max()), what)
+    array = np.array(raw, dtype=TOKEN_DTYPE, copy=True)
+    if array.size and int(np.abs(array).max()) > MAX_TOKENS:
+        raise _too_many(int(np.abs(array).max()), what)
     array.setflags(write=False)
     return array
 
@@ -73,7 +94,7 @@ class PetriNet:
         set_(self, "place_ids", tuple(self.place_ids))
         set_(self, "transition_ids", tuple(self.transition_ids))
         n_p, n_t = len(self.place_ids), len(self.transition_ids)
-        pre, post = _frozen(self.pre), _frozen(self.post)
+        pre, post = _frozen(self.pre, "an entry of pre"), _frozen(self.post, "an entry of post")
         if pre.shape != (n_p, n_t) or post.shape != (n_p, n_t):
             raise NetDefinitionError(
                 f"pre {pre.shape} and post {post.shape} must both be "
@@ -85,7 +106,7 @@ class PetriNet:
                 f"arc weight between place '{self.place_ids[p]}' and transition "
                 f"'{self.transition_ids[t]}' is negative; weights must be >= 0"
             )
-        m0 = _frozen(self.initial_marking).reshape(-1)
+        m0 = _frozen(self.initial_marking, "an initial token count").reshape(-1)
         if m0.shape != (n_p,):
             raise NetDefinitionError(f"initial marking has {m0.size} entries, expected {n_p}")
         if (m0 < 0).any():
@@ -135,6 +156,20 @@ class PetriNet:
         c: np.ndarray = self.post - self.pre
         c.setflags(write=False)
         return c
+
+    @cached_property
+    def magnitude(self) -> int:
+        """The largest arc weight or initial token count [tokens] (0 for an empty net).
+
+        The floating-point analyses compare it with
+        :data:`petrikit.limits.LP_MAX_MAGNITUDE` before they trust a solver.
+
+        Returns
+        -------
+        int
+        """
+        return int(max(self.pre.max(initial=0), self.post.max(initial=0),
+                       self.initial_marking.max(initial=0)))
 
     @property
     def n_arcs(self) -> int:
@@ -292,11 +327,19 @@ class PetriNet:
         ------
         FiringError
             If the transition is not enabled in the marking.
+        TokenOverflowError
+            If a place would hold more than 2**63 - 1 tokens (int64).
         """
         t = self.transition_index(transition)
         m = np.asarray(marking, dtype=TOKEN_DTYPE)
         if not np.all(self.pre[:, t] <= m):
             raise FiringError(f"transition '{self.transition_ids[t]}' is not enabled")
+        over = m > _INT64_MAX - np.maximum(self.incidence[:, t], 0)
+        if np.any(over):
+            p = int(np.flatnonzero(over)[0])
+            raise TokenOverflowError(
+                f"firing '{self.transition_ids[t]}' puts more than {_INT64_MAX} tokens "
+                f"(int64) into place '{self.place_ids[p]}'")
         after: np.ndarray = m + self.incidence[:, t]
         return after
 
@@ -410,6 +453,8 @@ class NetBuilder:
             raise NetDefinitionError(
                 f"initial marking of place '{place_id}' is {tokens!r}; must be an integer >= 0"
             )
+        if tokens > MAX_TOKENS:
+            raise _too_many(int(tokens), f"initial marking of place '{place_id}'")
         self._places[place_id] = (name or place_id, int(tokens))
         return self
 
@@ -474,6 +519,8 @@ class NetBuilder:
             raise NetDefinitionError(
                 f"arc {source} -> {target} has weight {weight!r}; must be a positive integer"
             )
+        if weight > MAX_TOKENS:
+            raise _too_many(int(weight), f"weight of arc {source} -> {target}")
         self._arcs.append((source, target, int(weight)))
         return self
 
@@ -493,7 +540,8 @@ class NetBuilder:
         transition_ids = tuple(self._transitions)
         p_index = {p: i for i, p in enumerate(place_ids)}
         t_index = {t: i for i, t in enumerate(transition_ids)}
-        pre = np.zeros((len(place_ids), len(transition_ids)), dtype=TOKEN_DTYPE)
+        # Python ints: parallel arcs add up without overflow, PetriNet checks the sums.
+        pre = np.zeros((len(place_ids), len(transition_ids)), dtype=object)
         post = np.zeros_like(pre)
         for source, target, weight in self._arcs:
             if source in p_index and target in t_index:
@@ -512,7 +560,7 @@ class NetBuilder:
             transition_ids=transition_ids,
             pre=pre,
             post=post,
-            initial_marking=np.array([self._places[p][1] for p in place_ids], dtype=TOKEN_DTYPE),
+            initial_marking=np.array([self._places[p][1] for p in place_ids], dtype=object),
             place_names=tuple(self._places[p][0] for p in place_ids),
             transition_names=tuple(self._transitions[t] for t in transition_ids),
             name=self.name,

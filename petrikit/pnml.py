@@ -26,6 +26,7 @@ from defusedxml import DefusedXmlException, DTDForbidden, EntitiesForbidden
 from defusedxml.ElementTree import DefusedXMLParser
 
 from petrikit.errors import NetDefinitionError, PNMLError
+from petrikit.limits import MAX_TOKENS as _MAX_TOKENS
 from petrikit.net import TOKEN_DTYPE, PetriNet
 
 PNML_NAMESPACE = "http://www.pnml.org/version-2009/grammar/pnml"
@@ -36,7 +37,6 @@ _LABELS = frozenset({"name", "initialMarking", "inscription"})
 _SKIPPED = frozenset({"toolspecific", "graphics"})
 _INTEGER = re.compile(r"[0-9]+")
 _SIGNED_NUMBER = re.compile(r"[+-]?([0-9]+\.?[0-9]*|\.[0-9]+)([eE][+-]?[0-9]+)?")
-_MAX_TOKENS = 2**62  # headroom below int64 so that M + C e_t cannot overflow on one firing
 
 
 @dataclass(frozen=True)

@@ -24,6 +24,7 @@ from petrikit.analysis.queries import QueryResult, check_query
 from petrikit.analysis.reachability import (
     DecisionBasis,
     ExplorationLimits,
+    ExplorationStatus,
     Progress,
     ReachabilityGraph,
     explore,
@@ -132,6 +133,8 @@ class VerificationReport:
                         if self.bounded is Verdict.TRUE and complete is not None else None),
             "states": complete.n_states if complete is not None else None,
             "edges": complete.n_edges if complete is not None else None,
+            "states_explored": graph.n_states if graph is not None else 0,
+            "edges_explored": graph.n_edges if graph is not None else 0,
             "deadlock": deadlock.has_deadlock.to_json() if deadlock else None,
             "deadlock_trace": list(deadlock.trace) if deadlock else [],
             "deadlock_marking": (net.format_marking(deadlock.marking)
@@ -206,6 +209,12 @@ def verify_net(
         cover = coverability(net, max_seconds=share_of(limits.max_seconds, COVERABILITY_SHARE))
         bounded = cover.is_bounded
     graph = explore(net, limits, progress) if bounded is not Verdict.FALSE else None
+    if cover is None and graph is not None and graph.status is ExplorationStatus.TOKEN_LIMIT:
+        # Markings past int64: the coverability tree, in Python integers, still gives the
+        # exact bounds (and, on a bounded net, is the reachability set itself).
+        cover = coverability(net, max_seconds=share_of(limits.max_seconds, COVERABILITY_SHARE))
+        if bounded is Verdict.UNKNOWN:
+            bounded = cover.is_bounded
     if bounded is Verdict.UNKNOWN and graph is not None and graph.is_complete:
         bounded = Verdict.TRUE  # a finite reachability graph
     report_deadlock: DeadlockResult | None
@@ -299,7 +308,8 @@ def format_report(report: VerificationReport) -> str:
     if d["states"] is not None:
         lines.append(f"  state space:  {d['states']} states, {d['edges']} edges")
     elif d["exploration"] not in ("complete", "not_explored"):
-        lines.append(f"  state space:  partial ({d['exploration']})")
+        lines.append(f"  state space:  partial ({d['exploration']}): {d['states_explored']} "
+                     f"states, {d['edges_explored']} edges explored")
     lines.append(f"  1-safe:       {_word(d['safe'])}")
     deadlock = _word(d["deadlock"])
     if d["deadlock"]:

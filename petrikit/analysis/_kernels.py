@@ -145,8 +145,9 @@ def expand(
                 h = h0
                 for a in range(delta_ptr[t], delta_ptr[t + 1]):
                     q = delta_place[a]
-                    value = np.int64(scratch[q]) + delta_value[a]
-                    if value > token_max:
+                    value = np.int64(scratch[q])
+                    # Compared before adding: value + delta could wrap around int64.
+                    if delta_value[a] > 0 and value > token_max - delta_value[a]:
                         # Undo what this transition changed so far, drop this state's
                         # edges: the caller widens the store and expands it again.
                         for b in range(delta_ptr[t], a):
@@ -154,7 +155,7 @@ def expand(
                         if store_edges:
                             n_edges = edges_at_start
                         return OVERFLOW, n_states, head, n_edges
-                    scratch[q] = value
+                    scratch[q] = value + delta_value[a]
                     h += np.uint64(delta_value[a]) * randoms[q]
                 target, inserted, slot = _lookup_or_insert(
                     table, mask, h, scratch_words, store_words, n_states

@@ -86,9 +86,14 @@ def state_space_bounds(graph: ReachabilityGraph, chunk: int = 1 << 20) -> StateS
     largest_total = 0
     for lo in range(0, graph.n_states, chunk):
         rows = graph.markings[lo : lo + chunk]
-        np.maximum(maxima, rows.max(axis=0), out=maxima)
-        np.minimum(minima, rows.min(axis=0), out=minima)
-        largest_total = max(largest_total, int(rows.sum(axis=1, dtype=np.int64).max()))
+        # Every token count fits int64 (the explorer stops at its top); a marking's total
+        # may not, and is then summed in Python integers.
+        np.maximum(maxima, rows.max(axis=0).astype(np.int64), out=maxima)
+        np.minimum(minima, rows.min(axis=0).astype(np.int64), out=minima)
+        if float(rows.sum(axis=1, dtype=np.float64).max(initial=0)) < 2.0**62:
+            largest_total = max(largest_total, int(rows.sum(axis=1, dtype=np.int64).max()))
+        else:
+            largest_total = max(largest_total, max(sum(int(v) for v in row) for row in rows))
     return StateSpaceBounds(
         status=graph.status,
         place_bounds=maxima,

@@ -53,9 +53,18 @@ COMPLETE = CoverabilityStatus.COMPLETE
 PARTIAL_NODES = CoverabilityStatus.PARTIAL_MAX_NODES
 PARTIAL_TIME = CoverabilityStatus.PARTIAL_MAX_SECONDS
 
-# Internal stand-in for omega: larger than any token count the tree can produce, so that
-# enabledness and covering compare correctly without special cases.
-_OMEGA = np.int64(2**60)
+# Internal stand-in for omega, larger than any token count the tree holds, so that enabledness
+# and covering compare correctly without special cases. In int64 the finite values are kept
+# below _INT_FINITE_LIMIT and the incidence below _INT_WEIGHT_LIMIT, so that omega + C[:, t]
+# cannot overflow; a net or a tree that goes past them is built again in Python integers
+# (numpy object arrays), where omega is math.inf and nothing overflows.
+_INT_OMEGA = np.int64(2**62)
+_INT_FINITE_LIMIT = 2**61
+_INT_WEIGHT_LIMIT = 2**59
+
+
+class _NeedsExact(Exception):
+    """A finite token count reached _INT_FINITE_LIMIT: redo the tree in Python integers."""
 
 
 @dataclass(frozen=True)
@@ -225,18 +234,30 @@ def check_pumping_witness(net: PetriNet, witness: PumpingWitness) -> bool:
     >>> check_pumping_witness(net, coverability(net).witnesses["P1"])
     True
     """
+    # Replayed in Python integers: a witness is checked exactly whatever its token counts.
+    pre = [[int(v) for v in row] for row in net.pre.T]
+    delta = [[int(v) for v in row] for row in net.incidence.T]
+
+    def replay(word: tuple[str, ...], m: list[int]) -> list[int]:
+        for tid in word:
+            t = net.transition_index(tid)
+            if any(have < need for have, need in zip(m, pre[t], strict=True)):
+                raise FiringError(f"transition '{tid}' is not enabled")
+            m = [have + d for have, d in zip(m, delta[t], strict=True)]
+        return m
+
     try:
-        m1 = net.fire_sequence(witness.prefix)
-        m2 = net.fire_sequence(witness.pump, m1)
-    except (FiringError, NetDefinitionError):  # not enabled, or an unknown transition id
+        m1 = replay(witness.prefix, [int(v) for v in net.initial_marking])
+        m2 = replay(witness.pump, m1)
+        p = net.place_index(witness.place)
+    except (FiringError, NetDefinitionError):  # not enabled, or an unknown id
         return False
-    p = net.place_index(witness.place)
     return bool(
         len(witness.pump) > 0
-        and np.all(m2 >= m1)
+        and all(b >= a for a, b in zip(m1, m2, strict=True))
         and m2[p] > m1[p]
-        and tuple(m1.tolist()) == witness.m1
-        and tuple(m2.tolist()) == witness.m2
+        and tuple(m1) == tuple(witness.m1)
+        and tuple(m2) == tuple(witness.m2)
     )
 
 
@@ -304,77 +325,17 @@ def coverability(
     if not witness_max_seconds >= 0:
         raise LimitError(f"witness_max_seconds is {witness_max_seconds} s; must be >= 0")
     start = time.perf_counter()
-    pre = net.pre
-    c = net.incidence
-    n_t = net.n_transitions
-    arc_place, arc_transition = np.nonzero(pre)
-    arc_weight = pre[arc_place, arc_transition]
-    root = _Node(net.initial_marking.copy(), -1, -1, 0, [], [])
-    nodes = [root]
-    seen: set[bytes] = {root.label.tobytes()}
-    queue = deque([0])
-    status = COMPLETE
-    omega_seen = np.zeros(net.n_places, dtype=bool)
-    max_seen = root.label.copy()
-    n_edges = 0
-    while queue:
-        if max_seconds is not None and time.perf_counter() - start > max_seconds:
-            status = PARTIAL_TIME
-            break
-        k = queue.popleft()
-        node = nodes[k]
-        label = node.label
-        # t is disabled iff one of its input arcs asks for more than the label holds.
-        short = label[arc_place] < arc_weight
-        enabled = np.flatnonzero(np.bincount(arc_transition[short], minlength=n_t) == 0)
-        omega = label >= _OMEGA
-        stop = False
-        path_idx: list[int] | None = None
-        path_labels = np.zeros((0, net.n_places), dtype=label.dtype)
-        for t in enabled:
-            if len(nodes) >= max_nodes:
-                status = PARTIAL_NODES
-                stop = True
-                break
-            m = label + c[:, t]
-            m[omega] = _OMEGA
-            accelerations: list[int] = []
-            new_omega: list[np.ndarray] = []
-            # A label already in the tree makes a leaf; its covering is expanded elsewhere, so
-            # accelerating it would add nothing the coverability set needs.
-            if m.tobytes() not in seen:
-                if path_idx is None:
-                    # Ancestors of the child, nearest first (the nearest gives the shortest pump).
-                    path_idx = []
-                    a = k
-                    while a >= 0:
-                        path_idx.append(a)
-                        a = nodes[a].parent
-                    path_labels = np.stack([nodes[a].label for a in path_idx])
-                while True:
-                    covers = np.all(path_labels <= m, axis=1)
-                    grows = covers[:, None] & (path_labels < m) & (m < _OMEGA)
-                    hits = np.flatnonzero(grows.any(axis=1))
-                    if not len(hits):
-                        break
-                    grow = grows[hits[0]]
-                    m[grow] = _OMEGA
-                    accelerations.append(path_idx[hits[0]])
-                    new_omega.append(grow)
-            n_edges += 1
-            key = m.tobytes()
-            if key in seen and not accelerations:
-                # A repeated label: a leaf that adds nothing; not stored.
-                continue
-            nodes.append(_Node(m, k, int(t), node.depth + 1, accelerations, new_omega))
-            finite = m < _OMEGA
-            omega_seen |= ~finite
-            np.maximum(max_seen, np.where(finite, m, 0), out=max_seen)
-            if key not in seen:
-                seen.add(key)
-                queue.append(len(nodes) - 1)
-        if stop:
-            break
+    exact = bool(net.incidence.size) and int(np.abs(net.incidence).max()) >= _INT_WEIGHT_LIMIT
+    exact = exact or int(net.initial_marking.max(initial=0)) >= _INT_FINITE_LIMIT
+    if not exact:
+        try:
+            tree = _tree(net, max_nodes, max_seconds, start, exact=False)
+        except _NeedsExact:
+            exact = True
+    if exact:
+        tree = _tree(net, max_nodes, max_seconds, start, exact=True)
+    nodes, status, omega_seen, max_seen, n_edges = tree
+    omega_value = _omega(exact)
     unbounded = tuple(p for i, p in enumerate(net.place_ids) if omega_seen[i])
     bounds = {
         p: (math.inf if omega_seen[i] else int(max_seen[i])) for i, p in enumerate(net.place_ids)
@@ -387,21 +348,18 @@ def coverability(
             missing.append(p)
             continue
         w = _witness_for(net, nodes, net.place_index(p), witness_max_firings)
-        if w is None:
+        if w is None or not check_pumping_witness(net, w):
             missing.append(p)
         else:
             witnesses[p] = w
     labels = []
-    seen_out: set[bytes] = set()
+    seen_out: set[bytes | tuple[Any, ...]] = set()
     for node in nodes:
-        key = node.label.tobytes()
+        key = _key(node.label)
         if key in seen_out:
             continue
         seen_out.add(key)
-        if np.any(node.label >= _OMEGA):
-            labels.append(tuple(None if v >= _OMEGA else int(v) for v in node.label))
-        else:
-            labels.append(tuple(node.label.tolist()))
+        labels.append(tuple(None if v >= omega_value else int(v) for v in node.label))
     if unbounded:
         is_bounded = Verdict.FALSE
     else:
@@ -418,6 +376,99 @@ def coverability(
         n_edges=n_edges,
         seconds=time.perf_counter() - start,
     )
+
+
+def _omega(exact: bool) -> Any:
+    return math.inf if exact else _INT_OMEGA
+
+
+def _label(marking: np.ndarray, exact: bool) -> np.ndarray:
+    return np.array([int(v) for v in marking], dtype=object) if exact else marking.copy()
+
+
+def _key(label: np.ndarray) -> bytes | tuple[Any, ...]:
+    return tuple(label.tolist()) if label.dtype == object else label.tobytes()
+
+
+def _tree(
+    net: PetriNet, max_nodes: int, max_seconds: float | None, start: float, exact: bool
+) -> tuple[list[_Node], CoverabilityStatus, np.ndarray, np.ndarray, int]:
+    """The Karp-Miller tree, in int64 (raises _NeedsExact past its range) or Python ints."""
+    pre = net.pre
+    c = net.incidence.astype(object) if exact else net.incidence
+    omega_value = _omega(exact)
+    n_t = net.n_transitions
+    arc_place, arc_transition = np.nonzero(pre)
+    arc_weight = pre[arc_place, arc_transition]
+    root = _Node(_label(net.initial_marking, exact), -1, -1, 0, [], [])
+    nodes = [root]
+    seen: set[bytes | tuple[Any, ...]] = {_key(root.label)}
+    queue = deque([0])
+    status = COMPLETE
+    omega_seen = np.zeros(net.n_places, dtype=bool)
+    max_seen = root.label.copy()
+    n_edges = 0
+    while queue:
+        if max_seconds is not None and time.perf_counter() - start > max_seconds:
+            status = PARTIAL_TIME
+            break
+        k = queue.popleft()
+        node = nodes[k]
+        label = node.label
+        # t is disabled iff one of its input arcs asks for more than the label holds.
+        short = label[arc_place] < arc_weight
+        enabled = np.flatnonzero(np.bincount(arc_transition[short], minlength=n_t) == 0)
+        omega = label >= omega_value
+        stop = False
+        path_idx: list[int] | None = None
+        path_labels = np.zeros((0, net.n_places), dtype=label.dtype)
+        for t in enabled:
+            if len(nodes) >= max_nodes:
+                status = PARTIAL_NODES
+                stop = True
+                break
+            m = label + c[:, t]
+            m[omega] = omega_value
+            accelerations: list[int] = []
+            new_omega: list[np.ndarray] = []
+            # A label already in the tree makes a leaf; its covering is expanded elsewhere, so
+            # accelerating it would add nothing the coverability set needs.
+            if _key(m) not in seen:
+                if path_idx is None:
+                    # Ancestors of the child, nearest first (the nearest gives the shortest pump).
+                    path_idx = []
+                    a = k
+                    while a >= 0:
+                        path_idx.append(a)
+                        a = nodes[a].parent
+                    path_labels = np.stack([nodes[a].label for a in path_idx])
+                while True:
+                    covers = np.all(path_labels <= m, axis=1)
+                    grows = covers[:, None] & (path_labels < m) & (m < omega_value)
+                    hits = np.flatnonzero(grows.any(axis=1))
+                    if not len(hits):
+                        break
+                    grow = grows[hits[0]]
+                    m[grow] = omega_value
+                    accelerations.append(path_idx[hits[0]])
+                    new_omega.append(grow)
+            n_edges += 1
+            key = _key(m)
+            if key in seen and not accelerations:
+                # A repeated label: a leaf that adds nothing; not stored.
+                continue
+            nodes.append(_Node(m, k, int(t), node.depth + 1, accelerations, new_omega))
+            finite = m < omega_value
+            if not exact and np.any(m[finite] >= _INT_FINITE_LIMIT):
+                raise _NeedsExact
+            omega_seen |= ~finite
+            np.maximum(max_seen, np.where(finite, m, 0), out=max_seen)
+            if key not in seen:
+                seen.add(key)
+                queue.append(len(nodes) - 1)
+        if stop:
+            break
+    return nodes, status, omega_seen, max_seen, n_edges
 
 
 def _path(nodes: list[_Node], k: int) -> list[int]:
@@ -460,6 +511,8 @@ def _markings_along(net: PetriNet, word: list[int]) -> np.ndarray | None:
         return m0[None, :].copy()
     w = np.asarray(word)
     steps = net.incidence[:, w].T
+    if int(np.abs(steps).max(initial=0)) * len(word) + int(m0.max(initial=0)) >= 2**62:
+        m0, steps = m0.astype(object), steps.astype(object)  # Python ints: no overflow
     marks = np.vstack([m0[None, :], m0[None, :] + np.cumsum(steps, axis=0)])
     if np.any(marks[:-1] < net.pre[:, w].T):
         return None
@@ -512,8 +565,8 @@ def _search_witness(net: PetriNet, p: int, max_nodes: int = 20_000) -> PumpingWi
     """Fallback: breadth-first search of the computation tree for M1 <= M2, M1(p) < M2(p)
     on one path. Complete in the limit (a witness exists at finite depth); a child equal to
     one of its ancestors is pruned, which loses no witness."""
-    pre, c = net.pre, net.incidence
-    marks = [net.initial_marking.copy()]
+    pre, c = net.pre, net.incidence.astype(object)  # Python ints: no overflow
+    marks = [net.initial_marking.astype(object)]
     parents = [-1]
     via = [-1]
     queue = deque([0])

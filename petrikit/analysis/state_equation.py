@@ -27,6 +27,7 @@ from scipy.optimize import LinearConstraint as _SciPyConstraint
 from scipy.optimize import linprog, milp
 
 from petrikit.errors import NetDefinitionError
+from petrikit.limits import LP_MAX_MAGNITUDE
 from petrikit.net import PetriNet
 
 __all__ = [
@@ -213,6 +214,20 @@ def _as_constraint(net: PetriNet, c: ConstraintLike, k: int) -> MarkingConstrain
     return c
 
 
+def _out_of_range(net: PetriNet, cons: Sequence[MarkingConstraint] = (),
+                  coefficients: np.ndarray | None = None) -> str:
+    """Why the solver is not trusted on these numbers ('' when it is)."""
+    largest = net.magnitude
+    for c in cons:
+        largest = max(largest, abs(c.constant), int(np.abs(c.coefficients).max(initial=0)))
+    if coefficients is not None and coefficients.size:
+        largest = max(largest, int(np.abs(coefficients).max()))
+    if largest <= LP_MAX_MAGNITUDE:
+        return ""
+    return (f"a number of {largest} tokens exceeds {LP_MAX_MAGNITUDE} (petrikit.limits."
+            "LP_MAX_MAGNITUDE), past which the floating-point solver is not trusted")
+
+
 def _options(time_limit: float | None) -> dict:
     if time_limit is None:
         return {}
@@ -264,6 +279,9 @@ def state_equation_feasible(
     """
     cons = [_as_constraint(net, c, k) for k, c in enumerate(constraints)]
     options = _options(time_limit)
+    refused = _out_of_range(net, cons)
+    if refused:
+        return StateEquationResult(FeasibilityStatus.UNKNOWN, None, None, 0, refused)
     splits = [k for k, c in enumerate(cons) if c.comparison == "!="]
     if 2 ** len(splits) > max_subproblems:
         raise NetDefinitionError(
@@ -386,6 +404,9 @@ def max_linear(
         )
     if a.size and not np.all(np.equal(np.mod(a, 1), 0)):
         raise NetDefinitionError(f"coefficients {a.tolist()} must be integers")
+    refused = _out_of_range(net, coefficients=a.astype(np.float64))
+    if refused:
+        return LinearBoundResult(LinearBoundStatus.UNKNOWN, None, False, integer, refused)
     a = a.astype(float)
     options = _options(time_limit)
     base = float(a @ net.initial_marking)

@@ -24,6 +24,7 @@ from typing import Any
 import numpy as np
 from scipy.optimize import linprog
 
+from petrikit.limits import LP_MAX_MAGNITUDE
 from petrikit.net import PetriNet
 from petrikit.verdict import Verdict
 
@@ -69,6 +70,7 @@ class LPBoundsStatus(enum.StrEnum):
     COMPLETE = "complete"
     PARTIAL_MAX_SECONDS = "partial_max_seconds"
     SOLVER_ERROR = "solver_error"
+    OUT_OF_RANGE = "out_of_range"
 
 
 @dataclass(frozen=True)
@@ -269,6 +271,23 @@ def _int_matmul(vec: list[int], matrix: np.ndarray) -> list[int]:
     return out
 
 
+def out_of_range_message(net: PetriNet) -> str | None:
+    """Why the floating-point solvers are not trusted on ``net``, or None when they are.
+
+    Parameters
+    ----------
+    net : PetriNet
+
+    Returns
+    -------
+    str or None
+    """
+    if net.magnitude <= LP_MAX_MAGNITUDE:
+        return None
+    return (f"a weight or initial token count of {net.magnitude} exceeds {LP_MAX_MAGNITUDE} "
+            "(petrikit.limits.LP_MAX_MAGNITUDE), past which the floating-point LP is not trusted")
+
+
 def structural_boundedness(net: PetriNet) -> StructuralBoundednessResult:
     """Decide structural boundedness: does a y >= 1 with y^T C <= 0 exist?
 
@@ -303,6 +322,11 @@ def structural_boundedness(net: PetriNet) -> StructuralBoundednessResult:
         b_ub=np.zeros(net.n_transitions) if net.n_transitions else None,
         bounds=[(1, None)] * n_p, method="highs",
     )
+    if res.status == 2 and out_of_range_message(net):
+        # A certificate is checked exactly below; "infeasible" cannot be, past the range.
+        return StructuralBoundednessResult(
+            StructuralBoundednessStatus.UNKNOWN, Verdict.UNKNOWN, {}, {},
+            str(out_of_range_message(net)))
     if res.status == 2:
         return StructuralBoundednessResult(
             StructuralBoundednessStatus.NOT_STRUCTURALLY_BOUNDED, Verdict.FALSE, {}, {},
@@ -330,6 +354,7 @@ def structural_boundedness(net: PetriNet) -> StructuralBoundednessResult:
 
 def _positive_semiflow(matrix: np.ndarray, ids: tuple[str, ...]) -> PositiveVectorResult:
     """Find v >= 1 with matrix^T v = 0 (rows of ``matrix`` are the unknowns)."""
+    largest = int(np.abs(matrix).max(initial=0))
     n = matrix.shape[0]
     if n == 0:
         return PositiveVectorResult(PositiveVectorStatus.FOUND, Verdict.TRUE, {}, "empty")
@@ -338,6 +363,11 @@ def _positive_semiflow(matrix: np.ndarray, ids: tuple[str, ...]) -> PositiveVect
         b_eq=np.zeros(matrix.shape[1]) if matrix.shape[1] else None,
         bounds=[(1, None)] * n, method="highs",
     )
+    if res.status == 2 and largest > LP_MAX_MAGNITUDE:
+        return PositiveVectorResult(
+            PositiveVectorStatus.UNKNOWN, Verdict.UNKNOWN, {},
+            f"a weight of {largest} exceeds {LP_MAX_MAGNITUDE} (petrikit.limits."
+            "LP_MAX_MAGNITUDE), past which an infeasible LP is not trusted")
     if res.status == 2:
         return PositiveVectorResult(PositiveVectorStatus.NONE, Verdict.FALSE, {}, res.message)
     if res.status != 0:
@@ -436,6 +466,8 @@ def lp_place_bounds(
     """
     start = time.perf_counter()
     idx = [net.place_index(p) for p in (places if places is not None else net.place_ids)]
+    if out_of_range_message(net):
+        return LPBoundsResult(LPBoundsStatus.OUT_OF_RANGE, {}, time.perf_counter() - start)
     c = _reduced_columns(net.incidence).astype(float)
     m0 = net.initial_marking.astype(float)
     bounds: dict[str, int | None] = {}
