@@ -54,6 +54,8 @@ class ArmState:
         Tool point velocity.
     omega_rad_s : np.ndarray, shape (3,), rad/s
         Tool angular velocity.
+    jacobian : np.ndarray, shape (6, 6), optional
+        The geometric Jacobian at ``q_rad`` (world frame), kept for the computed torque.
     """
 
     q_rad: np.ndarray
@@ -62,6 +64,7 @@ class ArmState:
     rotation: np.ndarray
     velocity_m_s: np.ndarray
     omega_rad_s: np.ndarray
+    jacobian: np.ndarray | None = None
 
     @property
     def pose(self) -> np.ndarray:
@@ -90,10 +93,11 @@ def arm_state(model: Puma560, q_rad: np.ndarray, qd_rad_s: np.ndarray) -> ArmSta
         The measured state.
     """
     T = model.fkine(q_rad)
-    twist = model.jacob0(q_rad) @ qd_rad_s
+    J = model.jacob0(q_rad)
+    twist = J @ qd_rad_s
     return ArmState(q_rad=np.asarray(q_rad, dtype=float), qd_rad_s=np.asarray(qd_rad_s, float),
                     position_m=T[:3, 3].copy(), rotation=T[:3, :3].copy(),
-                    velocity_m_s=twist[:3], omega_rad_s=twist[3:])
+                    velocity_m_s=twist[:3], omega_rad_s=twist[3:], jacobian=J)
 
 
 @dataclass(frozen=True)
@@ -249,7 +253,7 @@ def arm_torque(model: Puma560, state: ArmState, u: np.ndarray) -> tuple[np.ndarr
     saturated : bool
         Whether any joint hit its limit (and was clipped).
     """
-    tau = task_space_computed_torque(model, state.q_rad, state.qd_rad_s, u)
+    tau = task_space_computed_torque(model, state.q_rad, state.qd_rad_s, u, state.jacobian)
     clipped = np.clip(tau, -model.tau_max, model.tau_max)
     return clipped, bool(np.any(np.abs(tau) > model.tau_max * (1.0 + 1e-12)))
 

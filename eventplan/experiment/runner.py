@@ -44,6 +44,7 @@ from eventplan.controller.paths import ArmPath, plan_arm_path
 from eventplan.controller.sync import GroupReference, advance, start_group
 from eventplan.experiment.blocks import BLOCK_LINKS, Block
 from eventplan.experiment.world_setup import world_config
+from eventplan.task.certify import certify
 from eventplan.task.model import EventRow, Gains, Limits, Motion, MotionStep, TaskModel
 from petrikit.supervisor import SupervisorState, complete, initial_state, start, startable
 from trajgen.paths import rotation_vector
@@ -294,6 +295,9 @@ class _Run:
         self.steps = 0
         self.status: RunStatus | None = None
         self.watches = [_BlockWatch(b) for b in config.blocks]
+        # the stability analysis' blocked-arm force bound of each (event, arm) motion
+        self.force_bounds = {(c.motion.transition, c.motion.arm): c.stall_force_n
+                             for c in certify(task)} if config.blocks else {}
         self.prev_points: dict[int, np.ndarray] = {}
         self.event_starts: dict[str, list[float]] = {}
         self.intervals: list[dict[str, Any]] = []
@@ -671,9 +675,9 @@ class _Run:
             if w.contact_s is None:
                 continue
             speed = float(np.linalg.norm(self.states[arm].velocity_m_s))
-            if w.stopped_s is None and speed < STOPPED_SPEED_M_S:
+            if w.stopped_s is None and speed < STOPPED_SPEED_M_S and t <= end:
                 w.stopped_s = t
-            if w.synchronised and w.partner_stopped_s is None:
+            if w.synchronised and w.partner_stopped_s is None and t <= end:
                 other = 1 - arm
                 if float(np.linalg.norm(self.states[other].velocity_m_s)) < STOPPED_SPEED_M_S:
                     w.partner_stopped_s = t
@@ -689,6 +693,7 @@ class _Run:
         forces = np.array(w.forces) if w.forces else np.zeros(1)
         steady = forces[len(forces) // 2:] if len(forces) > 10 else forces
         contact = w.contact_s
+        bound = self.force_bounds.get((w.event or "", self.arm_names[w.block.arm - 1]))
         return {
             **w.block.to_dict(), "at_s": json_number(w.start_s) if w.start_s is not None
             else None, "touched": contact is not None,
@@ -701,6 +706,7 @@ class _Run:
             if contact is not None and w.partner_stopped_s is not None else None,
             "force_peak_n": json_number(float(forces.max())),
             "force_steady_n": json_number(float(np.median(steady))),
+            "force_bound_n": json_number(bound) if bound is not None else None,
             "saturated_fraction": json_number(w.saturated_steps / max(w.block_steps, 1)),
             "speed_after_release_max": json_number(w.speed_after),
             "v_max": json_number(w.v_max) if w.v_max is not None else None,

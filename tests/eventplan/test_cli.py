@@ -78,7 +78,7 @@ def test_nets_is_gone_and_an_unknown_command_is_bad_usage():
 
 # ---------------------------------------------------------------- demo
 def test_demo_json_and_exit_code(runner):
-    result = runner.invoke(main, ["demo", "--json"])
+    result = runner.invoke(main, ["demo", "--json", "--nets-only"])
     assert result.exit_code == 0, result.output
     assert result.stderr == ""
     data = json.loads(result.stdout)
@@ -93,7 +93,7 @@ def test_demo_reports_a_broken_expectation_in_one_line(runner, monkeypatch):
     import eventplan.commands.demo as demo
 
     monkeypatch.setitem(demo.EXPECTED, "carry-printed", (("live", True),))
-    result = runner.invoke(main, ["demo", "--json"])
+    result = runner.invoke(main, ["demo", "--json", "--nets-only"])
     assert result.exit_code == 1
     assert result.stderr == "error: carry-printed: live is False, SPEC §3 expects True\n"
     assert json.loads(result.stdout)["as_spec_requires"] is False

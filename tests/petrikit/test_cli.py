@@ -146,7 +146,7 @@ def test_usage_errors_exit_2(runner):
 
 
 def test_eventplan_demo_verifies_the_carry_nets(runner):
-    result = runner.invoke(eventplan_main, ["demo"])
+    result = runner.invoke(eventplan_main, ["demo", "--nets-only"])
     assert result.exit_code == 0, result.output
     assert "all verdicts as SPEC §3 requires" in result.stdout
     assert "deadlock:     yes after [t1 t2 t3 t4 " in result.stdout
@@ -173,7 +173,7 @@ def test_dot_of_an_unbounded_net_is_refused(runner, tmp_path):
 
 
 def test_eventplan_demo_json(runner):
-    result = runner.invoke(eventplan_main, ["demo", "--json"])
+    result = runner.invoke(eventplan_main, ["demo", "--json", "--nets-only"])
     assert result.exit_code == 0, result.output
     data = json.loads(result.stdout)
     assert data["as_spec_requires"] is True

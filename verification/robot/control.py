@@ -72,7 +72,7 @@ def computed_torque(model: Puma560, q: np.ndarray, qd: np.ndarray,
 
 
 def task_space_computed_torque(model: Puma560, q: np.ndarray, qd: np.ndarray,
-                               u: np.ndarray) -> np.ndarray:
+                               u: np.ndarray, jacobian: np.ndarray | None = None) -> np.ndarray:
     """Task-space computed torque: the joint torque that gives the tool acceleration u.
 
     The joint acceleration ``qdd = J(q)^-1 (u - Jdot(q, qd) qd)`` makes the tool frame's
@@ -87,6 +87,9 @@ def task_space_computed_torque(model: Puma560, q: np.ndarray, qd: np.ndarray,
     qd : np.ndarray, shape (6,), rad/s
     u : np.ndarray, shape (6,), m/s^2 and rad/s^2
         Commanded tool acceleration ``[linear; angular]`` in the world frame (SPEC eq. 5-7).
+    jacobian : np.ndarray, shape (6, 6), optional
+        ``jacob0(model, q)`` when the caller has it already (a controller that measured the
+        tool's twist with it), so that it is not computed twice per cycle.
 
     Returns
     -------
@@ -108,7 +111,7 @@ def task_space_computed_torque(model: Puma560, q: np.ndarray, qd: np.ndarray,
     q = as_joint_vector(q)
     qd = as_joint_vector(qd, "qd")
     u = as_joint_vector(u, "u")
-    J = jacob0(model, q)
+    J = jacob0(model, q) if jacobian is None else jacobian
     if np.linalg.cond(J) > JACOBIAN_CONDITION_LIMIT:
         raise SingularConfigurationError(
             f"task-space computed torque undefined at q = {q.tolist()} rad: "
