@@ -14,6 +14,7 @@ from dataclasses import replace
 from pathlib import Path
 
 import click
+import numpy as np
 
 from eventplan.cli_support import InputError, fail_cleanly
 from eventplan.experiment.blocks import parse_block
@@ -85,7 +86,8 @@ def _progress(t_s: float, delivered: int) -> None:
 @click.option("--allow-unsafe", is_flag=True, help="Run gains the stability analysis refuses.")
 @click.option("--json", "as_json", is_flag=True, help="Print the run as JSON.")
 @click.option("--report", "report_dir", type=click.Path(file_okay=False, path_type=Path),
-              help="Write the figures (s(t), forces, Gantt) and run.json into this folder.")
+              help="Write the figures (s(t), forces, Gantt), run.json and trace.npz (the 100 Hz "
+                   "time series and the event log) into this folder.")
 @click.option("--list", "list_scenarios", is_flag=True, help="List the scenarios and exit.")
 @fail_cleanly
 def run_command(scenario: str, task_file: str, controller: str, blocks: tuple[str, ...],
@@ -117,8 +119,11 @@ def run_command(scenario: str, task_file: str, controller: str, blocks: tuple[st
 
         written = write_run_plots([(f"{scenario} / {controller}-based", result)], report_dir)
         (report_dir / "run.json").write_text(json.dumps(data, indent=2, allow_nan=False))
-        click.echo("wrote " + ", ".join(str(p) for p in [*written, report_dir / "run.json"]),
-                   err=True)
+        # the 100 Hz time series and the event log, compressed (numpy's npz)
+        np.savez_compressed(report_dir / "trace.npz", **result.trace,
+                            events=np.array(json.dumps(data["events"])))
+        written += [report_dir / "run.json", report_dir / "trace.npz"]
+        click.echo("wrote " + ", ".join(str(p) for p in written), err=True)
     if as_json:
         click.echo(json.dumps(data, indent=2, allow_nan=False))
     else:
