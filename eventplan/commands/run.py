@@ -12,6 +12,7 @@ import json
 import sys
 from dataclasses import replace
 from pathlib import Path
+from typing import Any
 
 import click
 import numpy as np
@@ -120,8 +121,8 @@ def run_command(scenario: str, task_file: str, controller: str, blocks: tuple[st
         written = write_run_plots([(f"{scenario} / {controller}-based", result)], report_dir)
         (report_dir / "run.json").write_text(json.dumps(data, indent=2, allow_nan=False))
         # the 100 Hz time series and the event log, compressed (numpy's npz)
-        np.savez_compressed(report_dir / "trace.npz", **result.trace,
-                            events=np.array(json.dumps(data["events"])))
+        arrays: dict[str, Any] = {**result.trace, "events": np.array(json.dumps(data["events"]))}
+        np.savez_compressed(report_dir / "trace.npz", **arrays)
         written += [report_dir / "run.json", report_dir / "trace.npz"]
         click.echo("wrote " + ", ".join(str(p) for p in written), err=True)
     if as_json:
