@@ -206,18 +206,19 @@ def verify_command(net_file: Path, queries: tuple[str, ...], as_json: bool,
     net = read_pnml(net_file)
     limits = make_limits(max_states, max_memory_mb, max_seconds)
     report = verify_net(net, queries, limits, terminal_progress())
-    if dot_file is not None:
-        if report.graph is None:
-            raise PetriKitError("--dot: the net is unbounded, its reachability graph is infinite")
-        try:
-            dot_file.write_text(to_dot(report.graph))
-        except GraphError as err:
-            raise GraphError(f"--dot: {err}") from None
+    # The report first: a --dot that cannot be written does not lose it.
     if as_json:
         click.echo(json.dumps(report.to_dict(), indent=2))
     else:
         click.echo(format_report(report))
-
+    if dot_file is not None:
+        try:
+            dot_file.write_text(to_dot(report.graph))
+        except GraphError as err:
+            raise GraphError(f"--dot: {err}") from None
+        if not report.graph.is_complete:
+            click.echo(f"{dot_file}: partial graph ({report.graph.status.value}, "
+                       f"{report.graph.n_states} states)", err=True)
 
 if __name__ == "__main__":
     main()

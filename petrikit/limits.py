@@ -43,6 +43,10 @@ INVARIANTS_SHARE = 1 / 10
 LP_BOUNDS_SHARE = 1 / 10
 """Share of ``max_seconds`` for the per-place LP bounds."""
 
+UNBOUNDED_PREFIX_SHARE = 1 / 5000
+"""Share of ``max_states`` explored of an unbounded net's infinite graph (10,000 states at
+the default), for its nearest deadlock, its fired transitions and ``verify --dot``."""
+
 DIRECTED_WALK_SHARE = 1 / 30
 """Share of ``max_seconds`` for the distance-guided witness search, per undecided formula."""
 

@@ -95,9 +95,31 @@ def _tokenize(text: str) -> list[_Token]:
     return tokens
 
 
+MAX_NESTING = 100
+"""Deepest nesting a query may have: open parentheses plus a run of prefix operators
+(``not``, ``!``, unary ``-``). The parser recurses; past this it answers a clean error."""
+
+
+def _check_nesting(tokens: list[_Token]) -> None:
+    depth, prefix = 0, 0
+    for token in tokens:
+        if token.kind == "op" and token.text == "(":
+            depth += 1
+        elif token.kind == "op" and token.text == ")":
+            depth = max(0, depth - 1)
+        if token.kind == "kw" and token.text == "not" or token.kind == "op" and token.text in (
+                "!", "-"):
+            prefix += 1
+        elif not (token.kind == "op" and token.text == "("):
+            prefix = 0
+        if depth + prefix > MAX_NESTING:
+            raise _Fail(token.column, f"nested more than {MAX_NESTING} levels deep")
+
+
 class _Parser:
     def __init__(self, text: str, net: PetriNet | None) -> None:
         self.tokens = _tokenize(text)
+        _check_nesting(self.tokens)
         self.pos = 0
         self.net = net
 
@@ -262,6 +284,11 @@ def _scale(coefficient: int, expr: IntExpr) -> IntExpr:
     return Scaled(coefficient, expr)
 
 
+def _shown(text: str) -> str:
+    """The query as an error message quotes it: at most 80 characters."""
+    return text if len(text) <= 80 else text[:77] + "..."
+
+
 def _run(text: str, net: PetriNet | None, rule: str):
     try:
         parser = _Parser(text, net)
@@ -271,7 +298,9 @@ def _run(text: str, net: PetriNet | None, rule: str):
         parser.finish()
         return result
     except _Fail as err:
-        raise QueryError(f"query '{text}': column {err.column}: {err.message}") from None
+        raise QueryError(f"query '{_shown(text)}': column {err.column}: {err.message}") from None
+    except RecursionError:  # a nesting the depth check did not foresee
+        raise QueryError(f"query '{_shown(text)}': nested too deeply") from None
 
 
 def parse_query(text: str, net: PetriNet | None = None) -> ExistsFinally | AllGlobally:

@@ -10,19 +10,23 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any
-
-import numpy as np
 
 from petrikit.analysis.bounds import state_space_bounds
 from petrikit.analysis.coverability import CoverabilityResult, coverability, json_bound
-from petrikit.analysis.deadlock import DeadlockResult, deadlocks
+from petrikit.analysis.deadlock import DeadlockResult
 from petrikit.analysis.invariants import InvariantResult, invariant_analysis
-from petrikit.analysis.liveness import LivenessResult, liveness
+from petrikit.analysis.liveness import LivenessResult
+from petrikit.analysis.properties import (
+    Decision,
+    Evidence,
+    decide_deadlock,
+    decide_liveness,
+    decide_one_safe,
+)
 from petrikit.analysis.queries import QueryResult, check_query
 from petrikit.analysis.reachability import (
-    DecisionBasis,
     ExplorationLimits,
     ExplorationStatus,
     Progress,
@@ -39,6 +43,7 @@ from petrikit.limits import (
     COVERABILITY_SHARE,
     DIRECTED_WALK_SHARE,
     INVARIANTS_SHARE,
+    UNBOUNDED_PREFIX_SHARE,
     share_of,
 )
 from petrikit.net import PetriNet
@@ -50,16 +55,19 @@ class VerificationReport:
     """Everything ``petrikit verify`` reports about one net.
 
     ``bounded`` is UNKNOWN when neither the LP nor coverability settled it within limits;
-    ``graph`` is None when the net is unbounded (its reachability graph is infinite).
+    ``graph`` is the exploration (for an unbounded net, a prefix of its infinite graph).
+    ``deadlock``, ``liveness`` and ``safe`` come from :mod:`petrikit.analysis.properties`,
+    the procedures ``petrikit mcc`` uses too.
     """
 
     net: PetriNet
     structural: StructuralBoundednessResult
     coverability: CoverabilityResult | None
     bounded: Verdict
-    graph: ReachabilityGraph | None
-    deadlock: DeadlockResult | None
-    liveness: LivenessResult | None
+    graph: ReachabilityGraph
+    deadlock: DeadlockResult
+    liveness: LivenessResult
+    safe: Decision
     invariants: InvariantResult
     classification: NetClassification
     queries: tuple[QueryResult, ...]
@@ -68,7 +76,7 @@ class VerificationReport:
     def complete_graph(self) -> ReachabilityGraph | None:
         """The reachability graph when it is complete, else None."""
         graph = self.graph
-        return graph if graph is not None and graph.is_complete else None
+        return graph if graph.is_complete else None
 
     @property
     def bounds(self) -> dict[str, int | float | None]:
@@ -94,12 +102,7 @@ class VerificationReport:
     @property
     def is_safe(self) -> Verdict:
         """Whether every place holds at most one token in every reachable marking."""
-        known = [b for b in self.bounds.values() if b is not None]
-        if self.bounded is Verdict.FALSE or any(b > 1 for b in known):
-            return Verdict.FALSE
-        if self.bounded is Verdict.TRUE and self.complete_graph is not None:
-            return Verdict.TRUE
-        return Verdict.UNKNOWN
+        return self.safe.verdict
 
     def to_dict(self) -> dict[str, Any]:
         """The report as JSON-ready data; ``petrikit verify --json`` prints exactly this.
@@ -117,11 +120,11 @@ class VerificationReport:
         live = self.liveness
         cover = self.coverability
         deadlock = self.deadlock
-        live_data = live.to_dict() if live is not None else None
+        live_data = live.to_dict()
         return {
             "net": {"name": net.name, "places": net.n_places, "transitions": net.n_transitions,
                     "arcs": net.n_arcs},
-            "exploration": graph.status.value if graph is not None else "not_explored",
+            "exploration": graph.status.value,
             "bounded": self.bounded.to_json(),
             "structurally_bounded": self.structural.is_structurally_bounded.to_json(),
             "bounds": {p: json_bound(b) for p, b in bounds.items()},
@@ -129,22 +132,24 @@ class VerificationReport:
             "pumping": {place: w.to_dict()
                         for place, w in (cover.witnesses.items() if cover else ())},
             "safe": self.is_safe.to_json(),
+            "safe_techniques": list(self.safe.techniques),
             "k_bound": (max(finite, default=0)
                         if self.bounded is Verdict.TRUE and complete is not None else None),
             "states": complete.n_states if complete is not None else None,
             "edges": complete.n_edges if complete is not None else None,
-            "states_explored": graph.n_states if graph is not None else 0,
-            "edges_explored": graph.n_edges if graph is not None else 0,
-            "deadlock": deadlock.has_deadlock.to_json() if deadlock else None,
-            "deadlock_trace": list(deadlock.trace) if deadlock else [],
+            "states_explored": graph.n_states,
+            "edges_explored": graph.n_edges,
+            "deadlock": deadlock.has_deadlock.to_json(),
+            "deadlock_basis": deadlock.status.value,
+            "deadlock_trace": list(deadlock.trace),
             "deadlock_marking": (net.format_marking(deadlock.marking)
-                                 if deadlock and deadlock.marking is not None else None),
-            "quasi_live": live_data["quasi_live"] if live_data else None,
-            "live": live_data["live"] if live_data else None,
-            "quasi_live_transitions": live_data["quasi_live_transitions"] if live_data else {},
-            "live_transitions": live_data["live_transitions"] if live_data else {},
-            "reversible": live_data["reversible"] if live_data else None,
-            "home_markings": live_data["home_markings"] if live_data else None,
+                                 if deadlock.marking is not None else None),
+            "quasi_live": live_data["quasi_live"],
+            "live": live_data["live"],
+            "quasi_live_transitions": live_data["quasi_live_transitions"],
+            "live_transitions": live_data["live_transitions"],
+            "reversible": live_data["reversible"],
+            "home_markings": live_data["home_markings"],
             "invariants": self.invariants.to_dict(),
             "classification": self.classification.to_dict(),
             "queries": [
@@ -208,21 +213,25 @@ def verify_net(
         # explorer settle a bounded net that it could not finish.
         cover = coverability(net, max_seconds=share_of(limits.max_seconds, COVERABILITY_SHARE))
         bounded = cover.is_bounded
-    graph = explore(net, limits, progress) if bounded is not Verdict.FALSE else None
-    if cover is None and graph is not None and graph.status is ExplorationStatus.TOKEN_LIMIT:
+    if bounded is Verdict.FALSE:
+        # The graph is infinite: explore a prefix of it (a share of the state limit), for the
+        # nearest deadlock, the transitions it fires and --dot.
+        prefix_states = max(1, int(limits.max_states * UNBOUNDED_PREFIX_SHARE))
+        graph = explore(net, replace(limits, max_states=prefix_states), progress)
+    else:
+        graph = explore(net, limits, progress)
+    if bounded is Verdict.UNKNOWN and graph.is_complete:
+        bounded = Verdict.TRUE  # a finite reachability graph
+    if cover is None and graph.status is ExplorationStatus.TOKEN_LIMIT:
         # Markings past int64: the coverability tree, in Python integers, still gives the
         # exact bounds (and, on a bounded net, is the reachability set itself).
         cover = coverability(net, max_seconds=share_of(limits.max_seconds, COVERABILITY_SHARE))
         if bounded is Verdict.UNKNOWN:
             bounded = cover.is_bounded
-    if bounded is Verdict.UNKNOWN and graph is not None and graph.is_complete:
-        bounded = Verdict.TRUE  # a finite reachability graph
-    report_deadlock: DeadlockResult | None
-    report_liveness: LivenessResult | None
-    if graph is not None:
-        report_deadlock, report_liveness = deadlocks(graph), liveness(graph)
-    else:
-        report_deadlock, report_liveness = _unbounded_verdicts(net, cover)
+    evidence = Evidence(net, graph, limits, cover)
+    report_deadlock = decide_deadlock(evidence)
+    report_liveness = decide_liveness(evidence, report_deadlock)
+    safe = decide_one_safe(evidence)
     directed_seconds = share_of(limits.max_seconds, DIRECTED_WALK_SHARE)
     return VerificationReport(
         net=net,
@@ -232,48 +241,12 @@ def verify_net(
         graph=graph,
         deadlock=report_deadlock,
         liveness=report_liveness,
+        safe=safe,
         invariants=invariant_analysis(
             net, max_seconds=share_of(limits.max_seconds, INVARIANTS_SHARE)),
         classification=classify(net),
         queries=tuple(check_query(net, q, graph, directed_seconds) for q in queries),
     )
-
-
-def _unbounded_verdicts(
-    net: PetriNet, cover: CoverabilityResult | None
-) -> tuple[DeadlockResult | None, LivenessResult | None]:
-    """What can still be decided when the reachability graph is infinite.
-
-    A transition with no input place is always enabled, so no marking is dead. Enabling is
-    monotone, so a transition is quasi-live iff some marking of the coverability set
-    (omega read as "as many as needed") enables it.
-    """
-    source_free = bool(np.any(~net.pre.any(axis=0)))
-    deadlock = (
-        DeadlockResult(DecisionBasis.STRUCTURAL, Verdict.FALSE, 0, None, ())
-        if source_free else None
-    )
-    if cover is None or cover.status != "complete":
-        return deadlock, None
-    quasi = {}
-    for t, tid in enumerate(net.transition_ids):
-        needs = net.pre[:, t]
-        quasi[tid] = Verdict.of(any(
-            all(tokens is None or tokens >= needs[p] for p, tokens in enumerate(m))
-            for m in cover.coverability_set
-        ))
-    unknown = dict.fromkeys(net.transition_ids, Verdict.UNKNOWN)
-    live = LivenessResult(
-        status=DecisionBasis.COVERABILITY,
-        quasi_live=quasi,
-        live=unknown,
-        is_quasi_live=Verdict.of(all(v is Verdict.TRUE for v in quasi.values())),
-        is_live=Verdict.UNKNOWN,
-        is_reversible=Verdict.UNKNOWN,
-        home_states=(),
-        n_bottom_components=None,
-    )
-    return deadlock, live
 
 
 def _word(value: bool | None, yes: str = "yes", no: str = "no") -> str:
@@ -307,7 +280,7 @@ def format_report(report: VerificationReport) -> str:
                      + (f" ({d['k_bound']}-bounded)" if d["k_bound"] is not None else ""))
     if d["states"] is not None:
         lines.append(f"  state space:  {d['states']} states, {d['edges']} edges")
-    elif d["exploration"] not in ("complete", "not_explored"):
+    elif d["exploration"] != "complete":
         lines.append(f"  state space:  partial ({d['exploration']}): {d['states_explored']} "
                      f"states, {d['edges_explored']} edges explored")
     lines.append(f"  1-safe:       {_word(d['safe'])}")

@@ -70,7 +70,8 @@ def to_dot(graph: ReachabilityGraph, max_states: int = 10_000) -> str:
     Parameters
     ----------
     graph : ReachabilityGraph
-        Explored with ``store_edges=True``.
+        Explored with ``store_edges=True``; a partial graph is written as far as it goes,
+        with a comment and a graph label ``partial (<status>): ...``.
     max_states : int
         Largest graph written.
 
@@ -98,6 +99,12 @@ def to_dot(graph: ReachabilityGraph, max_states: int = 10_000) -> str:
         )
     net = graph.net
     lines = [f"digraph {_quote(net.name)} {{", "  node [shape=box];"]
+    if not graph.is_complete:
+        # What a limit left: every state found, the edges of the expanded ones.
+        note = (f"partial ({graph.status.value}): {graph.n_states} states, "
+                f"{graph.n_expanded} expanded, {graph.n_edges} edges")
+        lines.insert(1, f"  // {note}")
+        lines.insert(2, f"  label={_quote(note)}; labelloc=t;")
     for i in range(graph.n_states):
         extra = ", peripheries=2" if i == 0 else ""
         lines.append(f"  s{i} [label={_quote(net.format_marking(graph.marking(i)))}{extra}];")

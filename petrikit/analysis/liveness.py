@@ -73,7 +73,7 @@ class LivenessResult:
             and ``live_transitions`` (transition id -> verdict), ``home_markings`` (their
             number, or null when not known) and ``bottom_components``.
         """
-        known = self.status is DecisionBasis.COMPLETE
+        known = self.n_bottom_components is not None
         return {
             "status": self.status.value,
             "quasi_live": self.is_quasi_live.to_json(),

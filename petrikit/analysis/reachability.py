@@ -51,6 +51,7 @@ class DecisionBasis(enum.StrEnum):
     TOKEN_LIMIT = "token_limit"
     STRUCTURAL = "structural"
     COVERABILITY = "coverability"
+    RANDOM_WALK = "random_walk"
 
     @classmethod
     def of(cls, status: ExplorationStatus) -> DecisionBasis:
@@ -326,7 +327,10 @@ def compile_net(net: PetriNet) -> CompiledNet:
     pre_ptr, pre_place, pre_weight = csr(net.pre)
     delta_ptr, delta_place, delta_value = csr(net.incidence)
     has_input = net.pre.any(axis=0)
-    filed_under = np.where(has_input, np.argmax(net.pre, axis=0), net.n_places)
+    # argmax of an empty axis is an error: a net without places files everything last.
+    heaviest = (np.argmax(net.pre, axis=0) if net.n_places
+                else np.zeros(net.n_transitions, dtype=np.int64))
+    filed_under = np.where(has_input, heaviest, net.n_places)
     order = np.argsort(filed_under, kind="stable")
     filed_ptr = np.zeros(net.n_places + 2, dtype=np.int64)
     filed_ptr[1:] = np.cumsum(np.bincount(filed_under, minlength=net.n_places + 1))

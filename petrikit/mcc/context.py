@@ -18,16 +18,17 @@ import numpy as np
 
 from petrikit.analysis.bounds import StateSpaceBounds, state_space_bounds
 from petrikit.analysis.liveness import LivenessResult, liveness
+from petrikit.analysis.properties import Evidence
 from petrikit.analysis.reachability import (
     ExplorationLimits,
     Progress,
     ReachabilityGraph,
     explore,
 )
-from petrikit.analysis.simulation import WalkSample, random_walks
-from petrikit.analysis.structural import LPBoundsResult, lp_place_bounds
+from petrikit.analysis.simulation import WalkSample
+from petrikit.analysis.structural import LPBoundsResult
 from petrikit.errors import PetriKitError
-from petrikit.limits import DIRECTED_WALK_SHARE, LP_BOUNDS_SHARE, share_of
+from petrikit.limits import DIRECTED_WALK_SHARE, share_of
 from petrikit.net import PetriNet
 
 
@@ -141,6 +142,17 @@ class ModelContext:
         return liveness(self.graph)
 
     @cached_property
+    def evidence(self) -> Evidence:
+        """The exploration as evidence for the shared decision procedures.
+
+        Returns
+        -------
+        Evidence
+        """
+        return Evidence(self.net, self.graph, self.limits, None, self.walk_count,
+                        self.walk_depth)
+
+    @property
     def walks(self) -> WalkSample:
         """Random and deadlock-directed walks, for witnesses beyond the explored part.
 
@@ -148,7 +160,7 @@ class ModelContext:
         -------
         WalkSample
         """
-        return random_walks(self.net, self.walk_count, self.walk_depth)
+        return self.evidence.walks
 
     @cached_property
     def walks_reach_deadlock(self) -> bool:
@@ -177,7 +189,7 @@ class ModelContext:
             found.append(self.walks.markings)
         return found
 
-    @cached_property
+    @property
     def lp_bounds(self) -> LPBoundsResult:
         """Per-place upper bounds from the state-equation LP, within a share of the limits.
 
@@ -186,8 +198,7 @@ class ModelContext:
         LPBoundsResult
             Its status says whether every place was bounded in time.
         """
-        return lp_place_bounds(self.net,
-                               max_seconds=share_of(self.limits.max_seconds, LP_BOUNDS_SHARE))
+        return self.evidence.lp_bounds
 
 
 EXPLICIT = ("EXPLICIT",)

@@ -15,7 +15,8 @@ from pathlib import Path
 
 import numpy as np
 
-from petrikit.analysis.reachability import ExplorationLimits, Progress
+from petrikit.analysis.properties import decide_deadlock, decide_liveness, decide_one_safe
+from petrikit.analysis.reachability import DecisionBasis, ExplorationLimits, Progress
 from petrikit.mcc.context import (
     EXPLICIT,
     PARTIAL,
@@ -79,52 +80,47 @@ def _state_space(context: ModelContext) -> list[Answer]:
                                                                          strict=True)]
 
 
+def _techniques(basis: DecisionBasis) -> tuple[str, ...]:
+    return {DecisionBasis.COMPLETE: EXPLICIT, DecisionBasis.RANDOM_WALK: ("RANDOM_WALK",),
+            DecisionBasis.STRUCTURAL: ("STRUCTURAL",),
+            DecisionBasis.COVERABILITY: ("COVERABILITY",)}.get(basis, ("EXPLICIT_PARTIAL",))
+
+
+def _answer(name: str, verdict: Verdict, techniques: tuple[str, ...]) -> list[Answer]:
+    if verdict is Verdict.UNKNOWN:
+        return [Answer(name, name, None)]
+    return [Answer(name, name, verdict is Verdict.TRUE, techniques)]
+
+
 def _deadlock(context: ModelContext) -> list[Answer]:
-    name = "ReachabilityDeadlock"
-    graph = context.graph
-    if graph.n_dead:
-        return [Answer(name, name, True, EXPLICIT)]
-    if context.complete:
-        return [Answer(name, name, False, EXPLICIT)]
-    if context.walks_reach_deadlock:
-        return [Answer(name, name, True, ("RANDOM_WALK",))]
-    return [Answer(name, name, None)]
+    result = decide_deadlock(context.evidence)
+    # A dead state of the explored part is as explicit as the complete graph.
+    techniques = (_techniques(result.status) if result.status in (
+        DecisionBasis.RANDOM_WALK, DecisionBasis.STRUCTURAL) else EXPLICIT)
+    return _answer("ReachabilityDeadlock", result.has_deadlock, techniques)
 
 
 def _one_safe(context: ModelContext) -> list[Answer]:
-    name = "OneSafe"
-    if context.bounds.max_tokens_in_place > 1:
-        return [Answer(name, name, False, EXPLICIT)]
-    if context.complete:
-        return [Answer(name, name, True, EXPLICIT)]
-    if context.walks.markings.max(initial=0) > 1:
-        return [Answer(name, name, False, ("RANDOM_WALK",))]
-    lp = context.lp_bounds
-    if lp.status == "complete" and all(
-            b is not None and b <= 1 for b in lp.bounds.values()):
-        return [Answer(name, name, True, ("STATE_EQUATION",))]
-    return [Answer(name, name, None)]
+    decision = decide_one_safe(context.evidence)
+    return _answer("OneSafe", decision.verdict, decision.techniques)
 
 
 def _quasi_liveness(context: ModelContext) -> list[Answer]:
-    name = "QuasiLiveness"
-    verdict = context.liveness.is_quasi_live
-    if verdict is not Verdict.UNKNOWN:
-        return [Answer(name, name, verdict is Verdict.TRUE, EXPLICIT)]
-    if (context.graph.fired | context.walks.fired()).all():
-        return [Answer(name, name, True, PARTIAL)]
-    return [Answer(name, name, None)]
+    result = decide_liveness(context.evidence)
+    techniques = EXPLICIT if result.status is DecisionBasis.COMPLETE else PARTIAL
+    return _answer("QuasiLiveness", result.is_quasi_live, techniques)
 
 
 def _liveness(context: ModelContext) -> list[Answer]:
-    name = "Liveness"
-    verdict = context.liveness.is_live
-    if verdict is not Verdict.UNKNOWN:
-        return [Answer(name, name, verdict is Verdict.TRUE, EXPLICIT)]
-    # A reachable deadlock makes every transition non-live.
-    if context.walks_reach_deadlock:
-        return [Answer(name, name, False, ("RANDOM_WALK",))]
-    return [Answer(name, name, None)]
+    deadlock = decide_deadlock(context.evidence)
+    result = decide_liveness(context.evidence, deadlock)
+    techniques: tuple[str, ...] = PARTIAL
+    if result.status is DecisionBasis.COMPLETE and context.graph.has_edges:
+        techniques = EXPLICIT
+    else:
+        if deadlock.has_deadlock is Verdict.TRUE:
+            techniques = _techniques(deadlock.status)
+    return _answer("Liveness", result.is_live, techniques)
 
 
 def _stable_marking(context: ModelContext) -> list[Answer]:

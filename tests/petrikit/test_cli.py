@@ -163,13 +163,12 @@ def test_verify_writes_dot(runner, tmp_path):
     assert text.count(" -> ") == 11
 
 
-def test_dot_of_an_unbounded_net_is_refused(runner, tmp_path):
+def test_dot_of_an_unbounded_net_writes_its_explored_prefix(runner, tmp_path):
     path = _export(runner, tmp_path, "carry-no-feedback")
     result = runner.invoke(petrikit_main, ["verify", str(path), "--dot", str(tmp_path / "g")])
-    assert result.exit_code == 1
-    assert result.stderr == (
-        "error: --dot: the net is unbounded, its reachability graph is infinite\n"
-    )
+    assert result.exit_code == 0, result.output
+    assert "bounded:      no (unbounded: P1)" in result.stdout
+    assert "// partial (state_limit): 10000 states" in (tmp_path / "g").read_text()
 
 
 def test_eventplan_demo_json(runner):
