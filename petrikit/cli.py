@@ -21,6 +21,7 @@ import click
 from petrikit.analysis.reachability import ExplorationLimits, Progress
 from petrikit.errors import PetriKitError
 from petrikit.limits import DEFAULT_MAX_MEMORY_MIB, DEFAULT_MAX_SECONDS, DEFAULT_MAX_STATES
+from petrikit.net import PetriNet
 
 EXIT_INPUT_ERROR = 1
 
@@ -47,6 +48,11 @@ def fail_cleanly(command: Callable[..., Any]) -> Callable[..., Any]:
     def wrapper(*args: Any, **kwargs: Any) -> Any:
         try:
             return command(*args, **kwargs)
+        except BrokenPipeError:
+            # The reader went away (``petrikit mcc ... | head``): end quietly. Point stdout
+            # at /dev/null so that the interpreter's last flush does not fail again.
+            _silence_stdout()
+            sys.exit(0)
         except PetriKitError as err:
             click.echo(f"error: {err}", err=True)
         except OSError as err:
@@ -57,6 +63,34 @@ def fail_cleanly(command: Callable[..., Any]) -> Callable[..., Any]:
         sys.exit(EXIT_INPUT_ERROR)
 
     return wrapper
+
+
+def _silence_stdout() -> None:
+    try:
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+    except (OSError, ValueError):  # no file descriptor (a test runner's capture)
+        pass
+
+
+def read_net(source: str) -> PetriNet:
+    """The net of a PNML file, or of stdin when ``source`` is ``-``.
+
+    Parameters
+    ----------
+    source : str
+        A path, or ``-``.
+
+    Returns
+    -------
+    PetriNet
+    """
+    from petrikit.pnml import parse_pnml, read_pnml
+
+    if source == "-":
+        data = sys.stdin.buffer.read()
+        return parse_pnml(data, "<stdin>")
+    return read_pnml(source)
 
 
 def limit_options(command: Callable[..., Any]) -> Callable[..., Any]:
@@ -137,7 +171,7 @@ def main() -> None:
 
 
 @main.command("mcc")
-@click.argument("model_dir", type=click.Path(file_okay=False, path_type=Path))
+@click.argument("model_dir", type=click.Path(file_okay=False, allow_dash=True, path_type=Path))
 @click.option("--examination", "-e", "examinations", multiple=True,
               help="MCC examination (repeatable); default: $BK_EXAMINATION.")
 @click.option("--json", "as_json", is_flag=True,
@@ -146,21 +180,30 @@ def main() -> None:
 @fail_cleanly
 def mcc_command(model_dir: Path, examinations: tuple[str, ...], as_json: bool,
                 max_states: int, max_memory_mb: int, max_seconds: float) -> None:
-    """Answer MCC examinations for MODEL_DIR/model.pnml in the contest's format."""
+    """Answer MCC examinations for MODEL_DIR/model.pnml in the contest's format.
+
+    MODEL_DIR '-' reads the net from stdin (the formula examinations then have no file).
+    LTL and CTL examinations answer DO_NOT_COMPETE; a formula that cannot be read answers
+    CANNOT_COMPUTE, with a warning on stderr, and the others are answered.
+    """
     from petrikit.mcc.examinations import ExaminationError, answer_examinations
-    from petrikit.pnml import read_pnml
 
     if not examinations:
         from_env = os.environ.get("BK_EXAMINATION")
         if not from_env:
             raise ExaminationError("no examination: give --examination or set BK_EXAMINATION")
         examinations = (from_env,)
-    net = read_pnml(model_dir / "model.pnml")
+    from_stdin = str(model_dir) == "-"
+    net = read_net("-" if from_stdin else str(model_dir / "model.pnml"))
     limits = make_limits(max_states, max_memory_mb, max_seconds)
     progress = terminal_progress()
-    answers = answer_examinations(net, examinations, model_dir, limits, progress)
+    answers = answer_examinations(net, examinations, None if from_stdin else model_dir,
+                                  limits, progress)
     if progress is not None:
         click.echo("", err=True)
+    for answer in answers:
+        if answer.reason:
+            click.echo(f"warning: {answer.reason}", err=True)
     if as_json:
         click.echo(json.dumps([answer.to_dict() for answer in answers], indent=2))
         return
@@ -186,7 +229,7 @@ def export_model_command(name: str, as_json: bool) -> None:
 
 
 @main.command("verify")
-@click.argument("net_file", type=click.Path(dir_okay=False, path_type=Path))
+@click.argument("net_file", type=click.Path(dir_okay=False, allow_dash=True, path_type=Path))
 @click.option("--query", "-q", "queries", multiple=True,
               help="Reachability query, e.g. 'EF P6 >= 1 and P2 = 0' (repeatable).")
 @click.option("--json", "as_json", is_flag=True, help="Print the report as JSON.")
@@ -197,13 +240,12 @@ def export_model_command(name: str, as_json: bool) -> None:
 def verify_command(net_file: Path, queries: tuple[str, ...], as_json: bool,
                    dot_file: Path | None, max_states: int, max_memory_mb: int,
                    max_seconds: float) -> None:
-    """Verify NET_FILE (PNML): boundedness, safety, deadlocks, liveness, invariants."""
+    """Verify NET_FILE (PNML; '-' reads stdin): bounds, safety, deadlocks, liveness, invariants."""
     from petrikit.analysis.graph_export import to_dot
     from petrikit.errors import GraphError
-    from petrikit.pnml import read_pnml
     from petrikit.verify import format_report, verify_net
 
-    net = read_pnml(net_file)
+    net = read_net(str(net_file))
     limits = make_limits(max_states, max_memory_mb, max_seconds)
     report = verify_net(net, queries, limits, terminal_progress())
     # The report first: a --dot that cannot be written does not lose it.

@@ -51,12 +51,19 @@ class Answer:
         None when the limits did not allow a decision.
     techniques : tuple of str
         How the answer was obtained.
+    reason : str
+        Why there is no value, where one is known (an unreadable formula); else empty.
+    competes : bool
+        False for an examination petrikit does not take part in (LTL, CTL): its line is the
+        contest's ``DO_NOT_COMPETE``.
     """
 
     examination: str
     key: str
     value: bool | int | None
     techniques: tuple[str, ...] = ()
+    reason: str = ""
+    competes: bool = True
 
     def line(self) -> str:
         """The answer in the contest's output format.
@@ -68,6 +75,8 @@ class Answer:
             or ``... CANNOT_COMPUTE``.
         """
         techniques = " ".join(self.techniques)
+        if not self.competes:
+            return "DO_NOT_COMPETE"
         if self.examination == "StateSpace":
             if self.value is None:
                 return f"STATE_SPACE {self.key} CANNOT_COMPUTE"
@@ -87,10 +96,12 @@ class Answer:
         -------
         dict
             ``examination``, ``key``, ``value`` (true, false, an integer, or null where the
-            contest line says CANNOT_COMPUTE) and ``techniques`` (a list of str).
+            contest line says CANNOT_COMPUTE or DO_NOT_COMPETE), ``techniques`` (a list of
+            str), ``reason`` (why there is no value, or null) and ``competes``.
         """
         return {"examination": self.examination, "key": self.key, "value": self.value,
-                "techniques": list(self.techniques)}
+                "techniques": list(self.techniques), "reason": self.reason or None,
+                "competes": self.competes}
 
 
 @dataclass

@@ -40,6 +40,10 @@ EXAMINATIONS: tuple[str, ...] = (
     "ReachabilityFireability",
 )
 FORMULA_EXAMINATIONS = ("UpperBounds", "ReachabilityCardinality", "ReachabilityFireability")
+NOT_COMPETING: tuple[str, ...] = (
+    "LTLFireability", "LTLCardinality", "CTLFireability", "CTLCardinality",
+)
+"""Contest examinations petrikit does not take part in: answered ``DO_NOT_COMPETE``."""
 
 
 def answer_examination(context: ModelContext, examination: str) -> list[Answer]:
@@ -60,6 +64,8 @@ def answer_examination(context: ModelContext, examination: str) -> list[Answer]:
     ExaminationError
         For an unknown examination or a missing formula file.
     """
+    if examination in NOT_COMPETING:
+        return [Answer(examination, examination, None, competes=False)]
     if examination not in EXAMINATIONS:
         raise ExaminationError(
             f"unknown examination '{examination}'; known: {', '.join(EXAMINATIONS)}"

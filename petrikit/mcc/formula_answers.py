@@ -7,7 +7,14 @@ import numpy as np
 from petrikit.analysis.queries import Technique, decide_reachable
 from petrikit.analysis.state_equation import max_linear
 from petrikit.errors import QueryError
-from petrikit.formula import AllGlobally, Not, PlaceBound, check_names, evaluate_int
+from petrikit.formula import (
+    AllGlobally,
+    Not,
+    PathFormula,
+    PlaceBound,
+    check_names,
+    evaluate_int,
+)
 from petrikit.mcc.context import EXPLICIT, Answer, ExaminationError, ModelContext
 from petrikit.mcc.formulas import Property, read_properties
 from petrikit.verdict import Verdict
@@ -33,25 +40,32 @@ def answer_formulas(context: ModelContext, examination: str) -> list[Answer]:
     ExaminationError
         If the model folder or the examination file is missing.
     QueryError
-        If the file is malformed or a formula names a node the net lacks.
+        If the file is not well-formed XML or not a ``<property-set>`` (a bad formula, or
+        one naming a node the net lacks, answers CANNOT_COMPUTE with its ``reason``).
     """
     if context.model_dir is None:
         raise ExaminationError(f"{examination} needs the model folder with {examination}.xml")
     path = context.model_dir / f"{examination}.xml"
     if not path.is_file():
         raise ExaminationError(f"{path}: examination file not found")
-    properties = read_properties(path)
-    for prop in properties:
+    answer = _upper_bound if examination == "UpperBounds" else _reachability
+    answers = []
+    for prop in read_properties(path, strict=False):
+        # One bad formula answers CANNOT_COMPUTE for itself; the others are still answered.
+        if prop.formula is None:
+            answers.append(Answer(examination, prop.id, None, reason=prop.error))
+            continue
         try:
             check_names(prop.formula, context.net)
+            answers.append(answer(context, examination, prop, prop.formula))
         except QueryError as err:
-            raise QueryError(f"{path}: property '{prop.id}': {err}") from None
-    answer = _upper_bound if examination == "UpperBounds" else _reachability
-    return [answer(context, examination, prop) for prop in properties]
+            answers.append(Answer(examination, prop.id, None,
+                                  reason=f"{path}: property '{prop.id}': {err}"))
+    return answers
 
 
-def _upper_bound(context: ModelContext, examination: str, prop: Property) -> Answer:
-    bound = prop.formula
+def _upper_bound(context: ModelContext, examination: str, prop: Property,
+                 bound: PathFormula) -> Answer:
     if not isinstance(bound, PlaceBound):
         raise QueryError(f"property '{prop.id}': an {examination} formula is a <place-bound>")
     expr_max = max(int(evaluate_int(bound, context.net, s).max(initial=0))
@@ -71,8 +85,8 @@ _TECHNIQUES = {Technique.EXPLICIT: ("EXPLICIT",), Technique.RANDOM_WALK: ("RANDO
                Technique.DIRECTED_WALK: ("DIRECTED_WALK",)}
 
 
-def _reachability(context: ModelContext, examination: str, prop: Property) -> Answer:
-    formula = prop.formula
+def _reachability(context: ModelContext, examination: str, prop: Property,
+                  formula: PathFormula) -> Answer:
     if isinstance(formula, PlaceBound):
         raise QueryError(f"property '{prop.id}': an {examination} formula is EF or AG")
     universal = isinstance(formula, AllGlobally)

@@ -11,10 +11,11 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from pathlib import Path
-from xml.etree.ElementTree import Element, ParseError
+from xml.etree.ElementTree import Element, ParseError, TreeBuilder
+from xml.parsers import expat
 
 from defusedxml import DefusedXmlException
-from defusedxml.ElementTree import fromstring
+from defusedxml.ElementTree import DefusedXMLParser
 
 from petrikit.errors import QueryError
 from petrikit.formula import (
@@ -56,12 +57,17 @@ class Property:
     """
 
     id: str
-    formula: PathFormula
+    formula: PathFormula | None
     description: str = ""
+    error: str = ""
+    """Why the formula could not be read (file, line, element); ``formula`` is then None
+    and the examination answers CANNOT_COMPUTE for this property alone."""
 
     @property
     def kind(self) -> str:
-        """``'EF'``, ``'AG'`` or ``'UB'`` (place bound)."""
+        """``'EF'``, ``'AG'``, ``'UB'`` (place bound) or ``'?'`` (unreadable)."""
+        if self.formula is None:
+            return "?"
         if isinstance(self.formula, ExistsFinally):
             return "EF"
         if isinstance(self.formula, AllGlobally):
@@ -71,7 +77,9 @@ class Property:
     @property
     def state_formula(self) -> StateFormula | None:
         """The φ of EF φ / AG φ; None for a place bound."""
-        return None if isinstance(self.formula, PlaceBound) else self.formula.formula
+        if self.formula is None or isinstance(self.formula, PlaceBound):
+            return None
+        return self.formula.formula
 
     @property
     def bound_places(self) -> tuple[str, ...] | None:
@@ -79,14 +87,44 @@ class Property:
         return self.formula.places if isinstance(self.formula, PlaceBound) else None
 
 
+class _Failure(Exception):
+    """A bad element: its message and the element, for the line number."""
+
+    def __init__(self, message: str, element: Element | None) -> None:
+        super().__init__(message)
+        self.message = message
+        self.element = element
+
+
+class _LineBuilder(TreeBuilder):
+    """A tree builder that files each element with the line it starts on."""
+
+    def __init__(self) -> None:
+        super().__init__()
+        self.lines: dict[int, int] = {}
+        self.parser: expat.XMLParserType | None = None
+
+    def start(self, tag: str, attrs: dict[str, str]) -> Element:
+        element = super().start(tag, attrs)
+        if self.parser is not None:
+            self.lines[id(element)] = self.parser.CurrentLineNumber
+        return element
+
+
+MAX_FORMULA_DEPTH = 100
+"""Deepest nesting of formula elements read (the reader recurses)."""
+
+
 
 # -- parsing the MCC XML -----------------------------------------------------------------
-def read_properties(path: str | Path) -> tuple[Property, ...]:
+def read_properties(path: str | Path, strict: bool = True) -> tuple[Property, ...]:
     """Read an MCC examination file (UpperBounds.xml, Reachability*.xml).
 
     Parameters
     ----------
     path : str or Path
+    strict : bool
+        As :func:`parse_properties`.
 
     Returns
     -------
@@ -104,7 +142,7 @@ def read_properties(path: str | Path) -> tuple[Property, ...]:
         data = Path(path).read_bytes()
     except OSError as err:
         raise QueryError(f"{source}: cannot read the file: {err.strerror or err}") from None
-    return parse_properties(data, source)
+    return parse_properties(data, source, strict)
 
 
 def read_examination(model_dir: str | Path, examination: str) -> tuple[Property, ...]:
@@ -136,7 +174,8 @@ def read_examination(model_dir: str | Path, examination: str) -> tuple[Property,
     return read_properties(Path(model_dir) / name)
 
 
-def parse_properties(data: bytes | str, source: str = "<input>") -> tuple[Property, ...]:
+def parse_properties(data: bytes | str, source: str = "<input>",
+                     strict: bool = True) -> tuple[Property, ...]:
     """Parse the text of an MCC examination file into properties.
 
     Parameters
@@ -145,6 +184,9 @@ def parse_properties(data: bytes | str, source: str = "<input>") -> tuple[Proper
         The XML text.
     source : str
         The file name used in error messages.
+    strict : bool
+        Raise on the first bad formula (default); with False a bad formula gives a
+        :class:`Property` whose ``error`` says why, and the others are read.
 
     Returns
     -------
@@ -166,23 +208,58 @@ def parse_properties(data: bytes | str, source: str = "<input>") -> tuple[Proper
     >>> props[0].kind, props[0].state_formula
     ('EF', Comparison(left=IntConstant(value=2), op='<=', right=TokenCount(places=('p',))))
     """
+    builder = _LineBuilder()
+    parser = DefusedXMLParser(target=builder, forbid_dtd=False)
+    builder.parser = parser.parser
     try:
-        root = fromstring(data)
+        parser.feed(data)
+        root = parser.close()
     except ParseError as err:
         line, column = getattr(err, "position", (None, None))
-        raise QueryError(f"{source}:{line}: malformed XML: {err}") from None
+        reason = expat.ErrorString(err.code) if getattr(err, "code", None) else "parse error"
+        raise QueryError(f"{source}:{line}: malformed XML: {reason} (column {column})") from None
     except DefusedXmlException as err:
         raise QueryError(
-            f"{source}: XML entity declarations and external entities are refused ({err})"
-        ) from None
+            f"{source}:{parser.parser.CurrentLineNumber}: XML entity declarations and "
+            f"external entities are refused ({type(err).__name__})") from None
+
+    def where(element: Element | None) -> str:
+        line = builder.lines.get(id(element)) if element is not None else None
+        return f"{source}:{line}" if line is not None else source
+
     if _local(root) != "property-set":
-        raise QueryError(f"{source}: root element is <{_local(root)}>, expected <property-set>")
+        raise QueryError(f"{where(root)}: root element is <{_local(root)}>, expected "
+                         "<property-set>")
     properties = []
     for element in root:
         if _local(element) != "property":
-            raise QueryError(f"{source}: unexpected <{_local(element)}> in <property-set>")
-        properties.append(_property(element, source))
+            raise QueryError(f"{where(element)}: unexpected <{_local(element)}> in "
+                             "<property-set>")
+        fields = {_local(child): child for child in element}
+        prop_id = _text(fields["id"]) if "id" in fields else ""
+        if not prop_id:
+            raise QueryError(f"{where(element)}: a <property> has no <id>")
+        description = _text(fields["description"]) if "description" in fields else ""
+        try:
+            properties.append(Property(prop_id, _formula(fields.get("formula"), element),
+                                       description))
+        except _Failure as err:
+            message = f"{where(err.element)}: property '{prop_id}': {err.message}"
+            if strict:
+                raise QueryError(message) from None
+            properties.append(Property(prop_id, None, description, message))
     return tuple(properties)
+
+
+def _formula(formula: Element | None, owner: Element) -> PathFormula:
+    if formula is None or len(formula) != 1:
+        raise _Failure("<formula> must hold exactly one element",
+                       owner if formula is None else formula)
+    try:
+        return _path_formula(formula[0])
+    except RecursionError:
+        raise _Failure(f"the formula is nested more than {MAX_FORMULA_DEPTH} levels deep",
+                       formula) from None
 
 
 def _local(element: Element) -> str:
@@ -193,86 +270,75 @@ def _text(element: Element) -> str:
     return (element.text or "").strip()
 
 
-def _property(element: Element, source: str) -> Property:
-    fields = {_local(child): child for child in element}
-    prop_id = _text(fields["id"]) if "id" in fields else ""
-    if not prop_id:
-        raise QueryError(f"{source}: a <property> has no <id>")
-    where = f"{source}: property '{prop_id}'"
-    if "formula" not in fields or len(fields["formula"]) != 1:
-        raise QueryError(f"{where}: <formula> must hold exactly one element")
-    description = _text(fields["description"]) if "description" in fields else ""
-    return Property(prop_id, _path_formula(fields["formula"][0], where), description)
-
-
-def _children(element: Element, where: str, count: int | None = None) -> list[Element]:
+def _children(element: Element, count: int | None = None) -> list[Element]:
     children = list(element)
     if count is not None and len(children) != count:
-        raise QueryError(f"{where}: <{_local(element)}> takes {count} operand(s), "
-                         f"found {len(children)}")
+        raise _Failure(f"<{_local(element)}> takes {count} operand(s), found {len(children)}",
+                       element)
     return children
 
 
-def _path_formula(element: Element, where: str) -> PathFormula:
+def _path_formula(element: Element) -> PathFormula:
     tag = _local(element)
     if tag == "place-bound":
-        places = _names(element, "place", where)
-        return PlaceBound(places)
+        return PlaceBound(_names(element, "place"))
     wanted: dict[str, tuple[str, type[ExistsFinally] | type[AllGlobally]]] = {
         "exists-path": ("finally", ExistsFinally), "all-paths": ("globally", AllGlobally)}
     if tag in wanted:
         inner_tag, node = wanted[tag]
-        (inner,) = _children(element, where, 1)
+        (inner,) = _children(element, 1)
         if _local(inner) != inner_tag:
-            raise QueryError(f"{where}: <{tag}><{_local(inner)}> is not a reachability "
-                             f"formula; only EF (exists-path/finally) and AG "
-                             "(all-paths/globally) are supported")
-        (body,) = _children(inner, where, 1)
-        return node(_state_formula(body, where))
-    raise QueryError(f"{where}: unsupported formula <{tag}>; expected <exists-path>, "
-                     "<all-paths> or <place-bound>")
+            raise _Failure(f"<{tag}><{_local(inner)}> is not a reachability formula; only EF "
+                           "(exists-path/finally) and AG (all-paths/globally) are supported",
+                           inner)
+        (body,) = _children(inner, 1)
+        return node(_state_formula(body, 0))
+    raise _Failure(f"unsupported formula <{tag}>; expected <exists-path>, <all-paths> or "
+                   "<place-bound>", element)
 
 
-def _names(element: Element, child_tag: str, where: str) -> tuple[str, ...]:
+def _names(element: Element, child_tag: str) -> tuple[str, ...]:
     names = []
     for child in element:
         if _local(child) != child_tag or not _text(child):
-            raise QueryError(f"{where}: <{_local(element)}> holds <{_local(child)}>, "
-                             f"expected non-empty <{child_tag}> elements")
+            raise _Failure(f"<{_local(element)}> holds <{_local(child)}>, expected non-empty "
+                           f"<{child_tag}> elements", child)
         names.append(_text(child))
     if not names:
-        raise QueryError(f"{where}: <{_local(element)}> names no {child_tag}")
+        raise _Failure(f"<{_local(element)}> names no {child_tag}", element)
     return tuple(names)
 
 
-def _state_formula(element: Element, where: str) -> StateFormula:
+def _state_formula(element: Element, depth: int) -> StateFormula:
     tag = _local(element)
+    if depth > MAX_FORMULA_DEPTH:
+        raise _Failure(f"the formula is nested more than {MAX_FORMULA_DEPTH} levels deep",
+                       element)
     if tag in ("conjunction", "disjunction"):
-        operands = tuple(_state_formula(c, where) for c in _children(element, where))
+        operands = tuple(_state_formula(c, depth + 1) for c in _children(element))
         if not operands:
-            raise QueryError(f"{where}: <{tag}> has no operands")
+            raise _Failure(f"<{tag}> has no operands", element)
         return And(operands) if tag == "conjunction" else Or(operands)
     if tag == "negation":
-        (operand,) = _children(element, where, 1)
-        return Not(_state_formula(operand, where))
+        (operand,) = _children(element, 1)
+        return Not(_state_formula(operand, depth + 1))
     if tag in ("true", "false"):
         return BoolConstant(tag == "true")
     if tag == "is-fireable":
-        return Fireable(_names(element, "transition", where))
+        return Fireable(_names(element, "transition"))
     if tag == "integer-le":
-        left, right = _children(element, where, 2)
-        return Comparison(_int_expr(left, where), "<=", _int_expr(right, where))
-    raise QueryError(f"{where}: unsupported state formula <{tag}>")
+        left, right = _children(element, 2)
+        return Comparison(_int_expr(left), "<=", _int_expr(right))
+    raise _Failure(f"unsupported state formula <{tag}>", element)
 
 
-def _int_expr(element: Element, where: str) -> IntExpr:
+def _int_expr(element: Element) -> IntExpr:
     tag = _local(element)
     if tag == "tokens-count":
-        return TokenCount(_names(element, "place", where))
+        return TokenCount(_names(element, "place"))
     if tag == "integer-constant":
         text = _text(element)
-        try:
-            return IntConstant(int(text))
-        except ValueError:
-            raise QueryError(f"{where}: integer-constant '{text}' is not an integer") from None
-    raise QueryError(f"{where}: unsupported integer expression <{tag}>")
+        if len(text) > 40 or not text.lstrip("-").isdigit():
+            raise _Failure(f"integer-constant '{text[:40]}' is not an integer", element)
+        return IntConstant(int(text))
+    raise _Failure(f"unsupported integer expression <{tag}>", element)

@@ -203,7 +203,8 @@ def test_mcc_json_is_the_answers_as_data(runner):
     assert result.exit_code == 0, result.output
     answers = json.loads(result.stdout)
     assert answers[0] == {"examination": "ReachabilityDeadlock", "key": "ReachabilityDeadlock",
-                          "value": True, "techniques": ["EXPLICIT"]}
+                          "value": True, "techniques": ["EXPLICIT"], "reason": None,
+                          "competes": True}
     lines = runner.invoke(petrikit_main, ["mcc", model, "-e", "ReachabilityDeadlock",
                                           "-e", "StateSpace"]).stdout.splitlines()
     assert len(answers) == len(lines) == 5

@@ -121,22 +121,22 @@ def test_parse_every_construct_into_the_ast():
 
 @pytest.mark.parametrize(("formula", "message"), [
     ("<exists-path><globally><true/></globally></exists-path>",
-     "<input>: property 'm-00': <exists-path><globally> is not a reachability formula; "
+     "<input>:2: property 'm-00': <exists-path><globally> is not a reachability formula; "
      "only EF (exists-path/finally) and AG (all-paths/globally) are supported"),
     ("<exists-path><finally><deadlock/></finally></exists-path>",
-     "<input>: property 'm-00': unsupported state formula <deadlock>"),
+     "<input>:2: property 'm-00': unsupported state formula <deadlock>"),
     ("<all-paths><globally><integer-le><integer-sum/><integer-constant>1"
      "</integer-constant></integer-le></globally></all-paths>",
-     "<input>: property 'm-00': unsupported integer expression <integer-sum>"),
+     "<input>:2: property 'm-00': unsupported integer expression <integer-sum>"),
     ("<all-paths><globally><integer-le><integer-constant>x</integer-constant>"
      "<integer-constant>1</integer-constant></integer-le></globally></all-paths>",
-     "<input>: property 'm-00': integer-constant 'x' is not an integer"),
+     "<input>:2: property 'm-00': integer-constant 'x' is not an integer"),
     ("<all-paths><globally><negation><true/><false/></negation></globally></all-paths>",
-     "<input>: property 'm-00': <negation> takes 1 operand(s), found 2"),
+     "<input>:2: property 'm-00': <negation> takes 1 operand(s), found 2"),
     ("<all-paths><globally><is-fireable/></globally></all-paths>",
-     "<input>: property 'm-00': <is-fireable> names no transition"),
+     "<input>:2: property 'm-00': <is-fireable> names no transition"),
     ("<finally><true/></finally>",
-     "<input>: property 'm-00': unsupported formula <finally>; expected <exists-path>, "
+     "<input>:2: property 'm-00': unsupported formula <finally>; expected <exists-path>, "
      "<all-paths> or <place-bound>"),
 ])
 def test_unsupported_constructs_give_a_clear_error(formula, message):
@@ -148,7 +148,7 @@ def test_unsupported_constructs_give_a_clear_error(formula, message):
 def test_entity_attacks_and_malformed_formula_files_are_refused():
     bomb = ('<?xml version="1.0"?><!DOCTYPE p [<!ENTITY a "aaaa"><!ENTITY b "&a;&a;&a;">]>'
             "<property-set>&b;</property-set>")
-    with pytest.raises(QueryError, match=r"x.xml: XML entity declarations and external "
+    with pytest.raises(QueryError, match=r"x.xml:1: XML entity declarations and external "
                                          r"entities are refused"):
         parse_properties(bomb, "x.xml")
     xxe = ('<?xml version="1.0"?><!DOCTYPE p [<!ENTITY e SYSTEM "file:///etc/passwd">]>'
