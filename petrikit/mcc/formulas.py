@@ -9,6 +9,7 @@ a path formula of :mod:`petrikit.formula` (evaluation and the linear DNF live th
 
 from __future__ import annotations
 
+import re
 from dataclasses import dataclass
 from pathlib import Path
 from xml.etree.ElementTree import Element, ParseError, TreeBuilder
@@ -110,6 +111,8 @@ class _LineBuilder(TreeBuilder):
             self.lines[id(element)] = self.parser.CurrentLineNumber
         return element
 
+
+_INTEGER = re.compile(r"-?[0-9]+")  # ASCII digits only: int() would take any Unicode digit
 
 MAX_FORMULA_DEPTH = 100
 """Deepest nesting of formula elements read (the reader recurses)."""
@@ -338,7 +341,7 @@ def _int_expr(element: Element) -> IntExpr:
         return TokenCount(_names(element, "place"))
     if tag == "integer-constant":
         text = _text(element)
-        if len(text) > 40 or not text.lstrip("-").isdigit():
+        if len(text) > 40 or not _INTEGER.fullmatch(text):
             raise _Failure(f"integer-constant '{text[:40]}' is not an integer", element)
         return IntConstant(int(text))
     raise _Failure(f"unsupported integer expression <{tag}>", element)
