@@ -43,7 +43,7 @@ from eventplan.controller.law import (
 from eventplan.controller.paths import ArmPath, plan_arm_path
 from eventplan.controller.sync import GroupReference, advance, start_group
 from eventplan.experiment.blocks import BLOCK_LINKS, Block
-from eventplan.experiment.world_setup import world_config
+from eventplan.experiment.world_setup import as_point, world_config
 from eventplan.task.certify import certify
 from eventplan.task.model import EventRow, Gains, Limits, Motion, MotionStep, TaskModel
 from petrikit.supervisor import SupervisorState, complete, initial_state, start, startable
@@ -66,9 +66,11 @@ GRIPPER_S = 0.2
 VISION_PERIOD_S = 0.1
 #: A workpiece delivered within this of its release pose counts (issue 9 §4).
 DELIVERY_TOL_M = 5e-3
-#: The stick comes in from this far away at its hand's speed, and presses this deep.
+#: The stick comes in from this far away at its hand's speed. At a still link it stops at
+#: the surface: pressed deeper, the force measured would be the stick hand's push (up to
+#: StickConfig.max_force_n), not the arm's.
 STICK_APPROACH_M = 0.15
-STICK_DEPTH_M = 0.01
+STICK_DEPTH_M = 0.0
 #: The time-based baseline starts at this fraction of v_max (eq. 5 needs a finite duration).
 TIME_START_SPEED_FRACTION = 0.02
 #: The run's time series is sampled every this many control cycles (100 Hz).
@@ -640,12 +642,12 @@ class _Run:
                 ahead = point + velocity * settle_s + n * (link_radius + stick_radius + 0.005)
                 target, depth = ahead, link_radius + 0.03
             else:
-                # A still link: the stick is pressed on it, towards the arm's base axis.
+                # A still link: the stick is put against it, towards the arm's base axis.
                 radial = point - self.task.arms[arm].base_m
                 radial[2] = 0.0
                 direction = -radial / max(float(np.linalg.norm(radial)), 1e-9)
                 target, depth = point - link_radius * direction, STICK_DEPTH_M
-            w.push = StickPush(_point(target), _point(direction), t_start_s=self.world.t_s,
+            w.push = StickPush(as_point(target), as_point(direction), t_start_s=self.world.t_s,
                                hold_s=b.duration_s + lead, depth_m=depth,
                                approach_m=STICK_APPROACH_M)
             self.world.push_stick(w.push)
@@ -724,10 +726,6 @@ def _gap_drift(step: _Step, states: list[ArmState], names: list[str]) -> float:
     actual = [states[names.index(a)].position_m for a in arms]
     return abs(float(np.linalg.norm(actual[0] - actual[1]))
                - float(np.linalg.norm(nominal[0] - nominal[1])))
-
-
-def _point(x: np.ndarray) -> tuple[float, float, float]:
-    return float(x[0]), float(x[1]), float(x[2])
 
 
 def _pose(position: np.ndarray, rotation: np.ndarray) -> np.ndarray:

@@ -15,7 +15,7 @@ from eventplan.task.model import TaskModel
 from eventplan.task.reach import solve_pose
 from verification.sim.config import CameraConfig, WorldConfig
 
-__all__ = ["CAMERA_HEIGHT_M", "world_config"]
+__all__ = ["CAMERA_HEIGHT_M", "as_point", "world_config"]
 
 #: The camera looks down from this height above the workpiece's start [m].
 CAMERA_HEIGHT_M = 1.15
@@ -75,10 +75,22 @@ def world_config(task: TaskModel, *, seed: int = 0, joint_noise_rad: float = 0.0
         bases=(task.arms[0].base, task.arms[1].base), idle_poses=(idle[0], idle[1]),
         tool_length_m=float(tools.pop()), table_centre=table_centre, table_size=table_size,
         workpiece_size_m=wp.size_m, workpiece_mass_kg=wp.mass_kg,
-        workpiece_start_m=_point(start), place_position_m=_point(place),
-        handover_position_m=_point(handover),
+        workpiece_start_m=as_point(start), place_position_m=as_point(place),
+        handover_position_m=as_point(handover),
         joint_noise_rad=joint_noise_rad, seed=seed, camera=camera)
 
 
-def _point(x: np.ndarray) -> tuple[float, float, float]:
+def as_point(x: np.ndarray) -> tuple[float, float, float]:
+    """Three floats, as the plant's configuration takes a point or a direction.
+
+    Parameters
+    ----------
+    x : np.ndarray, shape (3,)
+        A point [m] or a direction.
+
+    Returns
+    -------
+    tuple of 3 float
+        The same values.
+    """
     return float(x[0]), float(x[1]), float(x[2])
