@@ -26,6 +26,7 @@ DONE = 0  # every discovered state is expanded
 BUDGET = 1  # the expansion budget of this call is spent
 GROW_STATES = 2  # the marking store is full
 GROW_EDGES = 3  # the edge store is full
+INT64_MAX = np.int64(2**63 - 1)
 OVERFLOW = 4  # a successor's token count does not fit the marking dtype
 STATE_LIMIT = 5  # the caller's state limit stops the exploration
 GROW_TABLE = 6  # the hash table is half full
@@ -356,6 +357,12 @@ def random_walks(
                     if marking[pre_place[a]] < pre_weight[a]:
                         ok = False
                         break
+                # A firing that would wrap int64 around is not taken: the walk ends there
+                # rather than record a marking that is not reachable.
+                for a in range(delta_ptr[t], delta_ptr[t + 1]):
+                    if ok and delta_value[a] > 0 and (
+                            marking[delta_place[a]] > INT64_MAX - delta_value[a]):
+                        ok = False
                 if ok:
                     enabled[n_enabled] = t
                     n_enabled += 1

@@ -195,6 +195,7 @@ def directed_witness(
     rng = np.random.default_rng(seed)
     started = time.perf_counter()
     pre, change = net.pre, net.incidence
+    headroom = np.iinfo(np.int64).max - np.maximum(change, 0)
     for _ in range(n_walks):
         marking = net.initial_marking.copy()
         trace: list[int] = []
@@ -202,7 +203,9 @@ def directed_witness(
             if _distance(target, net, marking[None, :])[0] == 0:
                 return Witness(SearchStatus.FOUND, marking,
                                tuple(net.transition_ids[t] for t in trace))
-            enabled = np.flatnonzero(np.all(pre <= marking[:, None], axis=0))
+            # Enabled, and firing cannot wrap int64 around (such a firing is not taken).
+            enabled = np.flatnonzero(np.all(pre <= marking[:, None], axis=0)
+                                     & np.all(marking[:, None] <= headroom, axis=0))
             if enabled.size == 0 or time.perf_counter() - started > max_seconds:
                 break
             successors = marking[None, :] + change[:, enabled].T

@@ -214,3 +214,35 @@ def test_any_weight_and_marking_gives_a_sound_report_or_a_clean_refusal(w: int, 
     assert data["bounded"] is False  # s pumps p
     check_unbounded_claims(net, data)
     json.dumps(data, allow_nan=False)
+
+
+@pytest.mark.parametrize("w", [1, 2**31, 2**61, 2**62])
+def test_walks_never_record_a_wrapped_marking(w: int) -> None:
+    from petrikit.analysis.directed import directed_witness
+    from petrikit.analysis.simulation import random_walks
+    from petrikit.formula import Comparison, IntConstant, TokenCount
+
+    for net in (weighted_loop(w), pump(w)):
+        sample = random_walks(net, 8, 40)
+        assert int(sample.markings.min(initial=0)) >= 0
+        for row in range(0, len(sample.markings), 7):
+            expected = replay(net, sample.trace(row), [int(v) for v in net.initial_marking])
+            assert sample.markings[row].tolist() == expected
+        # A target only a wrapped count could reach: q below 0 is never "found".
+        never = Comparison(TokenCount(("q",)), "<", IntConstant(0))
+        assert not directed_witness(net, never, max_seconds=2.0).found
+
+
+@pytest.mark.parametrize("w", [2**61, 2**62])
+def test_mcc_answers_on_huge_weights_are_sound(w: int) -> None:
+    from petrikit.mcc.examinations import answer_examinations
+
+    limits = ExplorationLimits(max_states=1_000, max_seconds=20)
+    loop = {a.key: a.value for a in answer_examinations(
+        weighted_loop(w), ["ReachabilityDeadlock", "OneSafe", "Liveness", "QuasiLiveness"],
+        None, limits)}
+    assert loop["ReachabilityDeadlock"] is not True and loop["Liveness"] is not False
+    assert loop["OneSafe"] is False and loop["QuasiLiveness"] is not False
+    grow = {a.key: a.value for a in answer_examinations(
+        pump(w), ["ReachabilityDeadlock", "OneSafe"], None, limits)}
+    assert grow["ReachabilityDeadlock"] is not True and grow["OneSafe"] is False
