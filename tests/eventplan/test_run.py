@@ -7,12 +7,16 @@ import json
 import numpy as np
 import pytest
 from click.testing import CliRunner
+from hypothesis import Phase, given, settings
+from hypothesis import strategies as st
 
 from eventplan.cli import main
 from eventplan.experiment.blocks import Block, parse_block
 from eventplan.experiment.runner import RunConfig, run_task
+from eventplan.experiment.scenarios import SCENARIOS
 from eventplan.task import load_task
 from petrikit.analysis.reachability import explore
+from verification.sim.config import StickConfig
 
 
 @pytest.fixture(scope="module")
@@ -57,6 +61,9 @@ def test_a_block_is_parsed():
     assert parse_block("2:wrist:3.5:60") == Block(2, "wrist", 3.5, 60.0)
 
 
+STICK_FORCE_N = StickConfig().max_force_n
+
+
 @pytest.fixture(scope="module")
 def nominal():
     return run_task(load_task("carry"), RunConfig(workpieces=2, seed=3))
@@ -86,6 +93,26 @@ def test_nominal_carries_every_workpiece_along_a_path_of_the_graph(nominal):
 
 @pytest.mark.sim
 @pytest.mark.slow
+def test_a_free_block_stops_one_arm_and_the_other_goes_on():
+    r = run_task(load_task("carry"), RunConfig(
+        workpieces=2, blocks=SCENARIOS["block-free"].blocks))
+    assert r.success and r.saturated_fraction == 0.0
+    (block,) = r.blocks
+    assert block["touched"] and block["event"] == "t1" and not block["synchronised"]
+    assert block["resumed"]
+    assert block["force_steady_n"] <= block["force_bound_n"]
+    start, end = block["contact_s"], block["at_s"] + block["duration_s"]
+    # arm 2 went on with its own events (the delivery) while arm 1 was blocked
+    arm2 = [i for i in r.intervals if i["arms"] == ["arm2"] and i["start_s"] < end
+            and (i["end_s"] or r.sim_time_s) > start]
+    assert arm2, r.intervals
+    t = r.trace["t_s"]
+    during = (t > start) & (t < end)
+    assert np.nanmax(r.trace["speed2"][during]) > 0.05
+
+
+@pytest.mark.sim
+@pytest.mark.slow
 def test_a_synchronised_block_stops_both_arms_and_both_resume():
     r = run_task(load_task("carry"), RunConfig(workpieces=1, blocks=(
         Block(2, "forearm", 2.0, 1.0, during="t3"),)))
@@ -104,3 +131,33 @@ def test_a_synchronised_block_stops_both_arms_and_both_resume():
     assert resting.sum() >= 15
     assert np.max(r.trace["speed2"][resting]) < 5e-3  # the blocked arm stands
     assert np.max(r.trace["speed1"][resting]) < 5e-3  # and so does its free partner
+
+
+@pytest.mark.sim
+@pytest.mark.slow
+@settings(max_examples=3, deadline=None, phases=[Phase.explicit, Phase.reuse, Phase.generate])
+@given(arm=st.sampled_from([1, 2]), link=st.sampled_from(["upper_arm", "forearm", "wrist"]),
+       start=st.floats(3.0, 14.0), duration=st.floats(0.2, 3.0))
+def test_any_block_is_ridden_out_by_the_event_based_law(arm, link, start, duration):
+    """Random blocks (issue 9 §6): the run resumes and completes, the steady force stays
+    under the analysis' bound, no torque saturates, every firing is a graph edge.
+
+    Three examples of about 30 s each, without shrinking (a failing run is reported as
+    drawn, not minimised for minutes).
+    """
+    r = run_task(load_task("carry"), RunConfig(workpieces=1, blocks=(
+        Block(arm, link, start, duration),), max_time_s=120.0))
+    assert r.success, r.reason
+    (block,) = r.blocks
+    if block["touched"] and block["force_bound_n"] is not None:
+        # The measured contact force also holds the stick hand's own push (at most
+        # StickConfig.max_force_n), when the stick comes in where the link already is; the
+        # analysis' bound is for the arm's push against a still obstacle (the named
+        # scenarios check it alone: test_a_free_block_stops_one_arm_and_the_other_goes_on).
+        assert block["force_steady_n"] <= max(block["force_bound_n"], STICK_FORCE_N)
+    assert r.saturated_fraction == 0.0
+    net = load_task("carry", check_reach=False, certify_gains=False).net
+    graph = explore(net)
+    state = graph.index_of(net.initial_marking)
+    for event in r.events:
+        state = dict(graph.successors(state))[event["transition"]]
