@@ -269,6 +269,7 @@ class _Run:
         self.world = TwoArmWorld(self.world_config)
         self.dt = self.world_config.dt_s
         self.arm_names = [arm.name for arm in task.arms]
+        self.arm_index = {name: i for i, name in enumerate(self.arm_names)}
         self.base_models = [controller_model(self.world_config, i) for i in range(2)]
         self.models: list[Puma560] = list(self.base_models)
         self.net = task.net
@@ -441,7 +442,7 @@ class _Run:
         step = event.row.steps[event.index]
         state = _Step(step=step, t_start_s=self.world.t_s)
         event.step = state
-        index = {name: i for i, name in enumerate(self.arm_names)}
+        index = self.arm_index
         if step.motion in (Motion.CARTESIAN, Motion.JOINT):
             for arm, target in zip(step.arms, step.targets, strict=True):
                 pose = self.task.poses[target]
@@ -466,7 +467,7 @@ class _Run:
                  moving: dict[str, str]) -> None:
         step = event.step
         assert step is not None
-        index = {name: i for i, name in enumerate(self.arm_names)}
+        index = self.arm_index
         done = False
         if step.step.motion is Motion.VISION:
             done = self._vision()
@@ -557,7 +558,7 @@ class _Run:
         return True
 
     def _gripper(self, event: _Event, step: MotionStep) -> bool:
-        index = {name: i for i, name in enumerate(self.arm_names)}
+        index = self.arm_index
         for arm in step.arms:
             i = index[arm]
             if step.motion is Motion.GRIPPER_CLOSE:
