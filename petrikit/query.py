@@ -44,6 +44,7 @@ from petrikit.formula import (
     Sum,
     TokenCount,
 )
+from petrikit.limits import MAX_TOKENS
 from petrikit.net import PetriNet
 
 _TOKEN = re.compile(r"""
@@ -256,6 +257,8 @@ class _Parser:
             else:
                 raise _Fail(factor_token.column, "a product of two place expressions is not "
                             f"linear (the term starting at column {start.column})")
+            if _magnitude(result) > MAX_TOKENS:
+                raise _Fail(start.column, f"the term's coefficient exceeds {MAX_TOKENS} (2**62)")
         return result
 
     def factor(self) -> IntExpr:
@@ -264,6 +267,9 @@ class _Parser:
             self.advance()
             return _scale(-1, self.factor())
         if token.kind == "int":
+            if len(token.text) > 19 or int(token.text) > MAX_TOKENS:
+                raise _Fail(token.column, f"integer {token.text[:30]} exceeds {MAX_TOKENS} "
+                            "(2**62)")
             self.advance()
             return IntConstant(int(token.text))
         if token.kind == "name":
@@ -274,6 +280,17 @@ class _Parser:
             self.expect(")")
             return inner
         return self.fail("a number, a place id or '('")
+
+
+def _magnitude(expr: IntExpr) -> int:
+    """The largest factor a term multiplies a place's tokens by (or its constant)."""
+    if isinstance(expr, IntConstant):
+        return abs(expr.value)
+    if isinstance(expr, Scaled):
+        return abs(expr.coefficient) * _magnitude(expr.operand)
+    if isinstance(expr, Sum):
+        return max((_magnitude(e) for e in expr.operands), default=0)
+    return 1
 
 
 def _scale(coefficient: int, expr: IntExpr) -> IntExpr:

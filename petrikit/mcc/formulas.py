@@ -35,6 +35,7 @@ from petrikit.formula import (
     StateFormula,
     TokenCount,
 )
+from petrikit.limits import MAX_TOKENS
 
 MCC_NAMESPACE = "http://mcc.lip6.fr/"
 EXAMINATION_FILES = {
@@ -343,5 +344,7 @@ def _int_expr(element: Element) -> IntExpr:
         text = _text(element)
         if len(text) > 40 or not _INTEGER.fullmatch(text):
             raise _Failure(f"integer-constant '{text[:40]}' is not an integer", element)
+        if abs(int(text)) > MAX_TOKENS:
+            raise _Failure(f"integer-constant {text} exceeds {MAX_TOKENS} (2**62)", element)
         return IntConstant(int(text))
     raise _Failure(f"unsupported integer expression <{tag}>", element)

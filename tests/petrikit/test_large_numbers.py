@@ -246,3 +246,19 @@ def test_mcc_answers_on_huge_weights_are_sound(w: int) -> None:
     grow = {a.key: a.value for a in answer_examinations(
         pump(w), ["ReachabilityDeadlock", "OneSafe"], None, limits)}
     assert grow["ReachabilityDeadlock"] is not True and grow["OneSafe"] is False
+
+
+@pytest.mark.parametrize("query", ["EF 99999999999999999999 * p >= 1",
+                                   "EF 4611686018427387904 * 2 * p >= 1",
+                                   "EF p >= 100000000000000000000000000000"])
+def test_query_constants_past_max_tokens_are_refused(query: str) -> None:
+    from petrikit.errors import QueryError
+    from petrikit.query import parse_query
+
+    with pytest.raises(QueryError, match=r"exceeds 4611686018427387904 \(2\*\*62\)"):
+        parse_query(query, weighted_loop(1))
+
+
+def test_a_query_at_max_tokens_is_decided() -> None:
+    report = verify_net(weighted_loop(2**61), [f"EF q >= {MAX_TOKENS}"], FAST).to_dict()
+    assert report["queries"][0]["verdict"] is True
