@@ -104,6 +104,10 @@ def run_command(scenario: str, task_file: str, controller: str, blocks: tuple[st
     if scenario not in SCENARIOS:
         raise InputError(f"unknown scenario {scenario!r}; known: " + ", ".join(SCENARIOS))
     extra = tuple(parse_block(b) for b in blocks)
+    for text, block in zip(blocks, extra, strict=True):
+        if block.start_s >= max_time_s:
+            raise InputError(f"--block {text!r}: start {block.start_s:g} s is not before the "
+                             f"run's time limit --max-time {max_time_s:g} s")
     from eventplan.experiment.runner import ControllerKind, RunConfig, run_task
     from eventplan.task import load_task
 

@@ -43,6 +43,8 @@ def test_list_names_every_scenario(runner):
                                     "ARM:LINK:START:DURATION, e.g. 1:forearm:2.5:1\n"),
     (["--block", "1:forearm:2:1e9"], 1, "error: --block '1:forearm:2:1e9': block duration "
                                         "1000000000.0 s should be at most 600 s\n"),
+    (["--block", "1:forearm:1e308:1"], 1, "error: --block '1:forearm:1e308:1': start 1e+308 s "
+                                          "is not before the run's time limit --max-time 600 s\n"),
     (["--scenario", "teleport"], 1, "error: unknown scenario 'teleport'; known: nominal, "),
     (["--task", "/no/such.toml"], 1, "error: /no/such.toml: cannot read the task file"),
     (["--workpieces", "0"], 2, "Invalid value for '--workpieces'"),
