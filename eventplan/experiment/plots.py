@@ -3,7 +3,7 @@
 - ``progress.png``: s(t) of both arms (the measured action reference of the path each is
   on), the block intervals shaded;
 - ``force.png``: the filtered contact force on the blocked arms against time, one line per
-  run (so both laws show side by side);
+  run with a block (so both laws show side by side);
 - ``gantt.png``: the events of each arm against time.
 """
 
@@ -67,7 +67,8 @@ def write_run_plots(results: Sequence[tuple[str, RunResult]], folder: Path) -> l
     plt.close(fig)
 
     fig, ax = plt.subplots(figsize=(10, 3.5))
-    for label, result in results:
+    blocked = [(label, r) for label, r in results if r.blocks] or list(results)
+    for label, result in blocked:
         arms = sorted({b["arm"] for b in result.blocks}) or [1]
         for arm in arms:
             ax.plot(result.trace["t_s"], result.trace[f"force{arm}"],
