@@ -163,3 +163,17 @@ def test_any_block_is_ridden_out_by_the_event_based_law(arm, link, start, durati
     state = graph.index_of(net.initial_marking)
     for event in r.events:
         state = dict(graph.successors(state))[event["transition"]]
+
+
+@pytest.mark.sim
+def test_the_report_writes_its_figures_and_data(runner, tmp_path):
+    result = runner.invoke(main, ["run", "--max-time", "2", "--workpieces", "1", "--block",
+                                  "1:forearm:1:0.5", "--report", str(tmp_path / "rep"), "--json"])
+    assert result.exit_code == 0, result.output
+    data = json.loads(result.stdout)
+    assert data["status"] == "time_limit" and data["reason"].startswith("the simulated time")
+    for name in ("progress.png", "force.png", "gantt.png"):
+        assert (tmp_path / "rep" / name).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert json.loads((tmp_path / "rep" / "run.json").read_text()) == data
+    trace = np.load(tmp_path / "rep" / "trace.npz")
+    assert len(trace["t_s"]) == 200 and json.loads(str(trace["events"])) == data["events"]
