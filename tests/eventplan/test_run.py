@@ -177,3 +177,10 @@ def test_the_report_writes_its_figures_and_data(runner, tmp_path):
     assert json.loads((tmp_path / "rep" / "run.json").read_text()) == data
     trace = np.load(tmp_path / "rep" / "trace.npz")
     assert len(trace["t_s"]) == 200 and json.loads(str(trace["events"])) == data["events"]
+
+
+@pytest.mark.parametrize("args", [["--block", "1:knee:1:1"], ["--task", "/no/such.toml"]])
+def test_bad_input_writes_nothing(runner, tmp_path, args):
+    result = runner.invoke(main, ["run", *args, "--report", str(tmp_path / "rep")])
+    assert result.exit_code == 1
+    assert not (tmp_path / "rep").exists()
