@@ -8,8 +8,9 @@ property           procedures, in order
 =================  =============================================================
 deadlock           a dead state of the explored graph (TRUE, a shortest trace);
                    the complete graph (FALSE); a transition without input place
-                   (FALSE, structural); a dead marking met by the random and
-                   deadlock-directed walks (TRUE, its trace)
+                   (FALSE, structural); a complete coverability tree without
+                   omega and without a dead label (FALSE); a dead marking met by
+                   the random and deadlock-directed walks (TRUE, its trace)
 1-safe             a place with 2 tokens in the graph, the coverability tree or
                    the walks (FALSE); the complete graph or complete
                    coverability tree (TRUE); LP place bounds all <= 1 (TRUE,
@@ -158,6 +159,15 @@ def decide_deadlock(evidence: Evidence) -> DeadlockResult:
         return deadlocks(graph)
     if net.n_transitions and bool(np.any(~net.pre.any(axis=0))):
         return DeadlockResult(DecisionBasis.STRUCTURAL, Verdict.FALSE, 0, None, ())
+    cover = evidence.coverability
+    if cover is not None and cover.is_complete and cover.is_bounded is Verdict.TRUE:
+        # No omega: the tree's labels are exactly the reachable markings (in Python
+        # integers, so this holds past int64 too), and none of them is dead.
+        pre = [[int(v) for v in column] for column in net.pre.T]
+        if all(any(all(have is None or have >= need
+                       for have, need in zip(label, column, strict=True))
+                   for column in pre) for label in cover.coverability_set):
+            return DeadlockResult(DecisionBasis.COVERABILITY, Verdict.FALSE, 0, None, ())
     dead = evidence.walks.dead_rows()
     if len(dead):
         traces = [evidence.walks.trace(int(row)) for row in dead]

@@ -155,6 +155,7 @@ def test_every_analysis_of_the_weighted_loop_is_exact_or_says_unknown(w: int) ->
     assert data["bounded"] is True and data["unbounded_places"] == []
     assert data["bounds"] == {"p": 10, "q": 10 * w}
     assert data["safe"] is False
+    assert data["deadlock"] is False  # from the graph, or the exact coverability tree
     json.dumps(data, allow_nan=False)
     assert "unbounded" not in format_report(report)
 
