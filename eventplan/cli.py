@@ -29,8 +29,12 @@ class Subcommand(NamedTuple):
 
 
 SUBCOMMANDS: dict[str, Subcommand] = {
+    "codegen": Subcommand("eventplan.commands.codegen:codegen_command",
+                          "Print the task's supervisor (net tables and step) as C99 and/or "
+                          "Python."),
     "demo": Subcommand("eventplan.commands.demo:demo_command",
-                       "Verify the carry-task nets (SPEC §3) and print the verdicts."),
+                       "The main job: verify the carry nets, run the carry task with both laws, "
+                       "write the report."),
     "profile": Subcommand("eventplan.commands.profile:profile_command",
                           "Plan the minimum-time s-domain profile of SPEC eq. 4 (any case A-D)."),
     "run": Subcommand("eventplan.commands.run:run_command",
