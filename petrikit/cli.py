@@ -197,8 +197,13 @@ def mcc_command(model_dir: Path, examinations: tuple[str, ...], as_json: bool,
     net = read_net("-" if from_stdin else str(model_dir / "model.pnml"))
     limits = make_limits(max_states, max_memory_mb, max_seconds)
     progress = terminal_progress()
+    def explored(graph) -> None:
+        if not graph.is_complete:  # the contest lines have no place for it: a message
+            click.echo(f"note: exploration stopped ({graph.status}) after {graph.n_states} "
+                       f"states and {graph.n_edges} edges", err=True)
+
     answers = answer_examinations(net, examinations, None if from_stdin else model_dir,
-                                  limits, progress)
+                                  limits, progress, explored)
     if progress is not None:
         click.echo("", err=True)
     for answer in answers:

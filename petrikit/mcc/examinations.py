@@ -16,7 +16,12 @@ from pathlib import Path
 import numpy as np
 
 from petrikit.analysis.properties import decide_deadlock, decide_liveness, decide_one_safe
-from petrikit.analysis.reachability import DecisionBasis, ExplorationLimits, Progress
+from petrikit.analysis.reachability import (
+    DecisionBasis,
+    ExplorationLimits,
+    Progress,
+    ReachabilityGraph,
+)
 from petrikit.mcc.context import (
     EXPLICIT,
     PARTIAL,
@@ -164,6 +169,7 @@ def answer_examinations(
     model_dir: Path | None = None,
     limits: ExplorationLimits | None = None,
     progress: Callable[[Progress], None] | None = None,
+    explored: Callable[[ReachabilityGraph], None] | None = None,
 ) -> list[Answer]:
     """Answer several examinations of one net, sharing one exploration.
 
@@ -179,6 +185,9 @@ def answer_examinations(
         walks get shares of ``max_seconds``.
     progress : callable, optional
         Called with a :class:`~petrikit.analysis.reachability.Progress` while exploring.
+    explored : callable, optional
+        Called once with the reachability graph when an examination explored one (complete
+        or stopped by a limit), so that a caller can report how far it got.
 
     Returns
     -------
@@ -198,4 +207,6 @@ def answer_examinations(
     answers: list[Answer] = []
     for examination in examinations:
         answers.extend(answer_examination(context, examination))
+    if explored is not None and "graph" in vars(context):  # the cached exploration ran
+        explored(context.graph)
     return answers

@@ -135,3 +135,21 @@ def test_dot_of_a_partial_graph_keeps_the_report(tmp_path):
     assert result.exit_code == 0, result.output
     assert "partial (state_limit): 50 states" in result.stdout
     assert "// partial (state_limit): 50 states" in dot.read_text()
+
+
+def test_a_partial_mcc_run_says_how_far_it_explored(shared_dir):
+    """The contest lines have no place for it, so it is a note on stderr (issue 13 §2)."""
+    from click.testing import CliRunner
+
+    from petrikit.cli import main as petrikit_main
+
+    result = CliRunner().invoke(petrikit_main, [
+        "mcc", str(shared_dir / "mcc" / "Dekker-PT-010"), "-e", "StateSpace",
+        "--max-states", "100"])
+    assert result.exit_code == 0
+    assert result.stderr == "note: exploration stopped (state_limit) after 100 states and " \
+                            "159 edges\n"
+    assert "STATE_SPACE STATES CANNOT_COMPUTE" in result.stdout
+    complete = CliRunner().invoke(petrikit_main, [
+        "mcc", str(shared_dir / "mcc" / "Dekker-PT-010"), "-e", "StateSpace"])
+    assert complete.stderr == ""
