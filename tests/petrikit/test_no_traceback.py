@@ -153,7 +153,8 @@ def test_a_broken_pipe_ends_quietly():
     proc.stdout.close()  # the reader is gone before the first line is written
     stderr = proc.stderr.read().decode()
     assert proc.wait(timeout=120) == 0
-    assert stderr == ""
+    # nothing but the note that the 1000-state exploration was partial (no traceback)
+    assert stderr == "note: exploration stopped (state_limit) after 1000 states and 4145 edges\n"
 
 
 def test_dash_reads_the_net_from_stdin(runner):
