@@ -9,10 +9,11 @@ from __future__ import annotations
 
 import math
 from collections.abc import Iterable
+from typing import Any
 
 import numpy as np
 
-__all__ = ["json_number", "json_numbers"]
+__all__ = ["json_number", "json_numbers", "json_value"]
 
 
 def json_number(x: float | int | None) -> float | int | str | None:
@@ -74,3 +75,39 @@ def json_numbers(xs: Iterable[float]) -> list[float | int | str | None]:
     [0.0, 'inf']
     """
     return [json_number(x) for x in xs]
+
+
+def json_value(value: Any) -> Any:
+    """Any nesting of dicts, lists, tuples, numpy arrays and scalars as JSON-ready data.
+
+    Every float goes through :func:`json_number`; numpy integers become ints, arrays
+    (nested) lists, dict keys strings; anything else is returned as it is.
+
+    Parameters
+    ----------
+    value : object
+        The data.
+
+    Returns
+    -------
+    object
+        The same structure, ready for ``json.dumps(..., allow_nan=False)``.
+
+    Examples
+    --------
+    >>> json_value({"a": (1.5, math.inf), "b": np.array([[1.0, math.nan]]), 3: np.int64(2)})
+    {'a': [1.5, 'inf'], 'b': [[1.0, None]], '3': 2}
+    """
+    if isinstance(value, dict):
+        return {str(k): json_value(v) for k, v in value.items()}
+    if isinstance(value, np.ndarray):
+        return json_value(value.tolist())
+    if isinstance(value, list | tuple):
+        return [json_value(v) for v in value]
+    if isinstance(value, bool | np.bool_):
+        return bool(value)
+    if isinstance(value, np.integer):
+        return int(value)
+    if isinstance(value, float | np.floating):
+        return json_number(float(value))
+    return value

@@ -17,7 +17,7 @@ from typing import Any
 
 import numpy as np
 
-from trajgen.serialise import json_number, json_numbers
+from trajgen.serialise import json_number, json_numbers, json_value
 from verification.robot import Payload, Puma560, puma560
 from verification.robot.control import joint_pd_torque
 from verification.robot.urdf import COLLISION_RADII
@@ -129,21 +129,8 @@ class HoldResult:
         for name in ("max_joint_error_rad", "max_joint_error_free_rad", "max_torque_n_m"):
             data[name] = json_numbers(data[name])
         data["saturated_steps"] = [int(v) for v in self.saturated_steps]
-        data["events"] = [_json_ready(event) for event in self.events]
+        data["events"] = [json_value(event) for event in self.events]
         return data
-
-
-def _json_ready(value: Any) -> Any:
-    """A logged event's data with every float encoded by :func:`json_number`."""
-    if isinstance(value, dict):
-        return {str(k): _json_ready(v) for k, v in value.items()}
-    if isinstance(value, list | tuple):
-        return [_json_ready(v) for v in value]
-    if isinstance(value, np.integer):
-        return int(value)
-    if isinstance(value, float | np.floating):
-        return json_number(float(value))
-    return value
 
 
 def stick_push_on_forearm(world: TwoArmWorld, arm: int = 0, t_start_s: float = 1.0,

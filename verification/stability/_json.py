@@ -6,7 +6,7 @@ from collections.abc import Iterable
 
 import numpy as np
 
-from trajgen.serialise import json_number, json_numbers
+from trajgen.serialise import json_number, json_value
 
 
 def json_poles(zs: Iterable[complex]) -> list[list[float | int | str | None]]:
@@ -17,8 +17,4 @@ def json_poles(zs: Iterable[complex]) -> list[list[float | int | str | None]]:
 def json_array(x: np.ndarray) -> list:
     """An array of floats as (nested) lists, each float by ``json_number``."""
     arr = np.asarray(x, dtype=float)
-    if arr.ndim == 0:
-        return [json_number(float(arr))]
-    if arr.ndim == 1:
-        return json_numbers(arr.tolist())
-    return [json_array(row) for row in arr]
+    return json_value(arr.reshape(1) if arr.ndim == 0 else arr)
