@@ -3,8 +3,11 @@
 PY ?= python3
 VENV := .venv
 STAMP := $(VENV)/.installed
+# The provers and model checkers of `eventplan verify-code` (issue 10 §4): Debian packages.
+CODE_TOOLS := frama-c why3 z3 cvc4 spin cppcheck
+CODE_PACKAGES := frama-c-base why3 z3 cvc4 spin cppcheck
 
-.PHONY: demo test test-fast bench clean
+.PHONY: demo test test-fast bench clean code-tools
 
 $(STAMP): pyproject.toml
 	@command -v gcc >/dev/null 2>&1 && $(PY) -c "import venv, ensurepip" 2>/dev/null || \
@@ -18,7 +21,17 @@ $(STAMP): pyproject.toml
 demo: $(STAMP)
 	$(VENV)/bin/eventplan demo
 
-test: $(STAMP)
+# Installs the code-checking tools when they are missing and this is root; otherwise stops
+# with the one command that installs them.
+code-tools:
+	@missing=""; for t in $(CODE_TOOLS); do command -v $$t >/dev/null 2>&1 || missing="$$missing $$t"; done; \
+	if [ -n "$$missing" ]; then \
+	  if [ "$$(id -u)" = 0 ]; then echo "installing$$missing (Debian packages)" >&2; \
+	    apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq $(CODE_PACKAGES) >/dev/null; \
+	  else echo "missing$$missing: sudo apt-get install -y $(CODE_PACKAGES)" >&2; exit 1; fi; \
+	fi
+
+test: $(STAMP) code-tools
 	$(VENV)/bin/ruff check .
 	$(VENV)/bin/mypy
 	$(VENV)/bin/python -m pytest

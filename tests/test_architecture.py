@@ -21,6 +21,9 @@ ALLOWED: dict[str, frozenset[str]] = {
     "trajgen": frozenset(),
     "verification": frozenset({"petrikit", "trajgen"}),
     "codegen": frozenset({"petrikit", "trajgen", "verification.robot"}),
+    # the gates on generated code sit above codegen (layer 4 of ARCHITECTURE.md)
+    "verification.codecheck": frozenset({"petrikit", "trajgen", "verification.robot",
+                                         "codegen"}),
     "eventplan": frozenset({"petrikit", "trajgen", "verification", "codegen"}),
 }
 # Third-party modules a package must never import.
@@ -81,9 +84,10 @@ def _imports(module: str, path: Path, tree: ast.Module, *, run_time_only: bool =
 
 
 def _owner(name: str) -> str | None:
-    """The layer a module belongs to (verification.robot is its own layer)."""
-    if name == "verification.robot" or name.startswith("verification.robot."):
-        return "verification.robot"
+    """The layer a module belongs to (verification.robot and .codecheck are layers)."""
+    for layer in ("verification.robot", "verification.codecheck"):
+        if name == layer or name.startswith(f"{layer}."):
+            return layer
     top = name.split(".")[0]
     return top if top in PACKAGES else None
 
@@ -98,7 +102,7 @@ def _may_import(importer: str, imported: str) -> bool:
         # (its exception root, verification.errors, aside).
         return not (source_layer == "verification.robot" and target_layer != source_layer
                     and imported not in ("verification.errors", "verification"))
-    allowed = ALLOWED[source_package]
+    allowed = ALLOWED.get(source_layer or "", ALLOWED[source_package])
     return target_layer in allowed or imported.split(".")[0] in allowed
 
 
