@@ -9,3 +9,8 @@ from __future__ import annotations
 
 class VerificationError(Exception):
     """Root of every error the verification package raises on purpose."""
+
+
+class ToolError(VerificationError, RuntimeError):
+    """An external tool a check runs (``spin``, ``gcc``, ...) is missing, failed, or ran past
+    its time limit; the message names the tool and, when it is missing, how to install it."""
