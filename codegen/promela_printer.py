@@ -12,7 +12,10 @@ The model is the same net as the C and Python supervisors, printed from the same
 - one monitor option per property (each P-invariant ``y·m = y·M0``, the place bound): it is
   executable only on a marking that breaks the property, and then its assertion fails. On a
   correct net the monitors never run, so they add no state and no transition, and they check
-  every reachable marking, M0 and dead markings included;
+  every reachable marking, M0 and dead markings included. Where a property fails, its
+  monitor is a self-loop that makes the marking non-dead, so the monitors sit inside
+  ``#ifndef BARE_NET``: ``spin -DBARE_NET -a`` gives the net alone, whose end states and
+  edges are the net's even then;
 - **end states**: the loop carries no ``end`` label and never terminates, so SPIN's *invalid
   end state* is exactly a reachable marking at which no transition is enabled: a deadlock.
 
@@ -32,8 +35,10 @@ from codegen.errors import CodegenError
 from codegen.supervisor import GENERATOR_VERSION, SupervisorModel
 from petrikit.analysis.invariants import InvariantResult
 
-__all__ = ["PlaceInvariant", "PromelaSource", "place_invariants", "print_promela"]
+__all__ = ["BARE_NET", "PlaceInvariant", "PromelaSource", "place_invariants", "print_promela"]
 
+#: The preprocessor name that leaves the monitors out (``spin -DBARE_NET -a``).
+BARE_NET = "BARE_NET"
 _INDENT = "    "
 
 
@@ -184,7 +189,7 @@ def _banner(model: SupervisorModel) -> str:
         "   End states: the loop has no `end` label and never terminates, so an invalid end",
         "   state is exactly a reachable marking that enables no transition (a deadlock).",
         "   Monitors: executable only where a property fails, so on a correct net they add",
-        "   no state and no transition. */"])
+        f"   no state and no transition; `spin -D{BARE_NET} -a` leaves them out. */"])
 
 
 def _declarations(model: SupervisorModel) -> list[str]:
@@ -200,12 +205,14 @@ def _process(model: SupervisorModel, invariants: Sequence[PlaceInvariant]) -> li
     options: list[str] = []
     for t in range(model.n_transitions):
         options += _firing_option(model, t)
+    options.append(f"#ifndef {BARE_NET}")
     for invariant in invariants:
         options += _monitor_option(f"P-invariant {invariant.text} = {invariant.value}",
                                    _invariant_expression(invariant))
     for p, place in enumerate(model.place_ids):
         options += _monitor_option(f"{place} holds at most BOUND = {model.bound} tokens",
                                    _bound_expression(p))
+    options.append(f"#endif /* {BARE_NET} */")
     return ["active proctype supervisor()", "{", f"{_INDENT}do", *options, f"{_INDENT}od",
             "}"]
 
@@ -240,7 +247,7 @@ def print_promela(model: SupervisorModel,
     >>> _ = builder.transition("t", {"a": 1}, {"b": 1})
     >>> model = supervisor_model(builder.build(), 1)
     >>> text = print_promela(model, [PlaceInvariant((1, 1), 1, "a + b")]).text
-    >>> print(text[text.index("    /* t:"):text.index("    /* P-inv")].rstrip())
+    >>> print(text[text.index("    /* t:"):text.index("#ifndef BARE_NET")].rstrip())
         /* t: takes a; gives b */
         :: d_step { m[0] >= 1 ->
                 assert(m[1] + 1 <= BOUND);

@@ -10,10 +10,13 @@ remove nothing, but the flag rules it out) and full state storage (no bitstate, 
 compaction), the search is exhaustive unless pan says otherwise (depth limit, memory limit),
 and each such end is reported as a status, never hidden.
 
-pan runs twice from one build: with ``-A`` (assertions off) its error count is the number of
-invalid end states, i.e. of dead markings (each is stored once, so reported once); with
-``-E`` (end states off) its error count is the number of assertion violations. One run could
-not tell the two apart: pan prints a repeated error message only once (``dfs_uerror``).
+pan runs on two builds of the model. The net alone (``spin -DBARE_NET``, pan ``-A``:
+assertions off) gives the states, the edges and the invalid end states, i.e. the dead
+markings (each is stored once, so reported once); these are the net's own even where a
+property fails, since the monitors that would make such a marking a self-loop are left out.
+The monitored model (pan ``-E``: end states off) gives the assertion violations. One run
+could not tell invalid end states from assertion violations apart in its error count, and
+pan prints a repeated error message only once (``dfs_uerror``).
 
 The verdict compares, for a net and the model printed from it: states stored = petrikit's
 states, edges = petrikit's edges, invalid end states = petrikit's dead markings (so the
@@ -36,7 +39,7 @@ from pathlib import Path
 from typing import Any
 
 from codegen.errors import CodegenError
-from codegen.promela_printer import PromelaSource, place_invariants, print_promela
+from codegen.promela_printer import BARE_NET, PromelaSource, place_invariants, print_promela
 from codegen.supervisor import SupervisorModel, supervisor_model
 from petrikit.analysis.bounds import state_space_bounds
 from petrikit.analysis.invariants import invariant_analysis
@@ -77,7 +80,8 @@ class SpinLimits:
     memory_mb : int
         pan's memory limit (``-DMEMLIM``) [MiB].
     timeout_s : float
-        Wall-clock budget for spin, gcc and both pan runs together [s].
+        Wall-clock budget for petrikit's exploration and for spin, gcc and pan on both
+        builds together [s].
 
     Raises
     ------
@@ -221,16 +225,17 @@ class SpinSearch:
 
     Attributes
     ----------
-    deadlock_run : PanRun
-        ``pan -A``: errors are invalid end states (dead markings).
+    net_run : PanRun
+        The net alone (``spin -DBARE_NET``, ``pan -A``): its states, edges and invalid end
+        states (its errors: dead markings).
     assertion_run : PanRun
-        ``pan -E``: errors are assertion violations.
+        The monitored model (``pan -E``): its errors are assertion violations.
     settings : SearchSettings
     seconds : float
         Wall time of spin, gcc and both runs [s].
     """
 
-    deadlock_run: PanRun
+    net_run: PanRun
     assertion_run: PanRun
     settings: SearchSettings
     seconds: float
@@ -238,7 +243,7 @@ class SpinSearch:
     @property
     def status(self) -> SpinStatus:
         """``complete`` when both runs are, else the first run's limit."""
-        for run in (self.deadlock_run, self.assertion_run):
+        for run in (self.net_run, self.assertion_run):
             if run.status is not SpinStatus.COMPLETE:
                 return run.status
         return SpinStatus.COMPLETE
@@ -246,17 +251,17 @@ class SpinSearch:
     @property
     def states(self) -> int:
         """States stored: the reachable markings."""
-        return self.deadlock_run.states_stored
+        return self.net_run.states_stored
 
     @property
     def edges(self) -> int:
         """Transitions executed, less the initial state's count: the graph's edges."""
-        return max(self.deadlock_run.transitions - 1, 0)
+        return max(self.net_run.transitions - 1, 0)
 
     @property
     def invalid_end_states(self) -> int:
         """Dead markings: states where no transition is enabled."""
-        return self.deadlock_run.errors
+        return self.net_run.errors
 
     @property
     def assertion_violations(self) -> int:
@@ -273,7 +278,7 @@ class SpinSearch:
         return {"status": self.status.value, "states": self.states, "edges": self.edges,
                 "invalid_end_states": self.invalid_end_states,
                 "assertion_violations": self.assertion_violations,
-                "deadlock_run": self.deadlock_run.to_dict(),
+                "net_run": self.net_run.to_dict(),
                 "assertion_run": self.assertion_run.to_dict(),
                 "settings": self.settings.to_dict(), "seconds": self.seconds}
 
@@ -364,7 +369,8 @@ def run_spin(source: PromelaSource, settings: SearchSettings, timeout_s: float, 
     settings : SearchSettings
         pan's depth, hash size and memory (:func:`search_settings`).
     timeout_s : float
-        Wall-clock budget for the four subprocesses together [s].
+        Wall-clock budget for the six subprocesses together (spin, gcc and pan on each
+        build) [s].
     spin, cc : str
         The SPIN and C compiler executables.
     workdir : Path, optional
@@ -373,7 +379,8 @@ def run_spin(source: PromelaSource, settings: SearchSettings, timeout_s: float, 
     Returns
     -------
     SpinSearch
-        Both runs' figures; a run cut by a limit says so in its status.
+        Both runs' figures; a run cut by a limit says so in its status (a run that the
+        time limit left no time to start is a ``timeout`` with zero counts).
 
     Raises
     ------
@@ -387,13 +394,22 @@ def run_spin(source: PromelaSource, settings: SearchSettings, timeout_s: float, 
     with tempfile.TemporaryDirectory(prefix="ep-spin-") as scratch:
         folder = Path(workdir) if workdir is not None else Path(scratch)
         folder.mkdir(parents=True, exist_ok=True)
-        (folder / source.file_name).write_text(source.text)
-        _translate([spin_path, "-a", source.file_name], folder, deadline, "spin -a")
-        _translate([cc_path, *settings.compile_flags(), "-o", "pan", "pan.c"], folder,
-                   deadline, f"{cc} pan.c")
-        deadlock_run = _pan(folder, settings, "-A", deadline)
-        assertion_run = _pan(folder, settings, "-E", deadline)
-    return SpinSearch(deadlock_run, assertion_run, settings, time.perf_counter() - started)
+        runs: list[PanRun] = []
+        for build, defines, mode in (("net", [f"-D{BARE_NET}"], "-A"),
+                                     ("monitored", [], "-E")):
+            if runs and runs[-1].status is SpinStatus.TIMEOUT:  # no time left to build
+                runs.append(PanRun(SpinStatus.TIMEOUT, 0, 0, 0, 0, 0, (), 0.0))
+                continue
+            place = folder / build
+            place.mkdir(exist_ok=True)
+            (place / source.file_name).write_text(source.text)
+            _translate([spin_path, *defines, "-a", source.file_name], place, deadline,
+                       " ".join(["spin", *defines, "-a"]))
+            _translate([cc_path, *settings.compile_flags(), "-o", "pan", "pan.c"], place,
+                       deadline, f"{cc} pan.c")
+            runs.append(_pan(place, settings, mode, deadline))
+        net_run, assertion_run = runs
+    return SpinSearch(net_run, assertion_run, settings, time.perf_counter() - started)
 
 
 @dataclass(frozen=True)
@@ -510,8 +526,8 @@ def _failures(result: SpinResult) -> tuple[str, ...]:
     if search.status is not SpinStatus.COMPLETE:
         out.append(f"SPIN's search is not exhaustive: {search.status.value} "
                    f"(depth {search.settings.max_depth}, {search.settings.memory_mb} MiB)")
-    if search.deadlock_run.states_stored != search.assertion_run.states_stored:
-        out.append(f"pan's two runs stored {search.deadlock_run.states_stored} and "
+    if search.net_run.states_stored != search.assertion_run.states_stored:
+        out.append(f"pan's two runs stored {search.net_run.states_stored} and "
                    f"{search.assertion_run.states_stored} states")
     if not result.states_agree:
         out.append(f"states: SPIN stored {search.states}, petrikit reached "
@@ -562,6 +578,7 @@ def check_spin(net: PetriNet, model: SupervisorModel | None = None, *,
         ``spin`` or ``gcc`` is missing, fails or runs past the time limit.
     """
     limits = limits or SpinLimits()
+    started = time.perf_counter()
     graph = explore(net, ExplorationLimits(max_states=limits.max_states,
                                            max_seconds=limits.timeout_s))
     if not graph.is_complete:
@@ -575,8 +592,9 @@ def check_spin(net: PetriNet, model: SupervisorModel | None = None, *,
                            f"transitions than net {net.name!r}")
     analysis = invariant_analysis(net)
     source = print_promela(model, place_invariants(model, analysis))
-    search = run_spin(source, search_settings(model, limits), limits.timeout_s, spin=spin,
-                      cc=cc, workdir=workdir)
+    search = run_spin(source, search_settings(model, limits),
+                      limits.timeout_s - (time.perf_counter() - started), spin=spin, cc=cc,
+                      workdir=workdir)
     violated = tuple(_named(m, model.place_ids) for m in search.assertion_run.messages)
     result = SpinResult(net=net.name, digest=source.digest, search=search,
                         petrikit_states=graph.n_states, petrikit_edges=graph.n_edges,
