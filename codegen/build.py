@@ -17,13 +17,15 @@ import sys
 from collections import deque
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Protocol
+from typing import TYPE_CHECKING, Any, Protocol
 
-from codegen.c_printer import CSources
 from codegen.errors import CodegenError
 
-__all__ = ["C_FLAGS", "GeneratedGraph", "Supervisor", "build_c", "explore_generated",
-           "load_python"]
+if TYPE_CHECKING:
+    from codegen.c_printer import CSources
+
+__all__ = ["C_FLAGS", "GeneratedGraph", "PrintedUnit", "Supervisor", "build_c", "build_unit",
+           "explore_generated", "load_python"]
 
 #: The flags issue 10 §1 names; -Werror turns every warning into a failed build.
 C_FLAGS = ("-std=c99", "-O2", "-ffp-contract=off", "-Wall", "-Wextra", "-Wconversion",
@@ -132,20 +134,50 @@ class _PySupervisor:
         return list(marking)
 
 
-def build_c(sources: CSources, folder: Path) -> Supervisor:
-    """Write, compile (cffi API mode, :data:`C_FLAGS`) and load the generated C.
+class PrintedUnit(Protocol):
+    """What :func:`build_unit` needs of a printed C unit (``CSources`` and the controller's)."""
+
+    @property
+    def prefix(self) -> str:
+        """The identifier prefix; the source is written to ``<prefix>.c``."""
+
+    @property
+    def header_name(self) -> str:
+        """The header's file name."""
+
+    @property
+    def header(self) -> str:
+        """The header's text."""
+
+    @property
+    def source(self) -> str:
+        """The source's text."""
+
+    @property
+    def cdef(self) -> str:
+        """The declarations as cffi reads them."""
+
+
+def build_unit(sources: PrintedUnit, folder: Path, *, wrapper_source: str = "",
+               wrapper_cdef: str = "", module: str | None = None) -> tuple[Any, Any]:
+    """Write, compile (cffi API mode, :data:`C_FLAGS`) and load any printed C unit.
 
     Parameters
     ----------
-    sources : CSources
-        The printed header and source.
+    sources : PrintedUnit
+        The printed header and source, their prefix and the cffi declarations.
     folder : Path
         Where the files and the built extension go (created if missing).
+    wrapper_source, wrapper_cdef : str, optional
+        Extra C compiled into cffi's wrapper (not under the strict flags) and its
+        declarations: a benchmark's loop that calls the generated step in C.
+    module : str, optional
+        The extension's name (default ``_<prefix>_cffi``).
 
     Returns
     -------
-    Supervisor
-        The compiled supervisor.
+    ffi, lib
+        The extension's ``ffi`` and ``lib``.
 
     Raises
     ------
@@ -171,10 +203,11 @@ def build_c(sources: CSources, folder: Path) -> Supervisor:
         first = "\n".join(done.stderr.splitlines()[:8])
         raise CodegenError(f"the generated C does not build with {' '.join(C_FLAGS)}:\n{first}")
     ffi = cffi.FFI()
-    ffi.cdef(sources.cdef)
-    module = f"_{sources.prefix}_cffi"
-    ffi.set_source(module, f'#include "{sources.header_name}"', include_dirs=[str(folder)],
-                   extra_objects=[str(obj)])
+    ffi.cdef(sources.cdef + wrapper_cdef)
+    module = module or f"_{sources.prefix}_cffi"
+    ffi.set_source(module, f'#include "{sources.header_name}"\n{wrapper_source}',
+                   include_dirs=[str(folder)], extra_objects=[str(obj)],
+                   extra_compile_args=["-O2", "-ffp-contract=off"], libraries=["m"])
     try:
         library = ffi.compile(tmpdir=str(folder), verbose=False)
     except VerificationError as err:
@@ -185,8 +218,31 @@ def build_c(sources: CSources, folder: Path) -> Supervisor:
         raise CodegenError(f"cannot load the built extension {library}")
     extension = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(extension)
-    return _CSupervisor(extension.ffi, extension.lib, sources.prefix, sources.n_places,
-                        sources.n_transitions)
+    return extension.ffi, extension.lib
+
+
+def build_c(sources: CSources, folder: Path) -> Supervisor:
+    """Write, compile (cffi API mode, :data:`C_FLAGS`) and load the generated supervisor.
+
+    Parameters
+    ----------
+    sources : CSources
+        The printed header and source.
+    folder : Path
+        Where the files and the built extension go (created if missing).
+
+    Returns
+    -------
+    Supervisor
+        The compiled supervisor.
+
+    Raises
+    ------
+    CodegenError
+        The compiler refused the code (the message holds its first lines).
+    """
+    ffi, lib = build_unit(sources, folder)
+    return _CSupervisor(ffi, lib, sources.prefix, sources.n_places, sources.n_transitions)
 
 
 def load_python(source: str, path: Path) -> Supervisor:

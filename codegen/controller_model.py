@@ -1,0 +1,465 @@
+"""The continuous controller's description: one arm's constants and one step's data (issue 10 §1).
+
+The generated step computes, per arm and per cycle, what the reference pipeline of
+``eventplan.controller.law`` computes (SPEC §2.3): forward kinematics, the geometric Jacobian
+and the tool's twist; the action reference s measured on the path; the reference (eq. 6–7
+with the bias, a reference given by the caller, or a hold); the task-space acceleration of
+eq. 5–6 for position and orientation; the task-space computed torque (``Jdot qd``, a solve of
+``J qdd = u - Jdot qd``, recursive Newton–Euler) and the saturation at the motors' limits.
+
+The description has three parts, each an immutable value of float64 arrays:
+
+- :class:`ArmConstants`: what never changes for an arm (the DH table, the links' inertial
+  data, the reflected motor inertia, ``tau_max``, base and tool, gravity) and the declared
+  input ranges of the safe stop (joint limits, rate limits). The printers make ``const``
+  tables of these.
+- :class:`LinkSixData`: link 6's mass, centre of mass and inertia *with the held workpiece
+  lumped in*, as :meth:`verification.robot.Puma560.with_payload` computes them; run-time
+  data, so that a grasp changes the dynamics without new code.
+- :class:`StepData`: one event step's path (start point, unit direction, length, start
+  rotation, turn axis and angle per unit of s), its s-domain profile's arc tables
+  (:class:`ProfileTable`, the plain data of :class:`trajgen.profile.Profile`), the gains and
+  the bias of eq. 7; run-time data too, since paths are planned from measured poses.
+
+:class:`ControllerModel` holds the arms' constants; its :meth:`~ControllerModel.digest`
+(SHA-256) is printed in every generated file's header. Nothing here imports the application:
+the builders take :mod:`verification.robot` models, :mod:`trajgen` profiles and plain floats
+(``eventplan.controller.generated`` adapts the application's paths and gains).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import math
+from dataclasses import dataclass, fields
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from codegen.errors import CodegenError
+from trajgen.profile import N_ARCS, Profile
+
+if TYPE_CHECKING:
+    from verification.robot.model import Puma560
+
+__all__ = [
+    "CONTROLLER_GENERATOR_VERSION",
+    "DEFAULT_QD_MAX_RAD_S",
+    "N_ARCS",
+    "N_JOINTS",
+    "PIVOT_MIN",
+    "ArmConstants",
+    "ControllerModel",
+    "LinkSixData",
+    "ProfileTable",
+    "StepData",
+    "arm_constants",
+    "controller_model",
+    "link_six_data",
+    "profile_table",
+    "step_data",
+]
+
+#: Printed in every generated controller file's header, with the model's hash.
+CONTROLLER_GENERATOR_VERSION = "eventplan-codegen controller 0.1"
+N_JOINTS = 6
+#: The declared bound on a measured joint rate [rad/s]: not a motor datum (the parameter file
+#: has none) but the range outside which a measurement is treated as faulty (safe stop).
+DEFAULT_QD_MAX_RAD_S = 2.0 * math.pi
+#: A pivot of the Jacobian's LU factorisation below this [m or 1] is a singular configuration
+#: (safe stop); the reference refuses a condition number above 1e12 instead.
+PIVOT_MIN = 1e-9
+
+
+def _frozen(x: Any, shape: tuple[int, ...], name: str) -> np.ndarray:
+    arr = np.array(x, dtype=np.float64)
+    if arr.shape != shape:
+        raise CodegenError(f"{name} has shape {arr.shape}, should be {shape}")
+    if not np.all(np.isfinite(arr)):
+        raise CodegenError(f"{name} = {arr.tolist()} should be finite")
+    arr.setflags(write=False)
+    return arr
+
+
+def _canonical(value: Any) -> Any:
+    """JSON-ready data for the digest: arrays as nested lists of exact float reprs."""
+    if isinstance(value, np.ndarray):
+        return [_canonical(v) for v in value] if value.ndim else repr(float(value))
+    if isinstance(value, float):
+        return repr(value)
+    if isinstance(value, tuple | list):
+        return [_canonical(v) for v in value]
+    return value
+
+
+@dataclass(frozen=True, eq=False)
+class ArmConstants:
+    """One arm's constant data, as the generated ``const`` tables hold it.
+
+    Attributes
+    ----------
+    name : str
+        The arm.
+    a, d, alpha, offset : np.ndarray, shape (6,)
+        Standard DH table: a [m], d [m], alpha [rad], joint offset [rad].
+    mass_kg : np.ndarray, shape (6,), kg
+        Link masses without payload (link 6's run-time value is :class:`LinkSixData`).
+    com_m : np.ndarray, shape (6, 3), m
+        Centres of mass in DH frames {i}.
+    inertia_kg_m2 : np.ndarray, shape (6, 3, 3), kg m²
+        Inertias about the centres of mass, axes parallel to frame {i}.
+    jm_g2 : np.ndarray, shape (6,), kg m²
+        Reflected motor inertia ``Jm G²`` (zeros when the model has none).
+    tau_max_n_m : np.ndarray, shape (6,), N m
+        Motor torque limits (the saturation).
+    base, tool : np.ndarray, shape (4, 4)
+        World pose of frame {0}; tool frame in frame {6} (translations in m).
+    gravity_base_m_s2 : np.ndarray, shape (3,), m/s²
+        Gravity in frame {0}.
+    q_min_rad, q_max_rad : np.ndarray, shape (6,), rad
+        Declared range of the measured joint angles (the joint limits).
+    qd_max_rad_s : np.ndarray, shape (6,), rad/s
+        Declared bound on the measured joint rates' magnitude.
+    """
+
+    name: str
+    a: np.ndarray
+    d: np.ndarray
+    alpha: np.ndarray
+    offset: np.ndarray
+    mass_kg: np.ndarray
+    com_m: np.ndarray
+    inertia_kg_m2: np.ndarray
+    jm_g2: np.ndarray
+    tau_max_n_m: np.ndarray
+    base: np.ndarray
+    tool: np.ndarray
+    gravity_base_m_s2: np.ndarray
+    q_min_rad: np.ndarray
+    q_max_rad: np.ndarray
+    qd_max_rad_s: np.ndarray
+
+    def to_dict(self) -> dict[str, Any]:
+        """The constants as JSON-ready data (exact float reprs; what the digest hashes).
+
+        Returns
+        -------
+        dict
+            One key per attribute.
+        """
+        return {f.name: _canonical(getattr(self, f.name)) for f in fields(self)}
+
+
+@dataclass(frozen=True, eq=False)
+class LinkSixData:
+    """Link 6 with the held workpiece lumped in: run-time data of the generated step.
+
+    Attributes
+    ----------
+    mass_kg : float, kg
+    com_m : np.ndarray, shape (3,), m
+        Centre of mass in DH frame {6}.
+    inertia_kg_m2 : np.ndarray, shape (3, 3), kg m²
+        About the centre of mass, axes parallel to frame {6}.
+    """
+
+    mass_kg: float
+    com_m: np.ndarray
+    inertia_kg_m2: np.ndarray
+
+
+@dataclass(frozen=True, eq=False)
+class ProfileTable:
+    """The s-domain profile's plain arc tables (:class:`trajgen.profile.Profile`), as printed.
+
+    Attributes
+    ----------
+    s0_m, length_m : float
+        Start of the path and its length L [m] (or [rad] for a turn alone).
+    starts_m, lengths_m : np.ndarray, shape (7,)
+        Each arc's start s and length [m].
+    w_m2_s2, a_m_s2, u_1_s2 : np.ndarray, shape (7,)
+        w = v² [m²/s²] and a [m/s²] at each arc's start, and u = da/ds on the arc [1/s²].
+    """
+
+    s0_m: float
+    length_m: float
+    starts_m: np.ndarray
+    lengths_m: np.ndarray
+    w_m2_s2: np.ndarray
+    a_m_s2: np.ndarray
+    u_1_s2: np.ndarray
+
+
+@dataclass(frozen=True, eq=False)
+class StepData:
+    """One event step's path, profile, gains and bias: run-time data of the generated step.
+
+    Attributes
+    ----------
+    has_segment : bool
+        Whether the tool point moves along a segment (s in m); else a turn alone (s in rad).
+    p0_m : np.ndarray, shape (3,), m
+        Start of the tool point.
+    direction : np.ndarray, shape (3,)
+        Unit direction of the segment (the direction cosines of eq. 7; zeros without one).
+    s_f : float
+        Length of the action reference, s at the goal [m] (or [rad]).
+    r0 : np.ndarray, shape (3, 3)
+        Start orientation (world).
+    has_turn : bool
+        Whether the orientation turns.
+    axis : np.ndarray, shape (3,)
+        Unit turn axis of R1 R0^T (world; zeros without a turn).
+    angle_per_length : float
+        dθ/ds [rad/m] (1 for a turn alone, 0 without a turn).
+    profile : ProfileTable
+        The profile of s.
+    k_p, k_v, k_p_rot, k_v_rot : float
+        Gains of eq. 5–6: [1/s²], [1/s], [1/s²], [1/s].
+    k0, k1, k2 : float
+        The bias of eq. 7: [m/s²], [-], [1/m].
+    """
+
+    has_segment: bool
+    p0_m: np.ndarray
+    direction: np.ndarray
+    s_f: float
+    r0: np.ndarray
+    has_turn: bool
+    axis: np.ndarray
+    angle_per_length: float
+    profile: ProfileTable
+    k_p: float
+    k_v: float
+    k_p_rot: float
+    k_v_rot: float
+    k0: float
+    k1: float
+    k2: float
+
+
+@dataclass(frozen=True, eq=False)
+class ControllerModel:
+    """The continuous controller of a set of arms, as printed.
+
+    Attributes
+    ----------
+    name : str
+        The model's name (a C identifier prefix is derived from it).
+    arms : tuple of ArmConstants
+        The arms, in index order (the generated step takes an arm index).
+    pivot_min : float
+        :data:`PIVOT_MIN`.
+    """
+
+    name: str
+    arms: tuple[ArmConstants, ...]
+    pivot_min: float = PIVOT_MIN
+
+    @property
+    def n_arms(self) -> int:
+        """Number of arms."""
+        return len(self.arms)
+
+    def digest(self) -> str:
+        """SHA-256 of the model's constants (printed in the generated files' header).
+
+        Returns
+        -------
+        str
+            64 hexadecimal digits.
+        """
+        canonical = json.dumps({"name": self.name, "pivot_min": repr(self.pivot_min),
+                                "version": CONTROLLER_GENERATOR_VERSION,
+                                "arms": [arm.to_dict() for arm in self.arms]}, sort_keys=True)
+        return hashlib.sha256(canonical.encode()).hexdigest()
+
+
+def arm_constants(model: Puma560, name: str,
+                  qd_max_rad_s: float | np.ndarray = DEFAULT_QD_MAX_RAD_S) -> ArmConstants:
+    """One arm's constants from a :mod:`verification.robot` model.
+
+    Parameters
+    ----------
+    model : Puma560
+        The controller's model of the arm, *without* payload (link 6's lumped data is
+        run-time, :func:`link_six_data`). Friction must be ``"none"``: the generated
+        computed torque has no friction term.
+    name : str
+        The arm's name.
+    qd_max_rad_s : float or np.ndarray, shape (6,), rad/s
+        Declared bound on the measured joint rates.
+
+    Returns
+    -------
+    ArmConstants
+
+    Raises
+    ------
+    CodegenError
+        The model has a payload or friction, or a value is not finite.
+
+    Examples
+    --------
+    >>> from verification.robot import puma560
+    >>> arm = arm_constants(puma560(), "arm1")
+    >>> arm.tau_max_n_m.tolist()[:2]
+    [97.6, 186.4]
+    """
+    if model.payload is not None:
+        raise CodegenError(f"arm {name!r}: the constants take the model without payload; the "
+                           "held workpiece is run-time data (link_six_data)")
+    if model.friction != "none":
+        raise CodegenError(f"arm {name!r}: friction {model.friction!r} is not printed; the "
+                           "generated computed torque needs friction 'none'")
+    qd_max = np.broadcast_to(np.asarray(qd_max_rad_s, dtype=float), (N_JOINTS,))
+    if not np.all(qd_max > 0.0):
+        raise CodegenError(f"arm {name!r}: qd_max_rad_s {qd_max.tolist()} should be > 0")
+    n = (N_JOINTS,)
+    return ArmConstants(
+        name=name, a=_frozen(model.a, n, "a"), d=_frozen(model.d, n, "d"),
+        alpha=_frozen(model.alpha, n, "alpha"), offset=_frozen(model.offset, n, "offset"),
+        mass_kg=_frozen(model.mass_kg, n, "mass_kg"), com_m=_frozen(model.com, (6, 3), "com"),
+        inertia_kg_m2=_frozen(model.inertia_com, (6, 3, 3), "inertia_com"),
+        jm_g2=_frozen(model.jm_g2, n, "jm_g2"), tau_max_n_m=_frozen(model.tau_max, n, "tau_max"),
+        base=_frozen(model.base, (4, 4), "base"), tool=_frozen(model.tool, (4, 4), "tool"),
+        gravity_base_m_s2=_frozen(model.gravity_base, (3,), "gravity_base"),
+        q_min_rad=_frozen(model.qlim[:, 0], n, "qlim[:, 0]"),
+        q_max_rad=_frozen(model.qlim[:, 1], n, "qlim[:, 1]"),
+        qd_max_rad_s=_frozen(qd_max, n, "qd_max_rad_s"))
+
+
+def link_six_data(model: Puma560) -> LinkSixData:
+    """Link 6's run-time data from a model (payload lumped in by ``with_payload``).
+
+    Parameters
+    ----------
+    model : Puma560
+        The arm's model, with the held payload or without one.
+
+    Returns
+    -------
+    LinkSixData
+
+    Examples
+    --------
+    >>> from verification.robot import Payload, puma560
+    >>> bare = link_six_data(puma560())
+    >>> held = link_six_data(puma560(payload=Payload(1.0, np.zeros(3), np.zeros((3, 3)))))
+    >>> round(held.mass_kg - bare.mass_kg, 12)
+    1.0
+    """
+    return LinkSixData(mass_kg=float(model.mass_kg[5]),
+                       com_m=_frozen(model.com[5], (3,), "com[5]"),
+                       inertia_kg_m2=_frozen(model.inertia_com[5], (3, 3), "inertia_com[5]"))
+
+
+def profile_table(profile: Profile) -> ProfileTable:
+    """The arc tables of a :class:`trajgen.profile.Profile`.
+
+    Parameters
+    ----------
+    profile : Profile
+        A planned s-domain profile.
+
+    Returns
+    -------
+    ProfileTable
+
+    Examples
+    --------
+    >>> from trajgen.profile import plan_profile
+    >>> profile_table(plan_profile(1.0, 0.5, 1.0, 20.0)).u_1_s2.tolist()
+    [20.0, 0.0, -20.0, 0.0, -20.0, 0.0, 20.0]
+    """
+    k = (N_ARCS,)
+    return ProfileTable(
+        s0_m=float(profile.s0), length_m=float(profile.length_m),
+        starts_m=_frozen(profile.arc_starts, k, "arc_starts"),
+        lengths_m=_frozen(profile.arc_lengths, k, "arc_lengths"),
+        w_m2_s2=_frozen(profile.arc_w, k, "arc_w"), a_m_s2=_frozen(profile.arc_a, k, "arc_a"),
+        u_1_s2=_frozen(profile.arc_levels, k, "arc_levels"))
+
+
+def step_data(*, p0_m: np.ndarray, r0: np.ndarray, s_f: float, profile: Profile,
+              direction: np.ndarray | None, axis: np.ndarray | None,
+              angle_per_length: float, gains: tuple[float, float, float, float],
+              bias: tuple[float, float, float]) -> StepData:
+    """One step's data from plain values and a trajgen profile.
+
+    Parameters
+    ----------
+    p0_m : np.ndarray, shape (3,), m
+        Start of the tool point.
+    r0 : np.ndarray, shape (3, 3)
+        Start orientation.
+    s_f : float
+        Length of the action reference [m] (or [rad] for a turn alone).
+    profile : Profile
+        The s-domain profile planned for ``s_f``.
+    direction : np.ndarray, shape (3,), or None
+        Unit direction of the segment; None for a turn alone.
+    axis : np.ndarray, shape (3,), or None
+        Unit turn axis; None when the orientation does not change.
+    angle_per_length : float
+        dθ/ds [rad/m].
+    gains : tuple of 4 float
+        (k_p [1/s²], k_v [1/s], k_p_rot [1/s²], k_v_rot [1/s]).
+    bias : tuple of 3 float
+        (k0 [m/s²], k1 [-], k2 [1/m]) of eq. 7.
+
+    Returns
+    -------
+    StepData
+
+    Raises
+    ------
+    CodegenError
+        Neither a segment nor a turn, a value that is not finite, or a profile planned for
+        another length.
+    """
+    if direction is None and axis is None:
+        raise CodegenError("a step needs a segment, a turn or both")
+    if not math.isclose(profile.length_m, s_f, rel_tol=1e-9, abs_tol=0.0):
+        raise CodegenError(f"profile length {profile.length_m!r} should equal s_f {s_f!r}")
+    values = (s_f, angle_per_length, *gains, *bias)
+    if not all(math.isfinite(v) for v in values):
+        raise CodegenError(f"step values {values} should be finite")
+    zero = np.zeros(3)
+    return StepData(
+        has_segment=direction is not None, p0_m=_frozen(p0_m, (3,), "p0_m"),
+        direction=_frozen(zero if direction is None else direction, (3,), "direction"),
+        s_f=float(s_f), r0=_frozen(r0, (3, 3), "r0"), has_turn=axis is not None,
+        axis=_frozen(zero if axis is None else axis, (3,), "axis"),
+        angle_per_length=float(angle_per_length), profile=profile_table(profile),
+        k_p=float(gains[0]), k_v=float(gains[1]), k_p_rot=float(gains[2]),
+        k_v_rot=float(gains[3]), k0=float(bias[0]), k1=float(bias[1]), k2=float(bias[2]))
+
+
+def controller_model(name: str, arms: tuple[ArmConstants, ...]) -> ControllerModel:
+    """The controller description of a set of arms.
+
+    Parameters
+    ----------
+    name : str
+        The model's name.
+    arms : tuple of ArmConstants
+        One per arm, in index order.
+
+    Returns
+    -------
+    ControllerModel
+
+    Raises
+    ------
+    CodegenError
+        No arm, or two arms with one name.
+    """
+    if not arms:
+        raise CodegenError(f"controller {name!r} has no arm")
+    names = [arm.name for arm in arms]
+    if len(set(names)) != len(names):
+        raise CodegenError(f"controller {name!r}: arm names {names} should be distinct")
+    return ControllerModel(name=name, arms=tuple(arms))

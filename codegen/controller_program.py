@@ -1,0 +1,862 @@
+"""The controller's step as a small structured program, printed by both printers.
+
+The step of :mod:`codegen.controller_model` is built here once, as a tree of statements
+(:class:`Assign`, :class:`For`, :class:`If`, ...) over expressions; :mod:`codegen.controller_c`
+prints it as C99 and :mod:`codegen.controller_py` as Python. Because both print the same
+statements and the same expressions (in the same order, with the same parentheses), the two
+generated controllers compute the same IEEE operations and agree bit for bit when the C is
+built with ``-ffp-contract=off`` (no fused multiply-add).
+
+Expressions are either sympy expressions (the laws of :mod:`trajgen.control` evaluated on
+symbols, the bias shape of eq. 7, the profile's arc formula), printed by sympy's
+``C99CodePrinter`` and ``PythonCodePrinter``, or short strings in the common subset of the
+two languages: names, float literals, ``+ - * /``, calls of ``sqrt sin cos acos expm1 fabs
+isfinite``, indexing, comparisons, ``&&`` and ``||``, and ``p->field`` for a struct member
+(``p.field`` in Python).
+
+The statements mirror, operation for operation, the reference that they print:
+``verification.robot._kernels`` (``fk_all``, ``jacobian``, ``rne``, ``bias_acceleration``),
+:func:`trajgen.profile.evaluate`, :func:`trajgen.paths.rotation_vector` and
+:func:`trajgen.paths.rotation_about`, and the composition of ``eventplan.controller.law``.
+Sums of more than two terms from numpy's matrix products (BLAS) may associate differently:
+there the generated code agrees with the reference to rounding, not bit for bit.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import TypeAlias
+
+import sympy as sp
+from sympy.codegen.cfunctions import expm1
+
+from codegen.controller_model import N_ARCS, ControllerModel
+from trajgen.control import event_based_law
+
+__all__ = [
+    "FLAG_BAD_INPUT", "FLAG_NONFINITE", "FLAG_NONFINITE_OUTPUT", "FLAG_QD_RANGE", "FLAG_Q_RANGE",
+    "FLAG_SATURATED", "FLAG_SINGULAR", "MODE_EVENT", "MODE_HOLD", "MODE_REFERENCE",
+    "SAFE_STOP_MASK", "Assign", "CallStmt", "Comment", "Decl", "For", "Function", "If", "Param",
+    "Program", "Return", "SetFlag", "Stmt", "Struct", "Table", "step_program",
+]
+
+# Modes of the step (the source of the reference).
+MODE_EVENT = 0       # eq. 6–7: s measured from the arm, profile v_d(s), a(s) + bias
+MODE_REFERENCE = 1   # a reference (s, v, a) given by the caller (common reference, time-based)
+MODE_HOLD = 2        # hold a pose at rest (eq. 5 with a constant reference)
+
+# Flags of the step's result; any of SAFE_STOP_MASK means the arm is in a safe stop.
+FLAG_NONFINITE = 1          # q or qd holds NaN or inf: zero torque
+FLAG_Q_RANGE = 2            # a joint angle outside its declared range: brake
+FLAG_QD_RANGE = 4           # a joint rate above its declared bound: brake
+FLAG_BAD_INPUT = 8          # bad arm index or mode, a reference, pose or step datum not finite
+FLAG_SINGULAR = 16          # the Jacobian's LU has a pivot below pivot_min: no task-space law
+FLAG_NONFINITE_OUTPUT = 32  # a torque came out non-finite (never in range): set to zero
+SAFE_STOP_MASK = 63
+FLAG_SATURATED = 64         # a torque was clipped at tau_max (not a safe stop)
+
+#: Damping of the safe stop's brake, u = -k V [1/s]: a constant of the generated code, so
+#: that a step datum that is not finite cannot disable the brake.
+SAFE_STOP_K_V = 20.0
+
+Expr: TypeAlias = "str | sp.Basic"
+
+
+@dataclass(frozen=True)
+class Decl:
+    """A local variable: ``ctype name[shape] = init``."""
+
+    ctype: str
+    name: str
+    shape: tuple[int, ...] = ()
+    init: str | None = None
+
+
+@dataclass(frozen=True)
+class Assign:
+    """``target = expr``."""
+
+    target: str
+    expr: Expr
+
+
+@dataclass(frozen=True)
+class For:
+    """``for var in range(start, stop, step)`` (step +1 or -1)."""
+
+    var: str
+    start: int | str
+    stop: int | str
+    body: tuple[Stmt, ...]
+    step: int = 1
+
+
+@dataclass(frozen=True)
+class If:
+    """``if cond: body else: orelse``."""
+
+    cond: str
+    body: tuple[Stmt, ...]
+    orelse: tuple[Stmt, ...] = ()
+
+
+@dataclass(frozen=True)
+class Comment:
+    """A one-line comment."""
+
+    text: str
+
+
+@dataclass(frozen=True)
+class SetFlag:
+    """``name |= FLAG``: a bit of the step's flags."""
+
+    name: str
+    flag: int
+
+
+@dataclass(frozen=True)
+class CallStmt:
+    """A call whose result, if any, is discarded (helpers fill arrays in place)."""
+
+    fn: str
+    args: tuple[str, ...]
+    target: str | None = None
+
+
+@dataclass(frozen=True)
+class Return:
+    """``return expr``."""
+
+    expr: str
+
+
+Stmt = Decl | Assign | For | If | Comment | SetFlag | CallStmt | Return
+
+
+@dataclass(frozen=True)
+class Param:
+    """A function parameter: a scalar, an array (in place), or a pointer to a struct."""
+
+    ctype: str
+    name: str
+    shape: tuple[int, ...] = ()
+    const: bool = False
+    struct: bool = False
+
+
+@dataclass(frozen=True)
+class Function:
+    """A function: ``static`` unless ``exported``; arrays are filled in place."""
+
+    name: str
+    ret: str
+    params: tuple[Param, ...]
+    body: tuple[Stmt, ...]
+    doc: str
+    exported: bool = False
+
+
+@dataclass(frozen=True)
+class Table:
+    """A constant table, indexed by arm first."""
+
+    name: str
+    values: tuple[object, ...]
+    shape: tuple[int, ...]
+    doc: str
+
+
+@dataclass(frozen=True)
+class Struct:
+    """A struct the caller owns: its fields (type, name, shape) and what it holds."""
+
+    name: str
+    fields: tuple[tuple[str, str, tuple[int, ...]], ...]
+    doc: str
+
+
+@dataclass(frozen=True)
+class Program:
+    """The whole generated unit: constants, structs, tables and functions."""
+
+    constants: tuple[tuple[str, int], ...]
+    structs: tuple[Struct, ...]
+    tables: tuple[Table, ...]
+    functions: tuple[Function, ...]
+    n_arms: int
+    entry: str = "step"
+    notes: tuple[str, ...] = field(default_factory=tuple)
+
+
+# --------------------------------------------------------------------------- expressions
+
+def lit(x: float) -> str:
+    """A float literal both languages read as the same double (repr round-trips)."""
+    if not math.isfinite(x):
+        raise ValueError(f"literal {x!r} should be finite")
+    text = repr(float(x))
+    return f"({text})" if text.startswith("-") else text
+
+
+def _sym(*names: str) -> tuple[sp.Symbol, ...]:
+    return tuple(sp.Symbol(n, real=True) for n in names)
+
+
+A_D, V_D, X_D, V_M, X_M, K_P, K_V = _sym("a_d", "v_d", "x_d", "v_m", "x_m", "k_p", "k_v")
+#: Eq. 6 with the bias folded into a_d (eventplan.controller.law adds it to the reference's
+#: acceleration): the law of trajgen.control evaluated on symbols, printed by sympy.
+LAW = event_based_law(A_D, V_D, X_D, V_M, X_M, K_P, K_V, sp.Integer(0))
+DELTA, K0, K1, K2 = _sym("delta", "k0", "k1", "k2")
+#: Eq. 7, SPEC's [reconstructed] default shape: k0 sign(D) (1 - exp(-k1 |k2 D|)).
+BIAS = K0 * (sp.sign(DELTA) * -expm1(-K1 * sp.Abs(K2 * DELTA)))
+SIGMA, U_K, A_K, W_K = _sym("sigma", "u_k", "a_k", "w_k")
+#: The profile on one arc (trajgen.profile.evaluate): w = w_k + sigma (2 a_k + u_k sigma).
+ARC_W = W_K + SIGMA * (sp.Float(2.0) * A_K + U_K * SIGMA)
+ARC_A = U_K * SIGMA + A_K
+
+
+def _cross(u: str, v: str, i: int) -> str:
+    """Component i of u x v for arrays u, v (as _kernels._cross)."""
+    j, k = (i + 1) % 3, (i + 2) % 3
+    return f"{u}[{j}] * {v}[{k}] - {u}[{k}] * {v}[{j}]"
+
+
+def _mtv(r: str, v: str, i: int) -> str:
+    """Component i of r^T v (as _kernels._mtv)."""
+    return f"{r}[0][{i}] * {v}[0] + {r}[1][{i}] * {v}[1] + {r}[2][{i}] * {v}[2]"
+
+
+def _mv(r: str, v: str, i: int) -> str:
+    """Component i of r v (as _kernels._mv)."""
+    return f"{r}[{i}][0] * {v}[0] + {r}[{i}][1] * {v}[1] + {r}[{i}][2] * {v}[2]"
+
+
+def _vec3(target: str, expr: object) -> tuple[Stmt, ...]:
+    """target[i] = expr(i) for i = 0, 1, 2 (unrolled)."""
+    assert callable(expr)
+    return tuple(Assign(f"{target}[{i}]", expr(i)) for i in range(3))
+
+
+def _p(name: str, shape: tuple[int, ...] = (), ctype: str = "double", const: bool = False
+       ) -> Param:
+    return Param(ctype, name, shape, const)
+
+
+# --------------------------------------------------------------------------- helpers
+
+def _rotation_vector() -> Function:
+    """trajgen.paths.rotation_vector, its three branches, every argument clamped."""
+    body: list[Stmt] = [
+        Decl("double", "c", init="0.0"), Decl("double", "angle", init="0.0"),
+        Decl("double", "den", init="0.0"), Decl("double", "nrm", init="0.0"),
+        Decl("double", "sk", (3,)), Decl("double", "sym", (3, 3)), Decl("double", "ax", (3,)),
+        Decl("int", "i", init="0"), Decl("int", "k", init="0"), Decl("int", "j", init="0"),
+        Assign("c", "0.5 * (r[0][0] + r[1][1] + r[2][2] - 1.0)"),
+        If("c < (-1.0)", (Assign("c", "(-1.0)"),)), If("c > 1.0", (Assign("c", "1.0"),)),
+        Assign("sk[0]", "r[2][1] - r[1][2]"), Assign("sk[1]", "r[0][2] - r[2][0]"),
+        Assign("sk[2]", "r[1][0] - r[0][1]"),
+        Assign("angle", "acos(c)"),
+        If("angle < 1e-06", _vec3("out", lambda i: f"0.5 * sk[{i}]"), (
+            If(f"angle < {lit(math.pi)} - 0.0001", (
+                Assign("den", "2.0 * sin(angle)"),
+                If("den < 1e-300", (Assign("den", "1e-300"),)),
+                *_vec3("out", lambda i: f"sk[{i}] * (angle / den)"),
+            ), (
+                Comment("near pi: the largest column of ((R + R^T)/2 + I)/2 ~ k k^T"),
+                For("i", 0, 3, (For("k", 0, 3, (
+                    Assign("sym[i][k]", "0.5 * (0.5 * (r[i][k] + r[k][i]))"),
+                    If("i == k", (Assign("sym[i][k]", "0.5 * (0.5 * (r[i][k] + r[k][i]) + 1.0)"),)),
+                )),)),
+                Assign("j", "0"),
+                If("sym[1][1] > sym[0][0]", (Assign("j", "1"),)),
+                If("sym[2][2] > sym[j][j]", (Assign("j", "2"),)),
+                Assign("den", "sym[j][j]"), If("den < 1e-300", (Assign("den", "1e-300"),)),
+                Assign("den", "sqrt(den)"),
+                *_vec3("ax", lambda i: f"sym[{i}][j] / den"),
+                If("ax[0] * sk[0] + ax[1] * sk[1] + ax[2] * sk[2] < 0.0",
+                   _vec3("ax", lambda i: f"-ax[{i}]")),
+                Assign("nrm", "sqrt(ax[0] * ax[0] + ax[1] * ax[1] + ax[2] * ax[2])"),
+                If("nrm < 1e-300", (Assign("nrm", "1e-300"),)),
+                *_vec3("out", lambda i: f"ax[{i}] / nrm * angle"),
+            )),
+        )),
+    ]
+    return Function("rotation_vector", "void", (_p("r", (3, 3)), _p("out", (3,))),
+                    tuple(body), "The log map of SO(3) (trajgen.paths.rotation_vector).")
+
+
+def _mul_abt() -> Function:
+    """out = a b^T for 3x3 arrays (the rotation error R_d R^T)."""
+    return Function("mul_abt", "void", (_p("a", (3, 3)), _p("b", (3, 3)), _p("out", (3, 3))), (
+        Decl("int", "i", init="0"), Decl("int", "k", init="0"),
+        For("i", 0, 3, (For("k", 0, 3, (
+            Assign("out[i][k]", "a[i][0] * b[k][0] + a[i][1] * b[k][1] + a[i][2] * b[k][2]"),)),)),
+    ), "out = a b^T (3 x 3).")
+
+
+def _mul_ab() -> Function:
+    """out = a b for 3x3 arrays."""
+    return Function("mul_ab", "void", (_p("a", (3, 3)), _p("b", (3, 3)), _p("out", (3, 3))), (
+        Decl("int", "i", init="0"), Decl("int", "k", init="0"),
+        For("i", 0, 3, (For("k", 0, 3, (
+            Assign("out[i][k]", "a[i][0] * b[0][k] + a[i][1] * b[1][k] + a[i][2] * b[2][k]"),)),)),
+    ), "out = a b (3 x 3).")
+
+
+def _rotation_about() -> Function:
+    """trajgen.paths.rotation_about for one angle: I + sin K + (1 - cos) K K."""
+    return Function("rotation_about", "void", (_p("k", (3,)), _p("angle"), _p("out", (3, 3))), (
+        Decl("double", "sk", (3, 3)), Decl("double", "kk", (3, 3)),
+        Decl("double", "sn", init="0.0"), Decl("double", "cs", init="0.0"),
+        Decl("int", "i", init="0"), Decl("int", "j", init="0"),
+        Assign("sk[0][0]", "0.0"), Assign("sk[0][1]", "-k[2]"), Assign("sk[0][2]", "k[1]"),
+        Assign("sk[1][0]", "k[2]"), Assign("sk[1][1]", "0.0"), Assign("sk[1][2]", "-k[0]"),
+        Assign("sk[2][0]", "-k[1]"), Assign("sk[2][1]", "k[0]"), Assign("sk[2][2]", "0.0"),
+        CallStmt("mul_ab", ("sk", "sk", "kk")),
+        Assign("sn", "sin(angle)"), Assign("cs", "1.0 - cos(angle)"),
+        For("i", 0, 3, (For("j", 0, 3, (
+            Assign("out[i][j]", "sn * sk[i][j]"),
+            If("i == j", (Assign("out[i][j]", "1.0 + sn * sk[i][j]"),),
+               (Assign("out[i][j]", "0.0 + sn * sk[i][j]"),)),
+            Assign("out[i][j]", "out[i][j] + cs * kk[i][j]"),
+        )),)),
+    ), "Rodrigues' formula (trajgen.paths.rotation_about) for one angle [rad].")
+
+
+def _profile_state() -> Function:
+    """trajgen.profile.evaluate at one s: out = (v, a), the end state held outside [s0, s_f]."""
+    c = "p->"
+    return Function("profile_state", "void", (Param("step_data", "p", const=True, struct=True),
+                                              _p("s"), _p("out", (2,))), (
+        Decl("double", "sigma", init="0.0"), Decl("double", "u_k", init="0.0"),
+        Decl("double", "a_k", init="0.0"), Decl("double", "w_k", init="0.0"),
+        Decl("double", "w", init="0.0"), Decl("double", "a", init="0.0"),
+        Decl("int", "k", init="0"), Decl("int", "kk", init="0"),
+        Comment("the last arc that starts at or before s (searchsorted right, minus one)"),
+        For("kk", 0, N_ARCS, (If(f"{c}arc_start[kk] <= s", (Assign("k", "kk"),)),)),
+        Assign("sigma", f"s - {c}arc_start[k]"),
+        If("sigma < 0.0", (Assign("sigma", "0.0"),)),
+        If(f"sigma > {c}arc_length[k]", (Assign("sigma", f"{c}arc_length[k]"),)),
+        Assign("u_k", f"{c}arc_u[k]"), Assign("a_k", f"{c}arc_a[k]"),
+        Assign("w_k", f"{c}arc_w[k]"),
+        Assign("w", ARC_W), Assign("a", ARC_A),
+        If("w < 0.0", (Assign("w", "0.0"),)),
+        If(f"s <= {c}s0 || s >= {c}s0 + {c}length", (
+            Assign("a", "0.0"), Assign("w", f"{c}arc_w[0]"),
+            If("w < 0.0", (Assign("w", "0.0"),)))),
+        Assign("out[0]", "sqrt(w)"), Assign("out[1]", "a"),
+    ), "(v_d, a) of the profile at s [m/s, m/s²] (trajgen.profile.evaluate).")
+
+
+def _kinematics() -> Function:
+    """fk_all, the tool pose, the geometric Jacobian (verification.robot._kernels)."""
+    body: tuple[Stmt, ...] = (
+        Decl("double", "th", init="0.0"), Decl("double", "c", init="0.0"),
+        Decl("double", "s", init="0.0"), Decl("double", "ca", init="0.0"),
+        Decl("double", "sa", init="0.0"), Decl("double", "aj", init="0.0"),
+        Decl("double", "dj", init="0.0"), Decl("double", "p0", init="0.0"),
+        Decl("double", "p1", init="0.0"), Decl("double", "p2", init="0.0"),
+        Decl("double", "z", (3,)), Decl("double", "rel", (3,)),
+        Decl("int", "i", init="0"), Decl("int", "j", init="0"), Decl("int", "k", init="0"),
+        For("i", 0, 4, (For("k", 0, 4, (Assign("frames[0][i][k]", "T_BASE[arm][i][k]"),)),)),
+        For("j", 0, 6, (
+            Assign("th", "q[j] + T_OFFSET[arm][j]"),
+            Assign("ct[j]", "cos(th)"), Assign("st[j]", "sin(th)"),
+            Assign("c", "ct[j]"), Assign("s", "st[j]"),
+            Assign("ca", "T_CA[arm][j]"), Assign("sa", "T_SA[arm][j]"),
+            Assign("aj", "T_A[arm][j]"), Assign("dj", "T_D[arm][j]"),
+            For("i", 0, 4, (
+                Assign("p0", "frames[j][i][0]"), Assign("p1", "frames[j][i][1]"),
+                Assign("p2", "frames[j][i][2]"),
+                Assign("frames[j + 1][i][0]", "p0 * c + p1 * s"),
+                Assign("frames[j + 1][i][1]", "-p0 * s * ca + p1 * c * ca + p2 * sa"),
+                Assign("frames[j + 1][i][2]", "p0 * s * sa - p1 * c * sa + p2 * ca"),
+                Assign("frames[j + 1][i][3]",
+                       "p0 * aj * c + p1 * aj * s + p2 * dj + frames[j][i][3]"),
+            )),
+        )),
+        Comment("the tool frame: base T06 tool"),
+        For("i", 0, 4, (For("k", 0, 4, (Assign(
+            "tool[i][k]", "frames[6][i][0] * T_TOOL[arm][0][k] + frames[6][i][1] * "
+            "T_TOOL[arm][1][k] + frames[6][i][2] * T_TOOL[arm][2][k] + frames[6][i][3] * "
+            "T_TOOL[arm][3][k]"),)),)),
+        Comment("column j of J: [z_j x (p - o_j); z_j]"),
+        For("j", 0, 6, (
+            *_vec3("z", lambda i: f"frames[j][{i}][2]"),
+            *_vec3("rel", lambda i: f"tool[{i}][3] - frames[j][{i}][3]"),
+            *(Assign(f"jac[{i}][j]", _cross("z", "rel", i)) for i in range(3)),
+            *(Assign(f"jac[{3 + i}][j]", f"z[{i}]") for i in range(3)),
+        )),
+    )
+    return Function("kinematics", "void", (
+        _p("arm", ctype="int"), _p("q", (6,), const=True), _p("ct", (6,)), _p("st", (6,)),
+        _p("frames", (7, 4, 4)), _p("tool", (4, 4)), _p("jac", (6, 6))), body,
+        "DH frames {0}..{6}, the tool pose and the geometric Jacobian (world).")
+
+
+def _link_rotations() -> tuple[Stmt, ...]:
+    """rot[j], pstar[j] of _kernels._link_rotations, from ct, st."""
+    return (For("j", 0, 6, (
+        Assign("ca", "T_CA[arm][j]"), Assign("sa", "T_SA[arm][j]"),
+        Assign("rot[j][0][0]", "ct[j]"), Assign("rot[j][0][1]", "-st[j] * ca"),
+        Assign("rot[j][0][2]", "st[j] * sa"), Assign("rot[j][1][0]", "st[j]"),
+        Assign("rot[j][1][1]", "ct[j] * ca"), Assign("rot[j][1][2]", "-ct[j] * sa"),
+        Assign("rot[j][2][0]", "0.0"), Assign("rot[j][2][1]", "sa"), Assign("rot[j][2][2]", "ca"),
+        Assign("pstar[j][0]", "T_A[arm][j]"), Assign("pstar[j][1]", "T_D[arm][j] * sa"),
+        Assign("pstar[j][2]", "T_D[arm][j] * ca"),
+    )),)
+
+
+def _forward(with_qdd: bool) -> tuple[Stmt, ...]:
+    """One joint j of the outward recursion (rne and bias_acceleration of _kernels)."""
+    t2 = "wd[2] + qdd[j]" if with_qdd else "wd[2]"
+    return (
+        Assign("t[0]", "wd[0] + w[1] * qd[j]"), Assign("t[1]", "wd[1] - w[0] * qd[j]"),
+        Assign("t[2]", t2),
+        *_vec3("wd", lambda i: _mtv("rot[j]", "t", i)),
+        Assign("t[0]", "w[0]"), Assign("t[1]", "w[1]"), Assign("t[2]", "w[2] + qd[j]"),
+        *_vec3("w", lambda i: _mtv("rot[j]", "t", i)),
+        *_vec3("ps", lambda i: f"pstar[j][{i}]"),
+        *_vec3("c1", lambda i: _cross("wd", "ps", i)),
+        *_vec3("c2", lambda i: _cross("w", "ps", i)),
+        *_vec3("c3", lambda i: _cross("w", "c2", i)),
+        *_vec3("m3", lambda i: _mtv("rot[j]", "vd", i)),
+        *_vec3("vd", lambda i: f"c1[{i}] + c3[{i}] + m3[{i}]"),
+    )
+
+
+_FWD_DECLS: tuple[Stmt, ...] = (
+    Decl("double", "rot", (6, 3, 3)), Decl("double", "pstar", (6, 3)),
+    Decl("double", "w", (3,)), Decl("double", "wd", (3,)), Decl("double", "vd", (3,)),
+    Decl("double", "t", (3,)), Decl("double", "ps", (3,)), Decl("double", "c1", (3,)),
+    Decl("double", "c2", (3,)), Decl("double", "c3", (3,)), Decl("double", "m3", (3,)),
+    Decl("double", "ca", init="0.0"), Decl("double", "sa", init="0.0"),
+    Decl("int", "j", init="0"),
+)
+
+
+def _jdot_qd() -> Function:
+    """Jdot qd of the tool (kinematics.jacob_dot_qd over _kernels.bias_acceleration)."""
+    body: tuple[Stmt, ...] = (
+        *_FWD_DECLS, Decl("double", "tp", (3,)), Decl("double", "acc", (3,)),
+        *_link_rotations(),
+        *_vec3("w", lambda i: "0.0"), *_vec3("wd", lambda i: "0.0"),
+        *_vec3("vd", lambda i: "0.0"),
+        For("j", 0, 6, _forward(with_qdd=False)),
+        *_vec3("tp", lambda i: f"T_TOOL[arm][{i}][3]"),
+        *_vec3("c1", lambda i: _cross("wd", "tp", i)),
+        *_vec3("c2", lambda i: _cross("w", "tp", i)),
+        *_vec3("c3", lambda i: _cross("w", "c2", i)),
+        *_vec3("acc", lambda i: f"vd[{i}] + c1[{i}] + c3[{i}]"),
+        *(Assign(f"out[{i}]", f"frames[6][{i}][0] * acc[0] + frames[6][{i}][1] * acc[1] + "
+                 f"frames[6][{i}][2] * acc[2]") for i in range(3)),
+        *(Assign(f"out[{3 + i}]", f"frames[6][{i}][0] * wd[0] + frames[6][{i}][1] * wd[1] + "
+                 f"frames[6][{i}][2] * wd[2]") for i in range(3)),
+    )
+    return Function("jdot_qd", "void", (
+        _p("arm", ctype="int"), _p("ct", (6,), const=True), _p("st", (6,), const=True),
+        _p("qd", (6,), const=True), _p("frames", (7, 4, 4)), _p("out", (6,))), body,
+        "Jdot qd of the tool [m/s², rad/s²] (world).")
+
+
+def _rne() -> Function:
+    """_kernels.rne with no external wrench; link 6 from the run-time load."""
+    body: tuple[Stmt, ...] = (
+        *_FWD_DECLS,
+        Decl("double", "vh", (3,)), Decl("double", "rj", (3,)), Decl("double", "ij", (3, 3)),
+        Decl("double", "iw", (3,)), Decl("double", "iwd", (3,)), Decl("double", "fl", (6, 3)),
+        Decl("double", "nl", (6, 3)), Decl("double", "com", (6, 3)), Decl("double", "f", (3,)),
+        Decl("double", "nn", (3,)), Decl("double", "arm_", (3,)), Decl("double", "y", (3,)),
+        Decl("double", "fj", (3,)),
+        Decl("double", "mj", init="0.0"),
+        Decl("int", "i", init="0"), Decl("int", "k", init="0"),
+        *_link_rotations(),
+        *_vec3("w", lambda i: "0.0"), *_vec3("wd", lambda i: "0.0"),
+        *_vec3("vd", lambda i: f"-T_GRAVITY[arm][{i}]"),
+        For("j", 0, 6, (
+            *_forward(with_qdd=True),
+            If("j == 5", (
+                Assign("mj", "load->mass"),
+                *_vec3("rj", lambda i: f"load->com[{i}]"),
+                For("i", 0, 3, (For("k", 0, 3, (Assign("ij[i][k]", "load->inertia[i][k]"),)),)),
+            ), (
+                Assign("mj", "T_MASS[arm][j]"),
+                *_vec3("rj", lambda i: f"T_COM[arm][j][{i}]"),
+                For("i", 0, 3, (For("k", 0, 3, (Assign("ij[i][k]", "T_INERTIA[arm][j][i][k]"),)),)),
+            )),
+            *_vec3("com[j]", lambda i: f"rj[{i}]"),
+            *_vec3("c1", lambda i: _cross("wd", "rj", i)),
+            *_vec3("c2", lambda i: _cross("w", "rj", i)),
+            *_vec3("c3", lambda i: _cross("w", "c2", i)),
+            *_vec3("vh", lambda i: f"c1[{i}] + c3[{i}] + vd[{i}]"),
+            *_vec3("fl[j]", lambda i: f"mj * vh[{i}]"),
+            *_vec3("iwd", lambda i: _mv("ij", "wd", i)),
+            *_vec3("iw", lambda i: _mv("ij", "w", i)),
+            *_vec3("c1", lambda i: _cross("w", "iw", i)),
+            *_vec3("nl[j]", lambda i: f"iwd[{i}] + c1[{i}]"),
+        )),
+        *_vec3("f", lambda i: "0.0"), *_vec3("nn", lambda i: "0.0"),
+        For("j", 5, -1, (
+            *_vec3("ps", lambda i: f"pstar[j][{i}]"),
+            *_vec3("fj", lambda i: f"fl[j][{i}]"),
+            *_vec3("arm_", lambda i: f"ps[{i}] + com[j][{i}]"),
+            If("j == 5", (
+                *_vec3("c1", lambda i: _cross("ps", "f", i)),
+                *_vec3("c2", lambda i: _cross("arm_", "fj", i)),
+                *_vec3("nn", lambda i: f"nn[{i}] + c1[{i}] + c2[{i}] + nl[j][{i}]"),
+                *_vec3("f", lambda i: f"f[{i}] + fj[{i}]"),
+            ), (
+                *_vec3("t", lambda i: _mtv("rot[j + 1]", "ps", i)),
+                *_vec3("c1", lambda i: _cross("t", "f", i)),
+                *_vec3("y", lambda i: f"nn[{i}] + c1[{i}]"),
+                *_vec3("m3", lambda i: _mv("rot[j + 1]", "y", i)),
+                *_vec3("c2", lambda i: _cross("arm_", "fj", i)),
+                *_vec3("nn", lambda i: f"m3[{i}] + c2[{i}] + nl[j][{i}]"),
+                *_vec3("m3", lambda i: _mv("rot[j + 1]", "f", i)),
+                *_vec3("f", lambda i: f"m3[{i}] + fj[{i}]"),
+            )),
+            Assign("tau[j]", "nn[0] * rot[j][2][0] + nn[1] * rot[j][2][1] + nn[2] * rot[j][2][2]"
+                   " + T_JM_G2[arm][j] * qdd[j]"),
+        ), step=-1),
+    )
+    return Function("rne", "void", (
+        _p("arm", ctype="int"), Param("load", "load", const=True, struct=True),
+        _p("ct", (6,), const=True), _p("st", (6,), const=True), _p("qd", (6,), const=True),
+        _p("qdd", (6,), const=True), _p("tau", (6,))), body,
+        "Recursive Newton-Euler inverse dynamics [N m] (verification.robot._kernels.rne).")
+
+
+def _solve6(pivot_min: float) -> Function:
+    """LU with partial pivoting of J qdd = b; 1 when a pivot is below pivot_min."""
+    body: tuple[Stmt, ...] = (
+        Decl("double", "m", (6, 6)), Decl("double", "x", (6,)), Decl("double", "piv", init="0.0"),
+        Decl("double", "fct", init="0.0"), Decl("double", "tmp", init="0.0"),
+        Decl("double", "acc", init="0.0"),
+        Decl("int", "i", init="0"), Decl("int", "j", init="0"), Decl("int", "k", init="0"),
+        Decl("int", "best", init="0"), Decl("int", "singular", init="0"),
+        For("i", 0, 6, (Assign("x[i]", "b[i]"),
+                        For("j", 0, 6, (Assign("m[i][j]", "a[i][j]"),)))),
+        For("k", 0, 6, (
+            Assign("best", "k"),
+            For("i", "k + 1", 6, (If("fabs(m[i][k]) > fabs(m[best][k])", (Assign("best", "i"),)),)),
+            If("best != k", (
+                For("j", 0, 6, (Assign("tmp", "m[k][j]"), Assign("m[k][j]", "m[best][j]"),
+                                Assign("m[best][j]", "tmp"))),
+                Assign("tmp", "x[k]"), Assign("x[k]", "x[best]"), Assign("x[best]", "tmp"),
+            )),
+            Assign("piv", "m[k][k]"),
+            If(f"fabs(piv) < {lit(pivot_min)}", (Assign("singular", "1"),
+                                                 Assign("piv", lit(pivot_min)))),
+            For("i", "k + 1", 6, (
+                Assign("fct", "m[i][k] / piv"),
+                For("j", "k", 6, (Assign("m[i][j]", "m[i][j] - fct * m[k][j]"),)),
+                Assign("x[i]", "x[i] - fct * x[k]"),
+            )),
+        )),
+        For("i", 5, -1, (
+            Assign("acc", "x[i]"),
+            For("j", "i + 1", 6, (Assign("acc", "acc - m[i][j] * out[j]"),)),
+            Assign("piv", "m[i][i]"),
+            If(f"fabs(piv) < {lit(pivot_min)}", (Assign("piv", lit(pivot_min)),)),
+            Assign("out[i]", "acc / piv"),
+        ), step=-1),
+        Return("singular"),
+    )
+    return Function("solve6", "int", (_p("a", (6, 6)), _p("b", (6,)), _p("out", (6,))), body,
+                    "Solve a x = b (6 x 6) by LU with partial pivoting; 1 if singular.")
+
+
+def _finite_params() -> Function:
+    """1 when every double of the step data is finite."""
+    checks: list[str] = ["isfinite(p->s_f)", "isfinite(p->angle_per_length)",
+                         "isfinite(p->s0)", "isfinite(p->length)"]
+    checks += [f"isfinite(p->{g})" for g in ("k_p", "k_v", "k_p_rot", "k_v_rot", "k0", "k1",
+                                               "k2")]
+    body: list[Stmt] = [Decl("int", "i", init="0"), Decl("int", "j", init="0"),
+                        Decl("int", "ok", init="1")]
+    body.append(If(" && ".join(checks), (), (Assign("ok", "0"),)))
+    body.append(For("i", 0, 3, (
+        If("isfinite(p->p0[i]) && isfinite(p->direction[i]) && isfinite(p->axis[i])", (),
+           (Assign("ok", "0"),)),
+        For("j", 0, 3, (If("isfinite(p->r0[i][j])", (), (Assign("ok", "0"),)),)))))
+    body.append(For("i", 0, N_ARCS, (
+        If("isfinite(p->arc_start[i]) && isfinite(p->arc_length[i]) && isfinite(p->arc_w[i])"
+           " && isfinite(p->arc_a[i]) && isfinite(p->arc_u[i])", (), (Assign("ok", "0"),)),)))
+    body.append(Return("ok"))
+    return Function("finite_params", "int", (Param("step_data", "p", const=True, struct=True),),
+                    tuple(body), "1 when every step datum is finite.")
+
+
+def _law_component(target: str, kp: str, kv: str) -> tuple[Stmt, ...]:
+    """target = eq. 6 on one component, from a_d, v_d, x_d, v_m, x_m set just before."""
+    return (Assign("k_p", kp), Assign("k_v", kv), Assign(target, LAW))
+
+
+def _step(model: ControllerModel) -> Function:
+    """The exported step: validate, kinematics, reference, law, computed torque, saturation."""
+    hold = (
+        Comment("hold a pose at rest: eq. 5 with a constant reference"),
+        For("i", 0, 3, (
+            Assign("a_d", "0.0"), Assign("v_d", "0.0"), Assign("x_d", "inp->hold_p[i]"),
+            Assign("v_m", "twist[i]"), Assign("x_m", "pos[i]"),
+            *_law_component("u[i]", "p->k_p", "p->k_v"),
+            For("k", 0, 3, (Assign("rm[i][k]", "inp->hold_r[i][k]"),)),
+        )),
+        CallStmt("mul_abt", ("rm", "rot", "re")),
+        CallStmt("rotation_vector", ("re", "err")),
+        For("i", 0, 3, (
+            Assign("a_d", "0.0"), Assign("v_d", "0.0"), Assign("x_d", "err[i]"),
+            Assign("v_m", "twist[3 + i]"), Assign("x_m", "0.0"),
+            *_law_component("u[3 + i]", "p->k_p_rot", "p->k_v_rot"),
+        )),
+    )
+    track = (
+        Comment("pose_at(ref_s): the point and the turn at s clipped to [0, s_f]"),
+        Assign("sp", "ref_s"), If("sp < 0.0", (Assign("sp", "0.0"),)),
+        If("sp > p->s_f", (Assign("sp", "p->s_f"),)),
+        For("i", 0, 3, (
+            Assign("lin[i]", "0.0"), Assign("ang[i]", "0.0"), Assign("xd[i]", "p->p0[i]"),
+            If("p->has_segment", (Assign("lin[i]", "p->direction[i]"),
+                                  Assign("xd[i]", "p->p0[i] + sp * p->direction[i]"))),
+            If("p->has_turn", (Assign("ang[i]", "p->axis[i] * p->angle_per_length"),)),
+            Assign("axis[i]", "p->axis[i]"),
+            For("k", 0, 3, (Assign("r0[i][k]", "p->r0[i][k]"), Assign("rd[i][k]", "p->r0[i][k]"))),
+        )),
+        If("p->has_turn", (CallStmt("rotation_about", ("axis", "sp * p->angle_per_length", "rm")),
+                           CallStmt("mul_ab", ("rm", "r0", "rd")))),
+        Comment("eq. 6 on the position, then on the rotation error rotvec(R_d R^T)"),
+        For("i", 0, 3, (
+            Assign("a_d", "ref_a * lin[i]"), Assign("v_d", "ref_v * lin[i]"),
+            Assign("x_d", "xd[i]"), Assign("v_m", "twist[i]"), Assign("x_m", "pos[i]"),
+            *_law_component("u[i]", "p->k_p", "p->k_v"),
+        )),
+        CallStmt("mul_abt", ("rd", "rot", "re")),
+        CallStmt("rotation_vector", ("re", "err")),
+        For("i", 0, 3, (
+            Assign("a_d", "ref_a * ang[i]"), Assign("v_d", "ref_v * ang[i]"),
+            Assign("x_d", "err[i]"), Assign("v_m", "twist[3 + i]"), Assign("x_m", "0.0"),
+            *_law_component("u[3 + i]", "p->k_p_rot", "p->k_v_rot"),
+        )),
+    )
+    measure = (
+        Comment("the action reference measured from the tool: projection on the path"),
+        If("p->has_segment", (
+            Assign("s", "(pos[0] - p->p0[0]) * p->direction[0] + (pos[1] - p->p0[1]) * "
+                   "p->direction[1] + (pos[2] - p->p0[2]) * p->direction[2]"),
+        ), (
+            For("i", 0, 3, (For("k", 0, 3, (Assign("r0[i][k]", "p->r0[i][k]"),)),)),
+            CallStmt("mul_abt", ("rot", "r0", "re")),
+            CallStmt("rotation_vector", ("re", "err")),
+            Assign("s", "err[0] * p->axis[0] + err[1] * p->axis[1] + err[2] * p->axis[2]"),
+        )),
+    )
+    event_ref = (
+        Comment("eq. 6–7: the profile at the measured s (clipped), plus the bias k0 f(s_f - s)"),
+        Assign("sp", "s"), If("sp < p->s0", (Assign("sp", "p->s0"),)),
+        If("sp > p->s0 + p->length", (Assign("sp", "p->s0 + p->length"),)),
+        CallStmt("profile_state", ("p", "sp", "va")),
+        Assign("delta", "p->s0 + p->length - s"), Assign("k0", "p->k0"), Assign("k1", "p->k1"),
+        Assign("k2", "p->k2"),
+        Assign("ref_s", "s"), Assign("ref_v", "va[0]"), Assign("ref_a", BIAS),
+        Assign("ref_a", "va[1] + ref_a"),
+    )
+    brake = (
+        Comment("safe stop: brake, zero commanded motion along the path"),
+        For("i", 0, 6, (Assign("u[i]", f"{lit(-SAFE_STOP_K_V)} * twist[i]"),)),
+    )
+    body: tuple[Stmt, ...] = (
+        Decl("double", "ct", (6,)), Decl("double", "st", (6,)), Decl("double", "frames", (7, 4, 4)),
+        Decl("double", "tool", (4, 4)), Decl("double", "jac", (6, 6)),
+        Decl("double", "twist", (6,)),
+        Decl("double", "pos", (3,)), Decl("double", "rot", (3, 3)), Decl("double", "u", (6,)),
+        Decl("double", "rhs", (6,)), Decl("double", "qdd", (6,)), Decl("double", "tau", (6,)),
+        Decl("double", "jd", (6,)), Decl("double", "va", (2,)),
+        Decl("double", "lin", (3,)), Decl("double", "ang", (3,)), Decl("double", "xd", (3,)),
+        Decl("double", "axis", (3,)), Decl("double", "err", (3,)), Decl("double", "r0", (3, 3)),
+        Decl("double", "rd", (3, 3)), Decl("double", "rm", (3, 3)), Decl("double", "re", (3, 3)),
+        Decl("double", "s", init="0.0"), Decl("double", "sp", init="0.0"),
+        Decl("double", "ref_s", init="0.0"), Decl("double", "ref_v", init="0.0"),
+        Decl("double", "ref_a", init="0.0"), Decl("double", "delta", init="0.0"),
+        Decl("double", "k0", init="0.0"), Decl("double", "k1", init="0.0"),
+        Decl("double", "k2", init="0.0"), Decl("double", "a_d", init="0.0"),
+        Decl("double", "v_d", init="0.0"), Decl("double", "x_d", init="0.0"),
+        Decl("double", "v_m", init="0.0"), Decl("double", "x_m", init="0.0"),
+        Decl("double", "k_p", init="0.0"), Decl("double", "k_v", init="0.0"),
+        Decl("double", "lim", init="0.0"),
+        Decl("int", "i", init="0"), Decl("int", "k", init="0"), Decl("int", "flags", init="0"),
+        Decl("int", "brake", init="0"),
+        For("i", 0, 6, (Assign("out->tau[i]", "0.0"), Assign("out->u[i]", "0.0"),
+                        Assign("out->twist[i]", "0.0"))),
+        For("i", 0, 3, (Assign("out->position[i]", "0.0"),)),
+        Assign("out->s", "0.0"), Assign("out->ref_s", "0.0"), Assign("out->ref_v", "0.0"),
+        Assign("out->ref_a", "0.0"), Assign("out->saturated", "0"),
+        If(f"arm < 0 || arm >= {model.n_arms}", (SetFlag("flags", FLAG_BAD_INPUT),
+                                                 Assign("out->flags", "flags"),
+                                                 Return("flags"))),
+        Comment("validate before computing: NaN or inf in the state gives zero torque"),
+        For("i", 0, 6, (If("isfinite(inp->q[i]) && isfinite(inp->qd[i])", (),
+                           (SetFlag("flags", FLAG_NONFINITE),)),)),
+        If("flags != 0", (Assign("out->flags", "flags"), Return("flags"))),
+        For("i", 0, 6, (
+            If("inp->q[i] < T_Q_MIN[arm][i] || inp->q[i] > T_Q_MAX[arm][i]",
+               (SetFlag("flags", FLAG_Q_RANGE),)),
+            If("fabs(inp->qd[i]) > T_QD_MAX[arm][i]", (SetFlag("flags", FLAG_QD_RANGE),)),
+        )),
+        If(f"inp->mode != {MODE_EVENT} && inp->mode != {MODE_REFERENCE} && "
+           f"inp->mode != {MODE_HOLD}", (SetFlag("flags", FLAG_BAD_INPUT),)),
+        If("finite_params(p) && isfinite(load->mass)", (), (SetFlag("flags", FLAG_BAD_INPUT),)),
+        For("i", 0, 3, (
+            If("isfinite(load->com[i])", (), (SetFlag("flags", FLAG_BAD_INPUT),)),
+            For("k", 0, 3, (If("isfinite(load->inertia[i][k])", (),
+                               (SetFlag("flags", FLAG_BAD_INPUT),)),)),
+        )),
+        If(f"inp->mode == {MODE_REFERENCE}", (
+            If("isfinite(inp->ref_s) && isfinite(inp->ref_v) && isfinite(inp->ref_a)", (),
+               (SetFlag("flags", FLAG_BAD_INPUT),)),)),
+        If(f"inp->mode == {MODE_HOLD}", (For("i", 0, 3, (
+            If("isfinite(inp->hold_p[i])", (), (SetFlag("flags", FLAG_BAD_INPUT),)),
+            For("k", 0, 3, (If("isfinite(inp->hold_r[i][k])", (),
+                               (SetFlag("flags", FLAG_BAD_INPUT),)),)),
+        )),)),
+        If("flags != 0", (Assign("brake", "1"),)),
+        Comment("forward kinematics, Jacobian and twist"),
+        CallStmt("kinematics", ("arm", "inp->q", "ct", "st", "frames", "tool", "jac")),
+        For("i", 0, 6, (Assign("twist[i]", "0.0"), For("k", 0, 6, (
+            Assign("twist[i]", "twist[i] + jac[i][k] * inp->qd[k]"),)))),
+        For("i", 0, 3, (Assign("pos[i]", "tool[i][3]"),
+                        For("k", 0, 3, (Assign("rot[i][k]", "tool[i][k]"),)))),
+        If("brake", brake, (
+            If(f"inp->mode == {MODE_HOLD}", hold, (
+                *measure,
+                If(f"inp->mode == {MODE_EVENT}", event_ref, (
+                    Assign("ref_s", "inp->ref_s"), Assign("ref_v", "inp->ref_v"),
+                    Assign("ref_a", "inp->ref_a"))),
+                *track,
+            )),
+        )),
+        Comment("task-space computed torque: J qdd = u - Jdot qd, then RNE"),
+        CallStmt("jdot_qd", ("arm", "ct", "st", "inp->qd", "frames", "jd")),
+        For("i", 0, 6, (Assign("rhs[i]", "u[i] - jd[i]"),)),
+        If("solve6(jac, rhs, qdd)", (
+            SetFlag("flags", FLAG_SINGULAR),
+            Comment("no task-space law at a singularity: gravity and velocity terms only"),
+            For("i", 0, 6, (Assign("qdd[i]", "0.0"),)),
+        )),
+        CallStmt("rne", ("arm", "load", "ct", "st", "inp->qd", "qdd", "tau")),
+        Comment("saturation at the motors' limits; a non-finite torque is never sent"),
+        For("i", 0, 6, (
+            Assign("lim", "T_TAU_MAX[arm][i]"),
+            If("isfinite(tau[i])", (), (SetFlag("flags", FLAG_NONFINITE_OUTPUT),
+                                        Assign("tau[i]", "0.0"))),
+            If("fabs(tau[i]) > lim * (1.0 + 1e-12)", (Assign("out->saturated", "1"),)),
+            If("tau[i] > lim", (Assign("tau[i]", "lim"),)),
+            If("tau[i] < -lim", (Assign("tau[i]", "-lim"),)),
+            Assign("out->tau[i]", "tau[i]"), Assign("out->u[i]", "u[i]"),
+            Assign("out->twist[i]", "twist[i]"),
+        )),
+        If("out->saturated", (SetFlag("flags", FLAG_SATURATED),)),
+        For("i", 0, 3, (Assign("out->position[i]", "pos[i]"),)),
+        Assign("out->s", "s"), Assign("out->ref_s", "ref_s"), Assign("out->ref_v", "ref_v"),
+        Assign("out->ref_a", "ref_a"), Assign("out->flags", "flags"),
+        Return("flags"),
+    )
+    return Function("step", "int", (
+        _p("arm", ctype="int"), Param("load", "load", const=True, struct=True),
+        Param("step_data", "p", const=True, struct=True),
+        Param("inputs", "inp", const=True, struct=True),
+        Param("outputs", "out", struct=True)), body,
+        "One control cycle of one arm: the torques [N m] and the flags.", exported=True)
+
+
+def _tables(model: ControllerModel) -> tuple[Table, ...]:
+    arms = model.arms
+
+    def per_arm(name: str, get: object, shape: tuple[int, ...], doc: str) -> Table:
+        assert callable(get)
+        return Table(name, tuple(get(a) for a in arms), (model.n_arms, *shape), doc)
+
+    def cos_alpha(a: object) -> list[float]:
+        return [math.cos(x) for x in a.alpha]  # type: ignore[attr-defined]
+
+    def sin_alpha(a: object) -> list[float]:
+        return [math.sin(x) for x in a.alpha]  # type: ignore[attr-defined]
+
+    return (
+        per_arm("T_A", lambda a: a.a, (6,), "DH a [m]"),
+        per_arm("T_D", lambda a: a.d, (6,), "DH d [m]"),
+        per_arm("T_CA", cos_alpha, (6,), "cos(DH alpha)"),
+        per_arm("T_SA", sin_alpha, (6,), "sin(DH alpha)"),
+        per_arm("T_OFFSET", lambda a: a.offset, (6,), "joint offsets [rad]"),
+        per_arm("T_MASS", lambda a: a.mass_kg, (6,), "link masses without payload [kg]"),
+        per_arm("T_COM", lambda a: a.com_m, (6, 3), "centres of mass in frame {i} [m]"),
+        per_arm("T_INERTIA", lambda a: a.inertia_kg_m2, (6, 3, 3),
+                "inertias about the centres of mass [kg m^2]"),
+        per_arm("T_JM_G2", lambda a: a.jm_g2, (6,), "reflected motor inertia Jm G^2 [kg m^2]"),
+        per_arm("T_TAU_MAX", lambda a: a.tau_max_n_m, (6,), "torque limits [N m]"),
+        per_arm("T_BASE", lambda a: a.base, (4, 4), "world pose of frame {0}"),
+        per_arm("T_TOOL", lambda a: a.tool, (4, 4), "tool frame in frame {6}"),
+        per_arm("T_GRAVITY", lambda a: a.gravity_base_m_s2, (3,), "gravity in frame {0} [m/s^2]"),
+        per_arm("T_Q_MIN", lambda a: a.q_min_rad, (6,), "declared range: joint minimum [rad]"),
+        per_arm("T_Q_MAX", lambda a: a.q_max_rad, (6,), "declared range: joint maximum [rad]"),
+        per_arm("T_QD_MAX", lambda a: a.qd_max_rad_s, (6,), "declared bound on |qd| [rad/s]"),
+    )
+
+
+STRUCTS = (
+    Struct("load", (("double", "mass", ()), ("double", "com", (3,)),
+                    ("double", "inertia", (3, 3))),
+           "link 6 with the held workpiece lumped in: mass [kg], centre of mass in frame {6} "
+           "[m], inertia about it [kg m^2]"),
+    Struct("step_data", (("int", "has_segment", ()), ("double", "p0", (3,)),
+                    ("double", "direction", (3,)), ("double", "s_f", ()),
+                    ("double", "r0", (3, 3)), ("int", "has_turn", ()), ("double", "axis", (3,)),
+                    ("double", "angle_per_length", ()), ("double", "s0", ()),
+                    ("double", "length", ()), ("double", "arc_start", (N_ARCS,)),
+                    ("double", "arc_length", (N_ARCS,)), ("double", "arc_w", (N_ARCS,)),
+                    ("double", "arc_a", (N_ARCS,)), ("double", "arc_u", (N_ARCS,)),
+                    ("double", "k_p", ()), ("double", "k_v", ()), ("double", "k_p_rot", ()),
+                    ("double", "k_v_rot", ()), ("double", "k0", ()), ("double", "k1", ()),
+                    ("double", "k2", ())),
+           "one event step: path, profile arc tables, gains and bias (codegen.controller_model"
+           ".StepData)"),
+    Struct("inputs", (("double", "q", (6,)), ("double", "qd", (6,)), ("int", "mode", ()),
+                      ("double", "ref_s", ()), ("double", "ref_v", ()), ("double", "ref_a", ()),
+                      ("double", "hold_p", (3,)), ("double", "hold_r", (3, 3))),
+           "the measurements [rad, rad/s], the mode, a given reference [m, m/s, m/s^2] "
+           "(MODE_REFERENCE) or a pose to hold (MODE_HOLD)"),
+    Struct("outputs", (("double", "tau", (6,)), ("double", "u", (6,)), ("double", "twist", (6,)),
+                       ("double", "position", (3,)), ("double", "s", ()), ("double", "ref_s", ()),
+                       ("double", "ref_v", ()), ("double", "ref_a", ()), ("int", "saturated", ()),
+                       ("int", "flags", ())),
+           "the torques [N m], the commanded task acceleration, the twist, the tool point, "
+           "the measured s and the reference, whether a torque was clipped, the flags"),
+)
+
+
+def step_program(model: ControllerModel) -> Program:
+    """The generated unit of a controller description.
+
+    Parameters
+    ----------
+    model : ControllerModel
+        The description.
+
+    Returns
+    -------
+    Program
+        Constants, structs, tables and functions, for :mod:`codegen.controller_c` and
+        :mod:`codegen.controller_py`.
+    """
+    constants = (("N_ARMS", model.n_arms), ("MODE_EVENT", MODE_EVENT),
+                 ("MODE_REFERENCE", MODE_REFERENCE), ("MODE_HOLD", MODE_HOLD),
+                 ("FLAG_NONFINITE", FLAG_NONFINITE), ("FLAG_Q_RANGE", FLAG_Q_RANGE),
+                 ("FLAG_QD_RANGE", FLAG_QD_RANGE), ("FLAG_BAD_INPUT", FLAG_BAD_INPUT),
+                 ("FLAG_SINGULAR", FLAG_SINGULAR), ("FLAG_NONFINITE_OUTPUT", FLAG_NONFINITE_OUTPUT),
+                 ("SAFE_STOP_MASK", SAFE_STOP_MASK), ("FLAG_SATURATED", FLAG_SATURATED))
+    functions = (_mul_ab(), _mul_abt(), _rotation_vector(), _rotation_about(), _profile_state(),
+                 _kinematics(), _jdot_qd(), _rne(), _solve6(model.pivot_min), _finite_params(),
+                 _step(model))
+    return Program(constants=constants, structs=STRUCTS, tables=_tables(model),
+                   functions=functions, n_arms=model.n_arms)

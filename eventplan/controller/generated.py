@@ -1,0 +1,345 @@
+"""The generated controller behind the reference pipeline's call shape (issue 10 §1, §3).
+
+:class:`GeneratedController` builds the description of :mod:`codegen.controller_model` from
+the application's arms (the :class:`~verification.robot.Puma560` models the runner uses,
+without payload), prints it with :mod:`codegen.controller_c` or :mod:`codegen.controller_py`,
+builds or imports it, and answers one call per arm and cycle with ``(tau, saturated)``, as
+``arm_state -> event_reference | reference | hold -> task_acceleration -> arm_torque`` of
+:mod:`eventplan.controller.law` does:
+
+- :meth:`~GeneratedController.event_torque`: eq. 6–7 on an :class:`ArmPath` (s measured
+  from the arm, the profile and the bias);
+- :meth:`~GeneratedController.reference_torque`: a :class:`Reference` given by the caller
+  (the common reference of :mod:`eventplan.controller.sync`, or
+  :func:`~eventplan.controller.law.time_reference` for the time-based baseline);
+- :meth:`~GeneratedController.hold_torque`: a pose held at rest.
+
+:meth:`~GeneratedController.set_payload` gives an arm's held workpiece (link 6's lumped data,
+run-time). ``last_flags`` holds each arm's flags of the last call
+(:data:`codegen.controller_program.SAFE_STOP_MASK`: a safe stop).
+"""
+
+from __future__ import annotations
+
+import importlib.util
+import sys
+import tempfile
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from codegen.build import build_unit
+from codegen.controller_c import print_controller_c
+from codegen.controller_model import (
+    DEFAULT_QD_MAX_RAD_S,
+    ControllerModel,
+    StepData,
+    arm_constants,
+    controller_model,
+    link_six_data,
+    step_data,
+)
+from codegen.controller_program import MODE_EVENT, MODE_HOLD, MODE_REFERENCE
+from codegen.controller_py import print_controller_python
+from eventplan.controller.law import Reference
+from eventplan.controller.paths import ArmPath
+from eventplan.task.model import Bias, Gains
+from verification.robot import Puma560
+
+__all__ = ["TARGETS", "GeneratedController", "arm_step_data", "describe"]
+
+TARGETS = ("c", "python")
+_NO_BIAS = Bias(k0=0.0, k1=0.0, k2=0.0)
+
+
+def describe(models: Sequence[Puma560], names: Sequence[str], name: str = "carry",
+             qd_max_rad_s: float = DEFAULT_QD_MAX_RAD_S) -> ControllerModel:
+    """The controller description of the application's arms.
+
+    Parameters
+    ----------
+    models : sequence of Puma560
+        The controller's models of the arms, without payload, in arm order.
+    names : sequence of str
+        The arms' names.
+    name : str
+        The description's name (the C prefix is ``ep_<name>``).
+    qd_max_rad_s : float
+        Declared bound on the measured joint rates [rad/s].
+
+    Returns
+    -------
+    ControllerModel
+    """
+    return controller_model(name, tuple(arm_constants(m, n, qd_max_rad_s)
+                                        for m, n in zip(models, names, strict=True)))
+
+
+def arm_step_data(path: ArmPath, gains: Gains, bias: Bias) -> StepData:
+    """One step's data from the application's path, gains and bias.
+
+    Parameters
+    ----------
+    path : ArmPath
+        The step's path (segment, turn, profile).
+    gains : Gains
+        k_p, k_v, k_p_rot, k_v_rot.
+    bias : Bias
+        k0, k1, k2 of eq. 7.
+
+    Returns
+    -------
+    StepData
+    """
+    return step_data(
+        p0_m=path.p0_m, r0=path.r0, s_f=path.s_f, profile=path.profile,
+        direction=None if path.segment is None else path.segment.direction_cosines,
+        axis=None if path.turn is None else path.turn.axis,
+        angle_per_length=path.angle_per_length,
+        gains=(gains.k_p, gains.k_v, gains.k_p_rot, gains.k_v_rot),
+        bias=(bias.k0, bias.k1, bias.k2))
+
+
+def _fill_step(target: Any, data: StepData) -> None:
+    target.has_segment = int(data.has_segment)
+    target.has_turn = int(data.has_turn)
+    for name in ("s_f", "angle_per_length", "k_p", "k_v", "k_p_rot", "k_v_rot", "k0", "k1",
+                 "k2"):
+        setattr(target, name, float(getattr(data, name)))
+    target.s0 = data.profile.s0_m
+    target.length = data.profile.length_m
+    for i in range(3):
+        target.p0[i] = float(data.p0_m[i])
+        target.direction[i] = float(data.direction[i])
+        target.axis[i] = float(data.axis[i])
+        for k in range(3):
+            target.r0[i][k] = float(data.r0[i, k])
+    table = data.profile
+    for k in range(len(table.starts_m)):
+        target.arc_start[k] = float(table.starts_m[k])
+        target.arc_length[k] = float(table.lengths_m[k])
+        target.arc_w[k] = float(table.w_m2_s2[k])
+        target.arc_a[k] = float(table.a_m_s2[k])
+        target.arc_u[k] = float(table.u_1_s2[k])
+
+
+def _fill_gains(target: Any, gains: Gains) -> None:
+    target.k_p, target.k_v = float(gains.k_p), float(gains.k_v)
+    target.k_p_rot, target.k_v_rot = float(gains.k_p_rot), float(gains.k_v_rot)
+
+
+class _CBackend:
+    def __init__(self, model: ControllerModel, folder: Path) -> None:
+        sources = print_controller_c(model)
+        self.ffi, self.lib = build_unit(sources, folder)
+        self.prefix = sources.prefix
+        self.step = getattr(self.lib, f"{self.prefix}_step")
+
+    def new(self, struct: str) -> Any:
+        return self.ffi.new(f"{self.prefix}_{struct} *")
+
+
+class _PyBackend:
+    def __init__(self, model: ControllerModel, folder: Path) -> None:
+        path = folder / f"ep_{model.name}_controller.py"
+        folder.mkdir(parents=True, exist_ok=True)
+        path.write_text(print_controller_python(model))
+        name = f"_generated_controller_{model.name}_{abs(hash(str(path)))}"
+        spec = importlib.util.spec_from_file_location(name, path)
+        assert spec is not None and spec.loader is not None
+        module = importlib.util.module_from_spec(spec)
+        sys.modules[name] = module
+        spec.loader.exec_module(module)
+        self.module = module
+        self.step = module.step
+
+    def new(self, struct: str) -> Any:
+        return getattr(self.module, struct)()
+
+
+class GeneratedController:
+    """The generated C or Python controller of a set of arms.
+
+    Parameters
+    ----------
+    models : sequence of Puma560
+        The controller's models of the arms, without payload (the runner's ``base_models``).
+    names : sequence of str
+        The arms' names, in the same order.
+    target : {"c", "python"}
+        Which printer's code runs.
+    folder : Path, optional
+        Where the code is written and built (default a new temporary folder).
+    name : str
+        The description's name.
+
+    Examples
+    --------
+    >>> from verification.robot import puma560
+    >>> ctl = GeneratedController([puma560()], ["arm1"], "python")
+    >>> robot = puma560()
+    >>> tau, saturated = ctl.hold_torque(0, robot.fkine(robot.qn), Gains(36, 12, 400, 40),
+    ...                                  robot.qn, np.zeros(6))
+    >>> bool(np.allclose(tau, robot.gravload(robot.qn))), saturated
+    (True, False)
+    """
+
+    def __init__(self, models: Sequence[Puma560], names: Sequence[str], target: str = "c",
+                 folder: Path | None = None, name: str = "carry") -> None:
+        if target not in TARGETS:
+            raise ValueError(f"target {target!r} should be one of {TARGETS}")
+        self.model = describe(models, names, name)
+        self.target = target
+        folder = Path(tempfile.mkdtemp(prefix="eventplan-codegen-")) if folder is None else folder
+        self.backend: _CBackend | _PyBackend = (_CBackend(self.model, folder / "c")
+                                                if target == "c"
+                                                else _PyBackend(self.model, folder / "python"))
+        n = len(models)
+        self.loads = [self.backend.new("load") for _ in range(n)]
+        for i, m in enumerate(models):
+            self.set_payload(i, m)
+        self.inputs = self.backend.new("inputs")
+        self.outputs = self.backend.new("outputs")
+        self.hold_data = self.backend.new("step_data")
+        self.last_flags = [0] * n
+        self._steps: dict[tuple[int, Gains, Bias], tuple[ArmPath, Any]] = {}
+
+    def set_payload(self, arm: int, model: Puma560) -> None:
+        """Set an arm's link 6 from its model (with the held payload, or without one).
+
+        Parameters
+        ----------
+        arm : int
+            The arm's index.
+        model : Puma560
+            ``base_model.with_payload(...)``, as the runner keeps it.
+        """
+        data = link_six_data(model)
+        load = self.loads[arm]
+        load.mass = data.mass_kg
+        for i in range(3):
+            load.com[i] = float(data.com_m[i])
+            for k in range(3):
+                load.inertia[i][k] = float(data.inertia_kg_m2[i, k])
+
+    def _step_struct(self, path: ArmPath, gains: Gains, bias: Bias) -> Any:
+        key = (id(path), gains, bias)
+        cached = self._steps.get(key)
+        if cached is not None and cached[0] is path:
+            return cached[1]
+        if len(self._steps) > 16:
+            self._steps.clear()
+        struct = self.backend.new("step_data")
+        _fill_step(struct, arm_step_data(path, gains, bias))
+        self._steps[key] = (path, struct)  # the path is kept: its id is not reused
+        return struct
+
+    def _run(self, arm: int, p: Any, mode: int, q_rad: np.ndarray, qd_rad_s: np.ndarray
+             ) -> tuple[np.ndarray, bool]:
+        inp, out = self.inputs, self.outputs
+        inp.mode = mode
+        for i in range(6):
+            inp.q[i] = float(q_rad[i])
+            inp.qd[i] = float(qd_rad_s[i])
+        flags = int(self.backend.step(arm, self.loads[arm], p, inp, out))
+        if 0 <= arm < len(self.last_flags):
+            self.last_flags[arm] = flags
+        return np.array([out.tau[i] for i in range(6)]), bool(out.saturated)
+
+    def event_torque(self, arm: int, path: ArmPath, gains: Gains, bias: Bias,
+                     q_rad: np.ndarray, qd_rad_s: np.ndarray) -> tuple[np.ndarray, bool]:
+        """Eq. 6–7 on a path: s measured from the arm, the profile and the bias.
+
+        Parameters
+        ----------
+        arm : int
+            The arm's index.
+        path : ArmPath
+            The step's path.
+        gains : Gains
+            The event's gains.
+        bias : Bias
+            The event's bias.
+        q_rad : np.ndarray, shape (6,), rad
+            Measured joint angles.
+        qd_rad_s : np.ndarray, shape (6,), rad/s
+            Measured joint rates.
+
+        Returns
+        -------
+        tau_n_m : np.ndarray, shape (6,), N m
+            The torques, saturated.
+        saturated : bool
+            Whether a joint was clipped.
+        """
+        return self._run(arm, self._step_struct(path, gains, bias), MODE_EVENT, q_rad, qd_rad_s)
+
+    def reference_torque(self, arm: int, path: ArmPath, ref: Reference, gains: Gains,
+                         q_rad: np.ndarray, qd_rad_s: np.ndarray) -> tuple[np.ndarray, bool]:
+        """A given reference on a path (the common reference, or the time-based one).
+
+        Parameters
+        ----------
+        arm : int
+            The arm's index.
+        path : ArmPath
+            The step's path.
+        ref : Reference
+            s [m], its rate [m/s] and acceleration [m/s²].
+        gains : Gains
+            The event's gains.
+        q_rad : np.ndarray, shape (6,), rad
+        qd_rad_s : np.ndarray, shape (6,), rad/s
+
+        Returns
+        -------
+        tau_n_m : np.ndarray, shape (6,), N m
+        saturated : bool
+        """
+        self.inputs.ref_s, self.inputs.ref_v, self.inputs.ref_a = ref.s, ref.v, ref.a
+        return self._run(arm, self._step_struct(path, gains, _NO_BIAS), MODE_REFERENCE, q_rad,
+                         qd_rad_s)
+
+    def hold_torque(self, arm: int, pose: np.ndarray, gains: Gains, q_rad: np.ndarray,
+                    qd_rad_s: np.ndarray) -> tuple[np.ndarray, bool]:
+        """Hold a tool pose at rest (``hold_acceleration``).
+
+        Parameters
+        ----------
+        arm : int
+            The arm's index.
+        pose : np.ndarray, shape (4, 4)
+            The pose held (world, translation in m).
+        gains : Gains
+            The gains of the hold.
+        q_rad : np.ndarray, shape (6,), rad
+        qd_rad_s : np.ndarray, shape (6,), rad/s
+
+        Returns
+        -------
+        tau_n_m : np.ndarray, shape (6,), N m
+        saturated : bool
+        """
+        for i in range(3):
+            self.inputs.hold_p[i] = float(pose[i, 3])
+            for k in range(3):
+                self.inputs.hold_r[i][k] = float(pose[i, k])
+        _fill_gains(self.hold_data, gains)
+        return self._run(arm, self.hold_data, MODE_HOLD, q_rad, qd_rad_s)
+
+    def output(self) -> dict[str, Any]:
+        """The last call's outputs (torques, task acceleration, twist, s, reference, flags).
+
+        Returns
+        -------
+        dict
+            Plain floats and lists.
+        """
+        out = self.outputs
+        return {"tau": [out.tau[i] for i in range(6)], "u": [out.u[i] for i in range(6)],
+                "twist": [out.twist[i] for i in range(6)],
+                "position": [out.position[i] for i in range(3)], "s": out.s,
+                "ref": (out.ref_s, out.ref_v, out.ref_a), "saturated": bool(out.saturated),
+                "flags": int(out.flags)}
