@@ -41,8 +41,7 @@ from __future__ import annotations
 
 import hashlib
 import importlib.util
-import shutil
-import subprocess
+import itertools
 import sys
 from dataclasses import dataclass
 from functools import cache
@@ -53,7 +52,7 @@ import sympy as sp
 from sympy.printing.c import C99CodePrinter
 from sympy.printing.pycode import PythonCodePrinter
 
-from codegen.build import C_FLAGS
+from codegen.build import build_unit
 from codegen.errors import CodegenError
 from codegen.supervisor import GENERATOR_VERSION
 from trajgen import derivation as dv
@@ -493,6 +492,8 @@ class PlannerCSources:
 
     Attributes
     ----------
+    prefix : str
+        ``ep_profile``: the source is ``ep_profile.c``.
     header_name : str
         The header's file name (``ep_profile.h``).
     header, source : str
@@ -503,6 +504,7 @@ class PlannerCSources:
         The model's SHA-256, as the banner prints it.
     """
 
+    prefix: str
     header_name: str
     header: str
     source: str
@@ -652,8 +654,8 @@ static int ep_refuse(ep_profile *out, int code)
 }}
 """
     cdef = f"typedef struct {{\n{_STRUCT_FIELDS}}} ep_profile;\n{_SIGNATURE};\n"
-    return PlannerCSources(header_name="ep_profile.h", header=header, source=source, cdef=cdef,
-                           digest=model.digest())
+    return PlannerCSources(prefix="ep_profile", header_name="ep_profile.h", header=header,
+                           source=source, cdef=cdef, digest=model.digest())
 
 
 def print_python(model: PlannerModel) -> str:
@@ -793,10 +795,9 @@ def build_c_planner(sources: PlannerCSources, folder: Path, *, extra_source: str
                     extra_cdef: str = "") -> CPlanner:
     """Write, compile with ``codegen.build.C_FLAGS`` and load the generated C planner.
 
-    ``codegen.build.build_c`` loads a supervisor (it returns the marking interface), so this
-    is the same recipe for the planner: the generated source alone is compiled with the strict
-    flags into an object, and cffi's wrapper (with ``extra_source``, e.g. a benchmark loop,
-    compiled with Python's flags) links it.
+    Through ``codegen.build.build_unit``: the generated source alone is compiled with the
+    strict flags into an object, and cffi's wrapper (with ``extra_source``, e.g. a benchmark
+    loop) links it.
 
     Parameters
     ----------
@@ -817,38 +818,13 @@ def build_c_planner(sources: PlannerCSources, folder: Path, *, extra_source: str
     CodegenError
         No compiler, or the generated C does not build under the strict flags.
     """
-    import cffi
-    from cffi import VerificationError
+    module = f"_ep_profile_{sources.digest[:12]}_{next(_BUILDS)}"
+    ffi, lib = build_unit(sources, folder, wrapper_source=extra_source,
+                          wrapper_cdef=extra_cdef, module=module)
+    return CPlanner(ffi, lib)
 
-    folder.mkdir(parents=True, exist_ok=True)
-    (folder / sources.header_name).write_text(sources.header)
-    source = folder / "ep_profile.c"
-    source.write_text(sources.source)
-    obj = folder / "ep_profile.o"
-    compiler = shutil.which("gcc") or shutil.which("cc")
-    if compiler is None:
-        raise CodegenError("no C compiler: install gcc (apt-get install gcc)")
-    done = subprocess.run([compiler, *C_FLAGS, "-fPIC", "-c", str(source), "-o", str(obj)],
-                          capture_output=True, text=True)
-    if done.returncode != 0:
-        first = "\n".join(done.stderr.splitlines()[:8])
-        raise CodegenError(f"the generated C does not build with {' '.join(C_FLAGS)}:\n{first}")
-    ffi = cffi.FFI()
-    ffi.cdef(sources.cdef + extra_cdef)
-    module = f"_ep_profile_{sources.digest[:12]}_{abs(hash((extra_source, str(folder))))}"
-    ffi.set_source(module, f'#include "{sources.header_name}"\n{extra_source}',
-                   include_dirs=[str(folder)], extra_objects=[str(obj)], libraries=["m"])
-    try:
-        library = ffi.compile(tmpdir=str(folder), verbose=False)
-    except VerificationError as err:
-        first = "\n".join(str(err).splitlines()[:6])
-        raise CodegenError(f"the cffi wrapper does not build: {first}") from None
-    spec = importlib.util.spec_from_file_location(module, library)
-    if spec is None or spec.loader is None:
-        raise CodegenError(f"cannot load the built extension {library}")
-    extension = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(extension)
-    return CPlanner(extension.ffi, extension.lib)
+
+_BUILDS = itertools.count()
 
 
 def load_python_planner(source: str, path: Path) -> Any:
