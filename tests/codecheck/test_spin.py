@@ -12,6 +12,7 @@ import json
 import re
 import shutil
 from dataclasses import replace
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -25,6 +26,7 @@ from petrikit.analysis.invariants import invariant_analysis
 from petrikit.analysis.reachability import explore
 from petrikit.models import CARRY_MODELS, carry_feedback
 from petrikit.net import NetBuilder, PetriNet
+from petrikit.pnml import read_pnml
 from petrikit.verdict import Verdict
 from verification.codecheck.spin import (
     SpinLimits,
@@ -36,6 +38,7 @@ from verification.codecheck.spin import (
 from verification.errors import ToolError
 
 pytestmark = pytest.mark.cc
+MCC = Path(__file__).resolve().parents[2].parent / "shared" / "mcc"
 
 
 def _model(net: PetriNet) -> SupervisorModel:
@@ -129,6 +132,20 @@ def test_the_carry_figures():
     assert printed.deadlock_free is Verdict.FALSE and printed.passed
     assert (feedback.search.states, feedback.search.edges) == (26, 48)
     assert feedback.deadlock_free is Verdict.TRUE and feedback.passed
+
+
+@pytest.mark.parametrize("model", ["Philosophers-PT-000005", "FMS-PT-00002"])
+def test_spin_agrees_with_the_mcc_oracle(model):
+    """Two contest nets (one with deadlocks, one 3-bounded) against the MCC 2021 figures."""
+    folder = MCC / model
+    if not folder.is_dir():
+        pytest.fail(f"{folder} is missing: this test needs ../shared/mcc", pytrace=False)
+    oracle = json.loads((folder / "oracle.json").read_text())
+    result = check_spin(read_pnml(folder / "model.pnml"))
+    assert result.passed, result.failures
+    assert result.search.states == oracle["state_space"]["states"]
+    assert result.search.edges == oracle["state_space"]["transitions"]
+    assert (result.deadlock_free is Verdict.FALSE) == oracle["deadlock"]
 
 
 def test_a_net_with_deadlocks_is_a_deadlock_for_both():

@@ -117,8 +117,11 @@ class SearchSettings:
         ``-DVECTORSZ``: room for the marking (one byte per place) and pan's process header.
     memory_mb : int
         ``-DMEMLIM`` [MiB].
-    optimise : bool
-        ``-O2`` when the search is large enough to repay gcc's time, else ``-O0``.
+
+    pan.c is compiled at ``-O0``: gcc's optimiser costs more than it saves here (measured on
+    2 loaded cores: Railroad-PT-005's monitored pan.c, 656 invariants, compiles in 4 s at
+    -O0 and 15-22 s at -O1/-O2 for a 1838-state search; Kanban-PT-00005, 2.5 million
+    states, searches in 28 s at -O0 and 20 s at -O1).
     """
 
     state_bound: int
@@ -126,7 +129,6 @@ class SearchSettings:
     hash_bits: int
     vector_bytes: int
     memory_mb: int
-    optimise: bool
 
     def compile_flags(self) -> list[str]:
         """gcc's flags for pan.c.
@@ -135,7 +137,7 @@ class SearchSettings:
         -------
         list of str
         """
-        return ["-O2" if self.optimise else "-O0", "-DSAFETY", "-DNOREDUCE",
+        return ["-O0", "-DSAFETY", "-DNOREDUCE",
                 f"-DMEMLIM={self.memory_mb}", f"-DVECTORSZ={self.vector_bytes}"]
 
     def to_dict(self) -> dict[str, Any]:
@@ -175,7 +177,7 @@ def search_settings(model: SupervisorModel, limits: SpinLimits) -> SearchSetting
     hash_bits = min(max(math.ceil(math.log2(state_bound)) + 1, 10), 30)
     return SearchSettings(state_bound=state_bound, max_depth=state_bound + 1,
                           hash_bits=hash_bits, vector_bytes=max(1024, model.n_places + 64),
-                          memory_mb=limits.memory_mb, optimise=state_bound > 100_000)
+                          memory_mb=limits.memory_mb)
 
 
 @dataclass(frozen=True)
