@@ -206,6 +206,23 @@ def test_a_search_cut_by_the_depth_limit_is_reported_not_complete():
     assert search.states < 26
 
 
+def test_a_search_past_the_memory_limit_is_reported_not_complete():
+    """Eight toggles: 256 markings, so pan's depth-first stack is sized for 2**16 + 1 steps,
+    more than 1 MiB."""
+    builder = NetBuilder("toggles")
+    for i in range(8):
+        builder.place(f"on{i}", tokens=1).place(f"off{i}")
+        builder.transition(f"down{i}", {f"on{i}": 1}, {f"off{i}": 1})
+        builder.transition(f"up{i}", {f"off{i}": 1}, {f"on{i}": 1})
+    net = builder.build()
+    assert check_spin(net).passed
+    result = check_spin(net, limits=SpinLimits(memory_mb=1))
+    assert result.search.status is SpinStatus.MEMORY_LIMIT and not result.passed
+    assert result.deadlock_free is Verdict.UNKNOWN and not result.invariants_hold
+    assert result.failures[0] == ("SPIN's search is not exhaustive: memory_limit "
+                                  "(depth 65537, 1 MiB)")
+
+
 def test_the_model_must_be_of_the_net():
     net = carry_feedback()
     with pytest.raises(CodegenError, match="other places or transitions"):

@@ -59,7 +59,11 @@ _INSTALL = {"spin": "apt-get install spin", "gcc": "apt-get install gcc"}
 
 
 class SpinStatus(enum.StrEnum):
-    """How a pan search ended: ``complete`` (exhaustive) or the limit that cut it short."""
+    """How a pan search ended: ``complete`` (exhaustive) or what cut it short.
+
+    ``depth_limit``, ``memory_limit``, ``timeout``: the limit pan (or the clock) hit;
+    ``stopped``: pan printed no full-search summary, or counts past its printed precision.
+    """
 
     COMPLETE = "complete"
     DEPTH_LIMIT = "depth_limit"
@@ -327,15 +331,15 @@ def _parse_pan(output: str, seconds: float) -> PanRun:
         status = SpinStatus.STOPPED
     else:
         status = SpinStatus.COMPLETE
-    vector = re.search(r"depth reached (\d+), errors: (\d+)", output)
+    summary = re.search(r"depth reached (\d+), errors: (\d+)", output)
     messages = tuple(dict.fromkeys(re.findall(r"^pan:\d+: (.*) \(at depth \d+\)$", output,
                                               re.MULTILINE)))
     return PanRun(status=status, states_stored=stored or 0,
                   states_matched=_count(r"^\s*(\S+) states, matched", output) or 0,
                   transitions=_count(r"^\s*(\S+) transitions \(= stored\+matched\)",
                                      output) or 0,
-                  depth_reached=int(vector.group(1)) if vector else 0,
-                  errors=int(vector.group(2)) if vector else 0,
+                  depth_reached=int(summary.group(1)) if summary else 0,
+                  errors=int(summary.group(2)) if summary else 0,
                   messages=messages, seconds=seconds)
 
 
