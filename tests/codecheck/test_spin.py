@@ -105,6 +105,8 @@ def test_spin_agrees_with_petrikit_on_every_carry_net(name):
     if name == "carry-no-feedback":  # unbounded: refused, no model for it
         with pytest.raises(CodegenError, match="unsigned char"):
             supervisor_model(net, 256)
+        with pytest.raises(CodegenError, match="exploration ended state_limit after 10000 states"):
+            check_spin(net, limits=SpinLimits(max_states=10_000))
         return
     graph = explore(net)
     assert graph.is_complete
@@ -158,6 +160,20 @@ def test_a_net_with_deadlocks_is_a_deadlock_for_both():
     assert result.to_dict()["deadlock_free"] == {"spin": False, "petrikit": False}
 
 
+def test_ids_that_would_end_a_comment_are_printed_safely():
+    builder = NetBuilder("odd */ net")
+    builder.place("p*/", tokens=1).place("q\n#define BOUND 0")
+    builder.transition("t*/", {"p*/": 1}, {"q\n#define BOUND 0": 1})
+    builder.transition("u", {"q\n#define BOUND 0": 1}, {"p*/": 1})
+    net = builder.build()
+    model = _model(net)
+    text = print_promela(model, place_invariants(model, invariant_analysis(net))).text
+    assert "*/ net" not in text and "p*/," not in text and "\n#define BOUND 0" not in text
+    result = check_spin(net)
+    assert result.passed, result.failures
+    assert result.search.states == 2
+
+
 def test_a_changed_post_entry_breaks_an_invariant_assertion():
     """N+ of t1 loses its token for P0: P1 + P0 = 1 fails after t1."""
     net = carry_feedback()
@@ -175,7 +191,9 @@ def test_a_changed_post_entry_breaks_an_invariant_assertion():
 def test_a_post_entry_past_the_bound_breaks_the_bound_assertion():
     """t0 gives P1 two tokens: caught before the byte is written, as a bound violation."""
     net = carry_feedback()
-    result = check_spin(net, _mutant(_model(net), "post", "t0", "P1", 2))
+    # the wrapped bytes past the failed assertion grow the search: limit it (it fails anyway)
+    result = check_spin(net, _mutant(_model(net), "post", "t0", "P1", 2),
+                        limits=SpinLimits(max_states=100))
     assert not result.passed and not result.bound_holds
     assert any(re.fullmatch(r"assertion violated \(\(P1\+2\)<=1\)", v) for v in result.violated)
 

@@ -27,6 +27,7 @@ deadlock passes when SPIN finds the same dead markings as petrikit.
 
 from __future__ import annotations
 
+import contextlib
 import enum
 import math
 import re
@@ -397,8 +398,10 @@ def run_spin(source: PromelaSource, settings: SearchSettings, timeout_s: float, 
     spin_path, cc_path = _tool(spin, "spin"), _tool(cc, "gcc")
     started = time.perf_counter()
     deadline = started + timeout_s
-    with tempfile.TemporaryDirectory(prefix="ep-spin-") as scratch:
-        folder = Path(workdir) if workdir is not None else Path(scratch)
+    keep = workdir is not None
+    with (contextlib.nullcontext(str(workdir)) if keep
+          else tempfile.TemporaryDirectory(prefix="ep-spin-")) as where:
+        folder = Path(where)
         folder.mkdir(parents=True, exist_ok=True)
         runs: list[PanRun] = []
         for build, defines, mode in (("net", [f"-D{BARE_NET}"], "-A"),
