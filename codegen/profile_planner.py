@@ -444,13 +444,15 @@ def _banner(model: PlannerModel) -> str:
             f"model sha256 {model.digest()}).")
 
 
-def _statement_c(a: Assign) -> str:
+def _statement_c(a: Assign, temporaries: tuple[str, ...] = ()) -> str:
     value = _c(a.expr)
     if a.clamp:
         value = f"ep_nonneg({value})"
     if a.needs_w0:
         value = f"(w0 > 0.0) ? {value} : INFINITY"
-    return f"{a.target} = {value};"
+    # a cse temporary lives in its case's block only
+    declare = "const double " if a.target in temporaries else ""
+    return f"{declare}{a.target} = {value};"
 
 
 def _statement_py(a: Assign) -> str:
@@ -565,14 +567,14 @@ typedef struct {{
 
 #endif
 """
-    names = _locals(model)
+    names = [n for n in _locals(model) if n not in model.temporaries]
     decl = "\n".join(f"    double {n} = 0.0;" for n in names)
     checks = "\n".join(
         f"    if (!({n} >= {INPUT_MIN!r} && {n} <= {INPUT_MAX!r})) {{\n"
         f"        return ep_refuse(out, EP_PROFILE_{code});\n    }}" for n, code in _INPUTS)
     cases = []
     for k, (case, block) in enumerate(model.cases):
-        body = "\n".join(f"        {_statement_c(a)}" for a in block)
+        body = "\n".join(f"        {_statement_c(a, model.temporaries)}" for a in block)
         keyword = "if" if k == 0 else "} else if"
         cases.append(f"    {keyword} (profile_case == {k}) {{ /* case {case} */\n{body}")
     tables = []

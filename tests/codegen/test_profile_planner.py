@@ -166,6 +166,19 @@ def test_the_printed_c_and_python_carry_the_header_and_the_clamps(model):
             assert "(w0 > 0.0) ?" in line, line
 
 
+@pytest.mark.cc
+def test_the_generated_c_passes_the_compile_gate_with_zero_findings(model, tmp_path):
+    """gcc with the strict flags, gcc -fanalyzer and cppcheck (issue 10 §2, ``compile``)."""
+    from verification.codecheck.compile_check import compile_check
+
+    c = pp.print_c(model)
+    (tmp_path / c.header_name).write_text(c.header)
+    (tmp_path / "ep_profile.c").write_text(c.source)
+    result = compile_check([tmp_path / "ep_profile.c"])
+    assert result.passed, [t.findings for t in result.tools]
+    assert set(result.counts.values()) == {0} and len(result.counts) == 3
+
+
 def test_the_digest_follows_the_formulas(model):
     case, block = model.cases[2]
     changed = tuple(replace(a, expr=a.expr * 2) if a.target == "h" else a for a in block)
