@@ -7,7 +7,8 @@ The model is the same net as the C and Python supervisors, printed from the same
   initialisation step, so SPIN's first state *is* M0);
 - one process loops over one ``d_step`` per transition: its guard is the enabling rule
   ``m >= N−[t]``, its body asserts that no place passes ``BOUND`` and then writes
-  ``m := m − N−[t] + N+[t]`` (SPEC §3). A ``d_step`` is one indivisible step, so SPIN stores
+  ``m := m − N−[t] + N+[t]`` (SPEC §3; printed for the places it changes, a self-loop
+  place is in the guard only). A ``d_step`` is one indivisible step, so SPIN stores
   no intermediate state and its stored states are exactly the reachable markings;
 - one monitor option per property (each P-invariant ``y·m = y·M0``, the place bound): it is
   executable only on a marking that breaks the property, and then its assertion fails. On a
