@@ -367,7 +367,7 @@ def _kinematics() -> Function:
             Assign("c", "ct[j]"), Assign("s", "st[j]"),
             Assign("ca", "T_CA[arm][j]"), Assign("sa", "T_SA[arm][j]"),
             Assign("aj", "T_A[arm][j]"), Assign("dj", "T_D[arm][j]"),
-            For("i", 0, 4, (
+            For("i", 0, 3, (
                 Assign("p0", "frames[j][i][0]"), Assign("p1", "frames[j][i][1]"),
                 Assign("p2", "frames[j][i][2]"),
                 Assign("frames[j + 1][i][0]", "p0 * c + p1 * s"),
@@ -377,11 +377,12 @@ def _kinematics() -> Function:
                        "p0 * aj * c + p1 * aj * s + p2 * dj + frames[j][i][3]"),
             )),
         )),
-        Comment("the tool frame: base T06 tool"),
-        For("i", 0, 4, (For("k", 0, 4, (Assign(
+        Comment("the tool frame: base T06 tool (rows 0-2; row 3 is [0, 0, 0, 1])"),
+        For("i", 0, 3, (For("k", 0, 4, (Assign(
             "tool[i][k]", "frames[6][i][0] * T_TOOL[arm][0][k] + frames[6][i][1] * "
             "T_TOOL[arm][1][k] + frames[6][i][2] * T_TOOL[arm][2][k] + frames[6][i][3] * "
             "T_TOOL[arm][3][k]"),)),)),
+        *_link_rotations(),
         Comment("column j of J: [z_j x (p - o_j); z_j]"),
         For("j", 0, 6, (
             *_vec3("z", lambda i: f"frames[j][{i}][2]"),
@@ -392,8 +393,10 @@ def _kinematics() -> Function:
     )
     return Function("kinematics", "void", (
         _p("arm", ctype="int"), _p("q", (6,), const=True), _p("ct", (6,)), _p("st", (6,)),
-        _p("frames", (7, 4, 4)), _p("tool", (4, 4)), _p("jac", (6, 6))), body,
-        "DH frames {0}..{6}, the tool pose and the geometric Jacobian (world).")
+        _p("frames", (7, 4, 4)), _p("tool", (4, 4)), _p("jac", (6, 6)), _p("rot", (6, 3, 3)),
+        _p("pstar", (6, 3))), body,
+        "DH frames {0}..{6} (rows 0-2), the tool pose, the geometric Jacobian (world) and the "
+        "link rotations R(j-1, j) with the origins p*_j of the dynamics.")
 
 
 def _link_rotations() -> tuple[Stmt, ...]:
@@ -428,11 +431,9 @@ def _forward(with_qdd: bool) -> tuple[Stmt, ...]:
 
 
 _FWD_DECLS: tuple[Stmt, ...] = (
-    Decl("double", "rot", (6, 3, 3)), Decl("double", "pstar", (6, 3)),
     Decl("double", "w", (3,)), Decl("double", "wd", (3,)), Decl("double", "vd", (3,)),
     Decl("double", "t", (3,)), Decl("double", "ps", (3,)), Decl("double", "c1", (3,)),
     Decl("double", "c2", (3,)), Decl("double", "c3", (3,)), Decl("double", "m3", (3,)),
-    Decl("double", "ca", init="0.0"), Decl("double", "sa", init="0.0"),
     Decl("int", "j", init="0"),
 )
 
@@ -441,7 +442,6 @@ def _jdot_qd() -> Function:
     """Jdot qd of the tool (kinematics.jacob_dot_qd over _kernels.bias_acceleration)."""
     body: tuple[Stmt, ...] = (
         *_FWD_DECLS, Decl("double", "tp", (3,)), Decl("double", "acc", (3,)),
-        *_link_rotations(),
         *_vec3("w", lambda i: "0.0"), *_vec3("wd", lambda i: "0.0"),
         *_vec3("vd", lambda i: "0.0"),
         For("j", 0, 6, _forward(with_qdd=False)),
@@ -456,7 +456,7 @@ def _jdot_qd() -> Function:
                  f"frames[6][{i}][2] * wd[2]") for i in range(3)),
     )
     return Function("jdot_qd", "void", (
-        _p("arm", ctype="int"), _p("ct", (6,), const=True), _p("st", (6,), const=True),
+        _p("arm", ctype="int"), _p("rot", (6, 3, 3)), _p("pstar", (6, 3)),
         _p("qd", (6,), const=True), _p("frames", (7, 4, 4)), _p("out", (6,))), body,
         "Jdot qd of the tool [m/s², rad/s²] (world).")
 
@@ -472,7 +472,6 @@ def _rne() -> Function:
         Decl("double", "fj", (3,)),
         Decl("double", "mj", init="0.0"),
         Decl("int", "i", init="0"), Decl("int", "k", init="0"),
-        *_link_rotations(),
         *_vec3("w", lambda i: "0.0"), *_vec3("wd", lambda i: "0.0"),
         *_vec3("vd", lambda i: f"-T_GRAVITY[arm][{i}]"),
         For("j", 0, 6, (
@@ -523,7 +522,7 @@ def _rne() -> Function:
     )
     return Function("rne", "void", (
         _p("arm", ctype="int"), Param("load", "load", const=True, struct=True),
-        _p("ct", (6,), const=True), _p("st", (6,), const=True), _p("qd", (6,), const=True),
+        _p("rot", (6, 3, 3)), _p("pstar", (6, 3)), _p("qd", (6,), const=True),
         _p("qdd", (6,), const=True), _p("tau", (6,))), body,
         "Recursive Newton-Euler inverse dynamics [N m] (verification.robot._kernels.rne).")
 
@@ -532,6 +531,7 @@ def _solve6(pivot_min: float) -> Function:
     """LU with partial pivoting of J qdd = b; 1 when a pivot is below pivot_min."""
     body: tuple[Stmt, ...] = (
         Decl("double", "m", (6, 6)), Decl("double", "x", (6,)), Decl("double", "piv", init="0.0"),
+        Decl("double", "rcp", (6,)),
         Decl("double", "fct", init="0.0"), Decl("double", "tmp", init="0.0"),
         Decl("double", "acc", init="0.0"),
         Decl("int", "i", init="0"), Decl("int", "j", init="0"), Decl("int", "k", init="0"),
@@ -549,18 +549,18 @@ def _solve6(pivot_min: float) -> Function:
             Assign("piv", "m[k][k]"),
             If(f"fabs(piv) < {lit(pivot_min)}", (Assign("singular", "1"),
                                                  Assign("piv", lit(pivot_min)))),
+            Comment("one reciprocal per column, as LAPACK's dgetf2 scales by 1 / pivot"),
+            Assign("rcp[k]", "1.0 / piv"),
             For("i", "k + 1", 6, (
-                Assign("fct", "m[i][k] / piv"),
-                For("j", "k", 6, (Assign("m[i][j]", "m[i][j] - fct * m[k][j]"),)),
+                Assign("fct", "m[i][k] * rcp[k]"),
+                For("j", "k + 1", 6, (Assign("m[i][j]", "m[i][j] - fct * m[k][j]"),)),
                 Assign("x[i]", "x[i] - fct * x[k]"),
             )),
         )),
         For("i", 5, -1, (
             Assign("acc", "x[i]"),
             For("j", "i + 1", 6, (Assign("acc", "acc - m[i][j] * out[j]"),)),
-            Assign("piv", "m[i][i]"),
-            If(f"fabs(piv) < {lit(pivot_min)}", (Assign("piv", lit(pivot_min)),)),
-            Assign("out[i]", "acc / piv"),
+            Assign("out[i]", "acc * rcp[i]"),
         ), step=-1),
         Return("singular"),
     )
@@ -669,7 +669,8 @@ def _step(model: ControllerModel) -> Function:
     body: tuple[Stmt, ...] = (
         Decl("double", "ct", (6,)), Decl("double", "st", (6,)), Decl("double", "frames", (7, 4, 4)),
         Decl("double", "tool", (4, 4)), Decl("double", "jac", (6, 6)),
-        Decl("double", "twist", (6,)),
+        Decl("double", "twist", (6,)), Decl("double", "rot6", (6, 3, 3)),
+        Decl("double", "pstar", (6, 3)),
         Decl("double", "pos", (3,)), Decl("double", "rot", (3, 3)), Decl("double", "u", (6,)),
         Decl("double", "rhs", (6,)), Decl("double", "qdd", (6,)), Decl("double", "tau", (6,)),
         Decl("double", "jd", (6,)), Decl("double", "va", (2,)),
@@ -722,7 +723,8 @@ def _step(model: ControllerModel) -> Function:
         )),)),
         If("flags != 0", (Assign("brake", "1"),)),
         Comment("forward kinematics, Jacobian and twist"),
-        CallStmt("kinematics", ("arm", "inp->q", "ct", "st", "frames", "tool", "jac")),
+        CallStmt("kinematics", ("arm", "inp->q", "ct", "st", "frames", "tool", "jac", "rot6",
+                                 "pstar")),
         For("i", 0, 6, (Assign("twist[i]", "0.0"), For("k", 0, 6, (
             Assign("twist[i]", "twist[i] + jac[i][k] * inp->qd[k]"),)))),
         For("i", 0, 3, (Assign("pos[i]", "tool[i][3]"),
@@ -737,14 +739,14 @@ def _step(model: ControllerModel) -> Function:
             )),
         )),
         Comment("task-space computed torque: J qdd = u - Jdot qd, then RNE"),
-        CallStmt("jdot_qd", ("arm", "ct", "st", "inp->qd", "frames", "jd")),
+        CallStmt("jdot_qd", ("arm", "rot6", "pstar", "inp->qd", "frames", "jd")),
         For("i", 0, 6, (Assign("rhs[i]", "u[i] - jd[i]"),)),
         If("solve6(jac, rhs, qdd)", (
             SetFlag("flags", FLAG_SINGULAR),
             Comment("no task-space law at a singularity: gravity and velocity terms only"),
             For("i", 0, 6, (Assign("qdd[i]", "0.0"),)),
         )),
-        CallStmt("rne", ("arm", "load", "ct", "st", "inp->qd", "qdd", "tau")),
+        CallStmt("rne", ("arm", "load", "rot6", "pstar", "inp->qd", "qdd", "tau")),
         Comment("saturation at the motors' limits; a non-finite torque is never sent"),
         For("i", 0, 6, (
             Assign("lim", "T_TAU_MAX[arm][i]"),

@@ -135,10 +135,10 @@ def test_the_c_text_has_the_header_const_tables_and_no_heap_recursion_or_globals
         defined.append(name)
     assert defined[-1] == "ep_carry_step" and len(defined) == 11
     # every division has a clamped or constant denominator, every acos/sqrt a clamped argument
-    for denominator in re.findall(r"/ ([^ ;)]+)", c.source):
-        assert denominator in {"den", "nrm", "piv"} or denominator.startswith("2.0"), denominator
-    assert set(re.findall(r"acos\(([^)]*)\)", c.source)) == {"c"}
-    assert set(re.findall(r"sqrt\((\w+)\)", c.source)) == {"w", "den"}
+    code = re.sub(r"/\*.*?\*/", "", c.source, flags=re.S)
+    assert set(re.findall(r"/ ([^ ;)]+)", code)) == {"den", "nrm", "piv"}
+    assert set(re.findall(r"acos\(([^)]*)\)", code)) == {"c"}
+    assert set(re.findall(r"sqrt\((\w+)\)", code)) == {"w", "den"}
 
 
 _LIBM = {"sqrt", "sin", "cos", "acos", "expm1", "fabs", "isfinite"}
