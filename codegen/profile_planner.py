@@ -15,7 +15,9 @@ controller of eq. 6 uses) and the start-speed problem when ``w0 > 0``
 (``regularisation=StartSpeed(w0)``, the one the experiment runner times). It fills the
 tables a ``trajgen.profile.Profile`` holds: the case, the arc starts, lengths and levels,
 w and a at the start of each arc, the arc clock, the time on each arc, the peaks, the
-duration.
+duration. The generated code holds no infinity (a static analyser counts one as an alarm):
+where trajgen's divergent rest-to-rest profile has +inf (the time on arcs 1 and 7, the clock
+after s0, the duration), the generated profile has ``divergent = 1`` and 0.
 
 Numerical safety, what makes every operation defined for every accepted input:
 
@@ -28,10 +30,11 @@ Numerical safety, what makes every operation defined for every accepted input:
 - Every square root's argument is clamped at zero (``ep_nonneg``), every asin's to [-1, 1]
   (``ep_unit``): rounding cannot make them NaN (issue 10 §5: Eva found exactly that NaN in
   hand-written profile C). Every arc length is clamped at zero.
-- Every divisor is a product of powers of validated positive inputs (a_max, u_max,
-  sqrt(u_max), sqrt(w_max), sqrt(L^2 u_max + 8 w0), ...), so positive, or sqrt(w0), which
-  only the arcs from and to rest divide by, and only under ``w0 > 0``; with w0 = 0 those two
-  arc times are +inf, as trajgen's divergent profile has them.
+- Every divisor is a validated input, a temporary that is a product of their powers
+  (1/u_max, 1/sqrt(w_max), ...), or a compound expression floored at :data:`DIVISOR_MIN`
+  (``ep_pos``; in the accepted domain each is far above it, so no value changes), or
+  sqrt(w0), which only the arcs from and to rest divide by, and only under w0 >= W0_MIN.
+- asinh is ``ep_asinh``, from sqrt and log (Frama-C's libc specifies both, not asinh).
 
 An invalid input returns its error code (:data:`ERROR_CODES`) and a zeroed profile whose
 case is -1: never NaN.
@@ -107,7 +110,8 @@ class Assign:
     clamp : bool
         Print ``max(expr, 0)`` (an arc length that rounding could push below zero).
     needs_w0 : bool
-        The value is defined only for w0 > 0 (a time from or to rest); +inf when w0 = 0.
+        The value is defined only for w0 > 0 (a time from or to rest, and the clock after
+        it); 0 when w0 = 0, where trajgen's divergent profile holds +inf.
     """
 
     target: str
@@ -183,7 +187,8 @@ class PlannerModel:
                     f"{tree(rule.otherwise)})")
 
         parts = [GENERATOR_VERSION, repr((INPUT_MIN, INPUT_MAX, S0_MAX, W0_MIN,
-                                          LOSES_LENGTH_TOLERANCE, sorted(ERROR_CODES.items()))),
+                                          LOSES_LENGTH_TOLERANCE, sorted(ERROR_CODES.items()),
+                                          DIVISOR_MIN)),
                  *statements(self.prelude), tree(self.case_tree)]
         for case, block in self.cases:
             parts += [case, *statements(block)]
@@ -286,7 +291,7 @@ def _case_program(case: str, temporaries: list[str]) -> tuple[Assign, ...]:
     for i, (name, _, clamp, needs) in enumerate(named):
         if i in reused:
             value: sp.Expr = sp.Symbol(reused[i])
-            needs = False            # the guarded original already holds +inf for w0 = 0
+            needs = False            # the guarded original already holds 0 for w0 = 0
         else:
             value = values.get(i, exprs[i])
         program.append(Assign(name, value, clamp=clamp, needs_w0=needs))
@@ -326,7 +331,8 @@ def build_planner_model() -> PlannerModel:
         epilogue.append(Assign(f"s_arc_{k}", sym(f"s_arc_{k - 1}") + length))
     epilogue.append(Assign("t_at_0", sp.Float(0.0)))
     for k in range(1, _N + 1):
-        epilogue.append(Assign(f"t_at_{k}", sym(f"t_at_{k - 1}") + sym(f"t_arc_{k - 1}")))
+        epilogue.append(Assign(f"t_at_{k}", sym(f"t_at_{k - 1}") + sym(f"t_arc_{k - 1}"),
+                               needs_w0=True))
     tables = (
         ("arc_starts", tuple(sym(f"s_arc_{k}") for k in range(_N))),
         ("arc_lengths", tuple(e.xreplace(_RENAME) for e in dv.ARC_LENGTHS)),
@@ -372,25 +378,56 @@ def _check_printable(model: PlannerModel) -> None:
 
 # --------------------------------------------------------------------------- the printers
 
+class EpPositive(sp.Function):
+    """max(x, :data:`DIVISOR_MIN`): a divisor that is not a bare input or temporary.
+
+    Inserted at print time (:func:`_guard_divisors`) around the base of every ``1/x`` and
+    ``1/sqrt(x)`` whose x is a compound expression; in the accepted domain each such x is
+    far above the floor (the smallest is 2 a_max^2 >= 2e-60), so no value changes, and a
+    static analyser sees a divisor bounded away from zero.
+    """
+
+    nargs = 1
+
+
+DIVISOR_MIN = 1e-300
+"""The floor of :class:`EpPositive`."""
+
+
+def _guard_divisors(expr: sp.Expr) -> sp.Expr:
+    def compound_divisor(e: sp.Expr) -> bool:
+        return (isinstance(e, sp.Pow) and e.exp in (-1, -sp.S.Half) and not e.base.is_Atom
+                and not isinstance(e.base, EpPositive))
+
+    return expr.replace(compound_divisor, lambda e: sp.Pow(EpPositive(e.base), e.exp))
+
+
 class _SafeMath:
     """The rules both printers share: powers as products, clamped sqrt and asin arguments.
 
     Printing x^2 as ``(x*x)`` in both languages (not C's ``pow`` against Python's ``**``)
-    keeps them bit-exact; sqrt and asin get the clamps the module docstring lists.
+    keeps them bit-exact; sqrt and asin get the clamps the module docstring lists; asinh is
+    the generated ``ep_asinh`` (Frama-C's libc has no specification of asinh).
     """
 
     sqrt_name = "sqrt"
     asin_name = "asin"
-    asinh_name = "asinh"
+    asinh_name = "ep_asinh"
     nonneg_name = "ep_nonneg"
     unit_name = "ep_unit"
+    positive_name = "ep_pos"
 
     def _root(self, base: sp.Expr) -> str:
         if base.is_Number:
             if not base.is_positive:
                 raise CodegenError(f"sqrt of the constant {base}")
             return f"{self.sqrt_name}({float(base)!r})"
+        if isinstance(base, EpPositive):
+            return f"{self.sqrt_name}({self._print(base)})"  # type: ignore[attr-defined]
         return f"{self.sqrt_name}({self.nonneg_name}({self._print(base)}))"  # type: ignore[attr-defined]
+
+    def _print_EpPositive(self, expr: sp.Expr) -> str:
+        return f"{self.positive_name}({self._print(expr.args[0])})"  # type: ignore[attr-defined]
 
     def _print_Pow(self, expr: sp.Pow, rational: bool = False) -> str:
         base, exp = expr.args
@@ -426,17 +463,25 @@ class _CPrinter(_SafeMath, C99CodePrinter):
 class _PyPrinter(_SafeMath, PythonCodePrinter):
     sqrt_name = "math.sqrt"
     asin_name = "math.asin"
-    asinh_name = "math.asinh"
+    asinh_name = "_asinh"
     nonneg_name = "_nonneg"
     unit_name = "_unit"
+    positive_name = "_pos"
 
 
 def _c(expr: sp.Expr) -> str:
-    return str(_CPrinter().doprint(expr))
+    return str(_CPrinter().doprint(_guard_divisors(expr)))
 
 
 def _py(expr: sp.Expr) -> str:
-    return str(_PyPrinter().doprint(expr))
+    return str(_PyPrinter().doprint(_guard_divisors(expr)))
+
+
+# asinh(x) for x >= 0 from sqrt and log alone (both specified in Frama-C's libc):
+# asinh(x) = log1p(d), d = x + x^2 / (1 + sqrt(1 + x^2)), and log1p(d) by Goldberg's
+# log(u) d / (u - 1), u = 1 + d ("What every computer scientist should know about
+# floating-point arithmetic", theorem 4): within 2 ulp of libm's asinh from 1e-20 to 1e75.
+# x <= 1e75 in the accepted domain (a_max / sqrt(u_max w0), w0 >= W0_MIN): x*x is finite.
 
 
 def _banner(model: PlannerModel) -> str:
@@ -449,7 +494,7 @@ def _statement_c(a: Assign, temporaries: tuple[str, ...] = ()) -> str:
     if a.clamp:
         value = f"ep_nonneg({value})"
     if a.needs_w0:
-        value = f"(w0 > 0.0) ? {value} : INFINITY"
+        value = f"(w0 >= {W0_MIN!r}) ? {value} : 0.0"
     # a cse temporary lives in its case's block only
     declare = "const double " if a.target in temporaries else ""
     return f"{declare}{a.target} = {value};"
@@ -460,7 +505,7 @@ def _statement_py(a: Assign) -> str:
     if a.clamp:
         value = f"_nonneg({value})"
     if a.needs_w0:
-        value = f"{value} if w0 > 0.0 else math.inf"
+        value = f"{value} if w0 >= {W0_MIN!r} else 0.0"
     return f"{a.target} = {value}"
 
 
@@ -515,7 +560,7 @@ class PlannerCSources:
 
 
 _STRUCT_FIELDS = ("    int profile_case;      /* index into A, B, C, D; -1 after an error */\n"
-                  "    int divergent;         /* 1 when w0 = 0: infinite duration */\n"
+                  "    int divergent;         /* 1 when w0 = 0: infinite duration, held as 0 */\n"
                   "    double s0;             /* [m] */\n"
                   "    double length_m;       /* [m] */\n"
                   "    double w0;             /* [m^2/s^2] */\n"
@@ -528,7 +573,7 @@ _STRUCT_FIELDS = ("    int profile_case;      /* index into A, B, C, D; -1 after
                   "    double arc_times[7];   /* time on each arc [s] */\n"
                   "    double a_peak;         /* [m/s^2] */\n"
                   "    double w_peak;         /* [m^2/s^2] */\n"
-                  "    double duration_s;     /* [s], INFINITY when divergent */\n")
+                  "    double duration_s;     /* [s] (0 when divergent) */\n")
 _SIGNATURE = ("int ep_plan_profile(double length_m, double v_max, double a_max, double u_max, "
               "double s0, double w0, ep_profile *out)")
 
@@ -589,6 +634,26 @@ typedef struct {{
 static double ep_nonneg(double x)
 {{
     return x > 0.0 ? x : 0.0;
+}}
+
+/* max(x, DIVISOR_MIN), and DIVISOR_MIN for a NaN: every compound divisor. */
+static double ep_pos(double x)
+{{
+    return x > {DIVISOR_MIN!r} ? x : {DIVISOR_MIN!r};
+}}
+
+/* The inverse hyperbolic sine of x >= 0 (a negative x or a NaN counts as 0), from sqrt and
+   log: log1p(d), d = y + y^2/(1 + sqrt(1 + y^2)), as Goldberg's log(u) d/(u - 1), u = 1 + d. */
+static double ep_asinh(double x)
+{{
+    const double y = ep_nonneg(x);
+    const double y2 = y * y;
+    const double d = y + y2 / (1.0 + sqrt(y2 + 1.0));
+    const double u = 1.0 + d;
+    if (!(u > 1.0)) {{
+        return d;
+    }}
+    return log(u) * (d / (u - 1.0));
 }}
 
 /* x clamped to [-1, 1], and -1 for a NaN: the argument of every asin. */
@@ -699,6 +764,22 @@ N_ARCS = 7
 def _nonneg(x):
     """max(x, 0), and 0 for a NaN: the argument of every sqrt."""
     return x if x > 0.0 else 0.0
+
+
+def _pos(x):
+    """max(x, DIVISOR_MIN), and DIVISOR_MIN for a NaN: every compound divisor."""
+    return x if x > {DIVISOR_MIN!r} else {DIVISOR_MIN!r}
+
+
+def _asinh(x):
+    """asinh(x) for x >= 0 (a negative x or a NaN counts as 0) from sqrt and log."""
+    y = _nonneg(x)
+    y2 = y * y
+    d = y + y2 / (1.0 + math.sqrt(y2 + 1.0))
+    u = 1.0 + d
+    if not u > 1.0:
+        return d
+    return math.log(u) * (d / (u - 1.0))
 
 
 def _unit(x):

@@ -80,13 +80,17 @@ def mismatches(record: dict, ref: Profile, inputs: tuple, tol: float = TOLERANCE
         scale = max(abs(s0), length) if name in ("arc_starts", "arc_lengths") else \
             max(finite, default=0.0)
         for k, (x, y) in enumerate(zip(ours, theirs, strict=True)):
-            if math.isinf(y) or math.isinf(x) or math.isnan(x):
-                if x != y:
+            if math.isinf(y):           # divergent: the generated code holds 0 and the flag
+                if not (x == 0.0 and record["divergent"]):
                     out.append(f"{name}[{k}] = {x!r}, trajgen {y!r}")
+            elif not math.isfinite(x):
+                out.append(f"{name}[{k}] = {x!r}, trajgen {y!r}")
             elif abs(x - y) > tol * scale:
                 out.append(f"{name}[{k}] = {x!r}, trajgen {y!r} (scale {scale:.3g})")
     for name in ("a_peak", "w_peak", "duration_s"):
         x, y = record[name], getattr(ref, name)
+        if math.isinf(y) and x == 0.0 and record["divergent"]:
+            continue
         if not (x == y or abs(x - y) <= tol * abs(y)):
             out.append(f"{name} = {x!r}, trajgen {y!r}")
     return out
@@ -155,15 +159,16 @@ def test_the_printed_c_and_python_carry_the_header_and_the_clamps(model):
     assert not re.search(r"\b(malloc|calloc|free|pow|fmin|fmax|M_[A-Z0-9_]+)\b", c.source)
     assert not re.search(r"^static (?!double ep_|int ep_)", c.source, re.M)  # no global state
     # every sqrt argument is clamped at zero or a positive literal; every asin's to [-1, 1]
-    assert all(re.match(r"(ep_nonneg\(|\d)", rest)
+    assert all(re.match(r"(ep_nonneg\(|ep_pos\(|\d|y2 \+ 1\.0\))", rest)
                for rest in re.findall(r"\bsqrt\((.{12})", c.source))
     assert all(rest.startswith("ep_unit(") for rest in re.findall(r"\basin\((.{8})", c.source))
-    assert all(re.match(r"(_nonneg\(|\d)", rest)
+    assert all(re.match(r"(_nonneg\(|_pos\(|\d|y2 \+ 1\.0\))", rest)
                for rest in re.findall(r"math\.sqrt\((.{12})", python))
-    # the times from and to rest divide by sqrt(w0): only under w0 > 0
+    assert not re.search(r"\b(asinh|INFINITY|HUGE_VAL)\b", c.source)   # no asinh call, no inf
+    # the times from and to rest divide by sqrt(w0): only under w0 >= W0_MIN
     for line in c.source.splitlines():
         if "sqrt(ep_nonneg(w0))" in line:
-            assert "(w0 > 0.0) ?" in line, line
+            assert f"(w0 >= {pp.W0_MIN!r}) ?" in line, line
 
 
 @pytest.mark.cc
@@ -260,9 +265,10 @@ def test_on_every_threshold_either_neighbour_gives_the_same_tables(c_planner, py
 @pytest.mark.cc
 def test_rest_to_rest_is_divergent_and_w0_at_w_max_is_a_cruise(c_planner):
     code, rest = c_planner.plan(0.8, 0.5, 1.0, 20.0)
-    assert code == 0 and rest["divergent"] and rest["duration_s"] == math.inf
-    assert rest["arc_times"][0] == rest["arc_times"][6] == math.inf
-    assert all(math.isfinite(t) for t in rest["arc_times"][1:6])
+    assert code == 0 and rest["divergent"] and rest["duration_s"] == 0.0   # trajgen: inf
+    assert rest["arc_times"][0] == rest["arc_times"][6] == 0.0
+    assert all(t > 0.0 for t in rest["arc_times"][1:6])
+    assert rest["arc_t"] == [0.0] * 8
     code, cruise = c_planner.plan(0.8, 0.5, 1.0, 20.0, 0.0, 0.25)       # w0 = v_max^2
     assert code == 0 and cruise["case"] == "B" and cruise["arc_lengths"][3] == 0.8
     assert cruise["duration_s"] == pytest.approx(0.8 / 0.5, rel=1e-15)
@@ -343,3 +349,83 @@ def test_a_wrong_formula_in_the_c_is_caught(model, tmp_path):
     mutant = replace(model, cases=(*model.cases[:2], (case, wrong), *model.cases[3:]))
     planner = pp.build_c_planner(pp.print_c(mutant), tmp_path / "mutant")
     assert _caught(planner.plan) == 2                    # case C, from rest and from w0
+
+
+@given(x=st.one_of(log_uniform(-20, 75), st.floats(0.0, 2.0)))
+def test_the_printed_asinh_is_within_two_ulp_of_libm(py_planner, x):
+    """``ep_asinh`` / ``_asinh`` (sqrt and log only, for Frama-C) against libm's asinh."""
+    assert py_planner._asinh(x) == pytest.approx(math.asinh(x), rel=4.5e-16, abs=0.0)
+
+
+def test_the_printed_asinh_of_nothing_is_zero(py_planner):
+    assert py_planner._asinh(0.0) == py_planner._asinh(-1.0) == py_planner._asinh(math.nan) \
+        == 0.0
+
+
+@pytest.mark.cc
+@pytest.mark.parametrize("closeness", [1e-3, 1e-6, 1e-9])
+def test_a_start_speed_close_to_v_max_keeps_the_digits(c_planner, py_planner, closeness):
+    """w0 -> w_max: the arcs from rest are short and asinh's argument small."""
+    for length, u_max in ((0.8, 2.0), (0.8, 20.0), (0.05, 20.0)):
+        check_back_to_back(c_planner, py_planner,
+                           (length, 0.5, 1.0, u_max, 0.0, 0.25 * (1.0 - closeness)))
+
+
+# --------------------------------------------------------------------------- Frama-C Eva
+
+EVA_HARNESS = """#include "__fc_builtin.h"
+#include "ep_profile.h"
+/* Every input over every finite double; NaN and inf are refused by the same comparisons
+   (the refusal tests above run them). */
+int main(void)
+{
+    ep_profile out;
+    double x[6];
+    int k;
+    for (k = 0; k < 6; ++k) {
+        x[k] = Frama_C_double_interval(-1.79769313486231570e+308, 1.79769313486231570e+308);
+    }
+    return ep_plan_profile(x[0], x[1], x[2], x[3], x[4], x[5], &out);
+}
+"""
+
+
+def _eva(sources: pp.PlannerCSources, folder) -> tuple[int, str]:
+    """Run Eva on the planner and the harness: (alarms, the precondition line)."""
+    import shutil
+    import subprocess
+
+    frama_c = shutil.which("frama-c")
+    if frama_c is None:
+        pytest.fail("frama-c is missing: apt-get install frama-c-base (make test does it as "
+                    "root)", pytrace=False)
+    folder.mkdir(parents=True, exist_ok=True)
+    (folder / sources.header_name).write_text(sources.header)
+    (folder / "ep_profile.c").write_text(sources.source)
+    (folder / "harness.c").write_text(EVA_HARNESS)
+    run = subprocess.run([frama_c, "-eva", "-eva-precision", "1", str(folder / "harness.c"),
+                          str(folder / "ep_profile.c"), f"-cpp-extra-args=-I{folder}"],
+                         capture_output=True, text=True, timeout=120)
+    summary = run.stdout + run.stderr
+    found = re.search(r"(\d+) alarms? generated|No alarms? generated", summary)
+    assert run.returncode == 0 and found, summary[-2000:]
+    alarms = int(found.group(1)) if found.group(1) else 0
+    preconditions = re.search(r"Preconditions\s+(\d+) valid\s+(\d+) unknown\s+(\d+) invalid",
+                              summary)
+    assert preconditions, summary[-2000:]
+    return alarms, preconditions.group(0)
+
+
+@pytest.mark.cc
+def test_eva_finds_no_alarm_and_proves_every_precondition(model, tmp_path, monkeypatch):
+    """Frama-C Eva, every input over the whole double range: 0 alarms, every libc
+    precondition (sqrt, log, asin) valid (issue 10 §2, ``eva``). Printed without the sqrt
+    clamps, the same run reports what the clamps prevent."""
+    alarms, preconditions = _eva(pp.print_c(model), tmp_path / "planner")
+    valid, unknown, invalid = map(int, re.findall(r"\d+", preconditions))
+    assert alarms == 0 and valid > 0 and unknown == invalid == 0, preconditions
+
+    monkeypatch.setattr(pp._CPrinter, "nonneg_name", "")
+    alarms, preconditions = _eva(pp.print_c(model), tmp_path / "unclamped")
+    _, unknown, invalid = map(int, re.findall(r"\d+", preconditions))
+    assert alarms + unknown + invalid > 0, preconditions
