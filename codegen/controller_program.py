@@ -528,44 +528,51 @@ def _rne() -> Function:
 
 
 def _solve6(pivot_min: float) -> Function:
-    """LU with partial pivoting of J qdd = b; 1 when a pivot is below pivot_min."""
-    body: tuple[Stmt, ...] = (
-        Decl("double", "m", (6, 6)), Decl("double", "x", (6,)), Decl("double", "piv", init="0.0"),
-        Decl("double", "rcp", (6,)),
-        Decl("double", "fct", init="0.0"), Decl("double", "tmp", init="0.0"),
-        Decl("double", "acc", init="0.0"),
-        Decl("int", "i", init="0"), Decl("int", "j", init="0"), Decl("int", "k", init="0"),
+    """LU with partial pivoting of J qdd = b, unrolled; 1 when a pivot is below pivot_min.
+
+    The printer unrolls the loops (the indices are literals), except the pivot's row, which
+    is chosen at run time. Only the columns right of the pivot are swapped and eliminated:
+    the multipliers are used at once and never stored.
+    """
+    body: list[Stmt] = [
+        Decl("double", "m", (6, 6)), Decl("double", "x", (6,)), Decl("double", "rcp", (6,)),
+        Decl("double", "piv", init="0.0"), Decl("double", "fct", init="0.0"),
+        Decl("double", "tmp", init="0.0"), Decl("double", "acc", init="0.0"),
+        Decl("int", "i", init="0"), Decl("int", "j", init="0"),
         Decl("int", "best", init="0"), Decl("int", "singular", init="0"),
         For("i", 0, 6, (Assign("x[i]", "b[i]"),
                         For("j", 0, 6, (Assign("m[i][j]", "a[i][j]"),)))),
-        For("k", 0, 6, (
-            Assign("best", "k"),
-            For("i", "k + 1", 6, (If("fabs(m[i][k]) > fabs(m[best][k])", (Assign("best", "i"),)),)),
-            If("best != k", (
-                For("j", 0, 6, (Assign("tmp", "m[k][j]"), Assign("m[k][j]", "m[best][j]"),
-                                Assign("m[best][j]", "tmp"))),
-                Assign("tmp", "x[k]"), Assign("x[k]", "x[best]"), Assign("x[best]", "tmp"),
-            )),
-            Assign("piv", "m[k][k]"),
-            If(f"fabs(piv) < {lit(pivot_min)}", (Assign("singular", "1"),
-                                                 Assign("piv", lit(pivot_min)))),
-            Comment("one reciprocal per column, as LAPACK's dgetf2 scales by 1 / pivot"),
-            Assign("rcp[k]", "1.0 / piv"),
-            For("i", "k + 1", 6, (
-                Assign("fct", "m[i][k] * rcp[k]"),
-                For("j", "k + 1", 6, (Assign("m[i][j]", "m[i][j] - fct * m[k][j]"),)),
-                Assign("x[i]", "x[i] - fct * x[k]"),
-            )),
-        )),
-        For("i", 5, -1, (
-            Assign("acc", "x[i]"),
-            For("j", "i + 1", 6, (Assign("acc", "acc - m[i][j] * out[j]"),)),
-            Assign("out[i]", "acc * rcp[i]"),
-        ), step=-1),
-        Return("singular"),
-    )
-    return Function("solve6", "int", (_p("a", (6, 6)), _p("b", (6,)), _p("out", (6,))), body,
-                    "Solve a x = b (6 x 6) by LU with partial pivoting; 1 if singular.")
+    ]
+    for k in range(6):
+        body.append(Assign("best", str(k)))
+        body += [If(f"fabs(m[{i}][{k}]) > fabs(m[best][{k}])", (Assign("best", str(i)),))
+                 for i in range(k + 1, 6)]
+        if k < 5:
+            swap: list[Stmt] = []
+            for j in range(k, 6):
+                swap += [Assign("tmp", f"m[{k}][{j}]"), Assign(f"m[{k}][{j}]", f"m[best][{j}]"),
+                         Assign(f"m[best][{j}]", "tmp")]
+            swap += [Assign("tmp", f"x[{k}]"), Assign(f"x[{k}]", "x[best]"),
+                     Assign("x[best]", "tmp")]
+            body.append(If(f"best != {k}", tuple(swap)))
+        body += [Assign("piv", f"m[{k}][{k}]"),
+                 If(f"fabs(piv) < {lit(pivot_min)}", (Assign("singular", "1"),
+                                                      Assign("piv", lit(pivot_min)))),
+                 Comment("one reciprocal per column, as LAPACK's dgetf2 scales by 1 / pivot"),
+                 Assign(f"rcp[{k}]", "1.0 / piv")]
+        for i in range(k + 1, 6):
+            body.append(Assign("fct", f"m[{i}][{k}] * rcp[{k}]"))
+            body += [Assign(f"m[{i}][{j}]", f"m[{i}][{j}] - fct * m[{k}][{j}]")
+                     for j in range(k + 1, 6)]
+            body.append(Assign(f"x[{i}]", f"x[{i}] - fct * x[{k}]"))
+    for i in range(5, -1, -1):
+        body.append(Assign("acc", f"x[{i}]"))
+        body += [Assign("acc", f"acc - m[{i}][{j}] * out[{j}]") for j in range(i + 1, 6)]
+        body.append(Assign(f"out[{i}]", f"acc * rcp[{i}]"))
+    body.append(Return("singular"))
+    return Function("solve6", "int", (_p("a", (6, 6)), _p("b", (6,)), _p("out", (6,))),
+                    tuple(body), "Solve a x = b (6 x 6) by LU with partial pivoting; 1 if "
+                    "singular.")
 
 
 def _finite_params() -> Function:
