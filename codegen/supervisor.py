@@ -11,11 +11,13 @@ from __future__ import annotations
 
 import hashlib
 import json
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
 
 from codegen.errors import CodegenError
+from petrikit.analysis.invariants import p_semiflows
 from petrikit.net import PetriNet
 
 __all__ = ["GENERATOR_VERSION", "MAX_TOKENS", "SupervisorModel", "supervisor_model"]
@@ -42,6 +44,10 @@ class SupervisorModel:
         The initial marking.
     bound : int
         The largest token count any place reaches (from the reachability graph).
+    p_invariants : tuple of tuple of int
+        P-invariants y of the net (y >= 0, y^T C = 0), each over ``place_ids``: the weighted
+        token sum y . M is the same at every reachable marking. The C printer states that
+        firing preserves each one (ACSL, checked by WP); empty when none is known.
     """
 
     name: str
@@ -51,6 +57,7 @@ class SupervisorModel:
     post: np.ndarray
     initial: np.ndarray
     bound: int
+    p_invariants: tuple[tuple[int, ...], ...] = ()
 
     @property
     def n_places(self) -> int:
@@ -73,7 +80,8 @@ class SupervisorModel:
         canonical = json.dumps({"name": self.name, "places": self.place_ids,
                                 "transitions": self.transition_ids,
                                 "pre": self.pre.tolist(), "post": self.post.tolist(),
-                                "initial": self.initial.tolist(), "bound": self.bound},
+                                "initial": self.initial.tolist(), "bound": self.bound,
+                                "p_invariants": [list(y) for y in self.p_invariants]},
                                sort_keys=True)
         return hashlib.sha256(canonical.encode()).hexdigest()
 
@@ -88,7 +96,26 @@ def _small(name: str, array: np.ndarray) -> np.ndarray:
     return out
 
 
-def supervisor_model(net: PetriNet, bound: int) -> SupervisorModel:
+def _checked_invariants(net: PetriNet, vectors: Sequence[Sequence[int]]
+                        ) -> tuple[tuple[int, ...], ...]:
+    out = []
+    for k, vector in enumerate(vectors):
+        y = tuple(int(v) for v in vector)
+        if len(y) != net.n_places or min(y) < 0 or max(y) == 0 or \
+                any(v != int(v) for v in vector):
+            raise CodegenError(f"P-invariant {k} of net {net.name!r} is {list(vector)}: it "
+                               f"should hold {net.n_places} non-negative integers, not all zero")
+        flow = np.asarray(y, dtype=np.int64) @ net.incidence
+        if np.any(flow != 0):
+            t = net.transition_ids[int(np.flatnonzero(flow)[0])]
+            raise CodegenError(f"P-invariant {k} of net {net.name!r} is not one: firing {t} "
+                               f"changes its weighted sum by {int(flow[net.transition_index(t)])}")
+        out.append(y)
+    return tuple(out)
+
+
+def supervisor_model(net: PetriNet, bound: int,
+                     p_invariants: Sequence[Sequence[int]] | None = None) -> SupervisorModel:
     """The supervisor description of a bounded net.
 
     Parameters
@@ -97,6 +124,10 @@ def supervisor_model(net: PetriNet, bound: int) -> SupervisorModel:
         The net.
     bound : int
         Its bound (the largest token count of any reachable marking), as petrikit found it.
+    p_invariants : sequence of sequence of int, optional
+        P-invariants to state in the C contracts, each over ``net.place_ids``. By default the
+        minimal P-semiflows petrikit computes (:func:`petrikit.analysis.invariants.p_semiflows`;
+        when its row limit stops it, the ones it listed, which are genuine invariants).
 
     Returns
     -------
@@ -106,8 +137,14 @@ def supervisor_model(net: PetriNet, bound: int) -> SupervisorModel:
     Raises
     ------
     CodegenError
-        A weight, an initial count or the bound does not fit an ``unsigned char``, or the net
-        has no place or no transition.
+        A weight, an initial count or the bound does not fit an ``unsigned char``, the net
+        has no place or no transition, or a given P-invariant is malformed or is not one.
+
+    Examples
+    --------
+    >>> from petrikit.models import carry_feedback
+    >>> supervisor_model(carry_feedback(), 1).p_invariants[0]
+    (1, 0, 0, 0, 0, 0, 0, 0, 0, 1)
     """
     if net.n_places == 0 or net.n_transitions == 0:
         raise CodegenError(f"net {net.name!r} has {net.n_places} places and "
@@ -118,4 +155,6 @@ def supervisor_model(net: PetriNet, bound: int) -> SupervisorModel:
     return SupervisorModel(
         name=net.name, place_ids=net.place_ids, transition_ids=net.transition_ids,
         pre=_small("N-", net.pre.T), post=_small("N+", net.post.T),
-        initial=_small("the initial marking", net.initial_marking), bound=int(bound))
+        initial=_small("the initial marking", net.initial_marking), bound=int(bound),
+        p_invariants=_checked_invariants(
+            net, p_semiflows(net).vectors if p_invariants is None else p_invariants))
