@@ -73,7 +73,7 @@ INPUT_MIN, INPUT_MAX = 1e-30, 1e30
 """The accepted range of L [m], v_max [m/s], a_max [m/s^2] and u_max [1/s^2]."""
 S0_MAX = 1e30
 """Largest accepted |s0| [m]."""
-W0_MIN = INPUT_MIN * INPUT_MIN
+W0_MIN = 1e-60
 """Smallest accepted positive w0 [m^2/s^2] (a start speed of INPUT_MIN)."""
 LOSES_LENGTH_TOLERANCE = 1e-9
 """s0 + L - s0 must be L within this fraction of L (``trajgen.profile.plan_profile``)."""

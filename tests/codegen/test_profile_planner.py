@@ -429,3 +429,22 @@ def test_eva_finds_no_alarm_and_proves_every_precondition(model, tmp_path, monke
     alarms, preconditions = _eva(pp.print_c(model), tmp_path / "unclamped")
     _, unknown, invalid = map(int, re.findall(r"\d+", preconditions))
     assert alarms + unknown + invalid > 0, preconditions
+
+
+# --------------------------------------------------------------------------- the benchmark
+
+@pytest.mark.cc
+def test_the_benchmark_measures_every_row_and_checks_what_it_times():
+    """benchmarks/bench_codegen_profile.py's measure, small, in this process (the model is
+    cached): every row timed on both sets, the ratios from those rows, the C checked."""
+    from benchmarks.bench_codegen_profile import measure
+
+    report = measure(40, 2)
+    for name in ("mixed", "bench_profile"):
+        seconds, ratios = report[name]["seconds_per_plan"], report[name]["ratios"]
+        assert len(seconds) == 7 and all(s > 0.0 for s in seconds.values())
+        ruckig = seconds["ruckig calculate (j = u v)"]
+        assert ratios["generated C in a C loop / ruckig"] == \
+            seconds["generated C, C loop (rest to rest)"] / ruckig
+    assert sum(report["cases"].values()) == 40 and report["checks"]["ruckig_working"] == "40/40"
+    assert report["checks"]["c_against_trajgen_max_relative"] < 1e-12
