@@ -10,14 +10,19 @@ model's SHA-256. Built with ``gcc -std=c99 -O2 -ffp-contract=off -Wall -Wextra -
 Every function carries an ACSL contract, proved by Frama-C WP
 (:mod:`verification.codecheck.wp`, issue 10 §2 ``wp``) and checked at every call by Eva:
 
-- ``requires \valid(m)``; ``assigns`` names the marking only;
+- ``requires \\valid(m)``; ``assigns`` names the marking only;
 - ``fire`` changes the marking only when it returns OK, and returns OK only when the
   transition was enabled (the predicate ``<prefix>_is_enabled``, over the N- table);
 - one behaviour per transition (the shape WP proves fastest) states the firing's effect
   place by place, with the weights written out from the model (so a changed table entry
   breaks the proof), that each P-invariant's weighted sum is kept, and that a marking that
   agrees with M0 on every P-invariant and is within the bound stays within the bound: with
-  the invariants of a 1-safe net, the proof that the marking stays 1-safe.
+  the invariants of a 1-safe net, the proof that the marking stays 1-safe. ``initial``
+  ensures M0 is within the bound and agrees with itself, so by induction every marking the
+  functions reach is. The bound follows only where the P-invariants bound every place
+  (carry-feedback: three invariants of weight 1 and sum 1 cover its ten places); for a net
+  whose bound does not follow from its invariants, that goal stays unproved: WP fails the
+  gate rather than the contract claiming less.
 """
 
 from __future__ import annotations

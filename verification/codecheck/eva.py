@@ -37,9 +37,10 @@ from verification.errors import CheckInputError, ToolError
 __all__ = ["EVA_FLAGS", "EvaProperty", "EvaResult", "check_supervisor_eva",
            "print_supervisor_harness", "run_eva"]
 
-#: Eva's settings: bounded loops (the generated ones run over places) are unrolled, so their
-#: writes are precise; the harness's unbounded loop is not, Eva computes its fixpoint.
-EVA_FLAGS = ("-eva", "-eva-no-show-progress", "-eva-auto-loop-unroll", "256")
+#: Eva's settings; ``-eva-auto-loop-unroll N`` is added: bounded loops of up to N turns (the
+#: generated ones run over places) are unrolled, so their writes are precise; the harness's
+#: unbounded loop is not, Eva computes its fixpoint.
+EVA_FLAGS = ("-eva", "-eva-no-show-progress")
 _CHECK = "eva"
 # The kinds of property a user writes in ACSL; every other kind in the report is an alarm.
 _ANNOTATION_KINDS = ("assertion", "loop invariant", "postcondition", "precondition",
@@ -191,7 +192,7 @@ def _read_report(path: Path) -> tuple[EvaProperty, ...]:
 
 def run_eva(sources: Sequence[Path | str], harness: Path | str,
             include_dirs: Sequence[Path | str] = (), *, timeout_s: float = 120.0,
-            workdir: Path | None = None) -> EvaResult:
+            loop_unroll: int = 256, workdir: Path | None = None) -> EvaResult:
     """Run Eva on C sources with a harness as the entry point (``main``).
 
     Parameters
@@ -205,6 +206,8 @@ def run_eva(sources: Sequence[Path | str], harness: Path | str,
         Folders searched for headers; by default the files' folders.
     timeout_s : float
         Wall-time limit [s].
+    loop_unroll : int
+        Loops Eva can bound at up to this many turns are unrolled.
     workdir : Path, optional
         Where the report goes (kept); by default a temporary folder.
 
@@ -219,9 +222,12 @@ def run_eva(sources: Sequence[Path | str], harness: Path | str,
         frama-c is missing (the message names the apt-get command), stopped with an error
         (a C file it cannot parse), printed no summary, or ran past ``timeout_s``.
     CheckInputError
-        A file is missing, or ``timeout_s`` is not a positive number.
+        A file is missing, ``timeout_s`` is not a positive number, or ``loop_unroll`` is
+        not a non-negative integer.
     """
     limit = check_limit("timeout_s", timeout_s)
+    if isinstance(loop_unroll, bool) or not isinstance(loop_unroll, int) or loop_unroll < 0:
+        raise CheckInputError(f"loop_unroll is {loop_unroll!r}: it should be an integer >= 0")
     files = existing_files("C source", sources) + existing_files("Eva harness", [harness])
     frama_c = require_tool("frama-c", _CHECK)
     folders = [Path(d).resolve() for d in include_dirs] or sorted({f.parent for f in files})
@@ -234,7 +240,8 @@ def run_eva(sources: Sequence[Path | str], harness: Path | str,
         folder = Path(workdir) if workdir is not None else Path(tmp)
         folder.mkdir(parents=True, exist_ok=True)
         report = folder / "eva-report.csv"
-        run = run_tool([frama_c, *EVA_FLAGS, f"-cpp-extra-args={cpp}", *map(str, files),
+        run = run_tool([frama_c, *EVA_FLAGS, "-eva-auto-loop-unroll", str(loop_unroll),
+                        f"-cpp-extra-args={cpp}", *map(str, files),
                         "-then", "-report-csv", str(report)],
                        check=_CHECK, timeout_s=limit, cwd=folder)
         output = run.stdout + run.stderr
@@ -331,4 +338,6 @@ def check_supervisor_eva(sources: CSources, folder: Path, *,
     source.write_text(sources.source)
     harness = folder / f"{sources.prefix}_eva_main.c"
     harness.write_text(print_supervisor_harness(sources))
-    return run_eva([source], harness, [folder], timeout_s=timeout_s, workdir=folder)
+    # every loop of the supervisor runs over the places: unrolled, whatever their number
+    return run_eva([source], harness, [folder], timeout_s=timeout_s,
+                   loop_unroll=max(256, sources.n_places), workdir=folder)

@@ -15,6 +15,7 @@ check works on a machine where only the Debian packages were installed (no
 from __future__ import annotations
 
 import json
+import os
 import re
 import tempfile
 import time
@@ -231,9 +232,10 @@ def run_wp(sources: Sequence[Path | str], include_dirs: Sequence[Path | str] = (
         config = why3_config(folder, provers)
         report = folder / "wp-report.json"
         selection = ["-wp-fct", ",".join(functions)] if functions else []
-        # -wp-par 2: the gate is sized for two cores (issue 10 §2).
+        # One prover process per core; the gate is sized for two (issue 10 §2).
+        par = max(2, os.cpu_count() or 2)
         run = run_tool([frama_c, "-wp", "-wp-rte", "-wp-prover", ",".join(provers),
-                        "-wp-timeout", f"{per_goal:g}", "-wp-par", "2",
+                        "-wp-timeout", f"{per_goal:g}", "-wp-par", str(par),
                         "-wp-no-warn-memory-model", "-wp-session", str(folder / "wp-session"),
                         *selection, "-wp-report-json", str(report),
                         f"-cpp-extra-args={cpp}", *map(str, files)],
