@@ -38,7 +38,8 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from codegen.errors import CodegenError
-from trajgen.profile import N_ARCS, Profile
+from trajgen.profile import N_ARCS, Profile, ProfileStatus, _half_of
+from trajgen.regularisation import VelocityBias
 
 if TYPE_CHECKING:
     from verification.robot.model import Puma560
@@ -54,11 +55,13 @@ __all__ = [
     "LinkSixData",
     "ProfileTable",
     "StepData",
+    "TimeTable",
     "arm_constants",
     "controller_model",
     "link_six_data",
     "profile_table",
     "step_data",
+    "time_table",
 ]
 
 #: Printed in every generated controller file's header, with the model's hash.
@@ -192,6 +195,45 @@ class ProfileTable:
     u_1_s2: np.ndarray
 
 
+@dataclass(frozen=True)
+class TimeTable:
+    """A regularised profile's clock, for s(t) in closed form (trajgen.profile.s_at_time).
+
+    The first half of the path, timed to its midpoint, as ``trajgen.profile`` keeps it (the
+    second half mirrors it): the arc lengths r, h, the half length, w at the arc ends, the
+    peak acceleration, u_max, the times from s0, s1, s2, s3 to the midpoint, the time at the
+    midpoint and the duration.
+
+    Attributes
+    ----------
+    r, h, half : float
+        Ramp and hold arc lengths, L/2 [m].
+    w0, w1, w2, w_peak : float
+        w at s0, s1, s2 and at the cruise [m²/s²].
+    a_p : float
+        Peak acceleration [m/s²].
+    u_max : float
+        [1/s²].
+    hs : tuple of 4 float
+        Time from s0, s1, s2, s3 to the midpoint [s].
+    t_mid, duration_s : float
+        Time at the midpoint and the profile's duration [s].
+    """
+
+    r: float
+    h: float
+    half: float
+    w0: float
+    w1: float
+    w2: float
+    w_peak: float
+    a_p: float
+    u_max: float
+    hs: tuple[float, float, float, float]
+    t_mid: float
+    duration_s: float
+
+
 @dataclass(frozen=True, eq=False)
 class StepData:
     """One event step's path, profile, gains and bias: run-time data of the generated step.
@@ -220,6 +262,10 @@ class StepData:
         Gains of eq. 5–6: [1/s²], [1/s], [1/s²], [1/s].
     k0, k1, k2 : float
         The bias of eq. 7: [m/s²], [-], [1/m].
+    time_profile : ProfileTable or None
+        The same path planned with a finite duration, for the time-based reference of eq. 5.
+    time_table : TimeTable or None
+        Its clock.
     """
 
     has_segment: bool
@@ -238,6 +284,8 @@ class StepData:
     k0: float
     k1: float
     k2: float
+    time_profile: ProfileTable | None = None
+    time_table: TimeTable | None = None
 
 
 @dataclass(frozen=True, eq=False)
@@ -383,10 +431,55 @@ def profile_table(profile: Profile) -> ProfileTable:
         u_1_s2=_frozen(profile.arc_levels, k, "arc_levels"))
 
 
+def time_table(profile: Profile) -> TimeTable:
+    """The clock of a regularised profile (the first half that ``s_at_time`` inverts).
+
+    Parameters
+    ----------
+    profile : Profile
+        Planned with a start-speed or truncation regularisation (finite duration).
+
+    Returns
+    -------
+    TimeTable
+
+    Raises
+    ------
+    CodegenError
+        The profile diverges (no regularisation) or has a velocity bias (s(t) is then
+        found by Newton steps, which the generated code does not print).
+
+    Examples
+    --------
+    >>> from trajgen.profile import plan_profile
+    >>> from trajgen.regularisation import StartSpeed
+    >>> clock = time_table(plan_profile(1.0, 0.4, 1.0, 16.0, regularisation=StartSpeed(1e-4)))
+    >>> clock.half, round(clock.t_mid * 2 - clock.duration_s, 12)
+    (0.5, 0.0)
+    """
+    if profile.status is ProfileStatus.DIVERGENT or not math.isfinite(profile.duration_s):
+        raise CodegenError("a time-based reference needs a profile with a finite duration")
+    if isinstance(profile.regularisation, VelocityBias):
+        raise CodegenError("a velocity-bias regularisation has no closed-form s(t) to print")
+    # trajgen's own view of the clock: its first half, as s_at_time inverts it
+    half = _half_of(profile)
+    values = (half.r, half.h, half.half, half.w0, half.w1, half.w2, half.w_peak, half.a_p,
+              half.u_max, *half.hs, half.t_mid, profile.duration_s)
+    if not all(math.isfinite(float(v)) for v in values):
+        raise CodegenError(f"the profile's clock {values} should be finite")
+    return TimeTable(r=float(half.r), h=float(half.h), half=float(half.half),
+                     w0=float(half.w0), w1=float(half.w1), w2=float(half.w2),
+                     w_peak=float(half.w_peak), a_p=float(half.a_p), u_max=float(half.u_max),
+                     hs=(float(half.hs[0]), float(half.hs[1]), float(half.hs[2]),
+                         float(half.hs[3])),
+                     t_mid=float(half.t_mid), duration_s=float(profile.duration_s))
+
+
 def step_data(*, p0_m: np.ndarray, r0: np.ndarray, s_f: float, profile: Profile,
               direction: np.ndarray | None, axis: np.ndarray | None,
               angle_per_length: float, gains: tuple[float, float, float, float],
-              bias: tuple[float, float, float]) -> StepData:
+              bias: tuple[float, float, float], time_profile: Profile | None = None
+              ) -> StepData:
     """One step's data from plain values and a trajgen profile.
 
     Parameters
@@ -409,6 +502,8 @@ def step_data(*, p0_m: np.ndarray, r0: np.ndarray, s_f: float, profile: Profile,
         (k_p [1/s²], k_v [1/s], k_p_rot [1/s²], k_v_rot [1/s]).
     bias : tuple of 3 float
         (k0 [m/s²], k1 [-], k2 [1/m]) of eq. 7.
+    time_profile : Profile, optional
+        The path planned with a finite duration, for the time-based reference (eq. 5).
 
     Returns
     -------
@@ -427,6 +522,10 @@ def step_data(*, p0_m: np.ndarray, r0: np.ndarray, s_f: float, profile: Profile,
     values = (s_f, angle_per_length, *gains, *bias)
     if not all(math.isfinite(v) for v in values):
         raise CodegenError(f"step values {values} should be finite")
+    if time_profile is not None and not math.isclose(time_profile.length_m, s_f, rel_tol=1e-9,
+                                                     abs_tol=0.0):
+        raise CodegenError(f"time profile length {time_profile.length_m!r} should equal s_f "
+                           f"{s_f!r}")
     zero = np.zeros(3)
     return StepData(
         has_segment=direction is not None, p0_m=_frozen(p0_m, (3,), "p0_m"),
@@ -435,7 +534,9 @@ def step_data(*, p0_m: np.ndarray, r0: np.ndarray, s_f: float, profile: Profile,
         axis=_frozen(zero if axis is None else axis, (3,), "axis"),
         angle_per_length=float(angle_per_length), profile=profile_table(profile),
         k_p=float(gains[0]), k_v=float(gains[1]), k_p_rot=float(gains[2]),
-        k_v_rot=float(gains[3]), k0=float(bias[0]), k1=float(bias[1]), k2=float(bias[2]))
+        k_v_rot=float(gains[3]), k0=float(bias[0]), k1=float(bias[1]), k2=float(bias[2]),
+        time_profile=None if time_profile is None else profile_table(time_profile),
+        time_table=None if time_profile is None else time_table(time_profile))
 
 
 def controller_model(name: str, arms: tuple[ArmConstants, ...]) -> ControllerModel:

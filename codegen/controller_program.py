@@ -36,7 +36,7 @@ from trajgen.control import event_based_law
 
 __all__ = [
     "FLAG_BAD_INPUT", "FLAG_NONFINITE", "FLAG_NONFINITE_OUTPUT", "FLAG_QD_RANGE", "FLAG_Q_RANGE",
-    "FLAG_SATURATED", "FLAG_SINGULAR", "MODE_EVENT", "MODE_HOLD", "MODE_REFERENCE",
+    "FLAG_SATURATED", "FLAG_SINGULAR", "MODE_EVENT", "MODE_HOLD", "MODE_REFERENCE", "MODE_TIME",
     "SAFE_STOP_MASK", "Assign", "CallStmt", "Comment", "Decl", "For", "Function", "If", "Param",
     "Program", "Return", "SetFlag", "Stmt", "Struct", "Table", "step_program",
 ]
@@ -45,6 +45,7 @@ __all__ = [
 MODE_EVENT = 0       # eq. 6–7: s measured from the arm, profile v_d(s), a(s) + bias
 MODE_REFERENCE = 1   # a reference (s, v, a) given by the caller (common reference, time-based)
 MODE_HOLD = 2        # hold a pose at rest (eq. 5 with a constant reference)
+MODE_TIME = 3        # eq. 5: the profile planned in time, read t seconds into the step
 
 # Flags of the step's result; any of SAFE_STOP_MASK means the arm is in a safe stop.
 FLAG_NONFINITE = 1          # q or qd holds NaN or inf: zero torque
@@ -325,10 +326,14 @@ def _rotation_about() -> Function:
     ), "Rodrigues' formula (trajgen.paths.rotation_about) for one angle [rad].")
 
 
-def _profile_state() -> Function:
-    """trajgen.profile.evaluate at one s: out = (v, a), the end state held outside [s0, s_f]."""
-    c = "p->"
-    return Function("profile_state", "void", (Param("step_data", "p", const=True, struct=True),
+def _profile_state(name: str = "profile_state", table: str = "") -> Function:
+    """trajgen.profile.evaluate at one s: out = (v, a), the end state held outside [s0, s_f].
+
+    ``table`` is the prefix of the step data's fields: "" for the s-domain profile of eq. 6,
+    "time_" for the profile planned in time (eq. 5).
+    """
+    c = f"p->{table}"
+    return Function(name, "void", (Param("step_data", "p", const=True, struct=True),
                                               _p("s"), _p("out", (2,))), (
         Decl("double", "sigma", init="0.0"), Decl("double", "u_k", init="0.0"),
         Decl("double", "a_k", init="0.0"), Decl("double", "w_k", init="0.0"),
@@ -348,6 +353,69 @@ def _profile_state() -> Function:
             If("w < 0.0", (Assign("w", "0.0"),)))),
         Assign("out[0]", "sqrt(w)"), Assign("out[1]", "a"),
     ), "(v_d, a) of the profile at s [m/s, m/s²] (trajgen.profile.evaluate).")
+
+
+def _time_reference() -> Function:
+    """time_reference of eventplan.controller.law: s(t) (trajgen.profile.s_at_time without a
+    velocity bias, on the first half mirrored), then the time profile's v and a at s.
+
+    out = (s - s0, v, a); past the duration, the goal at rest.
+    """
+    c = "p->t_"
+    sigma1 = (f"{c}r + 0.5 * (big_a * exp(-x) - big_b * exp(x)) - {c}a_p / u_max")
+    body: tuple[Stmt, ...] = (
+        Decl("double", "tt", init="0.0"), Decl("double", "tau", init="0.0"),
+        Decl("double", "sigma", init="0.0"), Decl("double", "x", init="0.0"),
+        Decl("double", "om", init="0.0"), Decl("double", "q_p", init="0.0"),
+        Decl("double", "q1", init="0.0"), Decl("double", "q2", init="0.0"),
+        Decl("double", "big_a", init="0.0"), Decl("double", "big_b", init="0.0"),
+        Decl("double", "den", init="0.0"), Decl("double", "u_max", init="0.0"),
+        Decl("double", "w", init="0.0"), Decl("double", "s", init="0.0"),
+        Decl("double", "va", (2,)), Decl("int", "second", init="0"),
+        If(f"t >= {c}duration", (
+            Assign("out[0]", "p->time_length"), Assign("out[1]", "0.0"),
+            Assign("out[2]", "0.0"), Return(""))),
+        Assign("tt", "t"), If("tt < 0.0", (Assign("tt", "0.0"),)),
+        Assign("u_max", f"{c}u_max"), If("u_max < 1e-300", (Assign("u_max", "1e-300"),)),
+        Assign("om", "sqrt(u_max)"),
+        Assign("w", f"{c}w_peak"), If("w < 0.0", (Assign("w", "0.0"),)),
+        Assign("q_p", "sqrt(w)"),
+        If(f"tt > {c}mid", (Assign("second", "1"), Assign("tau", f"tt - {c}mid")),
+           (Assign("tau", f"{c}mid - tt"),)),
+        Comment("the arc the time falls on, from the midpoint backwards"),
+        If(f"tau <= {c}hs[3]", (Assign("sigma", f"{c}half - q_p * tau"),), (
+            If(f"tau <= {c}hs[2]", (
+                Assign("x", f"om * (tau - {c}hs[3])"),
+                If(f"x > {lit(0.5 * math.pi)}", (Assign("x", lit(0.5 * math.pi)),)),
+                Assign("sigma", f"2.0 * {c}r + {c}h - (q_p / om) * sin(x)"),
+            ), (
+                If(f"tau <= {c}hs[1]", (
+                    Assign("x", f"tau - {c}hs[2]"),
+                    Assign("w", f"{c}w2"), If("w < 0.0", (Assign("w", "0.0"),)),
+                    Assign("q2", "sqrt(w)"),
+                    Assign("sigma", f"{c}r + {c}h - x * (q2 - 0.5 * {c}a_p * x)"),
+                ), (
+                    Assign("x", f"om * (tau - {c}hs[1])"),
+                    Assign("w", f"{c}w1"), If("w < 0.0", (Assign("w", "0.0"),)),
+                    Assign("q1", "sqrt(w)"),
+                    Assign("big_a", f"q1 / om + {c}a_p / u_max"),
+                    Assign("big_b", "0.0"), Assign("den", f"om * q1 + {c}a_p"),
+                    If("den > 1e-300", (Assign("big_b", f"{c}w0 / den"),)),
+                    Assign("sigma", sigma1),
+                    If("isfinite(sigma)", (), (Assign("sigma", "0.0"),)),
+                )),
+            )),
+        )),
+        If("sigma < 0.0", (Assign("sigma", "0.0"),)),
+        If(f"sigma > {c}half", (Assign("sigma", f"{c}half"),)),
+        If("second", (Assign("s", "p->time_s0 + (p->time_length - sigma)"),),
+           (Assign("s", "p->time_s0 + sigma"),)),
+        CallStmt("time_profile_state", ("p", "s", "va")),
+        Assign("out[0]", "s - p->time_s0"), Assign("out[1]", "va[0]"), Assign("out[2]", "va[1]"),
+    )
+    return Function("time_reference", "void", (Param("step_data", "p", const=True, struct=True),
+                                               _p("t"), _p("out", (3,))), body,
+                    "The time-based reference (s [m], v [m/s], a [m/s²]) t seconds into the step.")
 
 
 def _kinematics() -> Function:
@@ -578,7 +646,11 @@ def _solve6(pivot_min: float) -> Function:
 def _finite_params() -> Function:
     """1 when every double of the step data is finite."""
     checks: list[str] = ["isfinite(p->s_f)", "isfinite(p->angle_per_length)",
-                         "isfinite(p->s0)", "isfinite(p->length)"]
+                         "isfinite(p->s0)", "isfinite(p->length)", "isfinite(p->time_s0)",
+                         "isfinite(p->time_length)"]
+    checks += [f"isfinite(p->t_{g})" for g in ("r", "h", "half", "w0", "w1", "w2", "w_peak",
+                                                 "a_p", "u_max", "mid", "duration")]
+    checks += [f"isfinite(p->t_hs[{i}])" for i in range(4)]
     checks += [f"isfinite(p->{g})" for g in ("k_p", "k_v", "k_p_rot", "k_v_rot", "k0", "k1",
                                                "k2")]
     body: list[Stmt] = [Decl("int", "i", init="0"), Decl("int", "j", init="0"),
@@ -590,7 +662,11 @@ def _finite_params() -> Function:
         For("j", 0, 3, (If("isfinite(p->r0[i][j])", (), (Assign("ok", "0"),)),)))))
     body.append(For("i", 0, N_ARCS, (
         If("isfinite(p->arc_start[i]) && isfinite(p->arc_length[i]) && isfinite(p->arc_w[i])"
-           " && isfinite(p->arc_a[i]) && isfinite(p->arc_u[i])", (), (Assign("ok", "0"),)),)))
+           " && isfinite(p->arc_a[i]) && isfinite(p->arc_u[i])", (), (Assign("ok", "0"),)),
+        If("isfinite(p->time_arc_start[i]) && isfinite(p->time_arc_length[i]) && "
+           "isfinite(p->time_arc_w[i]) && isfinite(p->time_arc_a[i]) && "
+           "isfinite(p->time_arc_u[i])", (), (Assign("ok", "0"),)),
+    )))
     body.append(Return("ok"))
     return Function("finite_params", "int", (Param("step_data", "p", const=True, struct=True),),
                     tuple(body), "1 when every step datum is finite.")
@@ -680,7 +756,7 @@ def _step(model: ControllerModel) -> Function:
         Decl("double", "pstar", (6, 3)),
         Decl("double", "pos", (3,)), Decl("double", "rot", (3, 3)), Decl("double", "u", (6,)),
         Decl("double", "rhs", (6,)), Decl("double", "qdd", (6,)), Decl("double", "tau", (6,)),
-        Decl("double", "jd", (6,)), Decl("double", "va", (2,)),
+        Decl("double", "jd", (6,)), Decl("double", "va", (2,)), Decl("double", "tref", (3,)),
         Decl("double", "lin", (3,)), Decl("double", "ang", (3,)), Decl("double", "xd", (3,)),
         Decl("double", "axis", (3,)), Decl("double", "err", (3,)), Decl("double", "r0", (3, 3)),
         Decl("double", "rd", (3, 3)), Decl("double", "rm", (3, 3)), Decl("double", "re", (3, 3)),
@@ -713,7 +789,10 @@ def _step(model: ControllerModel) -> Function:
             If("fabs(inp->qd[i]) > T_QD_MAX[arm][i]", (SetFlag("flags", FLAG_QD_RANGE),)),
         )),
         If(f"inp->mode != {MODE_EVENT} && inp->mode != {MODE_REFERENCE} && "
-           f"inp->mode != {MODE_HOLD}", (SetFlag("flags", FLAG_BAD_INPUT),)),
+           f"inp->mode != {MODE_HOLD} && inp->mode != {MODE_TIME}",
+           (SetFlag("flags", FLAG_BAD_INPUT),)),
+        If(f"inp->mode == {MODE_TIME}", (If("p->has_time && isfinite(inp->t_s)", (),
+                                            (SetFlag("flags", FLAG_BAD_INPUT),)),)),
         If("finite_params(p) && isfinite(load->mass)", (), (SetFlag("flags", FLAG_BAD_INPUT),)),
         For("i", 0, 3, (
             If("isfinite(load->com[i])", (), (SetFlag("flags", FLAG_BAD_INPUT),)),
@@ -740,8 +819,12 @@ def _step(model: ControllerModel) -> Function:
             If(f"inp->mode == {MODE_HOLD}", hold, (
                 *measure,
                 If(f"inp->mode == {MODE_EVENT}", event_ref, (
-                    Assign("ref_s", "inp->ref_s"), Assign("ref_v", "inp->ref_v"),
-                    Assign("ref_a", "inp->ref_a"))),
+                    If(f"inp->mode == {MODE_TIME}", (
+                        CallStmt("time_reference", ("p", "inp->t_s", "tref")),
+                        Assign("ref_s", "tref[0]"), Assign("ref_v", "tref[1]"),
+                        Assign("ref_a", "tref[2]")), (
+                        Assign("ref_s", "inp->ref_s"), Assign("ref_v", "inp->ref_v"),
+                        Assign("ref_a", "inp->ref_a"))),)),
                 *track,
             )),
         )),
@@ -827,14 +910,24 @@ STRUCTS = (
                     ("double", "arc_a", (N_ARCS,)), ("double", "arc_u", (N_ARCS,)),
                     ("double", "k_p", ()), ("double", "k_v", ()), ("double", "k_p_rot", ()),
                     ("double", "k_v_rot", ()), ("double", "k0", ()), ("double", "k1", ()),
-                    ("double", "k2", ())),
-           "one event step: path, profile arc tables, gains and bias (codegen.controller_model"
-           ".StepData)"),
+                    ("double", "k2", ()), ("int", "has_time", ()), ("double", "time_s0", ()),
+                    ("double", "time_length", ()), ("double", "time_arc_start", (N_ARCS,)),
+                    ("double", "time_arc_length", (N_ARCS,)), ("double", "time_arc_w", (N_ARCS,)),
+                    ("double", "time_arc_a", (N_ARCS,)), ("double", "time_arc_u", (N_ARCS,)),
+                    ("double", "t_r", ()), ("double", "t_h", ()), ("double", "t_half", ()),
+                    ("double", "t_w0", ()), ("double", "t_w1", ()), ("double", "t_w2", ()),
+                    ("double", "t_w_peak", ()), ("double", "t_a_p", ()), ("double", "t_u_max", ()),
+                    ("double", "t_hs", (4,)), ("double", "t_mid", ()),
+                    ("double", "t_duration", ())),
+           "one event step: path, profile arc tables, gains and bias, and the profile planned "
+           "in time with its clock (codegen.controller_model.StepData)"),
     Struct("inputs", (("double", "q", (6,)), ("double", "qd", (6,)), ("int", "mode", ()),
+                      ("double", "t_s", ()),
                       ("double", "ref_s", ()), ("double", "ref_v", ()), ("double", "ref_a", ()),
                       ("double", "hold_p", (3,)), ("double", "hold_r", (3, 3))),
-           "the measurements [rad, rad/s], the mode, a given reference [m, m/s, m/s^2] "
-           "(MODE_REFERENCE) or a pose to hold (MODE_HOLD)"),
+           "the measurements [rad, rad/s], the mode, the time since the step began [s] "
+           "(MODE_TIME), a given reference [m, m/s, m/s^2] (MODE_REFERENCE) or a pose to hold "
+           "(MODE_HOLD)"),
     Struct("outputs", (("double", "tau", (6,)), ("double", "u", (6,)), ("double", "twist", (6,)),
                        ("double", "position", (3,)), ("double", "s", ()), ("double", "ref_s", ()),
                        ("double", "ref_v", ()), ("double", "ref_a", ()), ("int", "saturated", ()),
@@ -860,12 +953,13 @@ def step_program(model: ControllerModel) -> Program:
     """
     constants = (("N_ARMS", model.n_arms), ("MODE_EVENT", MODE_EVENT),
                  ("MODE_REFERENCE", MODE_REFERENCE), ("MODE_HOLD", MODE_HOLD),
+                 ("MODE_TIME", MODE_TIME),
                  ("FLAG_NONFINITE", FLAG_NONFINITE), ("FLAG_Q_RANGE", FLAG_Q_RANGE),
                  ("FLAG_QD_RANGE", FLAG_QD_RANGE), ("FLAG_BAD_INPUT", FLAG_BAD_INPUT),
                  ("FLAG_SINGULAR", FLAG_SINGULAR), ("FLAG_NONFINITE_OUTPUT", FLAG_NONFINITE_OUTPUT),
                  ("SAFE_STOP_MASK", SAFE_STOP_MASK), ("FLAG_SATURATED", FLAG_SATURATED))
     functions = (_mul_ab(), _mul_abt(), _rotation_vector(), _rotation_about(), _profile_state(),
-                 _kinematics(), _jdot_qd(), _rne(), _solve6(model.pivot_min), _finite_params(),
-                 _step(model))
+                 _profile_state("time_profile_state", "time_"), _time_reference(), _kinematics(),
+                 _jdot_qd(), _rne(), _solve6(model.pivot_min), _finite_params(), _step(model))
     return Program(constants=constants, structs=STRUCTS, tables=_tables(model),
                    functions=functions, n_arms=model.n_arms)

@@ -155,7 +155,7 @@ def print_controller_python(model: ControllerModel, program: Program | None = No
 Do not edit: regenerate with `eventplan codegen`."""
 
 import math
-from math import acos, cos, expm1, fabs, isfinite, sin, sqrt
+from math import acos, cos, exp, expm1, fabs, isfinite, sin, sqrt
 
 {constants}
 

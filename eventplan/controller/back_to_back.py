@@ -35,9 +35,11 @@ from eventplan.controller.law import (
     event_reference,
     hold_acceleration,
     task_acceleration,
+    time_reference,
 )
 from eventplan.controller.paths import ArmPath, plan_arm_path
 from eventplan.task.model import Bias, Gains, Motion, TaskModel
+from trajgen.profile import Profile
 from trajgen.serialise import json_number
 from verification.robot import IKStatus, Puma560, ikine_a
 
@@ -140,8 +142,8 @@ def path_configurations(model: Puma560, path: ArmPath, ik_config: str, n: int = 
 
 def reference_step(model: Puma560, step: CarryStep, q_rad: np.ndarray, qd_rad_s: np.ndarray,
                    mode: str = "event", ref: Reference | None = None,
-                   hold_pose: np.ndarray | None = None
-                   ) -> tuple[np.ndarray, bool, np.ndarray]:
+                   hold_pose: np.ndarray | None = None, time_profile: Profile | None = None,
+                   t_s: float = 0.0) -> tuple[np.ndarray, bool, np.ndarray]:
     """The reference pipeline of :mod:`eventplan.controller.law` for one input.
 
     Parameters
@@ -152,12 +154,16 @@ def reference_step(model: Puma560, step: CarryStep, q_rad: np.ndarray, qd_rad_s:
         The step.
     q_rad, qd_rad_s : np.ndarray, shape (6,)
         Measured joint angles [rad] and rates [rad/s].
-    mode : {"event", "reference", "hold"}
+    mode : {"event", "reference", "hold", "time"}
         The source of the reference.
     ref : Reference, optional
         The given reference (mode "reference").
     hold_pose : np.ndarray, shape (4, 4), optional
         The pose held (mode "hold").
+    time_profile : Profile, optional
+        The path's length planned in time (mode "time").
+    t_s : float
+        Time since the step started [s] (mode "time").
 
     Returns
     -------
@@ -174,8 +180,11 @@ def reference_step(model: Puma560, step: CarryStep, q_rad: np.ndarray, qd_rad_s:
         if mode == "event":
             s = step.path.measure(state.position_m, state.rotation)
             ref = event_reference(step.path, s, step.bias)
+        elif mode == "time":
+            assert time_profile is not None
+            ref = time_reference(t_s, time_profile)
         assert ref is not None
-        u = task_acceleration(step.path, ref, state, step.gains)
+        u = task_acceleration(step.path, ref, state, step.gains, event_based=mode != "time")
     tau, saturated = arm_torque(model, state, u)
     return tau, saturated, u
 
@@ -207,7 +216,8 @@ def _relative(x: np.ndarray, ref: np.ndarray) -> float:
 
 def compare(c: GeneratedController, py: GeneratedController, model: Puma560, step: CarryStep,
             q_rad: np.ndarray, qd_rad_s: np.ndarray, mode: str = "event",
-            ref: Reference | None = None, hold_pose: np.ndarray | None = None) -> Comparison:
+            ref: Reference | None = None, hold_pose: np.ndarray | None = None,
+            time_profile: Profile | None = None, t_s: float = 0.0) -> Comparison:
     """Run one input through both generated controllers and the reference.
 
     Parameters
@@ -220,12 +230,16 @@ def compare(c: GeneratedController, py: GeneratedController, model: Puma560, ste
         The step.
     q_rad, qd_rad_s : np.ndarray, shape (6,)
         Measured joint angles [rad] and rates [rad/s].
-    mode : {"event", "reference", "hold"}
+    mode : {"event", "reference", "hold", "time"}
         The source of the reference.
     ref : Reference, optional
         Mode "reference".
     hold_pose : np.ndarray, shape (4, 4), optional
         Mode "hold".
+    time_profile : Profile, optional
+        Mode "time": the path's length planned in time.
+    t_s : float
+        Mode "time": time since the step started [s].
 
     Returns
     -------
@@ -238,11 +252,15 @@ def compare(c: GeneratedController, py: GeneratedController, model: Puma560, ste
         elif mode == "reference":
             assert ref is not None
             ctl.reference_torque(step.arm, step.path, ref, step.gains, q_rad, qd_rad_s)
+        elif mode == "time":
+            assert time_profile is not None
+            ctl.time_torque(step.arm, step.path, time_profile, t_s, step.gains, q_rad, qd_rad_s)
         else:
             assert hold_pose is not None
             ctl.hold_torque(step.arm, hold_pose, step.gains, q_rad, qd_rad_s)
         outputs.append(ctl.output())
-    tau_ref, _, u_ref = reference_step(model, step, q_rad, qd_rad_s, mode, ref, hold_pose)
+    tau_ref, _, u_ref = reference_step(model, step, q_rad, qd_rad_s, mode, ref, hold_pose,
+                                       time_profile, t_s)
     errors = [(_relative(np.array(o["tau"]), tau_ref), _relative(np.array(o["u"]), u_ref))
               for o in outputs]
     return Comparison(bit_exact=outputs[0] == outputs[1],

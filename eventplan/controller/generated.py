@@ -12,6 +12,8 @@ builds or imports it, and answers one call per arm and cycle with ``(tau, satura
 - :meth:`~GeneratedController.reference_torque`: a :class:`Reference` given by the caller
   (the common reference of :mod:`eventplan.controller.sync`, or
   :func:`~eventplan.controller.law.time_reference` for the time-based baseline);
+- :meth:`~GeneratedController.time_torque`: eq. 5, the path's profile planned in time, read
+  t seconds into the step (what ``time_reference`` gives);
 - :meth:`~GeneratedController.hold_torque`: a pose held at rest.
 
 :meth:`~GeneratedController.set_payload` gives an arm's held workpiece (link 6's lumped data,
@@ -41,11 +43,12 @@ from codegen.controller_model import (
     link_six_data,
     step_data,
 )
-from codegen.controller_program import MODE_EVENT, MODE_HOLD, MODE_REFERENCE
+from codegen.controller_program import MODE_EVENT, MODE_HOLD, MODE_REFERENCE, MODE_TIME
 from codegen.controller_py import print_controller_python
 from eventplan.controller.law import Reference
 from eventplan.controller.paths import ArmPath
 from eventplan.task.model import Bias, Gains
+from trajgen.profile import Profile
 from verification.robot import Puma560
 
 __all__ = ["TARGETS", "GeneratedController", "arm_step_data", "describe"]
@@ -77,7 +80,8 @@ def describe(models: Sequence[Puma560], names: Sequence[str], name: str = "carry
                                         for m, n in zip(models, names, strict=True)))
 
 
-def arm_step_data(path: ArmPath, gains: Gains, bias: Bias) -> StepData:
+def arm_step_data(path: ArmPath, gains: Gains, bias: Bias,
+                  time_profile: Profile | None = None) -> StepData:
     """One step's data from the application's path, gains and bias.
 
     Parameters
@@ -88,6 +92,9 @@ def arm_step_data(path: ArmPath, gains: Gains, bias: Bias) -> StepData:
         k_p, k_v, k_p_rot, k_v_rot.
     bias : Bias
         k0, k1, k2 of eq. 7.
+    time_profile : Profile, optional
+        The path's length planned with a finite duration (the runner's time profile), for
+        the time-based reference of eq. 5.
 
     Returns
     -------
@@ -99,7 +106,7 @@ def arm_step_data(path: ArmPath, gains: Gains, bias: Bias) -> StepData:
         axis=None if path.turn is None else path.turn.axis,
         angle_per_length=path.angle_per_length,
         gains=(gains.k_p, gains.k_v, gains.k_p_rot, gains.k_v_rot),
-        bias=(bias.k0, bias.k1, bias.k2))
+        bias=(bias.k0, bias.k1, bias.k2), time_profile=time_profile)
 
 
 def _fill_step(target: Any, data: StepData) -> None:
@@ -123,6 +130,22 @@ def _fill_step(target: Any, data: StepData) -> None:
         target.arc_w[k] = float(table.w_m2_s2[k])
         target.arc_a[k] = float(table.a_m_s2[k])
         target.arc_u[k] = float(table.u_1_s2[k])
+    timed, clock = data.time_profile, data.time_table
+    target.has_time = int(timed is not None)
+    if timed is None or clock is None:
+        return
+    target.time_s0, target.time_length = timed.s0_m, timed.length_m
+    for k in range(len(timed.starts_m)):
+        target.time_arc_start[k] = float(timed.starts_m[k])
+        target.time_arc_length[k] = float(timed.lengths_m[k])
+        target.time_arc_w[k] = float(timed.w_m2_s2[k])
+        target.time_arc_a[k] = float(timed.a_m_s2[k])
+        target.time_arc_u[k] = float(timed.u_1_s2[k])
+    for name in ("r", "h", "half", "w0", "w1", "w2", "w_peak", "a_p", "u_max"):
+        setattr(target, f"t_{name}", getattr(clock, name))
+    for i in range(4):
+        target.t_hs[i] = clock.hs[i]
+    target.t_mid, target.t_duration = clock.t_mid, clock.duration_s
 
 
 def _fill_gains(target: Any, gains: Gains) -> None:
@@ -204,7 +227,7 @@ class GeneratedController:
         self.outputs = self.backend.new("outputs")
         self.hold_data = self.backend.new("step_data")
         self.last_flags = [0] * n
-        self._steps: dict[tuple[int, Gains, Bias], tuple[ArmPath, Any]] = {}
+        self._steps: dict[tuple[int, int, Gains, Bias], tuple[ArmPath, Any, Any]] = {}
 
     def set_payload(self, arm: int, model: Puma560) -> None:
         """Set an arm's link 6 from its model (with the held payload, or without one).
@@ -224,16 +247,18 @@ class GeneratedController:
             for k in range(3):
                 load.inertia[i][k] = float(data.inertia_kg_m2[i, k])
 
-    def _step_struct(self, path: ArmPath, gains: Gains, bias: Bias) -> Any:
-        key = (id(path), gains, bias)
+    def _step_struct(self, path: ArmPath, gains: Gains, bias: Bias,
+                     time_profile: Profile | None = None) -> Any:
+        key = (id(path), id(time_profile), gains, bias)
         cached = self._steps.get(key)
-        if cached is not None and cached[0] is path:
-            return cached[1]
+        if cached is not None and cached[0] is path and cached[1] is time_profile:
+            return cached[2]
         if len(self._steps) > 16:
             self._steps.clear()
         struct = self.backend.new("step_data")
-        _fill_step(struct, arm_step_data(path, gains, bias))
-        self._steps[key] = (path, struct)  # the path is kept: its id is not reused
+        _fill_step(struct, arm_step_data(path, gains, bias, time_profile))
+        # the path and the profile are kept: their ids are not reused while cached
+        self._steps[key] = (path, time_profile, struct)
         return struct
 
     def _run(self, arm: int, p: Any, mode: int, q_rad: np.ndarray, qd_rad_s: np.ndarray
@@ -301,6 +326,38 @@ class GeneratedController:
         self.inputs.ref_s, self.inputs.ref_v, self.inputs.ref_a = ref.s, ref.v, ref.a
         return self._run(arm, self._step_struct(path, gains, _NO_BIAS), MODE_REFERENCE, q_rad,
                          qd_rad_s)
+
+    def time_torque(self, arm: int, path: ArmPath, time_profile: Profile, t_s: float,
+                    gains: Gains, q_rad: np.ndarray, qd_rad_s: np.ndarray
+                    ) -> tuple[np.ndarray, bool]:
+        """Eq. 5: the path's profile planned in time, read ``t_s`` into the step.
+
+        The generated step computes what ``time_reference(t_s, time_profile)`` and
+        ``task_acceleration(..., event_based=False)`` compute.
+
+        Parameters
+        ----------
+        arm : int
+            The arm's index.
+        path : ArmPath
+            The step's path.
+        time_profile : Profile
+            The path's length planned with a finite duration (start-speed regularisation).
+        t_s : float
+            Time since the step started [s].
+        gains : Gains
+            The event's gains.
+        q_rad : np.ndarray, shape (6,), rad
+        qd_rad_s : np.ndarray, shape (6,), rad/s
+
+        Returns
+        -------
+        tau_n_m : np.ndarray, shape (6,), N m
+        saturated : bool
+        """
+        self.inputs.t_s = float(t_s)
+        return self._run(arm, self._step_struct(path, gains, _NO_BIAS, time_profile), MODE_TIME,
+                         q_rad, qd_rad_s)
 
     def hold_torque(self, arm: int, pose: np.ndarray, gains: Gains, q_rad: np.ndarray,
                     qd_rad_s: np.ndarray) -> tuple[np.ndarray, bool]:
