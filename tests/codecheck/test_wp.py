@@ -12,6 +12,7 @@ from dataclasses import replace
 import pytest
 
 from codegen.c_printer import print_c
+from codegen.errors import CodegenError
 from codegen.supervisor import supervisor_model
 from petrikit.analysis.bounds import state_space_bounds
 from petrikit.analysis.reachability import explore
@@ -69,7 +70,7 @@ def test_a_changed_table_entry_leaves_the_invariant_and_the_bound_unproved(tmp_p
     row = "    {0u, 1u}, /* start */"
     assert sources.source.count(row) == 1
     mutant = replace(sources, source=sources.source.replace(row, "    {0u, 2u}, /* start */"))
-    result = check_supervisor_wp(mutant, tmp_path, goal_timeout_s=2,
+    result = check_supervisor_wp(mutant, tmp_path, goal_timeout_s=1,
                                  functions=["ep_ring_fire"])
     assert not result.passed and result.proved < result.total
     assert {g.name for g in result.unproved} == {
@@ -79,6 +80,19 @@ def test_a_changed_table_entry_leaves_the_invariant_and_the_bound_unproved(tmp_p
     assert result.functions == ("ep_ring_fire",)
     # everything else about fire (the out-of-range and stop behaviours, the guards) still holds
     assert result.total - result.proved == 3
+
+
+def test_the_invariants_the_contracts_state_are_checked_before_printing():
+    with pytest.raises(CodegenError, match=r"P-invariant 0 of net 'ring' is not one: firing "
+                                           r"start changes its weighted sum by 1"):
+        supervisor_model(_ring(), 1, p_invariants=[(0, 1)])
+    with pytest.raises(CodegenError, match=r"P-invariant 0 of net 'ring' is \[1, 1, 1\]: it "
+                                           r"should hold 2 non-negative integers"):
+        supervisor_model(_ring(), 1, p_invariants=[(1, 1, 1)])
+    # none given: the contracts state none, and the bound is claimed from M0 alone
+    bare = print_c(supervisor_model(_ring(), 1, p_invariants=()))
+    assert "ep_ring_is_consistent(ep_ring_marking *m) = \\true;" in bare.source
+    assert "invariants_kept" not in bare.source
 
 
 def test_why3_config_is_written_where_the_run_says(tmp_path):
