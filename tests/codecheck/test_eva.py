@@ -27,7 +27,8 @@ def sources():
 def test_the_supervisor_has_no_alarm_and_every_precondition_is_valid(sources, tmp_path):
     result = check_supervisor_eva(sources, tmp_path)
     assert result.passed, result.to_dict()
-    assert result.alarms == 0 and result.alarm_properties == () and result.errors == 0
+    assert result.alarms == 0 and result.alarm_properties == ()
+    assert (result.errors, result.warnings, result.messages) == (0, 0, ())
     # \valid(m) of the three functions at their calls, Frama_C_interval's order, ...
     assert result.preconditions >= 8 and result.preconditions_not_valid == ()
     assert result.invalid == () and result.statuses["Valid"] >= result.preconditions
@@ -78,6 +79,17 @@ def test_zero_alarms_but_an_unknown_libc_precondition_fails(tmp_path):
     assert {(p.kind, p.status, p.text.split(":")[0]) for p in result.preconditions_not_valid} \
         == {("precondition of sqrt", "Unknown", "arg_positive"),
             ("precondition", "Unknown", "arg_positive")}
+
+
+def test_a_function_without_code_or_specification_fails(tmp_path):
+    """Eva would assume what such a function does (Frama-C 25's fmin/fmax are such)."""
+    (tmp_path / "lib.c").write_text("int foo(int);\nint bar(int a) { return foo(a); }\n")
+    (tmp_path / "main.c").write_text("int bar(int);\nint main(void) { return bar(1); }\n")
+    result = run_eva([tmp_path / "lib.c"], tmp_path / "main.c")
+    assert result.alarms == 0 and result.preconditions_not_valid == ()
+    assert not result.passed and (result.errors, result.warnings) == (0, 1)
+    [message] = result.messages
+    assert "Neither code nor specification for function foo" in message
 
 
 def test_bad_input_and_a_missing_tool_are_one_line_errors(sources, tmp_path, monkeypatch):
