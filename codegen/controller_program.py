@@ -25,7 +25,7 @@ there the generated code agrees with the reference to rounding, not bit for bit.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import TypeAlias
 
 import sympy as sp
@@ -308,7 +308,8 @@ def _mul_ab() -> Function:
 
 def _rotation_about() -> Function:
     """trajgen.paths.rotation_about for one angle: I + sin K + (1 - cos) K K."""
-    return Function("rotation_about", "void", (_p("k", (3,)), _p("angle"), _p("out", (3, 3))), (
+    return Function("rotation_about", "void", (_p("k", (3,), const=True), _p("angle"),
+                                               _p("out", (3, 3))), (
         Decl("double", "sk", (3, 3)), Decl("double", "kk", (3, 3)),
         Decl("double", "sn", init="0.0"), Decl("double", "cs", init="0.0"),
         Decl("int", "i", init="0"), Decl("int", "j", init="0"),
@@ -421,20 +422,18 @@ def _time_reference() -> Function:
 def _kinematics() -> Function:
     """fk_all, the tool pose, the geometric Jacobian (verification.robot._kernels)."""
     body: tuple[Stmt, ...] = (
-        Decl("double", "th", init="0.0"), Decl("double", "c", init="0.0"),
-        Decl("double", "s", init="0.0"), Decl("double", "ca", init="0.0"),
-        Decl("double", "sa", init="0.0"), Decl("double", "aj", init="0.0"),
-        Decl("double", "dj", init="0.0"), Decl("double", "p0", init="0.0"),
+        Decl("double", "ca", init="0.0"),
+        Decl("double", "sa", init="0.0"), Decl("double", "p0", init="0.0"),
         Decl("double", "p1", init="0.0"), Decl("double", "p2", init="0.0"),
         Decl("double", "z", (3,)), Decl("double", "rel", (3,)),
         Decl("int", "i", init="0"), Decl("int", "j", init="0"), Decl("int", "k", init="0"),
         For("i", 0, 4, (For("k", 0, 4, (Assign("frames[0][i][k]", "T_BASE[arm][i][k]"),)),)),
         For("j", 0, 6, (
-            Assign("th", "q[j] + T_OFFSET[arm][j]"),
+            Decl("double", "th", init="q[j] + T_OFFSET[arm][j]"),
             Assign("ct[j]", "cos(th)"), Assign("st[j]", "sin(th)"),
-            Assign("c", "ct[j]"), Assign("s", "st[j]"),
+            Decl("double", "c", init="ct[j]"), Decl("double", "s", init="st[j]"),
+            Decl("double", "aj", init="T_A[arm][j]"), Decl("double", "dj", init="T_D[arm][j]"),
             Assign("ca", "T_CA[arm][j]"), Assign("sa", "T_SA[arm][j]"),
-            Assign("aj", "T_A[arm][j]"), Assign("dj", "T_D[arm][j]"),
             For("i", 0, 3, (
                 Assign("p0", "frames[j][i][0]"), Assign("p1", "frames[j][i][1]"),
                 Assign("p2", "frames[j][i][2]"),
@@ -612,10 +611,10 @@ def _solve6(pivot_min: float) -> Function:
                         For("j", 0, 6, (Assign("m[i][j]", "a[i][j]"),)))),
     ]
     for k in range(6):
-        body.append(Assign("best", str(k)))
-        body += [If(f"fabs(m[{i}][{k}]) > fabs(m[best][{k}])", (Assign("best", str(i)),))
-                 for i in range(k + 1, 6)]
         if k < 5:
+            body.append(Assign("best", str(k)))
+            body += [If(f"fabs(m[{i}][{k}]) > fabs(m[best][{k}])", (Assign("best", str(i)),))
+                     for i in range(k + 1, 6)]
             swap: list[Stmt] = []
             for j in range(k, 6):
                 swap += [Assign("tmp", f"m[{k}][{j}]"), Assign(f"m[{k}][{j}]", f"m[best][{j}]"),
@@ -638,7 +637,8 @@ def _solve6(pivot_min: float) -> Function:
         body += [Assign("acc", f"acc - m[{i}][{j}] * out[{j}]") for j in range(i + 1, 6)]
         body.append(Assign(f"out[{i}]", f"acc * rcp[{i}]"))
     body.append(Return("singular"))
-    return Function("solve6", "int", (_p("a", (6, 6)), _p("b", (6,)), _p("out", (6,))),
+    return Function("solve6", "int", (_p("a", (6, 6)), _p("b", (6,), const=True),
+                                       _p("out", (6,))),
                     tuple(body), "Solve a x = b (6 x 6) by LU with partial pivoting; 1 if "
                     "singular.")
 
@@ -768,7 +768,6 @@ def _step(model: ControllerModel) -> Function:
         Decl("double", "v_d", init="0.0"), Decl("double", "x_d", init="0.0"),
         Decl("double", "v_m", init="0.0"), Decl("double", "x_m", init="0.0"),
         Decl("double", "k_p", init="0.0"), Decl("double", "k_v", init="0.0"),
-        Decl("double", "lim", init="0.0"),
         Decl("int", "i", init="0"), Decl("int", "k", init="0"), Decl("int", "flags", init="0"),
         Decl("int", "brake", init="0"),
         For("i", 0, 6, (Assign("out->tau[i]", "0.0"), Assign("out->u[i]", "0.0"),
@@ -839,7 +838,7 @@ def _step(model: ControllerModel) -> Function:
         CallStmt("rne", ("arm", "load", "rot6", "pstar", "inp->qd", "qdd", "tau")),
         Comment("saturation at the motors' limits; a non-finite torque is never sent"),
         For("i", 0, 6, (
-            Assign("lim", "T_TAU_MAX[arm][i]"),
+            Decl("double", "lim", init="T_TAU_MAX[arm][i]"),
             If("isfinite(tau[i])", (), (SetFlag("flags", FLAG_NONFINITE_OUTPUT),
                                         Assign("tau[i]", "0.0"))),
             If("fabs(tau[i]) > lim * (1.0 + 1e-12)", (Assign("out->saturated", "1"),)),
@@ -937,6 +936,23 @@ STRUCTS = (
 )
 
 
+#: The scalars whose initial value is read (a loop that may not assign them, a flag); every
+#: other local is assigned before it is read, and its declaration has no initialiser (an
+#: initialiser that is never read is what cppcheck reports as unreadVariable).
+_READ_BEFORE_SET = {
+    "profile_state": {"k"}, "time_profile_state": {"k"}, "time_reference": {"second"},
+    "solve6": {"singular"}, "finite_params": {"ok"},
+    "step": {"s", "ref_s", "ref_v", "ref_a", "flags", "brake"},
+}
+
+
+def _without_dead_inits(fn: Function) -> Function:
+    keep = _READ_BEFORE_SET.get(fn.name, set())
+    body = tuple(Decl(s.ctype, s.name, s.shape, None) if isinstance(s, Decl) and not s.shape
+                 and s.name not in keep and s.init in ("0", "0.0") else s for s in fn.body)
+    return replace(fn, body=body)
+
+
 def step_program(model: ControllerModel) -> Program:
     """The generated unit of a controller description.
 
@@ -961,5 +977,6 @@ def step_program(model: ControllerModel) -> Program:
     functions = (_mul_ab(), _mul_abt(), _rotation_vector(), _rotation_about(), _profile_state(),
                  _profile_state("time_profile_state", "time_"), _time_reference(), _kinematics(),
                  _jdot_qd(), _rne(), _solve6(model.pivot_min), _finite_params(), _step(model))
+    functions = tuple(_without_dead_inits(f) for f in functions)
     return Program(constants=constants, structs=STRUCTS, tables=_tables(model),
                    functions=functions, n_arms=model.n_arms)

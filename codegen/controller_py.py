@@ -60,7 +60,7 @@ def _stmt(stmt: Stmt, indent: int, lines: list[str]) -> None:
         if stmt.shape:
             lines.append(f"{pad}{stmt.name} = {_zeros(stmt.shape)}")
         elif stmt.init is not None:
-            lines.append(f"{pad}{stmt.name} = {stmt.init}")
+            lines.append(f"{pad}{stmt.name} = {_expr(stmt.init)}")
     elif isinstance(stmt, Assign):
         lines.append(f"{pad}{_expr(stmt.target)} = {_expr(stmt.expr)}")
     elif isinstance(stmt, For):

@@ -12,6 +12,8 @@ from __future__ import annotations
 
 import math
 import re
+import shutil
+import subprocess
 
 import numpy as np
 import pytest
@@ -19,7 +21,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from codegen import controller_program
-from codegen.build import build_unit
+from codegen.build import C_FLAGS, build_unit
 from codegen.controller_c import print_controller_c
 from codegen.controller_model import CONTROLLER_GENERATOR_VERSION
 from codegen.controller_program import (
@@ -169,10 +171,28 @@ def test_the_strict_build_passes_and_refuses_a_warning(carry, tmp_path):
     ffi, lib = build_unit(c, tmp_path / "ok")
     assert lib.EP_STRICT_N_ARMS == 2
     # the same unit with one implicit double -> int conversion no longer builds (-Wconversion)
+    assert "    int i;" in c.source
     broken = type(c)(**{**c.__dict__, "prefix": "ep_strict_broken",
-                        "source": c.source.replace("int i = 0;", "int i = 0.5;", 1)})
+                        "source": c.source.replace("    int i;", "    int i = 0.5;", 1)})
     with pytest.raises(CodegenError, match="does not build"):
         build_unit(broken, tmp_path / "broken")
+
+
+def test_gcc_analyzer_and_cppcheck_find_nothing(carry, tmp_path):
+    _, models, names, _, _ = carry
+    c = print_controller_c(describe(models, names))
+    (tmp_path / c.header_name).write_text(c.header)
+    source = tmp_path / f"{c.prefix}.c"
+    source.write_text(c.source)
+    analyzer = subprocess.run(["gcc", *C_FLAGS, "-fanalyzer", "-c", str(source), "-o",
+                               str(tmp_path / "a.o")], capture_output=True, text=True)
+    assert analyzer.returncode == 0 and not analyzer.stderr, analyzer.stderr
+    cppcheck = shutil.which("cppcheck")
+    assert cppcheck, "cppcheck is missing: apt-get install cppcheck (make test does it as root)"
+    found = subprocess.run([cppcheck, "--enable=warning,style,performance,portability",
+                            "--std=c99", "--quiet", "--error-exitcode=1", f"-I{tmp_path}",
+                            str(source)], capture_output=True, text=True)
+    assert found.returncode == 0 and not found.stderr.strip(), found.stderr
 
 
 # --------------------------------------------------------------------------- back-to-back
