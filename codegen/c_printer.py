@@ -19,10 +19,10 @@ Every function carries an ACSL contract, proved by Frama-C WP
   agrees with M0 on every P-invariant and is within the bound stays within the bound: with
   the invariants of a 1-safe net, the proof that the marking stays 1-safe. ``initial``
   ensures M0 is within the bound and agrees with itself, so by induction every marking the
-  functions reach is. The bound follows only where the P-invariants bound every place
-  (carry-feedback: three invariants of weight 1 and sum 1 cover its ten places); for a net
-  whose bound does not follow from its invariants, that goal stays unproved: WP fails the
-  gate rather than the contract claiming less.
+  functions reach is. That goal is proved where the bound follows from the P-invariants and
+  the bound of the marking fired from (carry-feedback: three invariants of weight 1 and sum 1
+  cover its ten places; carry-printed: its one uncovered place only loses tokens); for a net
+  where it does not, the goal stays unproved: WP fails the gate, the contract claims no less.
 """
 
 from __future__ import annotations
