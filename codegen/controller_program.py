@@ -974,9 +974,10 @@ def step_program(model: ControllerModel) -> Program:
                  ("FLAG_QD_RANGE", FLAG_QD_RANGE), ("FLAG_BAD_INPUT", FLAG_BAD_INPUT),
                  ("FLAG_SINGULAR", FLAG_SINGULAR), ("FLAG_NONFINITE_OUTPUT", FLAG_NONFINITE_OUTPUT),
                  ("SAFE_STOP_MASK", SAFE_STOP_MASK), ("FLAG_SATURATED", FLAG_SATURATED))
-    functions = (_mul_ab(), _mul_abt(), _rotation_vector(), _rotation_about(), _profile_state(),
-                 _profile_state("time_profile_state", "time_"), _time_reference(), _kinematics(),
-                 _jdot_qd(), _rne(), _solve6(model.pivot_min), _finite_params(), _step(model))
+    functions: tuple[Function, ...] = (
+        _mul_ab(), _mul_abt(), _rotation_vector(), _rotation_about(), _profile_state(),
+        _profile_state("time_profile_state", "time_"), _time_reference(), _kinematics(),
+        _jdot_qd(), _rne(), _solve6(model.pivot_min), _finite_params(), _step(model))
     functions = tuple(_without_dead_inits(f) for f in functions)
     return Program(constants=constants, structs=STRUCTS, tables=_tables(model),
                    functions=functions, n_arms=model.n_arms)
