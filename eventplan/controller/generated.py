@@ -19,6 +19,12 @@ builds or imports it, and answers one call per arm and cycle with ``(tau, satura
 :meth:`~GeneratedController.set_payload` gives an arm's held workpiece (link 6's lumped data,
 run-time). ``last_flags`` holds each arm's flags of the last call
 (:data:`codegen.controller_program.SAFE_STOP_MASK`: a safe stop).
+
+:class:`GeneratedPipeline` is the drop-in for the runner: the five calls of the reference
+pipeline with their signatures (``arm_state``, ``event_reference``, ``time_reference``,
+``task_acceleration``, ``hold_acceleration``, ``arm_torque``), where ``task_acceleration``
+and ``hold_acceleration`` return a :class:`Command` and ``arm_torque`` runs the generated
+step on it.
 """
 
 from __future__ import annotations
@@ -27,6 +33,7 @@ import importlib.util
 import sys
 import tempfile
 from collections.abc import Sequence
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -45,13 +52,15 @@ from codegen.controller_model import (
 )
 from codegen.controller_program import MODE_EVENT, MODE_HOLD, MODE_REFERENCE, MODE_TIME
 from codegen.controller_py import print_controller_python
+from eventplan.controller import law as _law
 from eventplan.controller.law import Reference
 from eventplan.controller.paths import ArmPath
 from eventplan.task.model import Bias, Gains
 from trajgen.profile import Profile
 from verification.robot import Puma560
 
-__all__ = ["TARGETS", "GeneratedController", "arm_step_data", "describe"]
+__all__ = ["TARGETS", "Command", "GeneratedController", "GeneratedPipeline", "arm_step_data",
+           "describe"]
 
 TARGETS = ("c", "python")
 _NO_BIAS = Bias(k0=0.0, k1=0.0, k2=0.0)
@@ -400,3 +409,194 @@ class GeneratedController:
                 "position": [out.position[i] for i in range(3)], "s": out.s,
                 "ref": (out.ref_s, out.ref_v, out.ref_a), "saturated": bool(out.saturated),
                 "flags": int(out.flags)}
+
+
+@dataclass(frozen=True, eq=False)
+class Command:
+    """What :meth:`GeneratedPipeline.task_acceleration` or ``hold_acceleration`` returns in
+    place of ``u``: the data the generated step needs to compute u itself.
+
+    Attributes
+    ----------
+    kind : str
+        ``"event"``, ``"time"``, ``"reference"`` or ``"hold"``.
+    gains : Gains
+    path : ArmPath or None
+    ref : Reference or None
+        The reference the caller computed (kinds "reference"; also kept for "event", "time").
+    bias : Bias or None
+        Kind "event".
+    time_profile : Profile or None
+        Kind "time".
+    t_s : float
+        Kind "time": time since the step started [s].
+    pose : np.ndarray, shape (4, 4), or None
+        Kind "hold".
+    """
+
+    kind: str
+    gains: Gains
+    path: ArmPath | None = None
+    ref: Reference | None = None
+    bias: Bias | None = None
+    time_profile: Profile | None = None
+    t_s: float = 0.0
+    pose: np.ndarray | None = None
+
+
+class GeneratedPipeline:
+    """The reference pipeline's five calls, answered by the generated controller.
+
+    The runner calls ``arm_state``, then ``event_reference`` or ``time_reference`` (or
+    builds a :class:`Reference` from the common reference), ``task_acceleration`` or
+    ``hold_acceleration``, and ``arm_torque``, with the signatures of
+    :mod:`eventplan.controller.law`. Here the two reference calls return the same
+    :class:`Reference` (computed by the reference code: the runner reads it) and remember
+    where it came from; ``task_acceleration`` and ``hold_acceleration`` return a
+    :class:`Command` instead of u; ``arm_torque(model, state, command)`` runs the generated
+    step, which recomputes the kinematics, the reference and u from q and qd, and returns
+    ``(tau, saturated)``. The arm is recognised by its model's base; a model not seen before
+    (a new payload) sets the arm's link 6.
+
+    Parameters
+    ----------
+    models : sequence of Puma560
+        The arms' models without payload (the runner's ``base_models``).
+    names : sequence of str
+        The arms' names.
+    target : {"c", "python"}
+        Which generated code runs.
+    folder : Path, optional
+        Where it is built.
+    """
+
+    def __init__(self, models: Sequence[Puma560], names: Sequence[str], target: str = "c",
+                 folder: Path | None = None) -> None:
+        self.controller = GeneratedController(models, names, target, folder)
+        self.bases = [np.asarray(m.base) for m in models]
+        self._origin: dict[int, tuple[Reference, str, Any, Any]] = {}
+        self._loaded: list[Puma560 | None] = [None] * len(models)
+
+    arm_state = staticmethod(_law.arm_state)
+
+    def event_reference(self, path: ArmPath, s: float, bias_gains: Bias) -> Reference:
+        """:func:`eventplan.controller.law.event_reference`, remembered as eq. 6–7.
+
+        Parameters
+        ----------
+        path : ArmPath
+        s : float
+            Measured action reference [m].
+        bias_gains : Bias
+
+        Returns
+        -------
+        Reference
+        """
+        ref = _law.event_reference(path, s, bias_gains)
+        self._remember(ref, "event", bias_gains, None)
+        return ref
+
+    def time_reference(self, t_s: float, time_profile: Profile) -> Reference:
+        """:func:`eventplan.controller.law.time_reference`, remembered as eq. 5.
+
+        Parameters
+        ----------
+        t_s : float
+            Time since the step started [s].
+        time_profile : Profile
+
+        Returns
+        -------
+        Reference
+        """
+        ref = _law.time_reference(t_s, time_profile)
+        self._remember(ref, "time", t_s, time_profile)
+        return ref
+
+    def _remember(self, ref: Reference, kind: str, a: Any, b: Any) -> None:
+        if len(self._origin) > 64:
+            self._origin.clear()
+        self._origin[id(ref)] = (ref, kind, a, b)
+
+    def task_acceleration(self, path: ArmPath, ref: Reference, state: _law.ArmState,
+                          gains: Gains, *, event_based: bool = True) -> Command:
+        """The command for a path step (in place of ``task_acceleration``'s u).
+
+        Parameters
+        ----------
+        path : ArmPath
+        ref : Reference
+            From :meth:`event_reference`, :meth:`time_reference` or the common reference.
+        state : ArmState
+            Unused: the generated step measures the state itself.
+        gains : Gains
+        event_based : bool
+            Unused: the law's formula is the same; the reference's origin decides.
+
+        Returns
+        -------
+        Command
+        """
+        del state, event_based
+        origin = self._origin.get(id(ref))
+        if origin is not None and origin[0] is ref:
+            _, kind, a, b = origin
+            if kind == "event":
+                return Command("event", gains, path, ref, bias=a)
+            if b is not None and b.length_m == path.s_f:
+                return Command("time", gains, path, ref, time_profile=b, t_s=a)
+        return Command("reference", gains, path, ref)
+
+    def hold_acceleration(self, pose: np.ndarray, state: _law.ArmState, gains: Gains
+                          ) -> Command:
+        """The command for a hold (in place of ``hold_acceleration``'s u).
+
+        Parameters
+        ----------
+        pose : np.ndarray, shape (4, 4)
+        state : ArmState
+            Unused.
+        gains : Gains
+
+        Returns
+        -------
+        Command
+        """
+        del state
+        return Command("hold", gains, pose=np.asarray(pose, dtype=float))
+
+    def arm_torque(self, model: Puma560, state: _law.ArmState, command: Command
+                   ) -> tuple[np.ndarray, bool]:
+        """The generated step: torques for a command, saturated.
+
+        Parameters
+        ----------
+        model : Puma560
+            The arm's model (payload included while it holds the workpiece).
+        state : ArmState
+            The measured state (its q and qd are the step's inputs).
+        command : Command
+
+        Returns
+        -------
+        tau_n_m : np.ndarray, shape (6,), N m
+        saturated : bool
+        """
+        arm = next(i for i, base in enumerate(self.bases) if np.array_equal(base, model.base))
+        if self._loaded[arm] is not model:
+            self.controller.set_payload(arm, model)
+            self._loaded[arm] = model
+        ctl, q, qd = self.controller, state.q_rad, state.qd_rad_s
+        if command.kind == "hold":
+            assert command.pose is not None
+            return ctl.hold_torque(arm, command.pose, command.gains, q, qd)
+        assert command.path is not None and command.ref is not None
+        if command.kind == "event":
+            assert command.bias is not None
+            return ctl.event_torque(arm, command.path, command.gains, command.bias, q, qd)
+        if command.kind == "time":
+            assert command.time_profile is not None
+            return ctl.time_torque(arm, command.path, command.time_profile, command.t_s,
+                                   command.gains, q, qd)
+        return ctl.reference_torque(arm, command.path, command.ref, command.gains, q, qd)

@@ -369,3 +369,44 @@ def test_a_sign_changed_in_the_printed_law_is_caught(carry, tmp_path, monkeypatc
     result = compare(c, py, models[steps[0].arm], steps[0], configs[0][4], np.full(6, 0.2))
     assert result.bit_exact  # both printers print the same (wrong) law...
     assert result.u_error > 1e-3  # ...and the reference check catches it
+
+
+# --------------------------------------------------------------------------- the runner's view
+
+@pytest.mark.parametrize("target", ["c", "python"])
+def test_the_pipeline_answers_the_reference_pipelines_calls(carry, tmp_path, target):
+    """GeneratedPipeline: the reference pipeline's calls, the generated step's torques."""
+    from eventplan.controller import law
+    from eventplan.controller.generated import GeneratedPipeline
+
+    task, models, names, steps, configs = carry
+    pipe = GeneratedPipeline(models, names, target, tmp_path)
+    held = models[1].with_payload(Payload(1.0, np.zeros(3), np.eye(3) * 1e-3))
+    for step, config in zip(steps, configs, strict=True):
+        model = held if step.arm == 1 else models[0]
+        row = task.events.get(step.transition) or next(iter(task.events.values()))
+        profile = _time_profile(step.path.s_f, row.limits)
+        q, qd = config[4], np.full(6, 0.05)
+        state = law.arm_state(model, q, qd)
+        s = step.path.measure(state.position_m, state.rotation)
+        calls = [
+            (pipe.event_reference(step.path, s, step.bias), law.event_reference(step.path, s,
+                                                                                 step.bias), True),
+            (pipe.time_reference(0.7, profile), law.time_reference(0.7, profile), False),
+            (Reference(0.1, 0.2, 0.3), Reference(0.1, 0.2, 0.3), True),
+        ]
+        for mine, theirs, event_based in calls:
+            assert mine == theirs
+            command = pipe.task_acceleration(step.path, mine, state, step.gains,
+                                             event_based=event_based)
+            tau, _ = pipe.arm_torque(model, state, command)
+            u = law.task_acceleration(step.path, theirs, state, step.gains,
+                                      event_based=event_based)
+            expected, _ = law.arm_torque(model, state, u)
+            assert np.max(np.abs(tau - expected)) <= 1e-12 * max(np.max(np.abs(expected)), 1.0)
+        assert [c.kind for c in (pipe.task_acceleration(step.path, r, state, step.gains)
+                                 for r, _, _ in calls)] == ["event", "time", "reference"]
+        pose = state.pose
+        tau, _ = pipe.arm_torque(model, state, pipe.hold_acceleration(pose, state, step.gains))
+        expected, _ = law.arm_torque(model, state, law.hold_acceleration(pose, state, step.gains))
+        assert np.max(np.abs(tau - expected)) <= 1e-12 * max(np.max(np.abs(expected)), 1.0)
