@@ -9,9 +9,13 @@ step that only turns uses the angle itself as s [rad].
 s is *measured from the robot*: the projection of the tool point on the segment (or of the
 rotation on the axis). When the arm is pushed back, s decreases, and the references X_d(s),
 V_d(s) move back with it: the arm is never pulled towards a point ahead of it, it is only
-driven along the path by the velocity field ``v_d(s)`` and the bias of eq. 7 (docs/controller.md).
-Outside [0, L] the profile is read at the nearer end (speed and acceleration zero) while the
-bias, a function of ``s_f - s``, keeps pushing towards the goal.
+driven along the path by the velocity field ``v_d(s)`` and the bias of eq. 7
+(docs/experiment.md). Outside [0, L] the profile is read at the nearer end (speed and
+acceleration zero) while the bias, a function of ``s_f - s``, keeps pushing towards the goal.
+Pushed behind its start (s < 0) an arm's reference stays at P0, so it is pulled back towards
+P0 by ``k_p`` times the distance: the segment is deliberately not extended backwards, because
+that line may run into the table (tried: with the held workpiece pushed 20 mm behind the
+start of the rising handover move, arm 1 pressed it onto the table and the task stalled).
 """
 
 from __future__ import annotations

@@ -9,6 +9,16 @@ own s). The common reference may never lead the arms: it is capped at
 small lead (``SYNC_LEAD_M``) that lets the group start. When one arm is blocked its s_i
 stops, the cap holds c, and every arm's reference stops with it.
 
+While the cap holds, the slowest arm (the pacer) leads and the others follow it: the pacer
+is driven by eq. 6–7 at its own measured s (the velocity field ``v_d`` of the common
+profile at its scaled position, the profile's acceleration and the bias), exactly as an
+unsynchronised event-based arm is, so a blocked pacer presses with the bounded stall force
+and a pacer knocked back is pulled forward again by ``k_v (v_d - v)``; the followers track
+``X_d(k_j c)`` at the pacer's measured rate and feed no acceleration forward. Without the
+field the pacer's reference would be its own state (position, rate) and nothing would damp
+a knock: measured with the stick on arm 2's forearm during t3, the group coasted 27 mm
+backwards and the tool gap deviated 3.5 mm; with it, see docs/controller.md.
+
 Why not each arm on its own s with s_c = min (the printed method taken literally): an arm
 driven by the velocity field at its own s, held back only by ``k_p (X_d(k_i s_c) - X)``,
 parks ``(a + k_v v_d + b) / k_p`` ahead of its reference when its partner is blocked —
@@ -33,7 +43,7 @@ from trajgen.sync import ActionSet, action_set, normalised_progress
 __all__ = ["SYNC_LEAD_M", "GroupReference", "advance", "start_group"]
 
 #: How far (on the common scale) the common reference may lead the slowest arm [m].
-SYNC_LEAD_M = 5e-4
+SYNC_LEAD_M = 1e-4
 
 
 @dataclass(frozen=True)
@@ -54,6 +64,11 @@ class GroupReference:
         Its acceleration over the last cycle [m/s²].
     capped : bool
         Whether the arms held it back in the last cycle (a blocked or lagging arm).
+    pacer : int or None
+        While capped, the slowest arm's position in ``action.robots``.
+    pacer_reference : Reference or None
+        While capped, the pacer's own reference (eq. 6–7 at its measured s, in its path
+        coordinate).
     """
 
     action: ActionSet
@@ -62,6 +77,8 @@ class GroupReference:
     c_dot: float
     c_ddot: float
     capped: bool
+    pacer: int | None = None
+    pacer_reference: Reference | None = None
 
     def reference(self, arm_index: int) -> Reference:
         """Arm i's reference: ``k_i c``, ``k_i c'``, ``k_i c''``.
@@ -74,8 +91,10 @@ class GroupReference:
         Returns
         -------
         Reference
-            In the arm's own path coordinate.
+            In the arm's own path coordinate (the pacer's own, while capped).
         """
+        if self.capped and arm_index == self.pacer and self.pacer_reference is not None:
+            return self.pacer_reference
         k = self.action.ratios[arm_index]
         return Reference(s=k * self.c, v=k * self.c_dot, a=k * self.c_ddot)
 
@@ -128,10 +147,7 @@ def advance(group: GroupReference, progress: np.ndarray, rates: np.ndarray, gain
         Advanced by one cycle and capped at ``min_i s_i / k_i + SYNC_LEAD_M``.
     """
     profile = group.profile
-    c = min(max(group.c, profile.s0), profile.s_f)
-    samples = profile.evaluate(np.array([c]))
-    v_d, a_d = float(samples.v[0]), float(samples.a[0])
-    b = float(bias(profile, group.c, bias_gains.k0, bias_gains.k1, bias_gains.k2))
+    v_d, a_d, b = _field(profile, group.c, bias_gains)
     c_ddot = a_d + gains.k_v * (v_d - group.c_dot) + b
     c_dot = group.c_dot + c_ddot * dt_s
     c_next = group.c + c_dot * dt_s
@@ -148,5 +164,19 @@ def advance(group: GroupReference, progress: np.ndarray, rates: np.ndarray, gain
         k = group.action.ratios[pacer]
         c_dot = float(np.clip(rates[pacer] / k, -profile.v_max, profile.v_max))
         c_ddot = 0.0
+        own = float(scaled[pacer])
+        v_own, a_own, b_own = _field(profile, own, bias_gains)
+        return GroupReference(action=group.action, profile=profile, c=c_next, c_dot=c_dot,
+                              c_ddot=c_ddot, capped=True, pacer=pacer,
+                              pacer_reference=Reference(s=k * own, v=k * v_own,
+                                                        a=k * (a_own + b_own)))
     return GroupReference(action=group.action, profile=profile, c=c_next, c_dot=c_dot,
-                          c_ddot=c_ddot, capped=capped)
+                          c_ddot=c_ddot, capped=False)
+
+
+def _field(profile: Profile, c: float, bias_gains: Bias) -> tuple[float, float, float]:
+    """(v_d, a, bias) of eq. 6–7 on the common scale at c (the profile read inside [0, l])."""
+    inside = min(max(c, profile.s0), profile.s_f)
+    samples = profile.evaluate(np.array([inside]))
+    return (float(samples.v[0]), float(samples.a[0]),
+            float(bias(profile, c, bias_gains.k0, bias_gains.k1, bias_gains.k2)))

@@ -52,6 +52,10 @@ def test_the_action_reference_is_measured_from_the_tool():
     np.testing.assert_allclose(x, [0.15, 0.2, 0.0])
     np.testing.assert_allclose(r, rotation_about(np.array([0.0, 0, 1]), np.array([0.3]))[0])
     np.testing.assert_allclose(path.pose_at(9.0)[0], [0.3, 0.4, 0.0])  # clipped to the goal
+    # pushed back behind the start: the reference stays at P0 (not extended backwards)
+    x, r = path.pose_at(-0.05)
+    np.testing.assert_allclose(x, [0.0, 0.0, 0.0])
+    np.testing.assert_allclose(r, np.eye(3))
     assert path.rate(np.array([0.3, 0.4, 0.0]), np.zeros(3)) == pytest.approx(0.5)
 
 
@@ -109,7 +113,12 @@ def test_the_common_reference_moves_both_arms_in_proportion():
         s = np.array([group.c, 0.5 * group.c])
         group = advance(group, s, np.array([group.c_dot, 0.5 * group.c_dot]), GAINS, BIAS, 1e-3)
     assert 0.0 < group.c <= 0.5
-    assert group.reference(1).s == pytest.approx(0.5 * group.reference(0).s)
+    # one cycle behind c, the arms are within the lead of it: every reference is k_i c,
+    # or the pacer's own s when the cap holds
+    for k, (ratio, own) in enumerate(zip((1.0, 0.5), s, strict=True)):
+        expected = own if group.capped and k == group.pacer else ratio * group.c
+        assert group.reference(k).s == pytest.approx(expected, abs=1e-12)
+        assert abs(group.reference(k).s - ratio * group.c) <= ratio * SYNC_LEAD_M + 1e-12
 
 
 def test_a_blocked_arm_holds_the_common_reference_and_its_partner():
@@ -117,12 +126,16 @@ def test_a_blocked_arm_holds_the_common_reference_and_its_partner():
     for _ in range(1500):
         s = np.array([group.c, 0.5 * group.c])
         group = advance(group, s, np.array([group.c_dot, 0.5 * group.c_dot]), GAINS, BIAS, 1e-3)
-    blocked_at = 0.5 * group.c
+    blocked_at = 0.5 * group.c - 1e-5  # arm 2 is the slowest (the pacer)
     free_at = group.c
     for _ in range(3000):  # arm 2 stands still; arm 1 still at its last reference
         group = advance(group, np.array([free_at, blocked_at]), np.array([0.0, 0.0]), GAINS,
                         BIAS, 1e-3)
         assert group.c <= blocked_at / 0.5 + SYNC_LEAD_M + 1e-12
     assert group.capped and group.c_ddot == 0.0 and group.c_dot == 0.0
-    assert group.reference(0).s == pytest.approx(free_at + SYNC_LEAD_M, abs=1e-9)
+    assert group.pacer == 1
+    assert group.reference(0).s == pytest.approx(blocked_at / 0.5 + SYNC_LEAD_M, abs=1e-9)
     assert group.reference(0).v == 0.0 and group.reference(0).a == 0.0
+    # the blocked pacer itself is driven by eq. 6-7 at its own s (presses, does not coast)
+    pacer = group.reference(1)
+    assert pacer.s == blocked_at and pacer.v > 0.0

@@ -123,10 +123,11 @@ def test_a_synchronised_block_stops_both_arms_and_both_resume():
     assert block["touched"] and block["event"] == "t3" and block["synchronised"]
     assert block["resumed"]
     assert block["stop_latency_s"] is not None and block["partner_stop_latency_s"] is not None
-    assert block["force_steady_n"] < 200.0
-    # Issue 9 asks 2 mm; measured 3.5 mm, during the bounce of the first impact (the group
-    # recoils together and comes back to the stick): docs/experiment.md.
-    assert block["tool_gap_drift_m"] < 5e-3
+    # the blocked pacer presses with eq. 6-7's bounded stall force (measured 98 N of 149 N)
+    assert 20.0 < block["force_steady_n"] < block["force_bound_n"]
+    # issue 9 §2: within 2 mm of the nominal gap (measured 1.94 mm, the blocked arm's own
+    # deflection under the stick; 3.5 mm before the pacer was driven by the field)
+    assert block["tool_gap_drift_m"] < 2e-3
     t = r.trace["t_s"]
     resting = (t > block["at_s"] + block["duration_s"] + 0.1) & \
         (t < block["at_s"] + block["duration_s"] + 0.3)  # against the stick, before it leaves
