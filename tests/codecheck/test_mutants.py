@@ -1,0 +1,83 @@
+"""Seeded mutants of generated C and the kill matrix (issue 10 §2, ``mutants``)."""
+
+from __future__ import annotations
+
+import dataclasses
+import difflib
+
+import pytest
+
+from codegen.c_printer import print_c
+from codegen.supervisor import supervisor_model
+from petrikit.models import carry_feedback
+from verification.codecheck.bisimulation import check_bisimulation
+from verification.codecheck.mutants import OPERATORS, c_mutants, code_mask, kill_matrix
+
+SUPERVISOR = print_c(supervisor_model(carry_feedback(), 1))
+
+
+def _changed_lines(a: str, b: str) -> list[str]:
+    return [line for line in difflib.unified_diff(a.splitlines(), b.splitlines(), lineterm="",
+                                                  n=0)
+            if line[:1] in "+-" and not line.startswith(("+++", "---"))]
+
+
+def test_every_mutant_changes_one_code_line_and_never_a_comment_or_contract():
+    mutants = c_mutants(SUPERVISOR.source, "sup.c", per_operator=50)
+    assert {m.operator for m in mutants} >= {"table_entry", "comparison_flip", "sign_change"}
+    mask = code_mask(SUPERVISOR.source)
+    lines = SUPERVISOR.source.splitlines(keepends=True)
+    for m in mutants:
+        assert m.source != SUPERVISOR.source
+        changed = _changed_lines(SUPERVISOR.source, m.source)
+        assert len(changed) == 2, (m.name, changed)  # one line out, one line in
+        offset = sum(len(line) for line in lines[:m.line - 1])
+        line = lines[m.line - 1]
+        site = offset + line.index(m.original) if m.original in line else -1
+        assert site >= 0 and mask[site], m.name
+        assert "@" not in changed[0] and not changed[0].lstrip("-").lstrip().startswith("/*")
+    names = [m.name for m in mutants]
+    assert len(names) == len(set(names))
+
+
+def test_clamp_removal_replaces_the_call_by_its_first_argument():
+    text = "double f(double x)\n{\n    return ep_clamp(sqrt(x), 0.0, 1.0) + 1.0;\n}\n"
+    (mutant,) = c_mutants(text, "f.c", operators=["clamp_removed"], clamp_functions=["ep_clamp"])
+    assert "return (sqrt(x)) + 1.0;" in mutant.source
+    assert c_mutants(text, "f.c", operators=["clamp_removed"]) == ()
+    with pytest.raises(ValueError, match="per_operator"):
+        c_mutants(text, "f.c", per_operator=0)
+    assert set(OPERATORS) == {"table_entry", "comparison_flip", "sign_change", "clamp_removed"}
+
+
+def test_the_matrix_counts_kills_per_check_and_lists_survivors():
+    mutants = c_mutants(SUPERVISOR.source, "sup.c", per_operator=2)
+    tables = {m.name for m in mutants if m.operator == "table_entry"}
+    checks = {
+        "sees_tables": lambda m: m.name not in tables,  # passes (mutant lives) elsewhere
+        "blind": lambda m: True,
+        "expensive": lambda m: False,
+    }
+    km = kill_matrix(mutants, checks, run_only_on_survivors=["expensive"])
+    assert km.kills["sees_tables"] == len(tables) and km.kills["blind"] == 0
+    assert km.runs["expensive"] == len(mutants) - len(tables)  # only where nothing killed
+    assert km.passed and km.kill_rate == 1.0 and km.survivors == ()
+    weak = kill_matrix(mutants, {"sees_tables": checks["sees_tables"]})
+    assert not weak.passed
+    assert set(weak.survivors) == {m.name for m in mutants} - tables
+    assert weak.kill_rate == pytest.approx(len(tables) / len(mutants))
+    assert weak.to_dict()["survivors"] == list(weak.survivors)
+
+
+@pytest.mark.cc
+def test_bisimulation_kills_a_changed_table_entry_and_passes_the_original(tmp_path):
+    net = carry_feedback()
+    assert check_bisimulation(net, SUPERVISOR, tmp_path / "ok").passed
+    mutant = next(m for m in c_mutants(SUPERVISOR.source, "sup.c")
+                  if m.operator == "table_entry")
+    result = check_bisimulation(net, dataclasses.replace(SUPERVISOR, source=mutant.source),
+                                tmp_path / "mutant")
+    assert result.built and not result.passed
+    assert result.missing_states or result.extra_states or result.missing_edges \
+        or result.extra_edges
+    assert result.message
