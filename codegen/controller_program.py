@@ -696,9 +696,10 @@ def _step(model: ControllerModel) -> Function:
         )),
     )
     track = (
-        Comment("pose_at(ref_s): the point and the turn at s clipped at s_f (extended behind"),
-        Comment("the start, so that a pushed-back arm is not pulled towards P0)"),
-        Assign("sp", "ref_s"), If("sp > p->s_f", (Assign("sp", "p->s_f"),)),
+        Comment("pose_at(ref_s): the point and the turn at s clipped to [0, s_f] (behind the"),
+        Comment("start the reference stays at P0: eventplan.controller.paths.ArmPath.pose_at)"),
+        Assign("sp", "ref_s"), If("sp < 0.0", (Assign("sp", "0.0"),)),
+        If("sp > p->s_f", (Assign("sp", "p->s_f"),)),
         For("i", 0, 3, (
             Assign("lin[i]", "0.0"), Assign("ang[i]", "0.0"), Assign("xd[i]", "p->p0[i]"),
             If("p->has_segment", (Assign("lin[i]", "p->direction[i]"),
