@@ -254,7 +254,7 @@ class StepData:
         Whether the orientation turns.
     axis : np.ndarray, shape (3,)
         Unit turn axis of R1 R0^T (world; zeros without a turn).
-    angle_per_length : float
+    turn_rad_per_m : float
         dθ/ds [rad/m] (1 for a turn alone, 0 without a turn).
     profile : ProfileTable
         The profile of s.
@@ -275,7 +275,7 @@ class StepData:
     r0: np.ndarray
     has_turn: bool
     axis: np.ndarray
-    angle_per_length: float
+    turn_rad_per_m: float
     profile: ProfileTable
     k_p: float
     k_v: float
@@ -477,7 +477,7 @@ def time_table(profile: Profile) -> TimeTable:
 
 def step_data(*, p0_m: np.ndarray, r0: np.ndarray, s_f: float, profile: Profile,
               direction: np.ndarray | None, axis: np.ndarray | None,
-              angle_per_length: float, gains: tuple[float, float, float, float],
+              turn_rad_per_m: float, gains: tuple[float, float, float, float],
               bias: tuple[float, float, float], time_profile: Profile | None = None
               ) -> StepData:
     """One step's data from plain values and a trajgen profile.
@@ -496,7 +496,7 @@ def step_data(*, p0_m: np.ndarray, r0: np.ndarray, s_f: float, profile: Profile,
         Unit direction of the segment; None for a turn alone.
     axis : np.ndarray, shape (3,), or None
         Unit turn axis; None when the orientation does not change.
-    angle_per_length : float
+    turn_rad_per_m : float
         dθ/ds [rad/m].
     gains : tuple of 4 float
         (k_p [1/s²], k_v [1/s], k_p_rot [1/s²], k_v_rot [1/s]).
@@ -519,7 +519,7 @@ def step_data(*, p0_m: np.ndarray, r0: np.ndarray, s_f: float, profile: Profile,
         raise CodegenError("a step needs a segment, a turn or both")
     if not math.isclose(profile.length_m, s_f, rel_tol=1e-9, abs_tol=0.0):
         raise CodegenError(f"profile length {profile.length_m!r} should equal s_f {s_f!r}")
-    values = (s_f, angle_per_length, *gains, *bias)
+    values = (s_f, turn_rad_per_m, *gains, *bias)
     if not all(math.isfinite(v) for v in values):
         raise CodegenError(f"step values {values} should be finite")
     if time_profile is not None and not math.isclose(time_profile.length_m, s_f, rel_tol=1e-9,
@@ -532,7 +532,7 @@ def step_data(*, p0_m: np.ndarray, r0: np.ndarray, s_f: float, profile: Profile,
         direction=_frozen(zero if direction is None else direction, (3,), "direction"),
         s_f=float(s_f), r0=_frozen(r0, (3, 3), "r0"), has_turn=axis is not None,
         axis=_frozen(zero if axis is None else axis, (3,), "axis"),
-        angle_per_length=float(angle_per_length), profile=profile_table(profile),
+        turn_rad_per_m=float(turn_rad_per_m), profile=profile_table(profile),
         k_p=float(gains[0]), k_v=float(gains[1]), k_p_rot=float(gains[2]),
         k_v_rot=float(gains[3]), k0=float(bias[0]), k1=float(bias[1]), k2=float(bias[2]),
         time_profile=None if time_profile is None else profile_table(time_profile),

@@ -645,7 +645,7 @@ def _solve6(pivot_min: float) -> Function:
 
 def _finite_params() -> Function:
     """1 when every double of the step data is finite."""
-    checks: list[str] = ["isfinite(p->s_f)", "isfinite(p->angle_per_length)",
+    checks: list[str] = ["isfinite(p->s_f)", "isfinite(p->turn_rad_per_m)",
                          "isfinite(p->s0)", "isfinite(p->length)", "isfinite(p->time_s0)",
                          "isfinite(p->time_length)"]
     checks += [f"isfinite(p->t_{g})" for g in ("r", "h", "half", "w0", "w1", "w2", "w_peak",
@@ -704,11 +704,11 @@ def _step(model: ControllerModel) -> Function:
             Assign("lin[i]", "0.0"), Assign("ang[i]", "0.0"), Assign("xd[i]", "p->p0[i]"),
             If("p->has_segment", (Assign("lin[i]", "p->direction[i]"),
                                   Assign("xd[i]", "p->p0[i] + sp * p->direction[i]"))),
-            If("p->has_turn", (Assign("ang[i]", "p->axis[i] * p->angle_per_length"),)),
+            If("p->has_turn", (Assign("ang[i]", "p->axis[i] * p->turn_rad_per_m"),)),
             Assign("axis[i]", "p->axis[i]"),
             For("k", 0, 3, (Assign("r0[i][k]", "p->r0[i][k]"), Assign("rd[i][k]", "p->r0[i][k]"))),
         )),
-        If("p->has_turn", (CallStmt("rotation_about", ("axis", "sp * p->angle_per_length", "rm")),
+        If("p->has_turn", (CallStmt("rotation_about", ("axis", "sp * p->turn_rad_per_m", "rm")),
                            CallStmt("mul_ab", ("rm", "r0", "rd")))),
         Comment("eq. 6 on the position, then on the rotation error rotvec(R_d R^T)"),
         For("i", 0, 3, (
@@ -904,7 +904,7 @@ STRUCTS = (
     Struct("step_data", (("int", "has_segment", ()), ("double", "p0", (3,)),
                     ("double", "direction", (3,)), ("double", "s_f", ()),
                     ("double", "r0", (3, 3)), ("int", "has_turn", ()), ("double", "axis", (3,)),
-                    ("double", "angle_per_length", ()), ("double", "s0", ()),
+                    ("double", "turn_rad_per_m", ()), ("double", "s0", ()),
                     ("double", "length", ()), ("double", "arc_start", (N_ARCS,)),
                     ("double", "arc_length", (N_ARCS,)), ("double", "arc_w", (N_ARCS,)),
                     ("double", "arc_a", (N_ARCS,)), ("double", "arc_u", (N_ARCS,)),

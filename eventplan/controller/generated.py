@@ -113,7 +113,7 @@ def arm_step_data(path: ArmPath, gains: Gains, bias: Bias,
         p0_m=path.p0_m, r0=path.r0, s_f=path.s_f, profile=path.profile,
         direction=None if path.segment is None else path.segment.direction_cosines,
         axis=None if path.turn is None else path.turn.axis,
-        angle_per_length=path.angle_per_length,
+        turn_rad_per_m=path.angle_per_length,
         gains=(gains.k_p, gains.k_v, gains.k_p_rot, gains.k_v_rot),
         bias=(bias.k0, bias.k1, bias.k2), time_profile=time_profile)
 
@@ -121,7 +121,7 @@ def arm_step_data(path: ArmPath, gains: Gains, bias: Bias,
 def _fill_step(target: Any, data: StepData) -> None:
     target.has_segment = int(data.has_segment)
     target.has_turn = int(data.has_turn)
-    for name in ("s_f", "angle_per_length", "k_p", "k_v", "k_p_rot", "k_v_rot", "k0", "k1",
+    for name in ("s_f", "turn_rad_per_m", "k_p", "k_v", "k_p_rot", "k_v_rot", "k0", "k1",
                  "k2"):
         setattr(target, name, float(getattr(data, name)))
     target.s0 = data.profile.s0_m
