@@ -26,6 +26,7 @@ from tests.trajgen.profile_strategies import limits, log_uniform
 from trajgen import derivation as dv
 from trajgen.profile import Profile, plan_profile
 from trajgen.regularisation import StartSpeed
+from verification.codecheck.eva import print_planner_harness
 
 TOLERANCE = 1e-12
 TABLES = ("arc_starts", "arc_lengths", "arc_levels", "arc_w", "arc_a", "arc_t", "arc_times")
@@ -373,21 +374,7 @@ def test_a_start_speed_close_to_v_max_keeps_the_digits(c_planner, py_planner, cl
 
 # --------------------------------------------------------------------------- Frama-C Eva
 
-EVA_HARNESS = """#include "__fc_builtin.h"
-#include "ep_profile.h"
-/* Every input over every finite double; NaN and inf are refused by the same comparisons
-   (the refusal tests above run them). */
-int main(void)
-{
-    ep_profile out;
-    double x[6];
-    int k;
-    for (k = 0; k < 6; ++k) {
-        x[k] = Frama_C_double_interval(-1.79769313486231570e+308, 1.79769313486231570e+308);
-    }
-    return ep_plan_profile(x[0], x[1], x[2], x[3], x[4], x[5], &out);
-}
-"""
+EVA_HARNESS = print_planner_harness("ep_profile.h")
 
 
 def _eva(sources: pp.PlannerCSources, folder) -> tuple[int, str]:

@@ -38,12 +38,15 @@ from verification.codecheck._run import check_limit, existing_files, require_too
 from verification.errors import CheckInputError, ToolError
 
 __all__ = ["EVA_FLAGS", "EvaProperty", "EvaResult", "check_supervisor_eva",
-           "print_supervisor_harness", "run_eva"]
+           "print_planner_harness", "print_supervisor_harness", "run_eva"]
 
 #: Eva's settings; ``-eva-auto-loop-unroll N`` is added: bounded loops of up to N turns (the
 #: generated ones run over places) are unrolled, so their writes are precise; the harness's
 #: unbounded loop is not, Eva computes its fixpoint.
-EVA_FLAGS = ("-eva", "-eva-no-show-progress")
+#: ``-warn-decimal-float none``: the printers write each constant as the shortest decimal that
+#: rounds to its double (Python's repr); that Frama-C then reads it "not represented exactly"
+#: and rounds it to the same double is how C reads every such literal, not a finding.
+EVA_FLAGS = ("-eva", "-eva-no-show-progress", "-warn-decimal-float", "none")
 _CHECK = "eva"
 # The kinds of property a user writes in ACSL; every other kind in the report is an alarm.
 _ANNOTATION_KINDS = ("assertion", "loop invariant", "postcondition", "precondition",
@@ -329,6 +332,39 @@ int main(void)
         (void){prefix}_fire(&m, t);
     }}
     return 0;
+}}
+"""
+
+
+def print_planner_harness(header_name: str = "ep_profile.h") -> str:
+    """The Eva harness of the generated profile planner (:mod:`codegen.profile_planner`).
+
+    Every input of ``ep_plan_profile`` ranges over every finite double (NaN and infinity
+    are refused by the same comparisons that refuse out-of-range values).
+
+    Parameters
+    ----------
+    header_name : str
+        The planner's header.
+
+    Returns
+    -------
+    str
+        The harness's C text (``main``).
+    """
+    return f"""/* Eva harness of {header_name}: every input over every finite double. */
+#include "__fc_builtin.h"
+#include "{header_name}"
+
+int main(void)
+{{
+    ep_profile out;
+    double x[6];
+    int k;
+    for (k = 0; k < 6; ++k) {{
+        x[k] = Frama_C_double_interval(-1.79769313486231570e+308, 1.79769313486231570e+308);
+    }}
+    return ep_plan_profile(x[0], x[1], x[2], x[3], x[4], x[5], &out);
 }}
 """
 
