@@ -24,13 +24,15 @@ from codegen import profile_planner as pp
 from codegen.supervisor import GENERATOR_VERSION
 from tests.trajgen.profile_strategies import limits, log_uniform
 from trajgen import derivation as dv
-from trajgen.profile import Profile, plan_profile
-from trajgen.regularisation import StartSpeed
 from verification.codecheck.eva import print_planner_harness
-
-TOLERANCE = 1e-12
-TABLES = ("arc_starts", "arc_lengths", "arc_levels", "arc_w", "arc_a", "arc_t", "arc_times")
-
+from verification.codecheck.planner_check import (
+    FIXED_PROBLEMS,
+    TABLES,
+    check_planner,
+    mismatches,
+    on_threshold,
+    reference,
+)
 
 # --------------------------------------------------------------------------- fixtures
 
@@ -51,51 +53,6 @@ def py_planner(model, tmp_path_factory):
 
 
 # --------------------------------------------------------------------------- the comparison
-
-def reference(length, v_max, a_max, u_max, s0, w0) -> Profile:
-    reg = StartSpeed(w0) if w0 > 0.0 else None
-    return plan_profile(length, v_max, a_max, u_max, s0=s0, regularisation=reg)
-
-
-def on_threshold(inputs: tuple, tol: float = 1e-12) -> bool:
-    """Whether the inputs lie within ``tol`` (relative) of a threshold between two cases."""
-    length, v_max, a_max, u_max, _, w0 = inputs
-    rise = v_max * v_max - w0
-    alpha = a_max / u_max
-    pairs = [(u_max * rise, 2.0 * a_max * a_max), (length, rise / a_max + 2.0 * alpha),
-             (length, 4.0 * alpha), (length, 4.0 * math.sqrt(rise / (2.0 * u_max)))]
-    return any(abs(x - y) <= tol * max(abs(x), abs(y)) for x, y in pairs)
-
-
-def mismatches(record: dict, ref: Profile, inputs: tuple, tol: float = TOLERANCE) -> list[str]:
-    """Every way the generated profile differs from trajgen's (empty when they agree)."""
-    out = []
-    if record["case"] != str(ref.case) and not on_threshold(inputs):
-        out.append(f"case {record['case']} against trajgen's {ref.case}")
-    if record["divergent"] != (str(ref.status) == "divergent"):
-        out.append(f"divergent {record['divergent']} against status {ref.status}")
-    length, s0 = inputs[0], inputs[4]
-    for name in TABLES:
-        ours, theirs = record[name], getattr(ref, name)
-        finite = [abs(x) for x in theirs if math.isfinite(x)]
-        scale = max(abs(s0), length) if name in ("arc_starts", "arc_lengths") else \
-            max(finite, default=0.0)
-        for k, (x, y) in enumerate(zip(ours, theirs, strict=True)):
-            if math.isinf(y):           # divergent: the generated code holds 0 and the flag
-                if not (x == 0.0 and record["divergent"]):
-                    out.append(f"{name}[{k}] = {x!r}, trajgen {y!r}")
-            elif not math.isfinite(x):
-                out.append(f"{name}[{k}] = {x!r}, trajgen {y!r}")
-            elif abs(x - y) > tol * scale:
-                out.append(f"{name}[{k}] = {x!r}, trajgen {y!r} (scale {scale:.3g})")
-    for name in ("a_peak", "w_peak", "duration_s"):
-        x, y = record[name], getattr(ref, name)
-        if math.isinf(y) and x == 0.0 and record["divergent"]:
-            continue
-        if not (x == y or abs(x - y) <= tol * abs(y)):
-            out.append(f"{name} = {x!r}, trajgen {y!r}")
-    return out
-
 
 def check_back_to_back(c_planner, py_planner, inputs: tuple) -> None:
     code_c, from_c = c_planner.plan(*inputs)
@@ -313,20 +270,12 @@ def test_a_start_that_loses_the_length_is_refused_as_trajgen_refuses_it(c_planne
 
 # --------------------------------------------------------------------------- the checks can fail
 
-# One problem per case (A, B, C, D), from rest and from a start speed.
-FIXED = [(0.8, 0.5, 1.0, 20.0), (2.0, 0.5, 1.0, 2.0), (0.2, 0.5, 1.0, 20.0),
-         (0.1, 0.5, 1.0, 20.0)]
+FIXED = FIXED_PROBLEMS
 
 
 def _caught(plan) -> int:
-    """How many of the fixed problems the comparison flags."""
-    flagged = 0
-    for problem in FIXED:
-        for w0 in (0.0, 0.01):
-            inputs = (*problem, 0.0, w0)
-            code, record = plan(*inputs)
-            flagged += bool(code != 0 or mismatches(record, reference(*inputs), inputs))
-    return flagged
+    """How many of the fixed problems the gate's comparison flags."""
+    return len(check_planner(plan).failed)
 
 
 def test_the_fixed_problems_cover_every_case_and_pass(py_planner):
