@@ -410,3 +410,19 @@ def test_the_pipeline_answers_the_reference_pipelines_calls(carry, tmp_path, tar
         tau, _ = pipe.arm_torque(model, state, pipe.hold_acceleration(pose, state, step.gains))
         expected, _ = law.arm_torque(model, state, law.hold_acceleration(pose, state, step.gains))
         assert np.max(np.abs(tau - expected)) <= 1e-12 * max(np.max(np.abs(expected)), 1.0)
+
+
+@given(axis=st.lists(st.floats(-1.0, 1.0), min_size=3, max_size=3),
+       angle=st.one_of(st.floats(0.0, 1e-5), st.floats(0.0, math.pi),
+                       st.floats(math.pi - 1e-3, math.pi)))
+def test_the_printed_log_map_is_trajgens_on_every_branch(controllers, axis, angle):
+    """rotation_vector near 0, in between and near pi (the branch the carry steps never reach)."""
+    from trajgen.paths import rotation_vector
+
+    k = np.array(axis)
+    if np.linalg.norm(k) < 1e-3:
+        k = np.array([0.0, 0.0, 1.0])
+    r = rotation_about(k / np.linalg.norm(k), np.array([angle]))[0]
+    out = [0.0, 0.0, 0.0]
+    controllers[1].backend.module.rotation_vector([list(row) for row in r], out)
+    np.testing.assert_array_equal(out, rotation_vector(r))
