@@ -57,6 +57,10 @@ FLAG_NONFINITE_OUTPUT = 32  # a torque came out non-finite (never in range): set
 SAFE_STOP_MASK = 63
 FLAG_SATURATED = 64         # a torque was clipped at tau_max (not a safe stop)
 
+#: Bound on the joint acceleration the computed torque asks for [rad/s²]: two orders of
+#: magnitude past what the PUMA's motors give, so it only bounds the dynamics' inputs.
+QDD_MAX_RAD_S2 = 1e4
+
 #: Damping of the safe stop's brake, u = -k V [1/s]: a constant of the generated code, so
 #: that a step datum that is not finite cannot disable the brake.
 SAFE_STOP_K_V = 20.0
@@ -276,13 +280,24 @@ def _rotation_vector() -> Function:
                 Assign("den", "sym[j][j]"), If("den < 1e-300", (Assign("den", "1e-300"),)),
                 Assign("den", "sqrt(den)"),
                 *_vec3("ax", lambda i: f"sym[{i}][j] / den"),
+                Comment("|sym_ij| <= sqrt(sym_ii sym_jj) for a rotation: |ax_i| <= 1 (bound kept"),
+                Comment("for a matrix that is not one, so that the norm below stays finite)"),
+                *(If(f"ax[{i}] > 1.0", (Assign(f"ax[{i}]", "1.0"),)) for i in range(3)),
+                *(If(f"ax[{i}] < (-1.0)", (Assign(f"ax[{i}]", "(-1.0)"),)) for i in range(3)),
                 If("ax[0] * sk[0] + ax[1] * sk[1] + ax[2] * sk[2] < 0.0",
                    _vec3("ax", lambda i: f"-ax[{i}]")),
-                Assign("nrm", "sqrt(ax[0] * ax[0] + ax[1] * ax[1] + ax[2] * ax[2])"),
+                Assign("nrm", "ax[0] * ax[0] + ax[1] * ax[1] + ax[2] * ax[2]"),
                 If("nrm < 1e-300", (Assign("nrm", "1e-300"),)),
+                Assign("nrm", "sqrt(nrm)"),
                 *_vec3("out", lambda i: f"ax[{i}] / nrm * angle"),
             )),
         )),
+    ]
+    body += [
+        Comment("|out_i| <= angle <= pi for a rotation; the bound 4 (never reached) keeps the"),
+        Comment("result finite for a matrix that is not one"),
+        *(If(f"out[{i}] > 4.0", (Assign(f"out[{i}]", "4.0"),)) for i in range(3)),
+        *(If(f"out[{i}] < (-4.0)", (Assign(f"out[{i}]", "(-4.0)"),)) for i in range(3)),
     ]
     return Function("rotation_vector", "void", (_p("r", (3, 3)), _p("out", (3,))),
                     tuple(body), "The log map of SO(3) (trajgen.paths.rotation_vector).")
@@ -622,13 +637,18 @@ def _solve6(pivot_min: float) -> Function:
             swap += [Assign("tmp", f"x[{k}]"), Assign(f"x[{k}]", "x[best]"),
                      Assign("x[best]", "tmp")]
             body.append(If(f"best != {k}", tuple(swap)))
-        body += [Assign("piv", f"m[{k}][{k}]"),
-                 If(f"fabs(piv) < {lit(pivot_min)}", (Assign("singular", "1"),
-                                                      Assign("piv", lit(pivot_min)))),
-                 Comment("one reciprocal per column, as LAPACK's dgetf2 scales by 1 / pivot"),
-                 Assign(f"rcp[{k}]", "1.0 / piv")]
+        body += [Assign("piv", f"fabs(m[{k}][{k}])"),
+                 If(f"piv < {lit(pivot_min)}", (Assign("singular", "1"),
+                                                Assign("piv", lit(pivot_min)))),
+                 Comment("one reciprocal per column (as LAPACK's dgetf2 scales by 1 / pivot), of"),
+                 Comment("the magnitude, then signed: the same double, division is sign-symmetric"),
+                 Assign(f"rcp[{k}]", "1.0 / piv"),
+                 If(f"m[{k}][{k}] < 0.0", (Assign(f"rcp[{k}]", f"-rcp[{k}]"),))]
         for i in range(k + 1, 6):
             body.append(Assign("fct", f"m[{i}][{k}] * rcp[{k}]"))
+            # partial pivoting: |fct| <= 1 (the bound lets an interval analysis see it too)
+            body += [If("fct > 1.0", (Assign("fct", "1.0"),)),
+                     If("fct < (-1.0)", (Assign("fct", "(-1.0)"),))]
             body += [Assign(f"m[{i}][{j}]", f"m[{i}][{j}] - fct * m[{k}][{j}]")
                      for j in range(k + 1, 6)]
             body.append(Assign(f"x[{i}]", f"x[{i}] - fct * x[{k}]"))
@@ -835,6 +855,14 @@ def _step(model: ControllerModel) -> Function:
             SetFlag("flags", FLAG_SINGULAR),
             Comment("no task-space law at a singularity: gravity and velocity terms only"),
             For("i", 0, 6, (Assign("qdd[i]", "0.0"),)),
+        )),
+        Comment(f"|qdd| <= {QDD_MAX_RAD_S2:g} rad/s^2 (far past what the motors give: the torque"),
+        Comment("saturates anyway), so that the dynamics stay finite for any Jacobian"),
+        For("i", 0, 6, (
+            If(f"qdd[i] > {lit(QDD_MAX_RAD_S2)}", (Assign("qdd[i]", lit(QDD_MAX_RAD_S2)),
+                                                  Assign("out->saturated", "1"))),
+            If(f"qdd[i] < {lit(-QDD_MAX_RAD_S2)}", (Assign("qdd[i]", lit(-QDD_MAX_RAD_S2)),
+                                                   Assign("out->saturated", "1"))),
         )),
         CallStmt("rne", ("arm", "load", "rot6", "pstar", "inp->qd", "qdd", "tau")),
         Comment("saturation at the motors' limits; a non-finite torque is never sent"),
