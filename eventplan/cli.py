@@ -30,7 +30,7 @@ class Subcommand(NamedTuple):
 
 SUBCOMMANDS: dict[str, Subcommand] = {
     "codegen": Subcommand("eventplan.commands.codegen:codegen_command",
-                          "Print the task's supervisor (net tables and step) as C99 and/or "
+                          "Print the task's supervisor, controller and planner as C99 and/or "
                           "Python."),
     "demo": Subcommand("eventplan.commands.demo:demo_command",
                        "The main job: verify the carry nets, run the carry task with both laws, "
@@ -43,6 +43,9 @@ SUBCOMMANDS: dict[str, Subcommand] = {
     "sim": Subcommand("eventplan.commands.sim:sim_command",
                       "Run the PyBullet plant (two PUMA 560s at 1 kHz) and report contact "
                       "force, joint errors and the real-time factor."),
+    "verify-code": Subcommand("eventplan.commands.verify_code:verify_code_command",
+                              "Check generated code: compile, Eva, WP, SPIN, bisimulation, "
+                              "back to back, mutants."),
     "stability": Subcommand("eventplan.commands.stability:stability_command",
                             "Stability of eq. 5 (continuous and sampled) and eq. 6-7 (along "
                             "the path) for one gain set."),

@@ -73,8 +73,16 @@ def _progress(t_s: float, delivered: int) -> None:
               help="A named scenario (see --list).")
 @click.option("--task", "task_file", default="carry", show_default=True,
               help="A task file (TOML), or the name of a built-in task.")
-@click.option("--controller", type=click.Choice(["event", "time"]), default="event",
-              show_default=True, help="Eq. 6-7 (event-based) or eq. 5 (time-based).")
+@click.option("--controller",
+              type=click.Choice(["event", "time", "generated-c", "generated-python"]),
+              default="event", show_default=True,
+              help="Eq. 6-7 (event-based) or eq. 5 (time-based), computed by the reference "
+                   "controller; generated-c / generated-python: eq. 6-7 computed by the code "
+                   "`eventplan codegen` prints (built here).")
+@click.option("--code", "code", type=click.Choice(["reference", "generated-c",
+                                                   "generated-python"]),
+              default=None, help="Which code computes --controller event|time (default: the "
+                                 "reference; generated-c|generated-python as --controller).")
 @click.option("--block", "blocks", multiple=True, metavar="ARM:LINK:START:DURATION",
               help="Put the stick against ARM (1|2) LINK (upper_arm|forearm|wrist) at START "
                    "s for DURATION s; repeatable.")
@@ -91,7 +99,8 @@ def _progress(t_s: float, delivered: int) -> None:
                    "time series and the event log) into this folder.")
 @click.option("--list", "list_scenarios", is_flag=True, help="List the scenarios and exit.")
 @fail_cleanly
-def run_command(scenario: str, task_file: str, controller: str, blocks: tuple[str, ...],
+def run_command(scenario: str, task_file: str, controller: str, code: str | None,
+                blocks: tuple[str, ...],
                 workpieces: int, seed: int, max_time_s: float, allow_unsafe: bool,
                 as_json: bool, report_dir: Path | None, list_scenarios: bool) -> None:
     """Run a scenario of the carry task in closed loop (SPEC §4) and print its metrics."""
@@ -108,11 +117,17 @@ def run_command(scenario: str, task_file: str, controller: str, blocks: tuple[st
         if block.start_s >= max_time_s:
             raise InputError(f"--block {text!r}: start {block.start_s:g} s is not before the "
                              f"run's time limit --max-time {max_time_s:g} s")
-    from eventplan.experiment.runner import ControllerKind, RunConfig, run_task
+    from eventplan.experiment.runner import CodeKind, ControllerKind, RunConfig, run_task
     from eventplan.task import load_task
 
+    if controller.startswith("generated-"):
+        if code not in (None, controller):
+            raise InputError(f"--controller {controller} runs the generated code; "
+                             f"--code {code} contradicts it")
+        code, controller = controller, "event"
     task = load_task(task_file, allow_unsafe=allow_unsafe)
-    config = RunConfig(controller=ControllerKind(controller), workpieces=workpieces, seed=seed,
+    config = RunConfig(controller=ControllerKind(controller),
+                       code=CodeKind(code or "reference"), workpieces=workpieces, seed=seed,
                        blocks=SCENARIOS[scenario].blocks + extra, max_time_s=max_time_s)
     progress = _progress if sys.stderr.isatty() else None
     result = run_task(task, replace(config), progress=progress)

@@ -30,16 +30,8 @@ from typing import Any
 
 import numpy as np
 
-from eventplan.controller.law import (
-    ArmState,
-    Reference,
-    arm_state,
-    arm_torque,
-    event_reference,
-    hold_acceleration,
-    task_acceleration,
-    time_reference,
-)
+from eventplan.controller import law as reference_law
+from eventplan.controller.law import ArmState, Reference
 from eventplan.controller.paths import ArmPath, plan_arm_path
 from eventplan.controller.sync import GroupReference, advance, start_group
 from eventplan.experiment.blocks import BLOCK_LINKS, Block
@@ -56,7 +48,8 @@ from verification.robot.urdf import COLLISION_RADII
 from verification.sim.scenarios import controller_model
 from verification.sim.world import StickPush, TwoArmWorld
 
-__all__ = ["COMPLETION_TOL_M", "ControllerKind", "RunConfig", "RunResult", "run_task"]
+__all__ = ["COMPLETION_TOL_M", "CodeKind", "ControllerKind", "RunConfig", "RunResult",
+           "run_task"]
 
 COMPLETION_TOL_M = 1e-3
 COMPLETION_SPEED_M_S = 5e-3
@@ -75,7 +68,8 @@ STICK_DEPTH_M = 0.0
 TIME_START_SPEED_FRACTION = 0.02
 #: The run's time series is sampled every this many control cycles (100 Hz).
 TRACE_EVERY = 10
-TRACE_KEYS = ("t_s", "s1", "s2", "speed1", "speed2", "force1", "force2")
+TRACE_KEYS = ("t_s", "s1", "s2", "speed1", "speed2", "force1", "force2",
+              "tool1_x", "tool1_y", "tool1_z", "tool2_x", "tool2_y", "tool2_z")
 #: A tool slower than this has stopped (stop latency) [m/s].
 STOPPED_SPEED_M_S = 1e-3
 
@@ -87,6 +81,17 @@ class ControllerKind(StrEnum):
     """Eq. 6–7, indexed by the travelled path length (the method)."""
     TIME = "time"
     """Eq. 5, planned in time (the baseline)."""
+
+
+class CodeKind(StrEnum):
+    """Which code computes the continuous law (issue 10 §3)."""
+
+    REFERENCE = "reference"
+    """:mod:`eventplan.controller.law` (Python over numpy)."""
+    GENERATED_C = "generated-c"
+    """The controller printed to C99 (:mod:`codegen.controller_c`), through cffi."""
+    GENERATED_PYTHON = "generated-python"
+    """The controller printed to Python (:mod:`codegen.controller_py`)."""
 
 
 class RunStatus(StrEnum):
@@ -106,6 +111,9 @@ class RunConfig:
     ----------
     controller : ControllerKind
         The law of the path motions.
+    code : CodeKind
+        Which code computes it: the reference, or the generated C or Python (the same law,
+        the same supervisor, sequencing and common reference in the runner).
     workpieces : int
         How many workpieces appear, one after another.
     seed : int
@@ -119,6 +127,7 @@ class RunConfig:
     """
 
     controller: ControllerKind = ControllerKind.EVENT
+    code: CodeKind = CodeKind.REFERENCE
     workpieces: int = 3
     seed: int = 0
     blocks: tuple[Block, ...] = ()
@@ -200,13 +209,16 @@ class RunResult:
     trace : dict of str to np.ndarray
         Time series at 100 Hz: ``t_s``, per arm ``s1``/``s2`` (the measured s of the path
         it is on, NaN when none) [m], ``speed1``/``speed2`` [m/s], ``force1``/``force2``
-        (filtered contact force) [N].
+        (filtered contact force) [N], ``tool1_x`` ... ``tool2_z`` (the tool points, world)
+        [m].
     saturated_fraction : float
         Fraction of control cycles in which some joint torque was clipped.
     sim_time_s, wall_time_s : float, s
         Simulated and wall-clock time.
     controller : ControllerKind
         The law used.
+    code : CodeKind
+        The code that computed it.
     """
 
     status: RunStatus
@@ -225,6 +237,7 @@ class RunResult:
     sim_time_s: float
     wall_time_s: float
     controller: ControllerKind
+    code: CodeKind = CodeKind.REFERENCE
 
     @property
     def real_time_factor(self) -> float:
@@ -243,7 +256,7 @@ class RunResult:
         return {
             "status": str(self.status), "reason": self.reason, "success": self.success,
             "delivered": self.delivered,
-            "controller": str(self.controller),
+            "controller": str(self.controller), "code": str(self.code),
             "delivery_errors_m": [json_number(x) for x in self.delivery_errors_m],
             "workpiece_errors_m": [json_number(x) for x in self.workpiece_errors_m],
             "cycle_time_s": [json_number(x) for x in self.cycle_time_s],
@@ -272,11 +285,18 @@ class _Run:
         self.arm_index = {name: i for i, name in enumerate(self.arm_names)}
         self.base_models = [controller_model(self.world_config, i) for i in range(2)]
         self.models: list[Puma560] = list(self.base_models)
+        # the six calls of the continuous law: the reference module, or the generated code
+        # behind the same signatures (eventplan.controller.generated.GeneratedPipeline)
+        self.law: Any = reference_law
+        if config.code is not CodeKind.REFERENCE:
+            from eventplan.controller.generated import GeneratedPipeline
+            target = "c" if config.code is CodeKind.GENERATED_C else "python"
+            self.law = GeneratedPipeline(self.base_models, self.arm_names, target)
         self.net = task.net
         self.sup: SupervisorState = initial_state(self.net)
         self.busy: dict[str, str | None] = dict.fromkeys(self.arm_names)
         self.running: dict[str, _Event] = {}
-        self.states: list[ArmState] = [arm_state(self.models[i], *self.world.state(i))
+        self.states: list[ArmState] = [self.law.arm_state(self.models[i], *self.world.state(i))
                                        for i in range(2)]
         self.hold_pose = {name: self.states[i].pose for i, name in enumerate(self.arm_names)}
         first_row = next(iter(task.events.values()))
@@ -341,11 +361,12 @@ class _Run:
             intervals=tuple(self.intervals),
             trace={k: np.asarray(v) for k, v in self.trace.items()},
             saturated_fraction=self.saturated_steps / max(self.steps, 1),
-            sim_time_s=self.world.t_s, wall_time_s=wall, controller=self.config.controller)
+            sim_time_s=self.world.t_s, wall_time_s=wall, controller=self.config.controller,
+            code=self.config.code)
 
     def cycle(self) -> None:
         world = self.world
-        self.states = [arm_state(self.models[i], *world.state(i)) for i in range(2)]
+        self.states = [self.law.arm_state(self.models[i], *world.state(i)) for i in range(2)]
         self._schedule_blocks()
         self._start_events()
         u = dict.fromkeys(self.arm_names)
@@ -362,8 +383,9 @@ class _Run:
         for i, name in enumerate(self.arm_names):
             accel = u[name]
             if accel is None:
-                accel = hold_acceleration(self.hold_pose[name], self.states[i], self.hold_gains)
-            tau, clipped = arm_torque(self.models[i], self.states[i], accel)
+                accel = self.law.hold_acceleration(self.hold_pose[name], self.states[i],
+                                                   self.hold_gains)
+            tau, clipped = self.law.arm_torque(self.models[i], self.states[i], accel)
             saturated |= clipped
             taus.append(tau)
         world.step(taus)
@@ -473,8 +495,8 @@ class _Run:
             done = self._vision()
         elif step.step.motion in (Motion.GRIPPER_CLOSE, Motion.GRIPPER_OPEN):
             for arm in step.step.arms:
-                u[arm] = hold_acceleration(self.hold_pose[arm], self.states[index[arm]],
-                                           event.row.gains)
+                u[arm] = self.law.hold_acceleration(self.hold_pose[arm],
+                                                    self.states[index[arm]], event.row.gains)
             if self.world.t_s - step.t_start_s >= GRIPPER_S:
                 done = self._gripper(event, step.step)
         else:
@@ -511,21 +533,22 @@ class _Run:
                 refs = {a: step.group.reference(k) for k, a in enumerate(arms)}
             else:
                 assert step.group_time_profile is not None
-                common = time_reference(t, step.group_time_profile)
+                common = self.law.time_reference(t, step.group_time_profile)
                 refs = {a: Reference(k * common.s, k * common.v, k * common.a)
                         for a, k in zip(arms, step.group.action.ratios, strict=True)}
         else:
             for arm, path in step.paths.items():
                 if self.config.controller is ControllerKind.EVENT:
-                    refs[arm] = event_reference(path, measured[arm], row.bias)
+                    refs[arm] = self.law.event_reference(path, measured[arm], row.bias)
                 else:
-                    refs[arm] = time_reference(t, step.time_profiles[arm])
+                    refs[arm] = self.law.time_reference(t, step.time_profiles[arm])
         for arm, path in step.paths.items():
-            u[arm] = task_acceleration(path, refs[arm], self.states[index[arm]], row.gains,
-                                       event_based=self.config.controller is ControllerKind.EVENT)
+            u[arm] = self.law.task_acceleration(
+                path, refs[arm], self.states[index[arm]], row.gains,
+                event_based=self.config.controller is ControllerKind.EVENT)
             moving[arm] = event.transition
         for arm, goal in step.hold.items():
-            u[arm] = hold_acceleration(goal, self.states[index[arm]], row.gains)
+            u[arm] = self.law.hold_acceleration(goal, self.states[index[arm]], row.gains)
         arrived = all(self._at_goal(path, self.states[index[arm]])
                       for arm, path in step.paths.items())
         if self.config.controller is ControllerKind.TIME:
@@ -601,6 +624,8 @@ class _Run:
             trace[f"s{i + 1}"].append(s)
             trace[f"speed{i + 1}"].append(float(np.linalg.norm(self.states[i].velocity_m_s)))
             trace[f"force{i + 1}"].append(self.world.last_filtered_force_n[i])
+            for axis, value in zip("xyz", self.states[i].position_m, strict=True):
+                trace[f"tool{i + 1}_{axis}"].append(float(value))
 
     # ------------------------------------------------------------------ blocks
     def _schedule_blocks(self) -> None:

@@ -11,19 +11,23 @@ from eventplan.cli import main
 from eventplan.task import BUILTIN_TASKS
 
 
-@pytest.mark.parametrize(("target", "suffixes"), [("c", {".h", ".c"}), ("python", {".py"}),
-                                                  ("all", {".h", ".c", ".py"})])
-def test_codegen_writes_the_supervisor(tmp_path, target, suffixes):
+@pytest.mark.parametrize(("target", "suffixes"), [
+    ("c", {".h", ".c", ".pml", ".json"}), ("python", {".py", ".json"}),
+    ("all", {".h", ".c", ".pml", ".py", ".json"})])
+def test_codegen_writes_the_units_and_the_manifest(tmp_path, target, suffixes):
     result = CliRunner().invoke(main, ["codegen", "--target", target, "--out",
                                        str(tmp_path / "out"), "--json"])
     assert result.exit_code == 0, result.output
     data = json.loads(result.stdout)
-    assert data["net"] == "carry-feedback" and len(data["sha256"]) == 64
+    assert data["net"] == "carry-feedback"
     files = sorted(tmp_path.joinpath("out").iterdir())
     assert {f.suffix for f in files} == suffixes
-    assert sorted(data["files"]) == [str(f) for f in files]
-    for f in files:
-        assert data["sha256"] in f.read_text()
+    listed = sorted(name for unit in data["units"] for name in unit["files"])
+    assert listed == sorted(f.name for f in files if f.name != "manifest.json")
+    for unit in data["units"]:
+        assert len(unit["digest"]) == 64
+        for name in unit["files"]:
+            assert unit["digest"] in (tmp_path / "out" / name).read_text()
 
 
 def test_an_unbounded_net_is_refused_in_one_line(tmp_path):
