@@ -29,6 +29,7 @@ step on it.
 
 from __future__ import annotations
 
+import hashlib
 import importlib.util
 import sys
 import tempfile
@@ -162,10 +163,18 @@ def _fill_gains(target: Any, gains: Gains) -> None:
     target.k_p_rot, target.k_v_rot = float(gains.k_p_rot), float(gains.k_v_rot)
 
 
+#: Built code per (target, SHA-256 of the printed text) in this process: a run after the first
+#: with the same arms reuses it instead of compiling again (about 2.5 s for the C).
+_BUILT: dict[tuple[str, str], Any] = {}
+
+
 class _CBackend:
     def __init__(self, model: ControllerModel, folder: Path) -> None:
         sources = print_controller_c(model)
-        self.ffi, self.lib = build_unit(sources, folder)
+        key = ("c", hashlib.sha256((sources.header + sources.source).encode()).hexdigest())
+        if key not in _BUILT:
+            _BUILT[key] = build_unit(sources, folder)
+        self.ffi, self.lib = _BUILT[key]
         self.prefix = sources.prefix
         self.step = getattr(self.lib, f"{self.prefix}_step")
 
@@ -175,17 +184,21 @@ class _CBackend:
 
 class _PyBackend:
     def __init__(self, model: ControllerModel, folder: Path) -> None:
-        path = folder / f"ep_{model.name}_controller.py"
-        folder.mkdir(parents=True, exist_ok=True)
-        path.write_text(print_controller_python(model))
-        name = f"_generated_controller_{model.name}_{abs(hash(str(path)))}"
-        spec = importlib.util.spec_from_file_location(name, path)
-        assert spec is not None and spec.loader is not None
-        module = importlib.util.module_from_spec(spec)
-        sys.modules[name] = module
-        spec.loader.exec_module(module)
-        self.module = module
-        self.step = module.step
+        text = print_controller_python(model)
+        key = ("python", hashlib.sha256(text.encode()).hexdigest())
+        if key not in _BUILT:
+            path = folder / f"ep_{model.name}_controller.py"
+            folder.mkdir(parents=True, exist_ok=True)
+            path.write_text(text)
+            name = f"_generated_controller_{model.name}_{key[1][:16]}"
+            spec = importlib.util.spec_from_file_location(name, path)
+            assert spec is not None and spec.loader is not None
+            module = importlib.util.module_from_spec(spec)
+            sys.modules[name] = module
+            spec.loader.exec_module(module)
+            _BUILT[key] = module
+        self.module = _BUILT[key]
+        self.step = self.module.step
 
     def new(self, struct: str) -> Any:
         return getattr(self.module, struct)()
