@@ -119,8 +119,8 @@ def path_configurations(model: Puma560, path: ArmPath, ik_config: str, n: int = 
     ik_config : str
         The arm's configuration flags.
     n : int
-        Number of poses, evenly in s over ``[-overshoot L, (1 + overshoot) L]`` (the ends
-        are held outside [0, L]).
+        Number of poses, evenly in s over ``[-overshoot L, (1 + overshoot) L]``: the tool
+        point on the segment's line (past its ends too), the orientation held at the ends.
     overshoot : float
         Fraction of L before the start and past the goal.
 
@@ -132,6 +132,10 @@ def path_configurations(model: Puma560, path: ArmPath, ik_config: str, n: int = 
     out = []
     for s in np.linspace(-overshoot * path.s_f, (1.0 + overshoot) * path.s_f, n):
         position, rotation = path.pose_at(float(s))
+        if path.segment is not None:
+            # on the segment's line past both ends too (pose_at holds the ends): an arm pushed
+            # behind its start or past its goal, where the reference clips and the arm does not
+            position = path.p0_m + float(s) * path.segment.direction_cosines
         T = np.eye(4)
         T[:3, :3], T[:3, 3] = rotation, position
         solution = ikine_a(model, T, ik_config)
