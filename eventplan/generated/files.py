@@ -58,7 +58,13 @@ class GeneratedUnit:
     prefix: str
 
     def to_dict(self) -> dict[str, Any]:
-        """The manifest's entry."""
+        """The manifest's entry.
+
+        Returns
+        -------
+        dict
+            JSON-ready values.
+        """
         return {"role": self.role, "language": self.language, "files": list(self.files),
                 "digest": self.digest, "prefix": self.prefix}
 
@@ -115,7 +121,13 @@ class GeneratedFolder:
         return (self.folder / name).read_text()
 
     def to_dict(self) -> dict[str, Any]:
-        """The manifest (``manifest.json``, and ``eventplan codegen --json``)."""
+        """The manifest (``manifest.json``, and ``eventplan codegen --json``).
+
+        Returns
+        -------
+        dict
+            JSON-ready values.
+        """
         return {"generator": self.generator, "task": self.task_name,
                 "task_source": self.task_source, "net": self.net,
                 "units": [u.to_dict() for u in self.units]}

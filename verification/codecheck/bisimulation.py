@@ -60,7 +60,13 @@ class BisimulationResult:
     seconds: float
 
     def to_dict(self) -> dict[str, Any]:
-        """The JSON form (``eventplan verify-code --json``, key ``bisimulation``)."""
+        """The JSON form (``eventplan verify-code --json``, key ``bisimulation``).
+
+        Returns
+        -------
+        dict
+            JSON-ready values.
+        """
         return {"passed": self.passed, "built": self.built, "states": self.states,
                 "edges": self.edges, "generated_states": self.generated_states,
                 "generated_edges": self.generated_edges,

@@ -265,7 +265,13 @@ class KillMatrix:
         return 1.0 if n == 0 else (n - len(self.survivors)) / n
 
     def to_dict(self) -> dict[str, Any]:
-        """The JSON form (``eventplan verify-code --json``, key ``mutants``)."""
+        """The JSON form (``eventplan verify-code --json``, key ``mutants``).
+
+        Returns
+        -------
+        dict
+            JSON-ready values.
+        """
         return {"passed": self.passed, "mutants": len(self.outcomes),
                 "killed": len(self.outcomes) - len(self.survivors),
                 "kill_rate": self.kill_rate, "kills_by_check": dict(self.kills),

@@ -38,13 +38,13 @@ START_W = (0.0, 0.01)
 Plan = Callable[..., tuple[int, dict[str, Any]]]
 
 
-def reference(length: float, v_max: float, a_max: float, u_max: float, s0: float,
+def reference(length_m: float, v_max: float, a_max: float, u_max: float, s0: float,
               w0: float) -> Profile:
     """trajgen's profile for the generated planner's inputs.
 
     Parameters
     ----------
-    length, v_max, a_max, u_max : float
+    length_m, v_max, a_max, u_max : float
         L [m] and the limits [m/s, m/s², 1/s²].
     s0 : float
         Path start [m].
@@ -56,7 +56,7 @@ def reference(length: float, v_max: float, a_max: float, u_max: float, s0: float
     Profile
     """
     reg = StartSpeed(w0) if w0 > 0.0 else None
-    return plan_profile(length, v_max, a_max, u_max, s0=s0, regularisation=reg)
+    return plan_profile(length_m, v_max, a_max, u_max, s0=s0, regularisation=reg)
 
 
 def on_threshold(inputs: tuple[float, ...], tol: float = 1e-12) -> bool:
@@ -150,7 +150,13 @@ class PlannerCheckResult:
     seconds: float
 
     def to_dict(self) -> dict[str, Any]:
-        """The JSON form."""
+        """The JSON form.
+
+        Returns
+        -------
+        dict
+            JSON-ready values.
+        """
         return {"passed": self.passed, "problems": self.problems, "failed": list(self.failed),
                 "tolerance": TOLERANCE, "seconds": self.seconds}
 
