@@ -18,12 +18,15 @@ Loop invariants and postconditions of the generated code are WP's to prove
 :func:`print_supervisor_harness` prints the harness of the generated supervisor: from the
 initial marking, an unbounded loop fires any transition index in ``[-1, n_transitions]``
 (out-of-range indices included: the functions are total), so Eva covers every marking the
-code can reach.
+code can reach. :func:`print_controller_harness` prints the continuous controller's: any arm
+index and mode (bad ones included), any of a task's steps and loads, every measured input
+over its declared interval from the model and past it, in an unbounded loop.
 """
 
 from __future__ import annotations
 
 import csv
+import math
 import re
 import tempfile
 import time
@@ -31,13 +34,20 @@ from collections import Counter
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from codegen.c_printer import CSources
 from verification.codecheck._run import check_limit, existing_files, require_tool, run_tool
 from verification.errors import CheckInputError, ToolError
 
-__all__ = ["EVA_FLAGS", "EvaProperty", "EvaResult", "check_supervisor_eva",
+if TYPE_CHECKING:  # the controller's printer (sympy, trajgen) is imported when it is used
+    from codegen.controller_c import ControllerCSources
+    from codegen.controller_model import ControllerModel, LinkSixData, StepData
+    from codegen.controller_program import Struct
+
+__all__ = ["CONTROLLER_QD_MARGIN_RAD_S", "CONTROLLER_Q_MARGIN_RAD",
+           "CONTROLLER_REFERENCE_FACTOR", "EVA_FLAGS", "EvaProperty", "EvaResult",
+           "check_controller_eva", "check_supervisor_eva", "print_controller_harness",
            "print_planner_harness", "print_supervisor_harness", "run_eva"]
 
 #: Eva's settings; ``-eva-auto-loop-unroll N`` is added: bounded loops of up to N turns (the
@@ -396,3 +406,307 @@ def check_supervisor_eva(sources: CSources, folder: Path, *,
     # every loop of the supervisor runs over the places: unrolled, whatever their number
     return run_eva([source], harness, [folder], timeout_s=timeout_s,
                    loop_unroll=max(256, sources.n_places), workdir=folder)
+
+
+# --------------------------------------------------------------------------- the controller
+
+#: How far past its declared interval each measured input of the controller's harness goes:
+#: far enough to reach the safe stop of an out-of-range joint [rad] or rate [rad/s].
+CONTROLLER_Q_MARGIN_RAD = 0.5
+CONTROLLER_QD_MARGIN_RAD_S = 1.0
+#: The given reference (ref_s, ref_v, ref_a) and the clock t_s range over this multiple of
+#: what the steps reach: s over [-(f - 1) s_f, f s_f], v and a over +-f times their peak,
+#: t_s over [0, f duration].
+CONTROLLER_REFERENCE_FACTOR = 2.0
+
+
+def _c_double(x: float) -> str:
+    """A C double literal that reads back as ``x`` exactly (Python's shortest repr)."""
+    value = float(x)
+    if not math.isfinite(value):
+        raise CheckInputError(f"harness constant {value!r} is not finite: Eva would read it "
+                              f"as an alarm, not as an input")
+    return repr(value)
+
+
+def _c_init(value: Any) -> str:
+    """A C initialiser of a double array (nested lists) or scalar."""
+    if isinstance(value, (list, tuple)):
+        return "{" + ", ".join(_c_init(v) for v in value) + "}"
+    if hasattr(value, "tolist"):
+        return _c_init(value.tolist())
+    return _c_double(value)
+
+
+def _step_values(step: StepData) -> dict[str, Any]:
+    """The ``<prefix>_step_data`` fields of one step, by name (what cffi callers fill)."""
+    table, timed, clock = step.profile, step.time_profile, step.time_table
+    values: dict[str, Any] = {
+        "has_segment": int(step.has_segment), "p0": step.p0_m, "direction": step.direction,
+        "s_f": step.s_f, "r0": step.r0, "has_turn": int(step.has_turn), "axis": step.axis,
+        "turn_rad_per_m": step.turn_rad_per_m, "s0": table.s0_m, "length": table.length_m,
+        "arc_start": table.starts_m, "arc_length": table.lengths_m, "arc_w": table.w_m2_s2,
+        "arc_a": table.a_m_s2, "arc_u": table.u_1_s2, "k_p": step.k_p, "k_v": step.k_v,
+        "k_p_rot": step.k_p_rot, "k_v_rot": step.k_v_rot, "k0": step.k0, "k1": step.k1,
+        "k2": step.k2, "has_time": int(timed is not None and clock is not None)}
+    if timed is None or clock is None:
+        # no time profile: its fields are zero, as a zero-filled struct of cffi holds them
+        zeros = [0.0] * len(table.starts_m)
+        values.update({"time_s0": 0.0, "time_length": 0.0, "time_arc_start": zeros,
+                       "time_arc_length": zeros, "time_arc_w": zeros, "time_arc_a": zeros,
+                       "time_arc_u": zeros, "t_hs": [0.0] * 4, "t_mid": 0.0,
+                       "t_duration": 0.0})
+        values.update({f"t_{name}": 0.0
+                       for name in ("r", "h", "half", "w0", "w1", "w2", "w_peak", "a_p",
+                                    "u_max")})
+    else:
+        values.update({
+            "time_s0": timed.s0_m, "time_length": timed.length_m,
+            "time_arc_start": timed.starts_m, "time_arc_length": timed.lengths_m,
+            "time_arc_w": timed.w_m2_s2, "time_arc_a": timed.a_m_s2,
+            "time_arc_u": timed.u_1_s2, "t_hs": list(clock.hs), "t_mid": clock.t_mid,
+            "t_duration": clock.duration_s})
+        values.update({f"t_{name}": getattr(clock, name)
+                       for name in ("r", "h", "half", "w0", "w1", "w2", "w_peak", "a_p",
+                                    "u_max")})
+    return values
+
+
+def _struct_init(struct: Struct, values: dict[str, Any], what: str) -> str:
+    """A designated initialiser of a printed struct, every field given."""
+    names = {name for _, name, _ in struct.fields}
+    if set(values) != names:
+        raise CheckInputError(f"{what}: the harness sets fields {sorted(values)}, the printed "
+                              f"struct {struct.name} has {sorted(names)}: their difference "
+                              f"{sorted(set(values) ^ names)}")
+    parts = []
+    for ctype, name, _ in struct.fields:
+        value = values[name]
+        text = str(int(value)) if ctype == "int" else _c_init(value)
+        parts.append(f".{name} = {text}")
+    return "{ " + ", ".join(parts) + " }"
+
+
+def _peak_speed(step: StepData) -> float:
+    """The largest |v| [m/s] of a step's profiles: sqrt of the largest w at an arc's start."""
+    tables = [step.profile] + ([step.time_profile] if step.time_profile is not None else [])
+    return max(float(t.w_m2_s2.max()) for t in tables) ** 0.5
+
+
+def _peak_acceleration(step: StepData) -> float:
+    """The largest |a| [m/s^2] of a step's profiles plus its bias' bound |k0| (eq. 7)."""
+    tables = [step.profile] + ([step.time_profile] if step.time_profile is not None else [])
+    a_max = max(float(abs(t.a_m_s2).max()) for t in tables)
+    # a = a_k + sigma u_k on an arc: its extreme is at an arc's end, the next arc's start
+    return a_max + abs(step.k0)
+
+
+def _workspace_box(model: ControllerModel) -> tuple[float, float]:
+    """A cube [lo, hi]^3 [m] that holds every arm's reachable tool points.
+
+    Each arm reaches at most sum |a_i| + sum |d_i| + |tool offset| from its base.
+    """
+    lo, hi = 0.0, 0.0
+    for arm in model.arms:
+        reach = (float(abs(arm.a).sum() + abs(arm.d).sum())
+                 + float((arm.tool[:3, 3] ** 2).sum()) ** 0.5)
+        centre = arm.base[:3, 3]
+        lo = min(lo, float(centre.min()) - reach)
+        hi = max(hi, float(centre.max()) + reach)
+    return lo, hi
+
+
+def print_controller_harness(sources: ControllerCSources, model: ControllerModel,
+                             steps: Sequence[StepData], loads: Sequence[LinkSixData], *,
+                             q_margin_rad: float = CONTROLLER_Q_MARGIN_RAD,
+                             qd_margin_rad_s: float = CONTROLLER_QD_MARGIN_RAD_S,
+                             reference_factor: float = CONTROLLER_REFERENCE_FACTOR) -> str:
+    """The Eva harness of a generated continuous controller (:mod:`codegen.controller_c`).
+
+    In a loop Eva cannot bound, ``main`` picks an arm index in ``[-1, n_arms]`` (the two
+    bad ones included), a mode in ``[-1, 4]`` (every mode and a bad one each side), one of
+    ``steps`` and one of ``loads`` (printed as ``static const`` initialisers, each double as
+    its shortest repr, which C reads as the same double), and every measured input over
+    its declared interval from ``model``, widened so that the safe stop is reached too:
+
+    - ``q[i]`` in ``[q_min - q_margin_rad, q_max + q_margin_rad]`` of the chosen arm
+      (an out-of-range arm index takes the nearest arm's ranges: the step refuses it first);
+    - ``qd[i]`` in ``+-(qd_max + qd_margin_rad_s)``;
+    - ``t_s`` in ``[0, f T]``, T the longest duration of the steps' time profiles;
+    - ``ref_s`` in ``[-(f - 1) L, f L]``, L the longest step; ``ref_v`` in ``+-f v_peak``
+      and ``ref_a`` in ``+-f (a_peak + |k0|)``, over the steps' profile tables and bias;
+    - ``hold_p[i]`` in a cube that holds every arm's reach from its base, ``hold_r[i][k]``
+      in ``[-1, 1]`` (not only rotations);
+
+    with f = ``reference_factor``; then it calls ``<prefix>_step``. NaN and infinity are
+    left out: Eva reads a non-finite float as an alarm, and the safe stop on them is a
+    run-time test's (``tests/codegen/test_controller_codegen.py``).
+
+    Parameters
+    ----------
+    sources : ControllerCSources
+        The printed controller.
+    model : ControllerModel
+        The description it was printed from (the arms' declared ranges).
+    steps : sequence of StepData
+        The steps the harness chooses from (a task's real steps).
+    loads : sequence of LinkSixData
+        Link 6's data the harness chooses from (no payload, the workpiece held, ...).
+    q_margin_rad : float
+        How far past the joint limits q goes [rad].
+    qd_margin_rad_s : float
+        How far past the rate bound qd goes [rad/s].
+    reference_factor : float
+        f above (>= 1).
+
+    Returns
+    -------
+    str
+        The harness's C text (``main``).
+
+    Raises
+    ------
+    CheckInputError
+        No step or no load, a model with another number of arms than the sources, a
+        margin that is negative or not finite, ``reference_factor`` below 1, or a step or
+        load value that is not finite.
+
+    Examples
+    --------
+    >>> from codegen.controller_c import print_controller_c
+    >>> from codegen.controller_model import arm_constants, controller_model, link_six_data
+    >>> from codegen.controller_model import step_data
+    >>> from trajgen.profile import plan_profile
+    >>> from verification.robot import puma560
+    >>> import numpy as np
+    >>> model = controller_model("one", (arm_constants(puma560(), "arm1"),))
+    >>> step = step_data(p0_m=np.array([0.4, 0.1, 0.3]), r0=np.eye(3), s_f=0.2,
+    ...                  profile=plan_profile(0.2, 0.4, 1.0, 16.0),
+    ...                  direction=np.array([1.0, 0.0, 0.0]), axis=None, turn_rad_per_m=0.0,
+    ...                  gains=(100.0, 20.0, 100.0, 20.0), bias=(0.1, 1.0, 10.0))
+    >>> text = print_controller_harness(print_controller_c(model), model, [step],
+    ...                                 [link_six_data(puma560())])
+    >>> "ep_one_step(arm, &LOADS[l], &STEPS[k], &in, &out);" in text
+    True
+    """
+    if not steps or not loads:
+        raise CheckInputError(f"the controller's harness needs at least one step and one "
+                              f"load: {len(steps)} steps, {len(loads)} loads given")
+    if model.n_arms != sources.n_arms:
+        raise CheckInputError(f"model {model.name!r} has {model.n_arms} arms, the sources "
+                              f"{sources.header_name} {sources.n_arms}")
+    for name, margin in (("q_margin_rad", q_margin_rad), ("qd_margin_rad_s", qd_margin_rad_s)):
+        if not (isinstance(margin, int | float) and 0.0 <= margin < math.inf):
+            raise CheckInputError(f"{name} is {margin!r}: it should be a finite number >= 0")
+    f = reference_factor
+    if not (isinstance(f, int | float) and 1.0 <= f < math.inf):
+        raise CheckInputError(f"reference_factor is {f!r}: it should be a finite number >= 1")
+    from codegen.controller_program import step_program
+
+    structs = {s.name: s for s in step_program(model).structs}
+    prefix = sources.prefix
+    step_rows = ",\n    ".join(_struct_init(structs["step_data"], _step_values(s),
+                                            f"step {k}") for k, s in enumerate(steps))
+    load_rows = ",\n    ".join(_struct_init(
+        structs["load"], {"mass": load.mass_kg, "com": load.com_m,
+                          "inertia": load.inertia_kg_m2}, f"load {k}")
+        for k, load in enumerate(loads))
+    # per arm, literal bounds (Frama_C_double_interval's bounds stay exact whatever Eva
+    # merges afterwards)
+    cases = []
+    for a, arm in enumerate(model.arms):
+        lines = []
+        for i in range(len(arm.q_min_rad)):
+            lo, hi = arm.q_min_rad[i] - q_margin_rad, arm.q_max_rad[i] + q_margin_rad
+            bound = arm.qd_max_rad_s[i] + qd_margin_rad_s
+            lines += [f"in.q[{i}] = Frama_C_double_interval({_c_double(lo)}, {_c_double(hi)});",
+                      f"in.qd[{i}] = Frama_C_double_interval({_c_double(-bound)}, "
+                      f"{_c_double(bound)});"]
+        body = "\n            ".join(lines)
+        # an out-of-range index takes the nearest arm's ranges
+        label = ("default" if a == model.n_arms - 1 else "case -1: case 0" if a == 0
+                 else f"case {a}")
+        cases.append(f"        {label}: /* {arm.name} */\n            {body}\n            break;")
+    length = max(s.s_f for s in steps)
+    duration = max((s.time_table.duration_s for s in steps if s.time_table is not None),
+                   default=1.0)
+    v_peak = max(_peak_speed(s) for s in steps)
+    a_peak = max(_peak_acceleration(s) for s in steps)
+    box_lo, box_hi = _workspace_box(model)
+    c = _c_double
+    return f"""/* Eva harness of {sources.header_name}: any arm index, mode, step and load, every
+   measured input over its declared interval and past it, any step count. */
+#include "__fc_builtin.h"
+#include "{sources.header_name}"
+
+static const {prefix}_step_data STEPS[{len(steps)}] = {{
+    {step_rows}
+}};
+
+static const {prefix}_load LOADS[{len(loads)}] = {{
+    {load_rows}
+}};
+
+int main(void)
+{{
+    {prefix}_inputs in;
+    {prefix}_outputs out;
+    int arm, k, l, i, j;
+    while (Frama_C_nondet(0, 1)) {{
+        arm = Frama_C_interval(-1, {model.n_arms});
+        k = Frama_C_interval(0, {len(steps) - 1});
+        l = Frama_C_interval(0, {len(loads) - 1});
+        switch (arm) {{
+{chr(10).join(cases)}
+        }}
+        in.mode = Frama_C_interval(-1, 4);
+        in.t_s = Frama_C_double_interval(0.0, {c(f * duration)});
+        in.ref_s = Frama_C_double_interval({c(-(f - 1.0) * length)}, {c(f * length)});
+        in.ref_v = Frama_C_double_interval({c(-f * v_peak)}, {c(f * v_peak)});
+        in.ref_a = Frama_C_double_interval({c(-f * a_peak)}, {c(f * a_peak)});
+        for (i = 0; i < 3; ++i) {{
+            in.hold_p[i] = Frama_C_double_interval({c(box_lo)}, {c(box_hi)});
+            for (j = 0; j < 3; ++j) {{
+                in.hold_r[i][j] = Frama_C_double_interval(-1.0, 1.0);
+            }}
+        }}
+        (void){prefix}_step(arm, &LOADS[l], &STEPS[k], &in, &out);
+    }}
+    return 0;
+}}
+"""
+
+
+def check_controller_eva(sources: ControllerCSources, model: ControllerModel,
+                         steps: Sequence[StepData], loads: Sequence[LinkSixData],
+                         folder: Path, *, timeout_s: float = 120.0) -> EvaResult:
+    """Write a printed controller and its harness into a folder and run Eva on them.
+
+    Parameters
+    ----------
+    sources : ControllerCSources
+        The printed controller.
+    model : ControllerModel
+        The description it was printed from.
+    steps : sequence of StepData
+        The steps the harness chooses from.
+    loads : sequence of LinkSixData
+        Link 6's data the harness chooses from.
+    folder : Path
+        Where the files and the report go (created if missing).
+    timeout_s : float
+        Wall-time limit [s].
+
+    Returns
+    -------
+    EvaResult
+        Eva's verdict on the controller's step (:func:`print_controller_harness`).
+    """
+    harness_text = print_controller_harness(sources, model, steps, loads)
+    folder.mkdir(parents=True, exist_ok=True)
+    (folder / sources.header_name).write_text(sources.header)
+    source = folder / f"{sources.prefix}.c"
+    source.write_text(sources.source)
+    harness = folder / f"{sources.prefix}_eva_main.c"
+    harness.write_text(harness_text)
+    return run_eva([source], harness, [folder], timeout_s=timeout_s, workdir=folder)
