@@ -17,6 +17,7 @@ Karp-Miller coverability (``verify``)  1/20      30 s (and as much again for
 semiflows / invariants (``verify``)    1/10      60 s
 LP place bounds (MCC ``OneSafe``)      1/10      60 s
 distance-guided walk, per formula      1/30      20 s
+minimal siphons (Commoner's theorem)   1/20      30 s
 =====================================  ========  ===========================
 """
 
@@ -49,6 +50,9 @@ the default), for its nearest deadlock, its fired transitions and ``verify --dot
 
 DIRECTED_WALK_SHARE = 1 / 30
 """Share of ``max_seconds`` for the distance-guided witness search, per undecided formula."""
+
+SIPHONS_SHARE = 1 / 20
+"""Share of ``max_seconds`` for the minimal-siphon enumeration of Commoner's theorem."""
 
 
 MAX_TOKENS = 2**62

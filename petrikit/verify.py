@@ -3,7 +3,10 @@
 Order matters for speed and for honesty: the structural LP proves boundedness cheaply; when
 it cannot, Karp–Miller coverability decides it (and finds the pumping sequences of an
 unbounded net, whose reachability graph is infinite); only a bounded net is explored
-explicitly, within the caller's limits.
+explicitly, within the caller's limits. Liveness of an (extended) free-choice net is decided
+first by Commoner's theorem and well-formedness of a free-choice net by the rank theorem, both
+without a state space; the report names the technique that decided each verdict
+(``techniques`` in :meth:`VerificationReport.to_dict`).
 """
 
 from __future__ import annotations
@@ -27,12 +30,14 @@ from petrikit.analysis.properties import (
 )
 from petrikit.analysis.queries import QueryResult, check_query
 from petrikit.analysis.reachability import (
+    DecisionBasis,
     ExplorationLimits,
     ExplorationStatus,
     Progress,
     ReachabilityGraph,
     explore,
 )
+from petrikit.analysis.siphons import CommonerResult, WellFormednessResult, rank_theorem
 from petrikit.analysis.structural import (
     NetClassification,
     StructuralBoundednessResult,
@@ -71,6 +76,49 @@ class VerificationReport:
     invariants: InvariantResult
     classification: NetClassification
     queries: tuple[QueryResult, ...]
+    commoner: CommonerResult
+    well_formedness: WellFormednessResult
+    bounded_technique: str
+
+    @property
+    def techniques(self) -> dict[str, str]:
+        """The technique that decided each verdict, ``""`` where it is unknown.
+
+        ``"structural-lp"``, ``"coverability"``, ``"state-space"`` (the explored graph,
+        complete or, for a witness, partial), ``"partial-exploration"`` (the explored part and
+        random walks), ``"random-walk"``, ``"structural"``, ``"state-equation"``,
+        ``"commoner"`` (:func:`~petrikit.analysis.siphons.commoner_liveness`), ``"deadlock"``
+        and ``"dead-transition"`` (liveness FALSE from one), ``"rank-theorem"``
+        (:func:`~petrikit.analysis.siphons.rank_theorem`).
+
+        Returns
+        -------
+        dict of str to str
+            Keys ``bounded``, ``safe``, ``deadlock``, ``quasi_live``, ``live``,
+            ``reversible``, ``well_formed``.
+        """
+        by_basis = {DecisionBasis.STRUCTURAL: "structural",
+                    DecisionBasis.COVERABILITY: "coverability",
+                    DecisionBasis.RANDOM_WALK: "random-walk"}
+        live = self.liveness
+        quasi = ("" if not live.is_quasi_live.is_known
+                 else "commoner" if live.status is DecisionBasis.STRUCTURAL
+                 else "state-space" if live.status is DecisionBasis.COMPLETE
+                 else by_basis.get(live.status, "partial-exploration"))
+        deadlock = self.deadlock
+        safe = {"EXPLICIT": "state-space", "COVERABILITY": "coverability",
+                "RANDOM_WALK": "random-walk", "STATE_EQUATION": "state-equation"}
+        return {
+            "bounded": self.bounded_technique if self.bounded.is_known else "",
+            "safe": safe[self.safe.techniques[0]] if self.safe.techniques else "",
+            "deadlock": (by_basis.get(deadlock.status, "state-space")
+                         if deadlock.has_deadlock.is_known else ""),
+            "quasi_live": quasi,
+            "live": live.technique if live.is_live.is_known else "",
+            "reversible": "state-space" if live.is_reversible.is_known else "",
+            "well_formed": (self.well_formedness.technique
+                            if self.well_formedness.is_well_formed.is_known else ""),
+        }
 
     @property
     def complete_graph(self) -> ReachabilityGraph | None:
@@ -150,6 +198,10 @@ class VerificationReport:
             "live_transitions": live_data["live_transitions"],
             "reversible": live_data["reversible"],
             "home_markings": live_data["home_markings"],
+            "well_formed": self.well_formedness.is_well_formed.to_json(),
+            "techniques": self.techniques,
+            "commoner": self.commoner.to_dict(),
+            "rank_theorem": self.well_formedness.to_dict(),
             "invariants": self.invariants.to_dict(),
             "classification": self.classification.to_dict(),
             "queries": [
@@ -206,9 +258,11 @@ def verify_net(
     limits = limits or ExplorationLimits()
     structural = structural_boundedness(net)
     cover: CoverabilityResult | None = None
+    bounded_technique = "structural-lp"
     if structural.is_structurally_bounded is Verdict.TRUE:
         bounded = Verdict.TRUE
     else:
+        bounded_technique = "coverability"
         # Karp-Miller runs in Python: give it a share of the budget, and let the compiled
         # explorer settle a bounded net that it could not finish.
         cover = coverability(net, max_seconds=share_of(limits.max_seconds, COVERABILITY_SHARE))
@@ -221,7 +275,7 @@ def verify_net(
     else:
         graph = explore(net, limits, progress)
     if bounded is Verdict.UNKNOWN and graph.is_complete:
-        bounded = Verdict.TRUE  # a finite reachability graph
+        bounded, bounded_technique = Verdict.TRUE, "state-space"  # a finite graph
     if cover is None and graph.status is ExplorationStatus.TOKEN_LIMIT:
         # Markings past int64: the coverability tree, in Python integers, still gives the
         # exact bounds (and, on a bounded net, is the reachability set itself).
@@ -229,6 +283,7 @@ def verify_net(
         if bounded is Verdict.UNKNOWN:
             bounded = cover.is_bounded
     evidence = Evidence(net, graph, limits, cover)
+    commoner = evidence.commoner  # before the graph's verdicts: it needs no state space
     report_deadlock = decide_deadlock(evidence)
     report_liveness = decide_liveness(evidence, report_deadlock)
     safe = decide_one_safe(evidence)
@@ -246,6 +301,9 @@ def verify_net(
             net, max_seconds=share_of(limits.max_seconds, INVARIANTS_SHARE)),
         classification=classify(net),
         queries=tuple(check_query(net, q, graph, directed_seconds) for q in queries),
+        commoner=commoner,
+        well_formedness=rank_theorem(net),
+        bounded_technique=bounded_technique,
     )
 
 
@@ -293,6 +351,10 @@ def format_report(report: VerificationReport) -> str:
     live = _word(d["live"])
     if not_live:
         live += f" (not live: {', '.join(not_live)})"
+    if d["techniques"]["live"]:
+        live += f" [{d['techniques']['live']}]"
+    if d["commoner"]["siphon"]:
+        live += f"; siphon {{{', '.join(d['commoner']['siphon'])}}} holds no marked trap"
     lines.append(f"  live:         {live}")
     lines.append(f"  reversible:   {_word(d['reversible'])}")
     inv = d["invariants"]
@@ -303,6 +365,8 @@ def format_report(report: VerificationReport) -> str:
                  f"consistent: {_word(inv['consistent'])}")
     classes = [name.replace("_", " ") for name, holds in d["classification"].items() if holds]
     lines.append(f"  net class:    {', '.join(classes) if classes else 'none of the listed'}")
+    if d["well_formed"] is not None:
+        lines.append(f"  well-formed:  {_word(d['well_formed'])} [rank-theorem]")
     for q in d["queries"]:
         verdict = {True: "TRUE", False: "FALSE", None: "UNKNOWN"}[q["verdict"]]
         trace = f" via [{' '.join(q['trace'])}] -> {q['marking']}" if q["trace"] or q[

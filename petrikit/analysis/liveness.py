@@ -51,7 +51,9 @@ class LivenessResult:
 
     ``status`` is ``COMPLETE`` when decided on the whole graph, else the exploration's
     status (or ``COVERABILITY`` when read off a coverability set), and the verdicts that a
-    partial graph cannot settle are UNKNOWN.
+    partial graph cannot settle are UNKNOWN. ``technique`` names what decided ``is_live``:
+    ``"state-space"``, ``"commoner"`` (:mod:`petrikit.analysis.siphons`), ``"deadlock"`` (a
+    reachable dead marking), ``"dead-transition"``, or ``""`` while it is UNKNOWN.
     """
 
     status: DecisionBasis
@@ -62,6 +64,7 @@ class LivenessResult:
     is_reversible: Verdict
     home_states: tuple[int, ...]
     n_bottom_components: int | None
+    technique: str = ""
 
     def to_dict(self) -> dict[str, Any]:
         """The result as JSON-ready data; every verdict is true, false or null.
@@ -163,6 +166,7 @@ def liveness(graph: ReachabilityGraph) -> LivenessResult:
             is_reversible=Verdict.UNKNOWN,
             home_states=(),
             n_bottom_components=None,
+            technique="deadlock" if graph.n_dead else "",
         )
     structure = components(graph)
     n_bottom = structure.n_bottom
@@ -181,4 +185,5 @@ def liveness(graph: ReachabilityGraph) -> LivenessResult:
         is_reversible=Verdict.of(structure.n_components == 1),
         home_states=home,
         n_bottom_components=n_bottom,
+        technique="state-space",
     )

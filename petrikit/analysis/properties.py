@@ -18,8 +18,10 @@ deadlock           a dead state of the explored graph (TRUE, a shortest trace);
 quasi-liveness     the complete graph (exact); the complete coverability tree
                    (exact: enabling is monotone); every transition fired in the
                    graph or a walk (TRUE)
-liveness,          the complete graph with edges (exact); a reachable deadlock or
-reversibility      a transition that can never fire (liveness FALSE)
+liveness,          for an (extended) free-choice net, Commoner's theorem on its
+reversibility      minimal siphons (liveness, before any state space); the
+                   complete graph with edges (exact); a reachable deadlock or
+                   a transition that can never fire (liveness FALSE)
 =================  =============================================================
 
 ``petrikit verify`` builds the evidence from its exploration (for an unbounded net, a
@@ -28,7 +30,7 @@ bounded prefix of it) and its coverability tree; ``petrikit mcc`` from its explo
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from functools import cached_property
 from typing import Any
 
@@ -39,8 +41,9 @@ from petrikit.analysis.deadlock import DeadlockResult, deadlocks
 from petrikit.analysis.liveness import LivenessResult, liveness
 from petrikit.analysis.reachability import DecisionBasis, ExplorationLimits, ReachabilityGraph
 from petrikit.analysis.simulation import WalkSample, random_walks
+from petrikit.analysis.siphons import CommonerResult, commoner_liveness
 from petrikit.analysis.structural import LPBoundsResult, LPBoundsStatus, lp_place_bounds
-from petrikit.limits import LP_BOUNDS_SHARE, share_of
+from petrikit.limits import LP_BOUNDS_SHARE, SIPHONS_SHARE, share_of
 from petrikit.net import PetriNet
 from petrikit.verdict import Verdict
 
@@ -121,6 +124,18 @@ class Evidence:
         """
         return lp_place_bounds(self.net,
                                max_seconds=share_of(self.limits.max_seconds, LP_BOUNDS_SHARE))
+
+    @cached_property
+    def commoner(self) -> CommonerResult:
+        """Commoner's theorem on the net, within its share of the limits (``NOT_APPLICABLE``
+        unless the net is (extended) free choice).
+
+        Returns
+        -------
+        CommonerResult
+        """
+        return commoner_liveness(
+            self.net, max_seconds=share_of(self.limits.max_seconds, SIPHONS_SHARE))
 
     def basis(self) -> DecisionBasis:
         """The basis of an undecided result: the exploration's status, or coverability.
@@ -241,8 +256,20 @@ def decide_liveness(evidence: Evidence, deadlock: DeadlockResult | None = None) 
     """
     net, graph, cover = evidence.net, evidence.graph, evidence.coverability
     ids = net.transition_ids
+    structural = evidence.commoner
     if graph is not None and graph.is_complete and graph.has_edges:
-        return liveness(graph)
+        exact = liveness(graph)
+        if structural.is_live is exact.is_live:
+            # Both decided it; the structural check came first (and needed no graph).
+            return replace(exact, technique=structural.technique)
+        return exact
+    if structural.is_live is Verdict.TRUE:
+        # A live net: every transition is live, hence quasi-live; nothing to explore.
+        every = dict.fromkeys(ids, Verdict.TRUE)
+        return LivenessResult(
+            status=DecisionBasis.STRUCTURAL, quasi_live=every, live=dict(every),
+            is_quasi_live=Verdict.TRUE, is_live=Verdict.TRUE, is_reversible=Verdict.UNKNOWN,
+            home_states=(), n_bottom_components=None, technique=structural.technique)
     basis = evidence.basis()
     if graph is not None and graph.is_complete:
         quasi = {t: Verdict.of(bool(graph.fired[i])) for i, t in enumerate(ids)}
@@ -270,13 +297,18 @@ def decide_liveness(evidence: Evidence, deadlock: DeadlockResult | None = None) 
     not_live = deadlock.has_deadlock is Verdict.TRUE or is_quasi is Verdict.FALSE
     live = {t: (Verdict.FALSE if deadlock.has_deadlock is Verdict.TRUE
                 or quasi[t] is Verdict.FALSE else Verdict.UNKNOWN) for t in ids}
+    technique = ("commoner" if structural.is_live is Verdict.FALSE
+                 else "deadlock" if deadlock.has_deadlock is Verdict.TRUE
+                 else "dead-transition" if is_quasi is Verdict.FALSE else "")
     return LivenessResult(
         status=basis,
         quasi_live=quasi,
         live=live,
         is_quasi_live=is_quasi,
-        is_live=Verdict.FALSE if not_live else Verdict.UNKNOWN,
+        is_live=(Verdict.FALSE if not_live or structural.is_live is Verdict.FALSE
+                 else Verdict.UNKNOWN),
         is_reversible=Verdict.UNKNOWN,
         home_states=(),
         n_bottom_components=None,
+        technique=technique,
     )

@@ -97,6 +97,10 @@ def _techniques(basis: DecisionBasis) -> tuple[str, ...]:
             DecisionBasis.COVERABILITY: ("COVERABILITY",)}.get(basis, ("EXPLICIT_PARTIAL",))
 
 
+# The contest's name for siphon/trap arguments (Commoner's theorem).
+_TOPOLOGICAL = ("TOPOLOGICAL",)
+
+
 def _answer(name: str, verdict: Verdict, techniques: tuple[str, ...]) -> list[Answer]:
     if verdict is Verdict.UNKNOWN:
         return [Answer(name, name, None)]
@@ -118,7 +122,8 @@ def _one_safe(context: ModelContext) -> list[Answer]:
 
 def _quasi_liveness(context: ModelContext) -> list[Answer]:
     result = decide_liveness(context.evidence)
-    techniques = EXPLICIT if result.status is DecisionBasis.COMPLETE else PARTIAL
+    techniques = (EXPLICIT if result.status is DecisionBasis.COMPLETE
+                  else _TOPOLOGICAL if result.status is DecisionBasis.STRUCTURAL else PARTIAL)
     return _answer("QuasiLiveness", result.is_quasi_live, techniques)
 
 
@@ -126,7 +131,9 @@ def _liveness(context: ModelContext) -> list[Answer]:
     deadlock = decide_deadlock(context.evidence)
     result = decide_liveness(context.evidence, deadlock)
     techniques: tuple[str, ...] = PARTIAL
-    if result.status is DecisionBasis.COMPLETE and context.graph.has_edges:
+    if result.technique == "commoner":
+        techniques = _TOPOLOGICAL
+    elif result.status is DecisionBasis.COMPLETE and context.graph.has_edges:
         techniques = EXPLICIT
     else:
         if deadlock.has_deadlock is Verdict.TRUE:
