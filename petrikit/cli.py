@@ -73,24 +73,98 @@ def _silence_stdout() -> None:
         pass
 
 
+NET_FORMATS = {".pnml": "PNML", ".net": "TINA", ".lola": "LoLA"}
+
+
 def read_net(source: str) -> PetriNet:
-    """The net of a PNML file, or of stdin when ``source`` is ``-``.
+    """The net of a file, by its suffix (``.pnml``, TINA ``.net``, ``.lola``), or of stdin.
 
     Parameters
     ----------
     source : str
-        A path, or ``-``.
+        A path, or ``-`` (stdin, read as PNML).
 
     Returns
     -------
     PetriNet
+
+    Raises
+    ------
+    PNMLError
+        If the file cannot be read as a net of its format.
     """
     from petrikit.pnml import parse_pnml, read_pnml
 
     if source == "-":
         data = sys.stdin.buffer.read()
         return parse_pnml(data, "<stdin>")
+    suffix = Path(source).suffix.lower()
+    if suffix == ".net":
+        from petrikit.tina import read_tina
+
+        return read_tina(source)
+    if suffix == ".lola":
+        from petrikit.lola import read_lola
+
+        return read_lola(source)
     return read_pnml(source)
+
+
+def write_net(net: PetriNet, target: str) -> bytes:
+    """The text of a net in the format that ``target``'s suffix names.
+
+    Parameters
+    ----------
+    net : PetriNet
+    target : str
+        A file name ending in ``.pnml``, ``.net`` (TINA) or ``.lola``.
+
+    Returns
+    -------
+    bytes
+        The file's content, UTF-8.
+
+    Raises
+    ------
+    PNMLError
+        If the suffix names no format petrikit writes.
+    """
+    from petrikit.lola import write_lola
+    from petrikit.pnml import write_pnml
+    from petrikit.tina import write_tina
+
+    out_format = net_format(target)
+    if out_format == "TINA":
+        return write_tina(net).encode("utf-8")
+    if out_format == "LoLA":
+        return write_lola(net).encode("utf-8")
+    return write_pnml(net)
+
+
+def net_format(target: str) -> str:
+    """The format (``PNML``, ``TINA``, ``LoLA``) that a file name's suffix names.
+
+    Parameters
+    ----------
+    target : str
+        A file name.
+
+    Returns
+    -------
+    str
+
+    Raises
+    ------
+    PNMLError
+        If the suffix is none of ``.pnml``, ``.net``, ``.lola``.
+    """
+    from petrikit.errors import PNMLError
+
+    suffix = Path(target).suffix.lower()
+    if suffix not in NET_FORMATS:
+        raise PNMLError(f"cannot tell the format from the suffix '{suffix}'; use one of "
+                        f"{', '.join(NET_FORMATS)}", path=target)
+    return NET_FORMATS[suffix]
 
 
 def limit_options(command: Callable[..., Any]) -> Callable[..., Any]:
@@ -233,6 +307,45 @@ def export_model_command(name: str, as_json: bool) -> None:
     sys.stdout.buffer.write(pnml)
 
 
+@main.command("convert")
+@click.argument("in_file", type=click.Path(dir_okay=False, allow_dash=True, path_type=Path))
+@click.argument("out_file", type=click.Path(dir_okay=False, allow_dash=True, path_type=Path))
+@click.option("--to", "to_format", type=click.Choice(["pnml", "net", "lola"]),
+              help="Output format; default: OUT_FILE's suffix (needed when OUT_FILE is '-').")
+@click.option("--json", "as_json", is_flag=True,
+              help='Print {"in", "out", "format", "places", "transitions", "arcs"} as JSON '
+                   '(and "text", the converted net, when OUT_FILE is \'-\').')
+@fail_cleanly
+def convert_command(in_file: Path, out_file: Path, to_format: str | None,
+                    as_json: bool) -> None:
+    """Convert IN_FILE to OUT_FILE between PNML (.pnml), TINA (.net) and LoLA (.lola).
+
+    The formats come from the suffixes ('-' reads PNML from stdin; '-' as OUT_FILE writes
+    to stdout in the --to format). Inhibitor, read and timed arcs are refused.
+    """
+    to_stdout = str(out_file) == "-"
+    if to_stdout and to_format is None:
+        raise click.UsageError("writing to stdout ('-') needs --to pnml|net|lola")
+    target = f"out.{to_format}" if to_format else str(out_file)
+    out_format = net_format(target)  # a bad suffix fails before the input is read
+    net = read_net(str(in_file))
+    data = write_net(net, target)
+    summary = {"in": str(in_file), "out": str(out_file),
+               "format": out_format, "places": net.n_places,
+               "transitions": net.n_transitions, "arcs": net.n_arcs}
+    if not to_stdout:
+        out_file.write_bytes(data)
+    if as_json:
+        if to_stdout:
+            summary["text"] = data.decode("utf-8")
+        click.echo(json.dumps(summary, indent=2))
+    elif to_stdout:
+        sys.stdout.buffer.write(data)
+    else:
+        click.echo(f"{out_file}: {net.n_places} places, {net.n_transitions} transitions, "
+                   f"{net.n_arcs} arcs ({summary['format']})", err=True)
+
+
 @main.command("verify")
 @click.argument("net_file", type=click.Path(dir_okay=False, allow_dash=True, path_type=Path))
 @click.option("--query", "-q", "queries", multiple=True,
@@ -245,7 +358,8 @@ def export_model_command(name: str, as_json: bool) -> None:
 def verify_command(net_file: Path, queries: tuple[str, ...], as_json: bool,
                    dot_file: Path | None, max_states: int, max_memory_mb: int,
                    max_seconds: float) -> None:
-    """Verify NET_FILE (PNML; '-' reads stdin): bounds, safety, deadlocks, liveness, invariants."""
+    """Verify NET_FILE (.pnml, TINA .net, .lola; '-' reads PNML from stdin): bounds, safety,
+    deadlocks, liveness, invariants."""
     from petrikit.analysis.graph_export import to_dot
     from petrikit.errors import GraphError
     from petrikit.verify import format_report, verify_net
