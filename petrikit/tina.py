@@ -119,7 +119,8 @@ def parse_tina(text: str | bytes, source: str = "<input>") -> PetriNet:
     """
     text = _decoded(text, source)
     reader = _Reader(source)
-    for number, line in enumerate(text.splitlines(), start=1):
+    # split("\n"), not splitlines(): a braced name may hold \x0c, \x1c or \u2028.
+    for number, line in enumerate(text.split("\n"), start=1):
         stripped = line.strip()
         if stripped and not stripped.startswith("#"):
             reader.declaration(stripped, number)
