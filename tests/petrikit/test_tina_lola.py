@@ -55,7 +55,7 @@ def test_mcc_model_round_trips_through_lola(model):
 
 
 def test_all_mcc_round_trips_take_under_ten_seconds():
-    # Measured on the 2-core VM: about 0.2 s (TINA) and 0.5 s (LoLA) for all 26 models,
+    # Measured on the 2-core VM: 0.10-0.13 s (TINA) and 0.19-0.34 s (LoLA) for all 26 models,
     # PNML reading aside; the bound leaves room for a loaded machine.
     shared_path("mcc")
     models = [read_pnml(shared_path("mcc", m, "model.pnml")) for m in MODELS]
