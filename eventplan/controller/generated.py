@@ -41,7 +41,7 @@ from typing import Any
 import numpy as np
 
 from codegen.build import build_unit
-from codegen.controller_c import print_controller_c
+from codegen.controller_c import ControllerCSources, print_controller_c
 from codegen.controller_model import (
     DEFAULT_QD_MAX_RAD_S,
     ControllerModel,
@@ -169,11 +169,13 @@ _BUILT: dict[tuple[str, str], Any] = {}
 
 
 class _CBackend:
-    def __init__(self, model: ControllerModel, folder: Path) -> None:
-        sources = print_controller_c(model)
+    def __init__(self, model: ControllerModel, folder: Path,
+                 sources: ControllerCSources | None = None) -> None:
+        sources = print_controller_c(model) if sources is None else sources
         key = ("c", hashlib.sha256((sources.header + sources.source).encode()).hexdigest())
         if key not in _BUILT:
-            _BUILT[key] = build_unit(sources, folder)
+            _BUILT[key] = build_unit(sources, folder,
+                                     module=f"_{sources.prefix}_cffi_{key[1][:16]}")
         self.ffi, self.lib = _BUILT[key]
         self.prefix = sources.prefix
         self.step = getattr(self.lib, f"{self.prefix}_step")
@@ -183,8 +185,8 @@ class _CBackend:
 
 
 class _PyBackend:
-    def __init__(self, model: ControllerModel, folder: Path) -> None:
-        text = print_controller_python(model)
+    def __init__(self, model: ControllerModel, folder: Path, text: str | None = None) -> None:
+        text = print_controller_python(model) if text is None else text
         key = ("python", hashlib.sha256(text.encode()).hexdigest())
         if key not in _BUILT:
             path = folder / f"ep_{model.name}_controller.py"
@@ -219,6 +221,10 @@ class GeneratedController:
         Where the code is written and built (default a new temporary folder).
     name : str
         The description's name.
+    code : ControllerCSources or str, optional
+        Code to build instead of what the printers give for the description: the C
+        sources (target ``c``) or the module's text (``python``), e.g. files read from a
+        folder ``eventplan codegen`` wrote, or a mutant.
 
     Examples
     --------
@@ -232,15 +238,21 @@ class GeneratedController:
     """
 
     def __init__(self, models: Sequence[Puma560], names: Sequence[str], target: str = "c",
-                 folder: Path | None = None, name: str = "carry") -> None:
+                 folder: Path | None = None, name: str = "carry", *,
+                 code: ControllerCSources | str | None = None) -> None:
         if target not in TARGETS:
             raise ValueError(f"target {target!r} should be one of {TARGETS}")
         self.model = describe(models, names, name)
         self.target = target
         folder = Path(tempfile.mkdtemp(prefix="eventplan-codegen-")) if folder is None else folder
-        self.backend: _CBackend | _PyBackend = (_CBackend(self.model, folder / "c")
-                                                if target == "c"
-                                                else _PyBackend(self.model, folder / "python"))
+        if code is not None and isinstance(code, str) != (target == "python"):
+            raise ValueError(f"code for target {target!r} should be "
+                             f"{'the module text' if target == 'python' else 'C sources'}")
+        self.backend: _CBackend | _PyBackend = (
+            _CBackend(self.model, folder / "c", code if isinstance(code, ControllerCSources)
+                      else None)
+            if target == "c" else
+            _PyBackend(self.model, folder / "python", code if isinstance(code, str) else None))
         n = len(models)
         self.loads = [self.backend.new("load") for _ in range(n)]
         for i, m in enumerate(models):

@@ -10,18 +10,14 @@ from __future__ import annotations
 import csv
 import re
 
-import numpy as np
 import pytest
 
 from codegen.controller_c import ControllerCSources, print_controller_c
-from codegen.controller_model import LinkSixData, link_six_data
-from eventplan.controller.back_to_back import carry_steps
-from eventplan.controller.generated import arm_step_data, describe
-from eventplan.controller.paths import plan_arm_path
-from eventplan.experiment.runner import _time_profile
+from codegen.controller_model import LinkSixData
+from eventplan.controller.generated import describe
 from eventplan.generated.files import arm_models
+from eventplan.generated.gate import controller_check_inputs
 from eventplan.task import load_task
-from trajgen.paths import rotation_about
 from verification.codecheck.eva import (
     CONTROLLER_Q_MARGIN_RAD,
     check_controller_eva,
@@ -29,7 +25,6 @@ from verification.codecheck.eva import (
     run_eva,
 )
 from verification.errors import CheckInputError
-from verification.robot import Payload
 
 pytestmark = pytest.mark.cc
 
@@ -40,31 +35,8 @@ EVA_SECONDS_MAX = 60.0
 @pytest.fixture(scope="module")
 def carry():
     """The controller's model, its printed C, the carry task's steps and link-6 loads."""
-    task = load_task("carry")
-    models, names = arm_models(task)
-    model = describe(models, names)
-    steps = [arm_step_data(s.path, s.gains, s.bias,
-                           _time_profile(s.path.s_f, task.events[s.transition].limits))
-             for s in carry_steps(task)]
-    # a turn alone (s in rad, no segment): arm 1 turns 0.4 rad about z where it idles
-    start = task.poses[task.idle["arm1"]].transform()
-    goal = start.copy()
-    goal[:3, :3] = rotation_about(np.array([0.0, 0.0, 1.0]), np.array([0.4]))[0] @ start[:3, :3]
-    row = next(iter(task.events.values()))
-    turn = plan_arm_path("arm1", start, goal, row.limits)
-    assert turn is not None and turn.segment is None
-    steps.append(arm_step_data(turn, row.gains, row.bias, _time_profile(turn.s_f, row.limits)))
-    # link 6 bare, with the whole workpiece, with half of it (a handover): a solid cube at
-    # the tool point, as verification.sim.world's held payload
-    wp = task.workpiece
-    loads = [link_six_data(models[0])]
-    for share in (1.0, 0.5):
-        for i, arm in enumerate(task.arms):
-            mass = share * wp.mass_kg
-            payload = Payload(mass, np.array([0.0, 0.0, arm.tool_length_m]),
-                              np.eye(3) * mass * wp.size_m ** 2 / 6.0)
-            loads.append(link_six_data(models[i].with_payload(payload)))
-    return model, print_controller_c(model), tuple(steps), tuple(loads)
+    model, steps, loads = controller_check_inputs(load_task("carry"))
+    return model, print_controller_c(model), steps, loads
 
 
 def _report(folder) -> list[dict[str, str]]:

@@ -11,7 +11,13 @@ from codegen.c_printer import print_c
 from codegen.supervisor import supervisor_model
 from petrikit.models import carry_feedback
 from verification.codecheck.bisimulation import check_bisimulation
-from verification.codecheck.mutants import OPERATORS, c_mutants, code_mask, kill_matrix
+from verification.codecheck.mutants import (
+    OPERATORS,
+    c_mutants,
+    code_mask,
+    equivalent_comparisons,
+    kill_matrix,
+)
 
 SUPERVISOR = print_c(supervisor_model(carry_feedback(), 1))
 
@@ -81,3 +87,23 @@ def test_bisimulation_kills_a_changed_table_entry_and_passes_the_original(tmp_pa
     assert result.missing_states or result.extra_states or result.missing_edges \
         or result.extra_edges
     assert result.message
+
+
+def test_a_flip_at_a_clamp_is_equivalent_and_not_made():
+    text = ("double f(double x)\n{\n    if (x > 1.0) {\n        x = 1.0;\n    }\n"
+            "    return x < 0.0 ? 0.0 : x;\n}\n"
+            "double g(double x)\n{\n    if (x > 1.0) {\n        x = 2.0;\n    }\n"
+            "    return x;\n}\n")
+    names = [m.name for m in c_mutants(text, "f.c", operators=["comparison_flip"])]
+    assert names == ["comparison_flip@f.c:10:11 (> -> >=)"]  # only g's, which is not a clamp
+    assert [s.split(" ")[0] for s in equivalent_comparisons(text, "f.c")] == \
+        ["f.c:3:11", "f.c:6:14"]
+
+
+def test_the_time_limit_leaves_mutants_unchecked_and_counted():
+    import time as _time
+
+    mutants = c_mutants(SUPERVISOR.source, "sup.c", per_operator=2)
+    km = kill_matrix(mutants, {"slow": lambda m: _time.sleep(0.02) or False}, timeout_s=0.01)
+    assert km.timed_out == len(mutants) - 1 and not km.passed
+    assert km.runs["slow"] == 1

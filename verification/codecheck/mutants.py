@@ -5,7 +5,10 @@ ACSL annotations included, are never touched, so a contract still describes the 
 
 - ``table_entry``: one cell of a ``static const`` table changed (an unsigned weight 0 ↔ 1,
   or a floating-point constant scaled by 1 + 1e-3);
-- ``comparison_flip``: ``<`` ↔ ``<=``, ``>`` ↔ ``>=``;
+- ``comparison_flip``: ``<`` ↔ ``<=``, ``>`` ↔ ``>=`` — except at a clamp, where the flip is
+  equivalent by construction and is not made (:func:`equivalent_comparisons` lists those
+  sites): ``A op B ? A : B`` (either branch order) and ``if (A op B) { A = B; }`` give the
+  same value when A equals B, whichever way the comparison breaks the tie;
 - ``sign_change``: a binary ``+`` ↔ ``-``;
 - ``clamp_removed``: a call of one of the clamp helpers the printer uses replaced by its
   first argument.
@@ -27,7 +30,8 @@ from typing import Any
 
 from verification.codecheck._run import check_limit
 
-__all__ = ["KillMatrix", "Mutant", "MutantOutcome", "c_mutants", "code_mask", "kill_matrix"]
+__all__ = ["KillMatrix", "Mutant", "MutantOutcome", "c_mutants", "code_mask",
+           "equivalent_comparisons", "kill_matrix"]
 
 OPERATORS = ("table_entry", "comparison_flip", "sign_change", "clamp_removed")
 
@@ -37,6 +41,7 @@ _TABLE = re.compile(r"static\s+const\s+[A-Za-z_ ]+\s+\w+(\[[^\]]*\])+\s*=\s*\{",
 _UNSIGNED_CELL = re.compile(r"\b([01])u\b")
 _FLOAT_CELL = re.compile(r"(?<![\w.])(-?\d+\.\d*(?:[eE][-+]?\d+)?)(?![\w.])")
 _COMPARISON = re.compile(r"(?<![<>=!-])(<=|>=|<|>)(?![<>=])")
+_OPERAND = r"[A-Za-z_][\w\[\]\.>-]*|-?\d+\.?\d*(?:[eE][-+]?\d+)?"
 _SIGN = re.compile(r"(?<=[\w)\]]) ([+-]) (?=[\w(])")
 
 
@@ -129,7 +134,7 @@ def _sites(source: str, operator: str, clamp_functions: Sequence[str]
     elif operator == "comparison_flip":
         flip = {"<": "<=", "<=": "<", ">": ">=", ">=": ">"}
         for m in _COMPARISON.finditer(source):
-            if mask[m.start()] and not in_table(m.start()):
+            if mask[m.start()] and not in_table(m.start()) and not _at_clamp(source, m):
                 found.append((m.start(), m.end(), flip[m.group(1)]))
     elif operator == "sign_change":
         for m in _SIGN.finditer(source):
@@ -147,6 +152,48 @@ def _sites(source: str, operator: str, clamp_functions: Sequence[str]
     else:
         raise ValueError(f"mutation operator {operator!r} should be one of {OPERATORS}")
     return found
+
+
+def _at_clamp(source: str, match: re.Match[str]) -> bool:
+    """Whether a comparison A op B selects between A and B (a clamp): flipping its
+    strictness changes nothing, since both sides are equal at the tie."""
+    before = re.search(rf"({_OPERAND})\s*$", source[:match.start()])
+    after = re.match(rf"\s*({_OPERAND})", source[match.end():])
+    if before is None or after is None:
+        return False
+    a, b = re.escape(before.group(1)), re.escape(after.group(1))
+    rest = source[match.end() + after.end():]
+    ternary = re.match(rf"\s*\)?\s*\?\s*\(?\s*({a}|{b})\s*\)?\s*:\s*\(?\s*({a}|{b})\s*\)?",
+                       rest)
+    if ternary and {ternary.group(1), ternary.group(2)} == {before.group(1), after.group(1)}:
+        return True
+    return re.match(rf"\s*\)\s*\{{\s*{a}\s*=\s*{b}\s*;\s*\}}", rest) is not None
+
+
+def equivalent_comparisons(source: str, file_name: str) -> tuple[str, ...]:
+    """The comparisons ``comparison_flip`` leaves alone because they sit at a clamp.
+
+    Parameters
+    ----------
+    source : str
+        C text.
+    file_name : str
+        For the names.
+
+    Returns
+    -------
+    tuple of str
+        ``<file>:<line>:<column> <the line>`` per site.
+    """
+    mask = code_mask(source)
+    sites = []
+    for m in _COMPARISON.finditer(source):
+        if mask[m.start()] and _at_clamp(source, m):
+            line = source.count("\n", 0, m.start()) + 1
+            column = m.start() - source.rfind("\n", 0, m.start())
+            text = source.splitlines()[line - 1].strip()
+            sites.append(f"{file_name}:{line}:{column} {text}")
+    return tuple(sites)
 
 
 def _call_end(source: str, start: int) -> int:
@@ -249,6 +296,8 @@ class KillMatrix:
     survivors : tuple of str
         The mutants no check killed.
     seconds : float
+    timed_out : int
+        Mutants the time limit left (partly) unchecked; they count as survivors.
     """
 
     passed: bool
@@ -257,6 +306,7 @@ class KillMatrix:
     runs: dict[str, int]
     survivors: tuple[str, ...]
     seconds: float
+    timed_out: int = 0
 
     @property
     def kill_rate(self) -> float:
@@ -276,6 +326,7 @@ class KillMatrix:
                 "killed": len(self.outcomes) - len(self.survivors),
                 "kill_rate": self.kill_rate, "kills_by_check": dict(self.kills),
                 "run_by_check": dict(self.runs), "survivors": list(self.survivors),
+                "timed_out": self.timed_out,
                 "outcomes": [{"mutant": o.mutant, "killed_by": list(o.killed_by),
                               "not_run": list(o.not_run)} for o in self.outcomes],
                 "seconds": self.seconds}
@@ -310,11 +361,14 @@ def kill_matrix(mutants: Sequence[Mutant],
     outcomes = []
     kills = dict.fromkeys(checks, 0)
     runs = dict.fromkeys(checks, 0)
+    timed_out = 0
     for mutant in mutants:
         killed: list[str] = []
         skipped: list[str] = []
+        cut = False
         for name, check in checks.items():
             late = time.perf_counter() - started > timeout_s
+            cut |= late and not killed
             if late or (name in run_only_on_survivors and killed):
                 skipped.append(name)
                 continue
@@ -323,6 +377,8 @@ def kill_matrix(mutants: Sequence[Mutant],
                 killed.append(name)
                 kills[name] += 1
         outcomes.append(MutantOutcome(mutant.name, tuple(killed), tuple(skipped)))
+        timed_out += cut
     survivors = tuple(o.mutant for o in outcomes if not o.killed_by)
     return KillMatrix(passed=not survivors, outcomes=tuple(outcomes), kills=kills, runs=runs,
-                      survivors=survivors, seconds=time.perf_counter() - started)
+                      survivors=survivors, seconds=time.perf_counter() - started,
+                      timed_out=timed_out)

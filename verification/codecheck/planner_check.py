@@ -9,7 +9,8 @@ Where trajgen's rest-to-rest profile holds an infinity (the divergent clock), th
 one holds 0 and its ``divergent`` flag.
 
 :func:`check_planner` runs a generated planner (the C through cffi, or the Python) on
-:data:`FIXED_PROBLEMS` — one problem per case A–D, from rest and from a start speed — and
+:data:`FIXED_PROBLEMS` — one problem per case A–D, from rest, from a start speed and from
+v_max itself — and
 reports every mismatch; the property tests in ``tests/codegen`` draw many more.
 """
 
@@ -32,7 +33,8 @@ TABLES = ("arc_starts", "arc_lengths", "arc_levels", "arc_w", "arc_a", "arc_t", 
 #: (L [m], v_max [m/s], a_max [m/s²], u_max [1/s²]): cases A, B, C, D.
 FIXED_PROBLEMS = ((0.8, 0.5, 1.0, 20.0), (2.0, 0.5, 1.0, 2.0), (0.2, 0.5, 1.0, 20.0),
                   (0.1, 0.5, 1.0, 20.0))
-#: The start speeds squared tried with each problem [m²/s²] (0: rest to rest).
+#: The start speeds squared tried with each problem [m²/s²] (0: rest to rest), besides the
+#: start at v_max itself (w0 = v_max², a cruise: the edge of the accepted range).
 START_W = (0.0, 0.01)
 
 Plan = Callable[..., tuple[int, dict[str, Any]]]
@@ -177,7 +179,7 @@ def check_planner(plan: Plan) -> PlannerCheckResult:
     failed = []
     count = 0
     for problem in FIXED_PROBLEMS:
-        for w0 in START_W:
+        for w0 in (*START_W, problem[1] ** 2):
             inputs = (*problem, 0.0, w0)
             count += 1
             code, record = plan(*inputs)
