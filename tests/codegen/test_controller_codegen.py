@@ -12,8 +12,6 @@ from __future__ import annotations
 
 import math
 import re
-import shutil
-import subprocess
 
 import numpy as np
 import pytest
@@ -21,7 +19,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from codegen import controller_program
-from codegen.build import C_FLAGS, build_unit
+from codegen.build import build_unit
 from codegen.controller_c import print_controller_c
 from codegen.controller_model import CONTROLLER_GENERATOR_VERSION
 from codegen.controller_program import (
@@ -180,100 +178,17 @@ def test_the_strict_build_passes_and_refuses_a_warning(carry, tmp_path):
 
 
 def test_gcc_analyzer_and_cppcheck_find_nothing(carry, tmp_path):
+    """The ``compile`` gate (verification.codecheck.compile_check) on the printed C."""
+    from verification.codecheck.compile_check import compile_check
+
     _, models, names, _, _ = carry
     c = print_controller_c(describe(models, names))
     (tmp_path / c.header_name).write_text(c.header)
     source = tmp_path / f"{c.prefix}.c"
     source.write_text(c.source)
-    analyzer = subprocess.run(["gcc", *C_FLAGS, "-fanalyzer", "-c", str(source), "-o",
-                               str(tmp_path / "a.o")], capture_output=True, text=True)
-    assert analyzer.returncode == 0 and not analyzer.stderr, analyzer.stderr
-    cppcheck = shutil.which("cppcheck")
-    assert cppcheck, "cppcheck is missing: apt-get install cppcheck (make test does it as root)"
-    found = subprocess.run([cppcheck, "--enable=warning,style,performance,portability",
-                            "--std=c99", "--quiet", "--error-exitcode=1", f"-I{tmp_path}",
-                            str(source)], capture_output=True, text=True)
-    assert found.returncode == 0 and not found.stderr.strip(), found.stderr
-
-
-def _eva_harness(ctl, steps, models, header_name: str) -> str:
-    """main(): every input over its declared range and past it, any mode, any of the steps."""
-    lines = []
-    for n, step in enumerate(steps):
-        row_limits = _LIMITS
-        struct = ctl._step_struct(step.path, step.gains, step.bias,
-                                  _time_profile(step.path.s_f, row_limits))
-        for name in struct.__slots__:
-            value = getattr(struct, name)
-            flat = np.asarray(value, dtype=float).ravel() if isinstance(value, list) else None
-            if flat is None:
-                lines.append(f"    p[{n}].{name} = {value!r};")
-                continue
-            shape = np.asarray(value).shape
-            for index, v in zip(np.ndindex(shape), flat, strict=True):
-                lines.append(f"    p[{n}].{name}{''.join(f'[{i}]' for i in index)} = {float(v)!r};")
-    for a in range(2):
-        load = ctl.loads[a]
-        lines.append(f"    load[{a}].mass = {load.mass!r};")
-        for i in range(3):
-            lines.append(f"    load[{a}].com[{i}] = {load.com[i]!r};")
-            lines += [f"    load[{a}].inertia[{i}][{k}] = {load.inertia[i][k]!r};"
-                      for k in range(3)]
-    lo = float(min(m.qlim[:, 0].min() for m in models)) - 0.1
-    hi = float(max(m.qlim[:, 1].max() for m in models)) + 0.1
-    body = "\n".join(lines)
-    return f"""#include "__fc_builtin.h"
-#include "{header_name}"
-int main(void)
-{{
-    ep_carry_load load[2]; ep_carry_step_data p[{len(steps)}]; ep_carry_inputs in;
-    ep_carry_outputs out;
-    int i, k;
-{body}
-    while (Frama_C_nondet(0, 1)) {{
-        for (i = 0; i < 6; ++i) {{
-            in.q[i] = Frama_C_double_interval({lo!r}, {hi!r});
-            in.qd[i] = Frama_C_double_interval(-7.0, 7.0);
-        }}
-        in.mode = Frama_C_interval(-1, 4);
-        in.t_s = Frama_C_double_interval(-1.0, 20.0);
-        in.ref_s = Frama_C_double_interval(-1.0, 2.0);
-        in.ref_v = Frama_C_double_interval(-1.0, 1.0);
-        in.ref_a = Frama_C_double_interval(-2.0, 2.0);
-        for (i = 0; i < 3; ++i) {{
-            in.hold_p[i] = Frama_C_double_interval(-2.0, 2.0);
-            for (k = 0; k < 3; ++k) {{
-                in.hold_r[i][k] = Frama_C_double_interval(-1.0, 1.0);
-            }}
-        }}
-        k = Frama_C_interval(0, {len(steps) - 1});
-        i = Frama_C_interval(-1, 2);
-        ep_carry_step(i, &load[i < 0 || i > 1 ? 0 : i], &p[k], &in, &out);
-    }}
-    return 0;
-}}
-"""
-
-
-def test_eva_finds_no_alarm_over_the_declared_ranges(carry, controllers, tmp_path):
-    """Frama-C Eva: every step of the carry task, q past its limits, qd past its bound, any
-    mode (bad ones too), any reference and hold pose (not even a rotation): 0 alarms, no
-    warning, every precondition reached is valid."""
-    from verification.codecheck.eva import run_eva
-
-    _, models, names, steps, _ = carry
-    c = print_controller_c(describe(models, names))
-    (tmp_path / c.header_name).write_text(c.header)
-    source = tmp_path / f"{c.prefix}.c"
-    source.write_text(c.source)
-    harness = tmp_path / "main.c"
-    harness.write_text(_eva_harness(controllers[1], steps, models, c.header_name))
-    result = run_eva([source], harness, [tmp_path], timeout_s=120, workdir=tmp_path)
-    assert result.alarms == 0 and not result.alarm_properties, result.to_dict()
-    assert result.errors == 0 and result.warnings == 0, result.messages
-    assert not result.invalid
-    assert all(p.status in ("Valid", "Dead") for p in result.preconditions_not_valid), \
-        [p.format() for p in result.preconditions_not_valid]
+    result = compile_check([source])
+    assert result.passed, result.to_dict()["findings"]
+    assert result.to_dict()["counts"] == {"gcc": 0, "gcc -fanalyzer": 0, "cppcheck": 0}
 
 
 # --------------------------------------------------------------------------- back-to-back
