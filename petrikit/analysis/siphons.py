@@ -266,8 +266,16 @@ def _check_limits(max_count: int | None, max_seconds: float | None) -> None:
         raise LimitError(f"max_seconds is {max_seconds}; it should be greater than 0")
 
 
-def _iter_minimal_siphons(net: PetriNet, structure: _Structure) -> Iterator[frozenset[int]]:
+class _OutOfTime(Exception):
+    """The enumeration passed its deadline (caught inside this module)."""
+
+
+def _iter_minimal_siphons(net: PetriNet, structure: _Structure,
+                          deadline: float | None = None) -> Iterator[frozenset[int]]:
     """Every minimal siphon once, as place indices (exponentially many in the worst case).
+
+    Raises :class:`_OutOfTime` once ``deadline`` (``time.perf_counter``) has passed: the
+    search between two minimal siphons can itself be long.
 
     For each place p, in net order, over the universe without the places before p: the
     inclusion-minimal siphons containing p are enumerated by excluding, in turn, each other
@@ -283,6 +291,8 @@ def _iter_minimal_siphons(net: PetriNet, structure: _Structure) -> Iterator[froz
         seen: set[frozenset[int]] = {frozenset()}
         stack: list[frozenset[int]] = [frozenset()]
         while stack:
+            if deadline is not None and time.perf_counter() > deadline:
+                raise _OutOfTime
             excluded = stack.pop()
             siphon = structure.maximal_siphon(universe - excluded)
             if p not in siphon:
@@ -448,16 +458,17 @@ def minimal_siphons(net: PetriNet, *, max_count: int = DEFAULT_MAX_SIPHONS,
     """
     _check_limits(max_count, max_seconds)
     start = time.perf_counter()
+    deadline = None if max_seconds is None else start + max_seconds
     found: list[tuple[str, ...]] = []
     status = SiphonStatus.COMPLETE
-    for siphon in _iter_minimal_siphons(net, _Structure(net)):
-        if len(found) == max_count:
-            status = SiphonStatus.PARTIAL_MAX_COUNT
-            break
-        found.append(_ids(net, siphon))
-        if max_seconds is not None and time.perf_counter() - start > max_seconds:
-            status = SiphonStatus.PARTIAL_MAX_SECONDS
-            break
+    try:
+        for siphon in _iter_minimal_siphons(net, _Structure(net), deadline):
+            if len(found) == max_count:
+                status = SiphonStatus.PARTIAL_MAX_COUNT
+                break
+            found.append(_ids(net, siphon))
+    except _OutOfTime:
+        status = SiphonStatus.PARTIAL_MAX_SECONDS
     return SiphonSet(status, tuple(sorted(found)), time.perf_counter() - start)
 
 
@@ -556,21 +567,27 @@ def commoner_liveness(net: PetriNet, *, max_count: int = DEFAULT_MAX_SIPHONS,
     structure = _Structure(net)
     marked = net.initial_marking > 0
     checked = 0
-    for siphon in _iter_minimal_siphons(net, structure):
-        if not any(marked[q] for q in structure.maximal_trap(siphon)):
-            return CommonerResult(CommonerStatus.DECIDED, Verdict.FALSE, net_class,
-                                  _ids(net, siphon), checked + 1, time.perf_counter() - start)
-        checked += 1
-        stop = None
-        if checked >= max_count:
-            stop = CommonerStatus.PARTIAL_MAX_COUNT, f"max_count {max_count} siphons checked"
-        elif max_seconds is not None and time.perf_counter() - start > max_seconds:
-            stop = CommonerStatus.PARTIAL_MAX_SECONDS, f"max_seconds {max_seconds} s passed"
-        if stop is not None:
-            return CommonerResult(stop[0], Verdict.UNKNOWN, net_class, (), checked,
-                                  time.perf_counter() - start,
-                                  f"stopped before every minimal siphon was checked: "
-                                  f"{stop[1]}")
+    deadline = None if max_seconds is None else start + max_seconds
+    siphons = _iter_minimal_siphons(net, structure, deadline)
+    try:
+        for siphon in siphons:
+            if not any(marked[q] for q in structure.maximal_trap(siphon)):
+                return CommonerResult(CommonerStatus.DECIDED, Verdict.FALSE, net_class,
+                                      _ids(net, siphon), checked + 1,
+                                      time.perf_counter() - start)
+            checked += 1
+            if checked >= max_count and next(siphons, None) is not None:
+                return CommonerResult(
+                    CommonerStatus.PARTIAL_MAX_COUNT, Verdict.UNKNOWN, net_class, (), checked,
+                    time.perf_counter() - start,
+                    f"stopped before every minimal siphon was checked: max_count {max_count} "
+                    "siphons checked")
+    except _OutOfTime:
+        return CommonerResult(
+            CommonerStatus.PARTIAL_MAX_SECONDS, Verdict.UNKNOWN, net_class, (), checked,
+            time.perf_counter() - start,
+            f"stopped before every minimal siphon was checked: max_seconds {max_seconds} s "
+            "passed")
     return CommonerResult(CommonerStatus.DECIDED, Verdict.TRUE, net_class, (), checked,
                           time.perf_counter() - start)
 

@@ -166,3 +166,60 @@ def bfs_distances(index: dict[tuple, int], edges: list[tuple[int, int, int]]) ->
                 distance[target] = distance[state] + 1
                 queue.append(target)
     return {marking: distance[i] for marking, i in index.items()}
+
+
+@st.composite
+def free_choice_nets(draw, max_places: int = 6, max_transitions: int = 6,
+                     max_tokens: int = 2, extended: bool = False,
+                     marking: int | None = None, covered: bool = False) -> PetriNet:
+    """A random ordinary (extended) free-choice net, built cluster by cluster.
+
+    Each cluster is one place with one or more output transitions (a choice), or one or
+    more places with a single output transition (a synchronisation); with ``extended``, a
+    cluster may also join several places to several transitions, all arcs present (extended
+    free choice). Output arcs are drawn freely; places left over have no output transition.
+
+    Parameters
+    ----------
+    max_places, max_transitions : int
+        Size limits.
+    max_tokens : int
+        Initial tokens per place are drawn from 0..max_tokens.
+    extended : bool
+        Allow extended free-choice clusters.
+    marking : int, optional
+        Put exactly this many tokens on every place instead of drawing them.
+    covered : bool
+        Give every transition an output place and every place an input transition.
+    """
+    n_p = draw(st.integers(1, max_places))
+    n_t = draw(st.integers(1, max_transitions))
+    pre = np.zeros((n_p, n_t), dtype=TOKEN_DTYPE)
+    p_next = t_next = 0
+    while p_next < n_p and t_next < n_t:
+        shape = draw(st.sampled_from(("choice", "sync", "full") if extended
+                                     else ("choice", "sync")))
+        places = 1 if shape == "choice" else draw(st.integers(1, min(3, n_p - p_next)))
+        transitions = 1 if shape == "sync" else draw(st.integers(1, min(3, n_t - t_next)))
+        pre[p_next:p_next + places, t_next:t_next + transitions] = 1
+        p_next, t_next = p_next + places, t_next + transitions
+    n_t = t_next  # every transition has an input place
+    pre = pre[:, :n_t]
+    post = np.array(draw(st.lists(st.sampled_from((0, 0, 1)), min_size=n_p * n_t,
+                                  max_size=n_p * n_t)), dtype=TOKEN_DTYPE).reshape(n_p, n_t)
+    if covered:
+        # Every transition outputs somewhere, every place has a producer: liveness is then
+        # common enough for a test to meet both verdicts.
+        for t in np.flatnonzero(~post.any(axis=0)):
+            post[draw(st.integers(0, n_p - 1)), t] = 1
+        for p in np.flatnonzero(~post.any(axis=1)):
+            post[p, draw(st.integers(0, n_t - 1))] = 1
+    if marking is None:
+        m0 = draw(st.lists(st.integers(0, max_tokens), min_size=n_p, max_size=n_p))
+    else:
+        m0 = [marking] * n_p
+    return PetriNet(
+        place_ids=tuple(f"p{i}" for i in range(n_p)),
+        transition_ids=tuple(f"t{j}" for j in range(n_t)),
+        pre=pre, post=post, initial_marking=np.array(m0, dtype=TOKEN_DTYPE), name="fc",
+    )
