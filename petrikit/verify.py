@@ -200,7 +200,8 @@ class VerificationReport:
             "home_markings": live_data["home_markings"],
             "well_formed": self.well_formedness.is_well_formed.to_json(),
             "techniques": self.techniques,
-            "commoner": self.commoner.to_dict(),
+            # Without its wall time: the same net gives the same report.
+            "commoner": {k: v for k, v in self.commoner.to_dict().items() if k != "seconds"},
             "rank_theorem": self.well_formedness.to_dict(),
             "invariants": self.invariants.to_dict(),
             "classification": self.classification.to_dict(),
