@@ -57,7 +57,8 @@ class ControllerCSources:
     header_name : str
         The header's file name.
     header : str
-        Declarations: constants, the four structs, the step function.
+        Declarations: constants, the structs, the exported functions (the step, the
+        common reference's advance and an arm's reference from it).
     source : str
         Tables and functions.
     cdef : str
@@ -169,8 +170,10 @@ def _table(table: Table) -> str:
             f"{_values(table.values, table.shape)};")
 
 
-def _struct(struct: Struct, prefix: str) -> str:
-    body = " ".join(f"{t} {n}{_dims(s)};" for t, n, s in struct.fields)
+def _struct(struct: Struct, prefix: str, names: frozenset[str] = frozenset()) -> str:
+    """The typedef; a field whose type is one of ``names`` is that (earlier) struct."""
+    body = " ".join(f"{prefix + '_' + t if t in names else t} {n}{_dims(s)};"
+                    for t, n, s in struct.fields)
     return f"typedef struct {{ {body} }} {prefix}_{struct.name};"
 
 
@@ -216,9 +219,11 @@ def print_controller_c(model: ControllerModel, program: Program | None = None
     header_name = f"{prefix}.h"
     defines = "\n".join(f"#define {prefix.upper()}_{name} {value}"
                         for name, value in program.constants)
-    structs = "\n".join(f"/* {s.doc} */\n{_struct(s, prefix)}" for s in program.structs)
-    entry = next(f for f in program.functions if f.exported)
-    prototype = f"{_signature(entry, prefix)};"
+    names = frozenset(s.name for s in program.structs)
+    structs = "\n".join(f"/* {s.doc} */\n{_struct(s, prefix, names)}" for s in program.structs)
+    entries = [f for f in program.functions if f.exported]
+    prototype = "\n".join(f"{_signature(f, prefix)};" for f in entries)
+    documented = "\n\n".join(f"/* {f.doc} */\n{_signature(f, prefix)};" for f in entries)
     header = f"""{_banner(model)}
 #ifndef {guard}
 #define {guard}
@@ -227,8 +232,7 @@ def print_controller_c(model: ControllerModel, program: Program | None = None
 
 {structs}
 
-/* {entry.doc} */
-{prototype}
+{documented}
 
 #endif
 """
@@ -244,6 +248,7 @@ def print_controller_c(model: ControllerModel, program: Program | None = None
 
 {functions}
 """
-    cdef = "\n".join([defines, *(_struct(s, prefix) for s in program.structs), prototype]) + "\n"
+    cdef = "\n".join([defines, *(_struct(s, prefix, names) for s in program.structs),
+                      prototype]) + "\n"
     return ControllerCSources(prefix=prefix, header_name=header_name, header=header,
                               source=source, cdef=cdef, n_arms=model.n_arms)

@@ -16,6 +16,9 @@ The description has three parts, each an immutable value of float64 arrays:
 - :class:`LinkSixData`: link 6's mass, centre of mass and inertia *with the held workpiece
   lumped in*, as :meth:`verification.robot.Puma560.with_payload` computes them; run-time
   data, so that a grasp changes the dynamics without new code.
+- :class:`GroupData`: one synchronised step's common reference (SPEC §2.4): the arms' ratios
+  ``k_i = l_i / l_max``, the common profile planned for l_max, k_v, the bias, the lead the
+  common reference may take on the slowest arm and the control period; run-time data.
 - :class:`StepData`: one event step's path (start point, unit direction, length, start
   rotation, turn axis and angle per unit of s), its s-domain profile's arc tables
   (:class:`ProfileTable`, the plain data of :class:`trajgen.profile.Profile`), the gains and
@@ -40,6 +43,7 @@ import numpy as np
 from codegen.errors import CodegenError
 from trajgen.profile import N_ARCS, Profile, ProfileStatus, _half_of
 from trajgen.regularisation import VelocityBias
+from trajgen.sync import ActionSet
 
 if TYPE_CHECKING:
     from verification.robot.model import Puma560
@@ -47,6 +51,7 @@ if TYPE_CHECKING:
 __all__ = [
     "CONTROLLER_GENERATOR_VERSION",
     "DEFAULT_QD_MAX_RAD_S",
+    "GroupData",
     "N_ARCS",
     "N_JOINTS",
     "PIVOT_MIN",
@@ -58,6 +63,7 @@ __all__ = [
     "TimeTable",
     "arm_constants",
     "controller_model",
+    "group_data",
     "link_six_data",
     "profile_table",
     "step_data",
@@ -286,6 +292,39 @@ class StepData:
     k2: float
     time_profile: ProfileTable | None = None
     time_table: TimeTable | None = None
+
+
+@dataclass(frozen=True, eq=False)
+class GroupData:
+    """One synchronised step's common reference (SPEC §2.4): run-time data of the advance.
+
+    Attributes
+    ----------
+    ratios : tuple of float
+        ``k_i = l_i / l_max`` per arm, in the action set's order (in [-1, 1], none zero).
+    profile : ProfileTable
+        The common profile, planned for l_max with the event's limits.
+    v_max : float
+        The common profile's speed limit [m/s] (bounds the common rate while capped).
+    k_v : float
+        Velocity gain of the field ``c'' = a + k_v (v_d - c') + b`` [1/s].
+    k0, k1, k2 : float
+        The bias of eq. 7 on the common scale: [m/s²], [-], [1/m].
+    lead_m : float
+        How far the common reference may lead ``min_i s_i / k_i`` [m].
+    dt_s : float
+        The control period [s].
+    """
+
+    ratios: tuple[float, ...]
+    profile: ProfileTable
+    v_max: float
+    k_v: float
+    k0: float
+    k1: float
+    k2: float
+    lead_m: float
+    dt_s: float
 
 
 @dataclass(frozen=True, eq=False)
@@ -564,3 +603,60 @@ def controller_model(name: str, arms: tuple[ArmConstants, ...]) -> ControllerMod
     if len(set(names)) != len(names):
         raise CodegenError(f"controller {name!r}: arm names {names} should be distinct")
     return ControllerModel(name=name, arms=tuple(arms))
+
+
+def group_data(action: ActionSet, profile: Profile, *, k_v: float,
+               bias: tuple[float, float, float], lead_m: float, dt_s: float) -> GroupData:
+    """A synchronised step's common reference from trajgen's action set and profile.
+
+    Parameters
+    ----------
+    action : ActionSet
+        The arms and their path lengths (its ``ratios`` are printed as given).
+    profile : Profile
+        The common profile, planned for ``action.l_max``.
+    k_v : float
+        Velocity gain of the field [1/s].
+    bias : tuple of 3 float
+        (k0 [m/s²], k1 [-], k2 [1/m]) of eq. 7.
+    lead_m : float
+        Lead of the common reference on the slowest arm [m], >= 0.
+    dt_s : float
+        Control period [s], > 0.
+
+    Returns
+    -------
+    GroupData
+
+    Raises
+    ------
+    CodegenError
+        A value that is not finite, a ratio outside [-1, 1] or zero, a profile planned for
+        another length, a negative lead, a period or a speed limit that is not positive.
+
+    Examples
+    --------
+    >>> from trajgen.profile import plan_profile
+    >>> from trajgen.sync import action_set
+    >>> group = group_data(action_set([0.4, -0.8]), plan_profile(0.8, 0.5, 1.0, 20.0), k_v=12.0,
+    ...                    bias=(0.2, 5.0, 10.0), lead_m=1e-4, dt_s=1e-3)
+    >>> group.ratios, group.v_max
+    ((0.5, -1.0), 0.5)
+    """
+    ratios = tuple(float(k) for k in action.ratios)
+    values = (*ratios, float(profile.v_max), k_v, *bias, lead_m, dt_s)
+    if not all(math.isfinite(v) for v in values):
+        raise CodegenError(f"group values {values} should be finite")
+    for i, k in enumerate(ratios):
+        if k == 0.0 or abs(k) > 1.0:
+            raise CodegenError(f"ratio k_{i} = {k!r} should be in [-1, 1] and not zero")
+    if not math.isclose(profile.length_m, action.l_max, rel_tol=1e-9, abs_tol=0.0):
+        raise CodegenError(f"common profile length {profile.length_m!r} should equal l_max "
+                           f"{action.l_max!r}")
+    if lead_m < 0.0:
+        raise CodegenError(f"lead_m = {lead_m!r} should be >= 0")
+    if dt_s <= 0.0 or profile.v_max <= 0.0:
+        raise CodegenError(f"dt_s = {dt_s!r} and v_max = {profile.v_max!r} should be > 0")
+    return GroupData(ratios=ratios, profile=profile_table(profile), v_max=float(profile.v_max),
+                     k_v=float(k_v), k0=float(bias[0]), k1=float(bias[1]), k2=float(bias[2]),
+                     lead_m=float(lead_m), dt_s=float(dt_s))

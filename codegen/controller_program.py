@@ -38,7 +38,7 @@ __all__ = [
     "FLAG_BAD_INPUT", "FLAG_NONFINITE", "FLAG_NONFINITE_OUTPUT", "FLAG_QD_RANGE", "FLAG_Q_RANGE",
     "FLAG_SATURATED", "FLAG_SINGULAR", "MODE_EVENT", "MODE_HOLD", "MODE_REFERENCE", "MODE_TIME",
     "SAFE_STOP_MASK", "Assign", "CallStmt", "Comment", "Decl", "For", "Function", "If", "Param",
-    "Program", "Return", "SetFlag", "Stmt", "Struct", "Table", "step_program",
+    "Program", "RATIO_MIN", "Return", "SetFlag", "Stmt", "Struct", "Table", "step_program",
 ]
 
 # Modes of the step (the source of the reference).
@@ -60,6 +60,10 @@ FLAG_SATURATED = 64         # a torque was clipped at tau_max (not a safe stop)
 #: Bound on the joint acceleration the computed torque asks for [rad/s²]: two orders of
 #: magnitude past what the PUMA's motors give, so it only bounds the dynamics' inputs.
 QDD_MAX_RAD_S2 = 1e4
+
+#: A ratio k_i = l_i / l_max of a synchronised step below this in magnitude is a bad group
+#: datum (the advance divides by it); trajgen's action sets give |k_i| >= l_min / l_max.
+RATIO_MIN = 1e-9
 
 #: Damping of the safe stop's brake, u = -k V [1/s]: a constant of the generated code, so
 #: that a step datum that is not finite cannot disable the brake.
@@ -890,6 +894,138 @@ def _step(model: ControllerModel) -> Function:
         "One control cycle of one arm: the torques [N m] and the flags.", exported=True)
 
 
+def _common_field(at: str, bias_at: str) -> tuple[Stmt, ...]:
+    """va = (v_d, a) of the common profile at ``at`` clipped to [s0, s_f], ``b`` = eq. 7 at
+    ``bias_at`` (eventplan.controller.sync._field): the step's profile_state and BIAS."""
+    return (
+        Assign("sp", at), If("sp < g->common.s0", (Assign("sp", "g->common.s0"),)),
+        If("sp > g->common.s0 + g->common.length",
+           (Assign("sp", "g->common.s0 + g->common.length"),)),
+        CallStmt("profile_state", ("&g->common", "sp", "va")),
+        Assign("delta", f"g->common.s0 + g->common.length - {bias_at}"),
+        Assign("k0", "g->common.k0"), Assign("k1", "g->common.k1"), Assign("k2", "g->common.k2"),
+        Assign("b", BIAS),
+    )
+
+
+def _hold_group(flag: str) -> tuple[Stmt, ...]:
+    """out = prev (the state held) and return ``flag``."""
+    return (
+        Assign("out->c", "prev->c"), Assign("out->c_dot", "prev->c_dot"),
+        Assign("out->c_ddot", "prev->c_ddot"), Assign("out->capped", "prev->capped"),
+        Assign("out->pacer", "prev->pacer"), Assign("out->pacer_s", "prev->pacer_s"),
+        Assign("out->pacer_v", "prev->pacer_v"), Assign("out->pacer_a", "prev->pacer_a"),
+        Return(flag),
+    )
+
+
+def _advance(model: ControllerModel) -> Function:
+    """One cycle of the common reference (eventplan.controller.sync.advance), exported.
+
+    Validate (n, the group data, the state and the measurements: a bad one holds the state
+    and returns a flag), the field at c and the integration, s_i / k_i and the slowest arm,
+    the cap at its scaled position plus the lead; while capped the pacer's rate (clipped at
+    v_max) and its own reference, eq. 6–7 at its scaled position.
+    """
+    n_max = model.n_arms
+    body: tuple[Stmt, ...] = (
+        Decl("double", "scaled", (n_max,)), Decl("double", "va", (2,)),
+        Decl("double", "sp", init="0.0"), Decl("double", "delta", init="0.0"),
+        Decl("double", "k0", init="0.0"), Decl("double", "k1", init="0.0"),
+        Decl("double", "k2", init="0.0"), Decl("double", "b", init="0.0"),
+        Decl("double", "c", init="0.0"), Decl("double", "c_dot", init="0.0"),
+        Decl("double", "c_ddot", init="0.0"), Decl("double", "c_next", init="0.0"),
+        Decl("double", "lead", init="0.0"), Decl("double", "k", init="0.0"),
+        Decl("int", "i", init="0"), Decl("int", "pacer", init="0"),
+        Decl("int", "flags", init="0"),
+        Comment("validate before computing: a bad count or datum holds the state"),
+        If(f"n < 1 || n > {n_max} || n != g->n", _hold_group(str(FLAG_BAD_INPUT))),
+        If("finite_params(&g->common) && isfinite(g->v_max) && isfinite(g->lead) && "
+           "isfinite(g->dt)", (), (SetFlag("flags", FLAG_BAD_INPUT),)),
+        If("g->v_max > 0.0 && g->lead >= 0.0 && g->dt > 0.0", (),
+           (SetFlag("flags", FLAG_BAD_INPUT),)),
+        For("i", 0, "n", (
+            If(f"isfinite(g->ratio[i]) && fabs(g->ratio[i]) >= {lit(RATIO_MIN)}", (),
+               (SetFlag("flags", FLAG_BAD_INPUT),)),
+            If("isfinite(progress[i]) && isfinite(rates[i])", (),
+               (SetFlag("flags", FLAG_NONFINITE),)),
+        )),
+        If("isfinite(prev->c) && isfinite(prev->c_dot)", (), (SetFlag("flags", FLAG_NONFINITE),)),
+        If("flags != 0", _hold_group("flags")),
+        Comment("the field of the common profile at c: c'' = a + k_v (v_d - c') + b"),
+        Assign("c", "prev->c"), Assign("c_dot", "prev->c_dot"),
+        *_common_field("c", "c"),
+        Assign("c_ddot", "va[1] + g->common.k_v * (va[0] - c_dot) + b"),
+        Assign("c_dot", "c_dot + c_ddot * g->dt"),
+        Assign("c_next", "c + c_dot * g->dt"),
+        Comment("each arm on the common scale, s_i / k_i, and the slowest (the first minimum)"),
+        For("i", 0, n_max, (Assign("scaled[i]", "0.0"),)),
+        For("i", 0, "n", (
+            Comment("x / k as x / |k|, then signed: the same double (division is sign-"),
+            Comment("symmetric); |k| >= RATIO_MIN was checked, the bound is written out for Eva"),
+            Assign("k", "fabs(g->ratio[i])"),
+            If(f"k < {lit(RATIO_MIN)}", (Assign("k", lit(RATIO_MIN)),)),
+            Assign("scaled[i]", "progress[i] / k"),
+            If("g->ratio[i] < 0.0", (Assign("scaled[i]", "-scaled[i]"),)),
+        )),
+        For("i", 1, "n", (If("scaled[i] < scaled[pacer]", (Assign("pacer", "i"),)),)),
+        Assign("lead", "scaled[pacer] + g->lead"),
+        If("c_next > lead", (
+            Comment("held back by the slowest arm: c at its scaled position plus the lead,"),
+            Comment("at its measured rate, no acceleration fed forward; the pacer's own"),
+            Comment("reference is eq. 6-7 at its scaled position"),
+            Assign("k", "fabs(g->ratio[pacer])"),
+            If(f"k < {lit(RATIO_MIN)}", (Assign("k", lit(RATIO_MIN)),)),
+            Assign("c_dot", "rates[pacer] / k"),
+            If("g->ratio[pacer] < 0.0", (Assign("c_dot", "-c_dot"),)),
+            If("c_dot < -g->v_max", (Assign("c_dot", "-g->v_max"),)),
+            If("c_dot > g->v_max", (Assign("c_dot", "g->v_max"),)),
+            Assign("k", "g->ratio[pacer]"),
+            Decl("double", "own", init="scaled[pacer]"),
+            *_common_field("own", "own"),
+            Assign("out->c", "lead"), Assign("out->c_dot", "c_dot"), Assign("out->c_ddot", "0.0"),
+            Assign("out->capped", "1"), Assign("out->pacer", "pacer"),
+            Assign("out->pacer_s", "k * own"), Assign("out->pacer_v", "k * va[0]"),
+            Assign("out->pacer_a", "k * (va[1] + b)"),
+        ), (
+            Assign("out->c", "c_next"), Assign("out->c_dot", "c_dot"),
+            Assign("out->c_ddot", "c_ddot"), Assign("out->capped", "0"),
+            Assign("out->pacer", "(-1)"), Assign("out->pacer_s", "0.0"),
+            Assign("out->pacer_v", "0.0"), Assign("out->pacer_a", "0.0"),
+        )),
+        Return("0"),
+    )
+    return Function("advance", "int", (
+        Param("group_data", "g", const=True, struct=True),
+        Param("group_state", "prev", const=True, struct=True),
+        _p("progress", (n_max,), const=True), _p("rates", (n_max,), const=True),
+        _p("n", ctype="int"), Param("group_state", "out", struct=True)), body,
+        "One cycle of a synchronised step's common reference (SPEC 2.4): 0, or the flags "
+        "(the state held).", exported=True)
+
+
+def _group_reference(model: ControllerModel) -> Function:
+    """Arm i's reference from the group state (GroupReference.reference), exported."""
+    body: tuple[Stmt, ...] = (
+        Decl("double", "k", init="0.0"),
+        Assign("out[0]", "0.0"), Assign("out[1]", "0.0"), Assign("out[2]", "0.0"),
+        If(f"arm < 0 || arm >= {model.n_arms} || arm >= g->n", (Return(str(FLAG_BAD_INPUT)),)),
+        If("st->capped && arm == st->pacer", (
+            Assign("out[0]", "st->pacer_s"), Assign("out[1]", "st->pacer_v"),
+            Assign("out[2]", "st->pacer_a"), Return("0"))),
+        Assign("k", "g->ratio[arm]"),
+        Assign("out[0]", "k * st->c"), Assign("out[1]", "k * st->c_dot"),
+        Assign("out[2]", "k * st->c_ddot"),
+        Return("0"),
+    )
+    return Function("group_reference", "int", (
+        Param("group_data", "g", const=True, struct=True),
+        Param("group_state", "st", const=True, struct=True), _p("arm", ctype="int"),
+        _p("out", (3,))), body,
+        "Arm i's reference (s [m], v [m/s], a [m/s^2]) in its path coordinate: k_i c, or the "
+        "pacer's own while capped; 0, or FLAG_BAD_INPUT for a bad arm.", exported=True)
+
+
 def _tables(model: ControllerModel) -> tuple[Table, ...]:
     arms = model.arms
 
@@ -965,6 +1101,23 @@ STRUCTS = (
 )
 
 
+def _group_structs(n_arms: int) -> tuple[Struct, ...]:
+    return (
+        Struct("group_data", (("int", "n", ()), ("double", "ratio", (n_arms,)),
+                              ("double", "v_max", ()), ("double", "lead", ()),
+                              ("double", "dt", ()), ("step_data", "common", ())),
+               "a synchronised step's common reference: the arms' count and ratios k_i, the "
+               "speed limit [m/s], the lead [m], the period [s], and the common profile with "
+               "k_v and the bias in a step_data (codegen.controller_model.GroupData)"),
+        Struct("group_state", (("double", "c", ()), ("double", "c_dot", ()),
+                               ("double", "c_ddot", ()), ("int", "capped", ()),
+                               ("int", "pacer", ()), ("double", "pacer_s", ()),
+                               ("double", "pacer_v", ()), ("double", "pacer_a", ())),
+               "the common reference between two cycles: c [m], c' [m/s], c'' [m/s^2], whether "
+               "capped, the pacer (-1 when not capped) and its own reference [m, m/s, m/s^2]"),
+    )
+
+
 #: The scalars whose initial value is read (a loop that may not assign them, a flag); every
 #: other local is assigned before it is read, and its declaration has no initialiser (an
 #: initialiser that is never read is what cppcheck reports as unreadVariable).
@@ -972,6 +1125,7 @@ _READ_BEFORE_SET = {
     "profile_state": {"k"}, "time_profile_state": {"k"}, "time_reference": {"second"},
     "solve6": {"singular"}, "finite_params": {"ok"},
     "step": {"s", "ref_s", "ref_v", "ref_a", "flags", "brake"},
+    "advance": {"flags", "pacer"},
 }
 
 
@@ -1006,7 +1160,9 @@ def step_program(model: ControllerModel) -> Program:
     functions: tuple[Function, ...] = (
         _mul_ab(), _mul_abt(), _rotation_vector(), _rotation_about(), _profile_state(),
         _profile_state("time_profile_state", "time_"), _time_reference(), _kinematics(),
-        _jdot_qd(), _rne(), _solve6(model.pivot_min), _finite_params(), _step(model))
+        _jdot_qd(), _rne(), _solve6(model.pivot_min), _finite_params(), _step(model),
+        _advance(model), _group_reference(model))
     functions = tuple(_without_dead_inits(f) for f in functions)
-    return Program(constants=constants, structs=STRUCTS, tables=_tables(model),
+    return Program(constants=constants, structs=STRUCTS + _group_structs(model.n_arms),
+                   tables=_tables(model),
                    functions=functions, n_arms=model.n_arms)

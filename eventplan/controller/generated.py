@@ -45,9 +45,12 @@ from codegen.controller_c import ControllerCSources, print_controller_c
 from codegen.controller_model import (
     DEFAULT_QD_MAX_RAD_S,
     ControllerModel,
+    GroupData,
+    ProfileTable,
     StepData,
     arm_constants,
     controller_model,
+    group_data,
     link_six_data,
     step_data,
 )
@@ -56,12 +59,13 @@ from codegen.controller_py import print_controller_python
 from eventplan.controller import law as _law
 from eventplan.controller.law import Reference
 from eventplan.controller.paths import ArmPath
+from eventplan.controller.sync import SYNC_LEAD_M, GroupReference
 from eventplan.task.model import Bias, Gains
 from trajgen.profile import Profile
 from verification.robot import Puma560
 
-__all__ = ["TARGETS", "Command", "GeneratedController", "GeneratedPipeline", "arm_step_data",
-           "describe"]
+__all__ = ["TARGETS", "Command", "GeneratedController", "GeneratedPipeline", "GroupState",
+           "arm_step_data", "describe", "sync_group_data"]
 
 TARGETS = ("c", "python")
 _NO_BIAS = Bias(k0=0.0, k1=0.0, k2=0.0)
@@ -119,14 +123,60 @@ def arm_step_data(path: ArmPath, gains: Gains, bias: Bias,
         bias=(bias.k0, bias.k1, bias.k2), time_profile=time_profile)
 
 
+def sync_group_data(group: GroupReference, gains: Gains, bias: Bias, dt_s: float) -> GroupData:
+    """A synchronised step's common-reference data from the application's group.
+
+    Parameters
+    ----------
+    group : GroupReference
+        The group (its action set and common profile).
+    gains : Gains
+        The event's gains (k_v of the field).
+    bias : Bias
+        The event's bias (eq. 7 on the common scale).
+    dt_s : float
+        The control period [s].
+
+    Returns
+    -------
+    GroupData
+        With the lead :data:`eventplan.controller.sync.SYNC_LEAD_M`.
+    """
+    return group_data(group.action, group.profile, k_v=gains.k_v,
+                      bias=(bias.k0, bias.k1, bias.k2), lead_m=SYNC_LEAD_M, dt_s=dt_s)
+
+
+def _fill_profile(target: Any, table: ProfileTable) -> None:
+    target.s0 = table.s0_m
+    target.length = table.length_m
+    for k in range(len(table.starts_m)):
+        target.arc_start[k] = float(table.starts_m[k])
+        target.arc_length[k] = float(table.lengths_m[k])
+        target.arc_w[k] = float(table.w_m2_s2[k])
+        target.arc_a[k] = float(table.a_m_s2[k])
+        target.arc_u[k] = float(table.u_1_s2[k])
+
+
+def _fill_group(target: Any, data: GroupData, n_max: int) -> None:
+    if len(data.ratios) > n_max:
+        raise ValueError(f"a group of {len(data.ratios)} arms: the generated advance takes at "
+                         f"most N_ARMS = {n_max}")
+    target.n = len(data.ratios)
+    for i, k in enumerate(data.ratios):
+        target.ratio[i] = k
+    target.v_max, target.lead, target.dt = data.v_max, data.lead_m, data.dt_s
+    _fill_profile(target.common, data.profile)
+    target.common.k_v = data.k_v
+    target.common.k0, target.common.k1, target.common.k2 = data.k0, data.k1, data.k2
+
+
 def _fill_step(target: Any, data: StepData) -> None:
     target.has_segment = int(data.has_segment)
     target.has_turn = int(data.has_turn)
     for name in ("s_f", "turn_rad_per_m", "k_p", "k_v", "k_p_rot", "k_v_rot", "k0", "k1",
                  "k2"):
         setattr(target, name, float(getattr(data, name)))
-    target.s0 = data.profile.s0_m
-    target.length = data.profile.length_m
+    _fill_profile(target, data.profile)
     for i in range(3):
         target.p0[i] = float(data.p0_m[i])
         target.direction[i] = float(data.direction[i])
@@ -179,9 +229,14 @@ class _CBackend:
         self.ffi, self.lib = _BUILT[key]
         self.prefix = sources.prefix
         self.step = getattr(self.lib, f"{self.prefix}_step")
+        self.advance = getattr(self.lib, f"{self.prefix}_advance")
+        self.group_reference = getattr(self.lib, f"{self.prefix}_group_reference")
 
     def new(self, struct: str) -> Any:
         return self.ffi.new(f"{self.prefix}_{struct} *")
+
+    def doubles(self, n: int) -> Any:
+        return self.ffi.new(f"double[{n}]")
 
 
 class _PyBackend:
@@ -201,9 +256,41 @@ class _PyBackend:
             _BUILT[key] = module
         self.module = _BUILT[key]
         self.step = self.module.step
+        self.advance = self.module.advance
+        self.group_reference = self.module.group_reference
 
     def new(self, struct: str) -> Any:
         return getattr(self.module, struct)()
+
+    def doubles(self, n: int) -> Any:
+        return [0.0] * n
+
+
+@dataclass(frozen=True)
+class GroupState:
+    """The generated common reference between two cycles (the ``<prefix>_group_state``).
+
+    Attributes
+    ----------
+    c, c_dot, c_ddot : float
+        The common reference [m], its rate [m/s] and its acceleration [m/s²].
+    capped : bool
+        Whether the slowest arm held it back.
+    pacer : int
+        The slowest arm while capped, else -1.
+    pacer_reference : tuple of 3 float
+        The pacer's own (s [m], v [m/s], a [m/s²]) while capped, else zeros.
+    flags : int
+        0, or the advance's flags (``FLAG_BAD_INPUT``, ``FLAG_NONFINITE``: the state held).
+    """
+
+    c: float
+    c_dot: float
+    c_ddot: float
+    capped: bool
+    pacer: int
+    pacer_reference: tuple[float, float, float]
+    flags: int = 0
 
 
 class GeneratedController:
@@ -262,6 +349,12 @@ class GeneratedController:
         self.hold_data = self.backend.new("step_data")
         self.last_flags = [0] * n
         self._steps: dict[tuple[int, int, Gains, Bias], tuple[ArmPath, Any, Any]] = {}
+        self.n_max = self.model.n_arms
+        self.group_prev = self.backend.new("group_state")
+        self.group_out = self.backend.new("group_state")
+        self.progress = self.backend.doubles(self.n_max)
+        self.rates = self.backend.doubles(self.n_max)
+        self.ref_out = self.backend.doubles(3)
 
     def set_payload(self, arm: int, model: Puma560) -> None:
         """Set an arm's link 6 from its model (with the held payload, or without one).
@@ -420,6 +513,86 @@ class GeneratedController:
         _fill_gains(self.hold_data, gains)
         return self._run(arm, self.hold_data, MODE_HOLD, q_rad, qd_rad_s)
 
+    def group_struct(self, data: GroupData) -> Any:
+        """The ``group_data`` struct of a synchronised step, filled.
+
+        Parameters
+        ----------
+        data : GroupData
+            At most ``N_ARMS`` arms.
+
+        Returns
+        -------
+        Any
+            The struct (a cffi pointer, or the generated Python class's instance).
+        """
+        struct = self.backend.new("group_data")
+        _fill_group(struct, data, self.n_max)
+        return struct
+
+    def _set_state(self, target: Any, state: GroupState) -> None:
+        target.c, target.c_dot, target.c_ddot = state.c, state.c_dot, state.c_ddot
+        target.capped, target.pacer = int(state.capped), int(state.pacer)
+        target.pacer_s, target.pacer_v, target.pacer_a = state.pacer_reference
+
+    def advance(self, group: Any, state: GroupState, progress: np.ndarray,
+                rates: np.ndarray, n: int | None = None) -> GroupState:
+        """One cycle of the generated common reference (``<prefix>_advance``).
+
+        Parameters
+        ----------
+        group : Any
+            From :meth:`group_struct`.
+        state : GroupState
+            The state after the last cycle.
+        progress : np.ndarray, shape (n,), m
+            Each arm's measured s_i (at most ``N_ARMS`` are passed).
+        rates : np.ndarray, shape (n,), m/s
+            Each arm's measured ds_i/dt.
+        n : int, optional
+            The count passed to the generated code (default ``len(progress)``; a test
+            passes a wrong one).
+
+        Returns
+        -------
+        GroupState
+            Advanced, or the state held with the flags.
+        """
+        count = len(progress) if n is None else n
+        for i in range(min(len(progress), self.n_max)):
+            self.progress[i] = float(progress[i])
+            self.rates[i] = float(rates[i])
+        self._set_state(self.group_prev, state)
+        out = self.group_out
+        flags = int(self.backend.advance(group, self.group_prev, self.progress, self.rates,
+                                         count, out))
+        return GroupState(c=out.c, c_dot=out.c_dot, c_ddot=out.c_ddot, capped=bool(out.capped),
+                          pacer=int(out.pacer),
+                          pacer_reference=(out.pacer_s, out.pacer_v, out.pacer_a), flags=flags)
+
+    def group_reference(self, group: Any, state: GroupState, arm: int
+                        ) -> tuple[tuple[float, float, float], int]:
+        """Arm i's reference from the generated state (``<prefix>_group_reference``).
+
+        Parameters
+        ----------
+        group : Any
+            From :meth:`group_struct`.
+        state : GroupState
+        arm : int
+            The arm's position in the action set.
+
+        Returns
+        -------
+        ref : tuple of 3 float
+            s [m], v [m/s], a [m/s²] in the arm's path coordinate (zeros for a bad arm).
+        flags : int
+            0, or ``FLAG_BAD_INPUT``.
+        """
+        self._set_state(self.group_prev, state)
+        flags = int(self.backend.group_reference(group, self.group_prev, arm, self.ref_out))
+        return (self.ref_out[0], self.ref_out[1], self.ref_out[2]), flags
+
     def output(self) -> dict[str, Any]:
         """The last call's outputs (torques, task acceleration, twist, s, reference, flags).
 
@@ -501,6 +674,8 @@ class GeneratedPipeline:
         self.bases = [np.asarray(m.base) for m in models]
         self._origin: dict[int, tuple[Reference, str, Any, Any]] = {}
         self._loaded: list[Puma560 | None] = [None] * len(models)
+        self._groups: dict[tuple[int, int, float, Bias, float], tuple[Any, Any, Any]] = {}
+        self.last_group_flags = 0
 
     arm_state = staticmethod(_law.arm_state)
 
@@ -538,6 +713,58 @@ class GeneratedPipeline:
         ref = _law.time_reference(t_s, time_profile)
         self._remember(ref, "time", t_s, time_profile)
         return ref
+
+    def advance(self, group: GroupReference, progress: np.ndarray, rates: np.ndarray,
+                gains: Gains, bias_gains: Bias, dt_s: float) -> GroupReference:
+        """:func:`eventplan.controller.sync.advance`, computed by the generated code.
+
+        Parameters
+        ----------
+        group : GroupReference
+            The reference after the last cycle.
+        progress : np.ndarray, shape (n_arms,)
+            Each arm's measured s_i, in ``action.robots`` order [m].
+        rates : np.ndarray, shape (n_arms,)
+            Each arm's measured ds_i/dt [m/s].
+        gains : Gains
+            The event's gains (k_v of the field).
+        bias_gains : Bias
+            The event's bias.
+        dt_s : float
+            The control period [s].
+
+        Returns
+        -------
+        GroupReference
+            Built from the generated state; on a flag (``last_group_flags``) the state held.
+        """
+        key = (id(group.action), id(group.profile), float(gains.k_v), bias_gains, float(dt_s))
+        cached = self._groups.get(key)
+        if cached is None or cached[0] is not group.action or cached[1] is not group.profile:
+            if len(self._groups) > 16:
+                self._groups.clear()
+            data = sync_group_data(group, gains, bias_gains, dt_s)
+            # the action set and the profile are kept: their ids are not reused while cached
+            cached = (group.action, group.profile, self.controller.group_struct(data))
+            self._groups[key] = cached
+        pacer_ref = group.pacer_reference
+        state = GroupState(
+            c=group.c, c_dot=group.c_dot, c_ddot=group.c_ddot, capped=group.capped,
+            pacer=-1 if group.pacer is None else group.pacer,
+            pacer_reference=(0.0, 0.0, 0.0) if pacer_ref is None else
+            (pacer_ref.s, pacer_ref.v, pacer_ref.a))
+        out = self.controller.advance(cached[2], state, np.asarray(progress, dtype=float),
+                                      np.asarray(rates, dtype=float))
+        self.last_group_flags = out.flags
+        if out.flags:
+            return group
+        if not out.capped:
+            return GroupReference(action=group.action, profile=group.profile, c=out.c,
+                                  c_dot=out.c_dot, c_ddot=out.c_ddot, capped=False)
+        s, v, a = out.pacer_reference
+        return GroupReference(action=group.action, profile=group.profile, c=out.c,
+                              c_dot=out.c_dot, c_ddot=out.c_ddot, capped=True, pacer=out.pacer,
+                              pacer_reference=Reference(s=s, v=v, a=a))
 
     def _remember(self, ref: Reference, kind: str, a: Any, b: Any) -> None:
         if len(self._origin) > 64:

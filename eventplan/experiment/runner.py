@@ -31,9 +31,10 @@ from typing import Any
 import numpy as np
 
 from eventplan.controller import law as reference_law
+from eventplan.controller import sync as reference_sync
 from eventplan.controller.law import ArmState, Reference
 from eventplan.controller.paths import ArmPath, plan_arm_path
-from eventplan.controller.sync import GroupReference, advance, start_group
+from eventplan.controller.sync import GroupReference, start_group
 from eventplan.experiment.blocks import BLOCK_LINKS, Block
 from eventplan.experiment.world_setup import as_point, world_config
 from eventplan.task.certify import certify
@@ -272,6 +273,19 @@ class RunResult:
         }
 
 
+class _ReferenceLaw:
+    """The seven calls of the continuous law from the reference modules (the generated
+    code's are :class:`eventplan.controller.generated.GeneratedPipeline`'s)."""
+
+    arm_state = staticmethod(reference_law.arm_state)
+    event_reference = staticmethod(reference_law.event_reference)
+    time_reference = staticmethod(reference_law.time_reference)
+    task_acceleration = staticmethod(reference_law.task_acceleration)
+    hold_acceleration = staticmethod(reference_law.hold_acceleration)
+    arm_torque = staticmethod(reference_law.arm_torque)
+    advance = staticmethod(reference_sync.advance)
+
+
 class _Run:
     """One closed-loop run (the stateful edge: it owns the PyBullet world)."""
 
@@ -285,9 +299,9 @@ class _Run:
         self.arm_index = {name: i for i, name in enumerate(self.arm_names)}
         self.base_models = [controller_model(self.world_config, i) for i in range(2)]
         self.models: list[Puma560] = list(self.base_models)
-        # the six calls of the continuous law: the reference module, or the generated code
+        # the seven calls of the continuous law: the reference modules, or the generated code
         # behind the same signatures (eventplan.controller.generated.GeneratedPipeline)
-        self.law: Any = reference_law
+        self.law: Any = _ReferenceLaw()
         if config.code is not CodeKind.REFERENCE:
             from eventplan.controller.generated import GeneratedPipeline
             target = "c" if config.code is CodeKind.GENERATED_C else "python"
@@ -528,8 +542,8 @@ class _Run:
                 rates = np.array([step.paths[a].rate(self.states[index[a]].velocity_m_s,
                                                      self.states[index[a]].omega_rad_s)
                                   for a in arms])
-                step.group = advance(step.group, np.array([measured[a] for a in arms]), rates,
-                                     row.gains, row.bias, self.dt)
+                step.group = self.law.advance(step.group, np.array([measured[a] for a in arms]),
+                                              rates, row.gains, row.bias, self.dt)
                 refs = {a: step.group.reference(k) for k, a in enumerate(arms)}
             else:
                 assert step.group_time_profile is not None

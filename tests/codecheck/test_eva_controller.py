@@ -54,12 +54,14 @@ def test_the_carry_controller_has_no_alarm_and_every_precondition_is_valid(carry
     assert (result.errors, result.warnings, result.messages) == (0, 0, ())
     assert result.invalid == () and result.preconditions_not_valid == ()
     assert result.preconditions >= 100
-    # every function of the step reached; of its statements, 1634 of 1705 (measured): the
+    # every function of the step, the common reference's advance and an arm's reference from
+    # it reached (16); of the step's statements, 1634 of 1705 (measured before the advance was
+    # printed): the
     # others are the float branch of isfinite's type-generic macro (55 calls) and 16 that
     # these inputs never need: clamps of the steps' constant data (w < 0 of the profiles'
     # end states and of the clock, u_max < 1e-300), t < 0 (t_s >= 0 is declared), rows 2-4
     # of the Jacobian's first column (identically 0) as its pivot, 6 multiplier bounds
-    assert result.functions_analyzed == result.functions_total == 14
+    assert result.functions_analyzed == result.functions_total == 16
     assert result.seconds < EVA_SECONDS_MAX, result.seconds
     # each libm call's preconditions, at each call site, reached and valid: the harness
     # reaches the event law (expm1), both profiles' and the clock's sqrt, and the log map
@@ -69,7 +71,8 @@ def test_the_carry_controller_has_no_alarm_and_every_precondition_is_valid(carry
     assert {("profile_state", "sqrt"), ("time_profile_state", "sqrt"),
             ("time_reference", "sqrt"), ("time_reference", "exp"),
             ("rotation_vector", "sqrt"), ("rotation_vector", "acos"),
-            (f"{sources.prefix}_step", "expm1")} <= calls
+            (f"{sources.prefix}_step", "expm1"), (f"{sources.prefix}_advance", "expm1"),
+            (f"{sources.prefix}_advance", "fabs")} <= calls
 
 
 def _mutated(sources: ControllerCSources, old: str, new: str) -> ControllerCSources:
@@ -161,3 +164,18 @@ def test_steps_that_never_turn_leave_a_call_unreached_and_fail(carry, tmp_path):
     assert {(p.function, p.kind, p.status) for p in result.preconditions_not_valid} == {
         ("rotation_about", "precondition of sin", "Dead"),
         ("rotation_about", "precondition of cos", "Dead")}
+
+
+def test_without_the_ratios_bound_the_common_references_division_is_an_alarm(carry, tmp_path):
+    """The advance divides each measured s_i by its ratio |k_i|, refused below 1e-9 by the
+    validation; without the bound written out where k is set, Eva sees a divisor that may
+    be zero (the harness ranges the ratios over [-1, 1], zero included)."""
+    model, sources, steps, loads = carry
+    bound = "        if (k < 1e-09) {\n            k = 1e-09;\n        }\n"
+    assert sources.source.count(bound) == 2  # in the loop over the arms, then for the pacer
+    mutant = _mutated(sources, bound, "")
+    result = check_controller_eva(mutant, model, steps, loads, tmp_path)
+    assert not result.passed and result.alarms >= 1
+    assert {(p.function, p.kind) for p in result.alarm_properties} == {
+        (f"{sources.prefix}_advance", "is_nan_or_infinite")}
+    assert any("div_double(*(progress + i), k)" in p.text for p in result.alarm_properties)

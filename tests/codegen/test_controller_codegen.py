@@ -128,7 +128,8 @@ def test_the_c_text_has_the_header_const_tables_and_no_heap_recursion_or_globals
                   if line and not line.startswith((" ", "}", "{", "/*", "#", "   "))]
     for line in file_scope:
         assert line.startswith(("static const double ", "static void ", "static int ",
-                                "int ep_carry_step(", "extern double expm1(double x);",
+                                "int ep_carry_step(", "int ep_carry_advance(",
+                                "int ep_carry_group_reference(", "extern double expm1(double x);",
                                 "*/")), line
     # no recursion: each function calls only functions defined before it
     defined: list[str] = []
@@ -139,12 +140,13 @@ def test_the_c_text_has_the_header_const_tables_and_no_heap_recursion_or_globals
         assert name not in called, f"{name} calls itself"
         assert called <= set(defined), (name, called - set(defined))
         defined.append(name)
-    assert defined[-1] == "ep_carry_step" and len(defined) == 13
+    assert defined[-3:] == ["ep_carry_step", "ep_carry_advance", "ep_carry_group_reference"]
+    assert len(defined) == 15
     # every division has a clamped or constant denominator, every acos/sqrt a clamped argument
     code = re.sub(r"/\*.*?\*/", "", c.source, flags=re.S)
-    # den, nrm, piv are clamped away from zero where they are set; om = sqrt(u_max) after
-    # u_max >= 1e-300
-    assert set(re.findall(r"/ ([^ ;)]+)", code)) == {"den", "nrm", "piv", "om", "u_max"}
+    # den, nrm, piv and the ratio k are clamped away from zero where they are set;
+    # om = sqrt(u_max) after u_max >= 1e-300
+    assert set(re.findall(r"/ ([^ ;)]+)", code)) == {"den", "nrm", "piv", "om", "u_max", "k"}
     assert set(re.findall(r"acos\(([^)]*)\)", code)) == {"c"}
     assert set(re.findall(r"sqrt\((\w+)\)", code)) == {"w", "den", "u_max", "nrm"}
 

@@ -6,6 +6,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from eventplan.controller.generated import GeneratedPipeline
 from eventplan.experiment.blocks import Block
 from eventplan.experiment.runner import CodeKind, ControllerKind, RunConfig, run_task
 from eventplan.task import load_task
@@ -45,15 +46,27 @@ def test_the_generated_controller_repeats_the_reference_run(reference, code):
 @pytest.mark.sim
 @pytest.mark.cc
 @pytest.mark.slow
-def test_a_synchronised_block_and_the_time_law_too():
-    """The common reference (a given reference for the generated step) under a block, and
-    eq. 5, each against the reference code over the first 12 s."""
+def test_a_synchronised_block_and_the_time_law_too(monkeypatch):
+    """The common reference under a block (computed by the generated ``<prefix>_advance``,
+    then a given reference for the generated step), and eq. 5, each against the reference
+    code over the first 12 s."""
+    calls = {"advance": 0}
+    generated_advance = GeneratedPipeline.advance
+
+    def counted(self, *args):
+        calls["advance"] += 1
+        return generated_advance(self, *args)
+
+    monkeypatch.setattr(GeneratedPipeline, "advance", counted)
     block = (Block(2, "forearm", 2.0, 1.0, during="t3"),)
     for controller, blocks in ((ControllerKind.EVENT, block), (ControllerKind.TIME, ())):
         ref = _run(CodeKind.REFERENCE, controller, blocks, max_time_s=12.0)
         gen = _run(CodeKind.GENERATED_C, controller, blocks, max_time_s=12.0)
         assert [e["transition"] for e in gen.events] == [e["transition"] for e in ref.events]
         assert _largest_tool_difference(gen, ref) <= 1e-9, controller
+        if controller is ControllerKind.EVENT:
+            # every cycle of the synchronised t3 (from about 6 s on) ran the generated advance
+            assert calls["advance"] > 1000
 
 
 @pytest.mark.sim

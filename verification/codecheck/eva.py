@@ -482,7 +482,9 @@ def _struct_init(struct: Struct, values: dict[str, Any], what: str) -> str:
     parts = []
     for ctype, name, _ in struct.fields:
         value = values[name]
-        text = str(int(value)) if ctype == "int" else _c_init(value)
+        # a nested struct's field comes as its initialiser's text
+        text = (value if isinstance(value, str) else str(int(value)) if ctype == "int"
+                else _c_init(value))
         parts.append(f".{name} = {text}")
     return "{ " + ", ".join(parts) + " }"
 
@@ -538,9 +540,19 @@ def print_controller_harness(sources: ControllerCSources, model: ControllerModel
     - ``hold_p[i]`` in a cube that holds every arm's reach from its base, ``hold_r[i][k]``
       in ``[-1, 1]`` (not only rotations);
 
-    with f = ``reference_factor``; then it calls ``<prefix>_step``. NaN and infinity are
-    left out: Eva reads a non-finite float as an alarm, and the safe stop on them is a
-    run-time test's (``tests/codegen/test_controller_codegen.py``).
+    with f = ``reference_factor``; then it calls ``<prefix>_step``. On the other branch of a
+    nondeterministic choice it calls ``<prefix>_advance`` (a synchronised step's common
+    reference) on a group whose common profile, k_v and bias are one of ``steps``' and
+    whose other data range over intervals: the group's count in ``[1, n_arms]`` and the
+    count passed in ``[-1, n_arms + 1]``, each ratio in ``[-1, 1]`` (zero included: the
+    advance refuses it), ``v_max`` in ``[0, f v_peak]``, the lead in ``[0, 1e-3]`` m, the
+    period in ``[0, 0.01]`` s, the state's c and the pacer's s like ``ref_s``, its rates
+    like ``ref_v``, its accelerations like ``ref_a``, capped in ``{0, 1}``, the pacer in
+    ``[-1, n_arms]``, each measured s_i like ``ref_s`` and each rate like ``ref_v``; then
+    ``<prefix>_group_reference`` on the result for an arm index in ``[-1, n_arms]``.
+    NaN and infinity are left out: Eva reads a non-finite float as an alarm, and the safe
+    stop on them is a run-time test's (``tests/codegen/test_controller_codegen.py``,
+    ``tests/codegen/test_sync_codegen.py``).
 
     Parameters
     ----------
@@ -607,6 +619,12 @@ def print_controller_harness(sources: ControllerCSources, model: ControllerModel
     prefix = sources.prefix
     step_rows = ",\n    ".join(_struct_init(structs["step_data"], _step_values(s),
                                             f"step {k}") for k, s in enumerate(steps))
+    group_rows = ",\n    ".join(_struct_init(
+        structs["group_data"],
+        {"n": model.n_arms, "ratio": [1.0] * model.n_arms, "v_max": 1.0, "lead": 0.0,
+         "dt": 0.001, "common": _struct_init(structs["step_data"], _step_values(s),
+                                             f"step {k}")}, f"group {k}")
+        for k, s in enumerate(steps))
     load_rows = ",\n    ".join(_struct_init(
         structs["load"], {"mass": load.mass_kg, "com": load.com_m,
                           "inertia": load.inertia_kg_m2}, f"load {k}")
@@ -647,14 +665,47 @@ static const {prefix}_load LOADS[{len(loads)}] = {{
     {load_rows}
 }};
 
+/* the common profiles of the groups are the steps' (the other data are set in main) */
+static const {prefix}_group_data GROUPS[{len(steps)}] = {{
+    {group_rows}
+}};
+
 int main(void)
 {{
     {prefix}_inputs in;
     {prefix}_outputs out;
-    int arm, k, l, i, j;
+    {prefix}_group_data g;
+    {prefix}_group_state prev, next;
+    double progress[{model.n_arms}], rates[{model.n_arms}], ref[3];
+    int arm, k, l, i, j, n;
     while (Frama_C_nondet(0, 1)) {{
-        arm = Frama_C_interval(-1, {model.n_arms});
         k = Frama_C_interval(0, {len(steps) - 1});
+        if (Frama_C_nondet(0, 1)) {{
+            g = GROUPS[k];
+            g.n = Frama_C_interval(1, {model.n_arms});
+            for (i = 0; i < {model.n_arms}; ++i) {{
+                g.ratio[i] = Frama_C_double_interval(-1.0, 1.0);
+                progress[i] = Frama_C_double_interval({c(-(f - 1.0) * length)}, {c(f * length)});
+                rates[i] = Frama_C_double_interval({c(-f * v_peak)}, {c(f * v_peak)});
+            }}
+            g.v_max = Frama_C_double_interval(0.0, {c(f * v_peak)});
+            g.lead = Frama_C_double_interval(0.0, 0.001);
+            g.dt = Frama_C_double_interval(0.0, 0.01);
+            prev.c = Frama_C_double_interval({c(-(f - 1.0) * length)}, {c(f * length)});
+            prev.c_dot = Frama_C_double_interval({c(-f * v_peak)}, {c(f * v_peak)});
+            prev.c_ddot = Frama_C_double_interval({c(-f * a_peak)}, {c(f * a_peak)});
+            prev.capped = Frama_C_interval(0, 1);
+            prev.pacer = Frama_C_interval(-1, {model.n_arms});
+            prev.pacer_s = Frama_C_double_interval({c(-(f - 1.0) * length)}, {c(f * length)});
+            prev.pacer_v = Frama_C_double_interval({c(-f * v_peak)}, {c(f * v_peak)});
+            prev.pacer_a = Frama_C_double_interval({c(-f * a_peak)}, {c(f * a_peak)});
+            n = Frama_C_interval(-1, {model.n_arms + 1});
+            (void){prefix}_advance(&g, &prev, progress, rates, n, &next);
+            arm = Frama_C_interval(-1, {model.n_arms});
+            (void){prefix}_group_reference(&g, &next, arm, ref);
+            continue;
+        }}
+        arm = Frama_C_interval(-1, {model.n_arms});
         l = Frama_C_interval(0, {len(loads) - 1});
         switch (arm) {{
 {chr(10).join(cases)}
