@@ -14,6 +14,10 @@ Rows, all in one process on one pinned core:
 
 - ``C, loop in C``: the generated step called from a C loop (compiled into the cffi wrapper),
   so that the figure is the step's own cost;
+- ``C, loop in C, synchronised``: the same two steps as a synchronised step runs them: the
+  common reference's ``<prefix>_advance`` (SPEC §2.4), each arm's reference from it
+  (``<prefix>_group_reference``) and the step with that reference (``MODE_REFERENCE``), the
+  arms measured halfway along the common scale;
 - ``C, one cffi call per arm``: the same step called from Python through cffi (API mode),
   structs prepared: the call overhead shows as the difference;
 - ``C, adapter``: :meth:`GeneratedController.event_torque`, which also fills the inputs from
@@ -38,9 +42,17 @@ import numpy as np
 
 from codegen.build import build_unit
 from codegen.controller_c import print_controller_c
+from codegen.controller_program import MODE_REFERENCE
 from eventplan.controller.back_to_back import carry_steps, path_configurations
-from eventplan.controller.generated import GeneratedController, arm_step_data, describe
+from eventplan.controller.generated import (
+    GeneratedController,
+    GroupState,
+    arm_step_data,
+    describe,
+    sync_group_data,
+)
 from eventplan.controller.law import arm_state, arm_torque, event_reference, task_acceleration
+from eventplan.controller.sync import GroupReference, advance, start_group
 from eventplan.experiment.world_setup import world_config
 from eventplan.task import load_task
 from verification.sim.scenarios import controller_model
@@ -55,6 +67,28 @@ double bench_cycles(int n, const {p}_load *loads, const {p}_step_data *steps,
     double acc = 0.0;
     for (k = 0; k < n; ++k) {{
         for (a = 0; a < 2; ++a) {{
+            {p}_step(a, &loads[a], &steps[a], &inputs[a], &outputs[a]);
+            acc += outputs[a].tau[0];
+        }}
+    }}
+    return acc;
+}}
+
+double bench_sync_cycles(int n, const {p}_load *loads, const {p}_step_data *steps,
+                         {p}_inputs *inputs, {p}_outputs *outputs,
+                         const {p}_group_data *g, const {p}_group_state *prev,
+                         const double *progress, const double *rates, {p}_group_state *next)
+{{
+    int k, a;
+    double acc = 0.0;
+    double ref[3];
+    for (k = 0; k < n; ++k) {{
+        (void){p}_advance(g, prev, progress, rates, 2, next);
+        for (a = 0; a < 2; ++a) {{
+            (void){p}_group_reference(g, next, a, ref);
+            inputs[a].ref_s = ref[0];
+            inputs[a].ref_v = ref[1];
+            inputs[a].ref_a = ref[2];
             {p}_step(a, &loads[a], &steps[a], &inputs[a], &outputs[a]);
             acc += outputs[a].tau[0];
         }}
@@ -110,7 +144,12 @@ def measure(cycles: int) -> dict[str, float]:
     ffi, lib = build_unit(sources, folder / "loop", wrapper_source=_LOOP.format(p=p),
                           wrapper_cdef=f"double bench_cycles(int n, const {p}_load *loads, "
                                        f"const {p}_step_data *steps, const {p}_inputs *inputs, "
-                                       f"{p}_outputs *outputs);")
+                                       f"{p}_outputs *outputs);\n"
+                                       f"double bench_sync_cycles(int n, const {p}_load *loads, "
+                                       f"const {p}_step_data *steps, {p}_inputs *inputs, "
+                                       f"{p}_outputs *outputs, const {p}_group_data *g, "
+                                       f"const {p}_group_state *prev, const double *progress, "
+                                       f"const double *rates, {p}_group_state *next);")
     loads, cstructs = ffi.new(f"{p}_load[2]"), ffi.new(f"{p}_step_data[2]")
     inputs, outputs = ffi.new(f"{p}_inputs[2]"), ffi.new(f"{p}_outputs[2]")
     for a, step in enumerate(steps):
@@ -125,6 +164,39 @@ def measure(cycles: int) -> dict[str, float]:
     rows: dict[str, float] = {}
     rows["C, loop in C"] = _best(lambda n: lib.bench_cycles(n, loads, cstructs, inputs, outputs),
                                  cycles)
+
+    # the synchronised step: the common reference, then each arm's step on its reference
+    row = task.events["t3"]
+    group = start_group("t3", [s.path for s in steps], row.limits)
+    half = 0.5 * group.action.l_max
+    group = GroupReference(action=group.action, profile=group.profile, c=half,
+                           c_dot=0.5 * row.limits.v_max, c_ddot=0.0, capped=False)
+    measured = np.array([k * (half + 0.01) for k in group.action.ratios])
+    rates = np.array([k * 0.5 * row.limits.v_max for k in group.action.ratios])
+    g = ffi.new(f"{p}_group_data *")
+    ffi.memmove(g, c.group_struct(sync_group_data(group, row.gains, row.bias, 1e-3)),
+                ffi.sizeof(f"{p}_group_data"))
+    prev, nxt = ffi.new(f"{p}_group_state *"), ffi.new(f"{p}_group_state *")
+    prev.c, prev.c_dot, prev.pacer = group.c, group.c_dot, -1
+    progress_c, rates_c = ffi.new("double[2]", measured.tolist()), ffi.new("double[2]",
+                                                                         rates.tolist())
+    sync_inputs, sync_outputs = ffi.new(f"{p}_inputs[2]"), ffi.new(f"{p}_outputs[2]")
+    ffi.memmove(sync_inputs, inputs, ffi.sizeof(f"{p}_inputs") * 2)
+    for a in range(2):
+        sync_inputs[a].mode = MODE_REFERENCE
+    lib.bench_sync_cycles(10, loads, cstructs, sync_inputs, sync_outputs, g, prev, progress_c,
+                          rates_c, nxt)
+    assert all(sync_outputs[a].flags & 63 == 0 for a in range(2))
+    expected = advance(group, measured, rates, row.gains, row.bias, 1e-3)
+    generated = c.advance(c.group_struct(sync_group_data(group, row.gains, row.bias, 1e-3)),
+                          GroupState(group.c, group.c_dot, 0.0, False, -1, (0.0, 0.0, 0.0)),
+                          measured, rates)
+    assert (nxt.c, nxt.c_dot, bool(nxt.capped)) == (expected.c, expected.c_dot,
+                                                    expected.capped) == (
+        generated.c, generated.c_dot, generated.capped)
+    rows["C, loop in C, synchronised (advance + 2 steps)"] = _best(
+        lambda n: lib.bench_sync_cycles(n, loads, cstructs, sync_inputs, sync_outputs, g, prev,
+                                        progress_c, rates_c, nxt), cycles)
 
     # the C step, one cffi call per arm
     c_step = c.backend.step
@@ -194,9 +266,11 @@ def main() -> None:
     rows = measure(args.cycles)
     ratio = rows["Python, reference"] / rows["Python, generated"]
     c_us = rows["C, loop in C"] * 1e6
+    sync_us = rows["C, loop in C, synchronised (advance + 2 steps)"] * 1e6
     if args.json:
         print(json.dumps({"s_per_cycle": rows, "target_us": TARGET_US,
                           "c_meets_target": c_us <= TARGET_US,
+                          "synchronised_c_meets_target": sync_us <= TARGET_US,
                           "reference_over_generated_python": ratio}, indent=2))
         return
     print(f"{'two-arm continuous controller, one 1 kHz cycle':<44} {'µs/cycle':>10}")
@@ -206,6 +280,9 @@ def main() -> None:
     print(f"\ngenerated C (loop in C): {c_us:.3f} µs per cycle, {verdict} the {TARGET_US:g} µs "
           f"target; cffi adds {(rows['C, one cffi call per arm'] * 1e6 - c_us) / 2:.3f} µs "
           "per call")
+    verdict = "meets" if sync_us <= TARGET_US else "misses"
+    print(f"synchronised step (common reference + both arms): {sync_us:.3f} µs per cycle, "
+          f"{verdict} the target")
     print(f"reference / generated Python: {ratio:.2f}x "
           f"({'generated faster' if ratio > 1 else 'reference faster'})")
 
