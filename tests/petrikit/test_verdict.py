@@ -50,7 +50,10 @@ def test_unbounded_bound_is_inf_and_unknown_is_null():
     assert data["pumping"]["P1"]["pump"] == ["t0"]
     # A partial exploration of a bounded net: what is not known is null, never "inf".
     partial = verify_net(carry_feedback(), limits=ExplorationLimits(max_states=3)).to_dict()
-    assert partial["states"] is None and partial["live"] is None
+    assert partial["states"] is None and partial["reversible"] is None
+    assert partial["deadlock"] is None and partial["techniques"]["deadlock"] == ""
+    # liveness needs no state space here: Commoner's theorem decides it (a free-choice net)
+    assert partial["live"] is True and partial["techniques"]["live"] == "commoner"
     assert "inf" not in partial["bounds"].values()
 
 
