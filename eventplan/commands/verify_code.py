@@ -59,6 +59,9 @@ def verify_code_command(folder: Path, checks: tuple[str, ...], mutants_per_opera
     mutants."""
     from eventplan.generated.gate import CHECKS, verify_folder
 
+    if not 0.0 <= min_kill_rate <= 1.0:  # click's FloatRange lets NaN through
+        raise click.BadParameter(f"{min_kill_rate} is not in the range 0<=x<=1",
+                                 param_hint="'--min-kill-rate'")
     result = verify_folder(folder, checks=checks or CHECKS, per_operator=mutants_per_operator,
                            min_kill_rate=min_kill_rate,
                            progress=lambda name: click.echo(f"{name} ...", err=True))

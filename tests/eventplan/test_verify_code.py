@@ -114,6 +114,9 @@ def test_usage_errors(tmp_path):
     result = CliRunner().invoke(main, ["codegen", "--out", str(tmp_path / "x"), "--target",
                                        "java"])
     assert result.exit_code == 2
+    for rate in ("nan", "1e308", "-1"):
+        result = CliRunner().invoke(main, ["verify-code", str(tmp_path), "--min-kill-rate", rate])
+        assert result.exit_code == 2 and "--min-kill-rate" in result.stderr, rate
 
 
 @pytest.mark.cc
