@@ -25,7 +25,7 @@ if TYPE_CHECKING:
     from codegen.c_printer import CSources
 
 __all__ = ["C_FLAGS", "GeneratedGraph", "PrintedUnit", "Supervisor", "build_c", "build_unit",
-           "explore_generated", "load_python"]
+           "explore_generated", "load_python", "write_unit"]
 
 #: The flags issue 10 §1 names; -Werror turns every warning into a failed build.
 C_FLAGS = ("-std=c99", "-O2", "-ffp-contract=off", "-Wall", "-Wextra", "-Wconversion",
@@ -158,6 +158,27 @@ class PrintedUnit(Protocol):
         """The declarations as cffi reads them."""
 
 
+def write_unit(sources: PrintedUnit, folder: Path) -> Path:
+    """Write a printed C unit's header and source into a folder (created if missing).
+
+    Parameters
+    ----------
+    sources : PrintedUnit
+        The printed unit.
+    folder : Path
+
+    Returns
+    -------
+    Path
+        The source's path, ``<folder>/<prefix>.c``.
+    """
+    folder.mkdir(parents=True, exist_ok=True)
+    (folder / sources.header_name).write_text(sources.header)
+    source = folder / f"{sources.prefix}.c"
+    source.write_text(sources.source)
+    return source
+
+
 def build_unit(sources: PrintedUnit, folder: Path, *, wrapper_source: str = "",
                wrapper_cdef: str = "", module: str | None = None) -> tuple[Any, Any]:
     """Write, compile (cffi API mode, :data:`C_FLAGS`) and load any printed C unit.
@@ -187,10 +208,7 @@ def build_unit(sources: PrintedUnit, folder: Path, *, wrapper_source: str = "",
     import cffi
     from cffi import VerificationError
 
-    folder.mkdir(parents=True, exist_ok=True)
-    (folder / sources.header_name).write_text(sources.header)
-    source = folder / f"{sources.prefix}.c"
-    source.write_text(sources.source)
+    source = write_unit(sources, folder)
     # The gate is on the generated code alone: it is compiled with the strict flags into an
     # object; cffi's own wrapper (which -Wconversion -pedantic would not pass) links it.
     obj = folder / f"{sources.prefix}.o"

@@ -220,10 +220,10 @@ def _cdef_of(header: str) -> str:
 
 
 def _write(unit: Any, folder: Path, source: str | None = None) -> Path:
-    (folder / unit.header_name).write_text(unit.header)
-    path = folder / f"{unit.prefix}.c"
-    path.write_text(unit.source if source is None else source)
-    return path
+    from codegen.build import write_unit
+
+    return write_unit(unit if source is None else dataclasses.replace(unit, source=source),
+                      folder)
 
 
 # ---------------------------------------------------------------------------------- checks

@@ -36,6 +36,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
+from codegen.build import write_unit
 from codegen.c_printer import CSources
 from verification.codecheck._run import check_limit, existing_files, require_tool, run_tool
 from verification.errors import CheckInputError, ToolError
@@ -397,10 +398,7 @@ def check_supervisor_eva(sources: CSources, folder: Path, *,
     EvaResult
         Eva's verdict on the supervisor.
     """
-    folder.mkdir(parents=True, exist_ok=True)
-    (folder / sources.header_name).write_text(sources.header)
-    source = folder / f"{sources.prefix}.c"
-    source.write_text(sources.source)
+    source = write_unit(sources, folder)
     harness = folder / f"{sources.prefix}_eva_main.c"
     harness.write_text(print_supervisor_harness(sources))
     # every loop of the supervisor runs over the places: unrolled, whatever their number
@@ -754,10 +752,7 @@ def check_controller_eva(sources: ControllerCSources, model: ControllerModel,
         Eva's verdict on the controller's step (:func:`print_controller_harness`).
     """
     harness_text = print_controller_harness(sources, model, steps, loads)
-    folder.mkdir(parents=True, exist_ok=True)
-    (folder / sources.header_name).write_text(sources.header)
-    source = folder / f"{sources.prefix}.c"
-    source.write_text(sources.source)
+    source = write_unit(sources, folder)
     harness = folder / f"{sources.prefix}_eva_main.c"
     harness.write_text(harness_text)
     return run_eva([source], harness, [folder], timeout_s=timeout_s, workdir=folder)

@@ -24,6 +24,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from codegen.build import write_unit
 from codegen.c_printer import CSources
 from verification.codecheck._run import check_limit, existing_files, require_tool, run_tool
 from verification.errors import CheckInputError, ToolError
@@ -281,9 +282,6 @@ def check_supervisor_wp(sources: CSources, folder: Path, *, goal_timeout_s: floa
     WpResult
         WP's verdict on the supervisor.
     """
-    folder.mkdir(parents=True, exist_ok=True)
-    (folder / sources.header_name).write_text(sources.header)
-    source = folder / f"{sources.prefix}.c"
-    source.write_text(sources.source)
+    source = write_unit(sources, folder)
     return run_wp([source], [folder], goal_timeout_s=goal_timeout_s, functions=functions,
                   timeout_s=timeout_s, workdir=folder)
