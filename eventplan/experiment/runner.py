@@ -24,7 +24,7 @@ from __future__ import annotations
 import math
 import time
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from enum import StrEnum
 from typing import Any
 
@@ -44,7 +44,7 @@ from trajgen.paths import rotation_vector
 from trajgen.profile import Profile, plan_profile
 from trajgen.regularisation import StartSpeed
 from trajgen.serialise import json_number
-from verification.robot import Puma560
+from verification.robot import Payload, Puma560
 from verification.robot.urdf import COLLISION_RADII
 from verification.sim.scenarios import controller_model
 from verification.sim.world import StickPush, TwoArmWorld
@@ -125,6 +125,13 @@ class RunConfig:
         Simulated time after which the run stops (status ``time_limit``).
     jitter_m : float, m
         The second and later workpieces appear up to this far (x and y) from ``start_m``.
+    payload_mass_error, payload_inertia_error : float
+        Model mismatch: the controller believes a held payload's mass (its inertia) is
+        ``1 + error`` times the true one (0: exact; -0.2: 20 % too light).
+    joint_noise_rad : float, rad
+        Standard deviation of the joint-angle measurement noise.
+    camera_noise_m : float, m
+        Standard deviation of the vision estimate per axis.
     """
 
     controller: ControllerKind = ControllerKind.EVENT
@@ -134,6 +141,10 @@ class RunConfig:
     blocks: tuple[Block, ...] = ()
     max_time_s: float = 300.0
     jitter_m: float = 0.03
+    payload_mass_error: float = 0.0
+    payload_inertia_error: float = 0.0
+    joint_noise_rad: float = 0.0
+    camera_noise_m: float = 0.002
 
 
 @dataclass
@@ -292,7 +303,9 @@ class _Run:
     def __init__(self, task: TaskModel, config: RunConfig,
                  progress: Callable[[float, int], None] | None) -> None:
         self.task, self.config, self.progress = task, config, progress
-        self.world_config = world_config(task, seed=config.seed)
+        self.world_config = world_config(task, seed=config.seed,
+                                         joint_noise_rad=config.joint_noise_rad,
+                                         camera_noise_m=config.camera_noise_m)
         self.world = TwoArmWorld(self.world_config)
         self.dt = self.world_config.dt_s
         self.arm_names = [arm.name for arm in task.arms]
@@ -622,8 +635,8 @@ class _Run:
                         self.last_delivery = event.transition
                 else:
                     self.world.release(i)
-        self.models = [self.base_models[i].with_payload(self.world.held_payload(i))
-                       for i in range(2)]
+        self.models = [self.base_models[i].with_payload(
+            _believed_payload(self.world.held_payload(i), self.config)) for i in range(2)]
         return True
 
     def _sample(self, moving: dict[str, str]) -> None:
@@ -755,6 +768,16 @@ class _Run:
             "tool_gap_drift_m": json_number(w.gap_drift_m) if w.synchronised else None,
             "resumed": w.resumed,
         }
+
+
+def _believed_payload(payload: Payload | None, config: RunConfig) -> Payload | None:
+    """The controller's view of a held payload: the true one, mass and inertia scaled by
+    the configured model mismatch."""
+    if payload is None or (config.payload_mass_error == 0.0
+                           and config.payload_inertia_error == 0.0):
+        return payload
+    return replace(payload, mass_kg=payload.mass_kg * (1.0 + config.payload_mass_error),
+                   inertia=np.asarray(payload.inertia) * (1.0 + config.payload_inertia_error))
 
 
 def _gap_drift(step: _Step, states: list[ArmState], names: list[str]) -> float:
