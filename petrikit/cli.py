@@ -360,7 +360,6 @@ def verify_command(net_file: Path, queries: tuple[str, ...], as_json: bool,
                    max_seconds: float) -> None:
     """Verify NET_FILE (.pnml, TINA .net, .lola; '-' reads PNML from stdin): bounds, safety,
     deadlocks, liveness, invariants."""
-    from petrikit.analysis.graph_export import to_dot
     from petrikit.errors import GraphError
     from petrikit.verify import format_report, verify_net
 
@@ -373,6 +372,8 @@ def verify_command(net_file: Path, queries: tuple[str, ...], as_json: bool,
     else:
         click.echo(format_report(report))
     if dot_file is not None:
+        from petrikit.analysis.graph_export import to_dot  # networkx: only for --dot
+
         try:
             dot_file.write_text(to_dot(report.graph))
         except GraphError as err:

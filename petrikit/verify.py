@@ -14,7 +14,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, replace
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from petrikit.analysis.bounds import state_space_bounds
 from petrikit.analysis.coverability import CoverabilityResult, coverability, json_bound
@@ -28,7 +28,6 @@ from petrikit.analysis.properties import (
     decide_liveness,
     decide_one_safe,
 )
-from petrikit.analysis.queries import QueryResult, check_query
 from petrikit.analysis.reachability import (
     DecisionBasis,
     ExplorationLimits,
@@ -53,6 +52,10 @@ from petrikit.limits import (
 )
 from petrikit.net import PetriNet
 from petrikit.verdict import Verdict
+
+if TYPE_CHECKING:
+    # Queries pull in sympy and the state equation: imported only when a query is given.
+    from petrikit.analysis.queries import QueryResult
 
 
 @dataclass(frozen=True)
@@ -301,7 +304,7 @@ def verify_net(
         invariants=invariant_analysis(
             net, max_seconds=share_of(limits.max_seconds, INVARIANTS_SHARE)),
         classification=classify(net),
-        queries=tuple(check_query(net, q, graph, directed_seconds) for q in queries),
+        queries=_check_queries(net, queries, graph, directed_seconds),
         commoner=commoner,
         well_formedness=rank_theorem(net),
         bounded_technique=bounded_technique,
@@ -374,3 +377,12 @@ def format_report(report: VerificationReport) -> str:
             "marking"] else ""
         lines.append(f"  query {q['query']}: {verdict} ({q['technique']}){trace}")
     return "\n".join(lines)
+
+
+def _check_queries(net: PetriNet, queries: Sequence[str], graph: ReachabilityGraph,
+                   directed_seconds: float) -> tuple[QueryResult, ...]:
+    if not queries:
+        return ()
+    from petrikit.analysis.queries import check_query
+
+    return tuple(check_query(net, q, graph, directed_seconds) for q in queries)
