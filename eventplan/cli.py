@@ -29,6 +29,9 @@ class Subcommand(NamedTuple):
 
 
 SUBCOMMANDS: dict[str, Subcommand] = {
+    "campaign": Subcommand("eventplan.commands.campaign:campaign_command",
+                           "Run many closed-loop runs (random blocks, model mismatch, noise, "
+                           "both laws) on dask and aggregate them."),
     "codegen": Subcommand("eventplan.commands.codegen:codegen_command",
                           "Print the task's supervisor, controller and planner as C99 and/or "
                           "Python."),

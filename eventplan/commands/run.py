@@ -64,6 +64,36 @@ def format_run(data: dict) -> str:
     return "\n".join(lines)
 
 
+def _campaign_config(campaign_seed: int | None, campaign_index: int | None,
+                     max_block_s: float | None, workpieces: int, max_time_s: float) -> Any:
+    """The RunConfig of a campaign's run: what ``eventplan campaign`` drew for it."""
+    from eventplan.campaign.draw import CampaignRanges, cli_ranges, draw_run
+
+    if campaign_seed is None or campaign_index is None:
+        raise InputError("--campaign-seed, --campaign-index and --max-block go together: give "
+                         "both --campaign-seed and --campaign-index")
+    ctx = click.get_current_context()
+    drawn = ("scenario", "controller", "code", "blocks", "seed")
+    given = [name for name in drawn
+             if ctx.get_parameter_source(name) is not click.core.ParameterSource.DEFAULT]
+    if given:
+        raise InputError(f"--campaign-seed draws the run's law, block and seed; "
+                         f"--{given[0]} contradicts it")
+    defaults = CampaignRanges()
+
+    def chosen(name: str, value: Any, default: Any) -> Any:
+        explicit = ctx.get_parameter_source(name) is not click.core.ParameterSource.DEFAULT
+        return value if explicit else default
+
+    ranges = cli_ranges(chosen("workpieces", workpieces, defaults.workpieces),
+                        chosen("max_time_s", max_time_s, defaults.max_time_s),
+                        max_block_s if max_block_s is not None
+                        else defaults.block_duration_s[1])
+    spec = draw_run(campaign_seed, campaign_index, ranges)
+    click.echo("campaign run: " + json.dumps(spec.to_dict()), err=True)
+    return spec.config
+
+
 def _progress(t_s: float, delivered: int) -> None:
     click.echo(f"\r  t = {t_s:6.1f} s simulated, {delivered} delivered", err=True, nl=False)
 
@@ -92,6 +122,14 @@ def _progress(t_s: float, delivered: int) -> None:
               help="Seed of the noise and of where workpieces appear.")
 @click.option("--max-time", "max_time_s", type=click.FloatRange(1.0, 36000.0), default=600.0,
               show_default=True, help="Simulated time limit [s].")
+@click.option("--campaign-seed", type=click.IntRange(0, 2**32 - 1), default=None,
+              help="With --campaign-index: run that run of `eventplan campaign --seed` alone "
+                   "(its law, block, model mismatch and noise; --workpieces, --max-time and "
+                   "--max-block as the campaign's).")
+@click.option("--campaign-index", type=click.IntRange(0), default=None,
+              help="The campaign run's index (see --campaign-seed).")
+@click.option("--max-block", "max_block_s", type=click.FloatRange(0.5, 60.0), default=None,
+              help="With --campaign-seed: the campaign's --max-block [s] (default 60).")
 @click.option("--allow-unsafe", is_flag=True, help="Run gains the stability analysis refuses.")
 @click.option("--json", "as_json", is_flag=True, help="Print the run as JSON.")
 @click.option("--report", "report_dir", type=click.Path(file_okay=False, path_type=Path),
@@ -101,7 +139,8 @@ def _progress(t_s: float, delivered: int) -> None:
 @fail_cleanly
 def run_command(scenario: str, task_file: str, controller: str, code: str | None,
                 blocks: tuple[str, ...],
-                workpieces: int, seed: int, max_time_s: float, allow_unsafe: bool,
+                workpieces: int, seed: int, max_time_s: float, campaign_seed: int | None,
+                campaign_index: int | None, max_block_s: float | None, allow_unsafe: bool,
                 as_json: bool, report_dir: Path | None, list_scenarios: bool) -> None:
     """Run a scenario of the carry task in closed loop (SPEC §4) and print its metrics."""
     from eventplan.experiment.scenarios import SCENARIOS
@@ -126,9 +165,16 @@ def run_command(scenario: str, task_file: str, controller: str, code: str | None
                              f"--code {code} contradicts it")
         code, controller = controller, "event"
     task = load_task(task_file, allow_unsafe=allow_unsafe)
-    config = RunConfig(controller=ControllerKind(controller),
-                       code=CodeKind(code or "reference"), workpieces=workpieces, seed=seed,
-                       blocks=SCENARIOS[scenario].blocks + extra, max_time_s=max_time_s)
+    if campaign_seed is not None or campaign_index is not None or max_block_s is not None:
+        config = _campaign_config(campaign_seed, campaign_index, max_block_s, workpieces,
+                                  max_time_s)
+        scenario, controller = f"campaign {campaign_seed} run {campaign_index}", \
+            str(config.controller)
+    else:
+        config = RunConfig(controller=ControllerKind(controller),
+                           code=CodeKind(code or "reference"), workpieces=workpieces,
+                           seed=seed, blocks=SCENARIOS[scenario].blocks + extra,
+                           max_time_s=max_time_s)
     progress = _progress if sys.stderr.isatty() else None
     result = run_task(task, replace(config), progress=progress)
     if progress is not None:
