@@ -19,13 +19,15 @@ from typing import Any
 import numpy as np
 
 from eventplan.cli_support import InputError
-from eventplan.experiment.blocks import BLOCK_LINKS, MAX_BLOCK_S, Block
+from eventplan.experiment.blocks import BLOCK_LINKS, Block
 from eventplan.experiment.runner import ControllerKind, RunConfig
 
 __all__ = ["CampaignRanges", "RunSpec", "draw_run", "draw_runs"]
 
 #: The laws of a pair of runs, by ``index % 2``.
 LAWS = (ControllerKind.EVENT, ControllerKind.TIME)
+#: The longest block a campaign draws [s] (issue 11: durations up to 60 s).
+MAX_CAMPAIGN_BLOCK_S = 60.0
 #: The largest seed a run's world takes (``eventplan run --seed``).
 MAX_SEED = 2**32 - 1
 
@@ -74,9 +76,9 @@ class CampaignRanges:
         if self.block_start_s[0] < 0.5:
             raise InputError(f"campaign block_start_s starts at {self.block_start_s[0]} s; "
                              "a block starts at 0.5 s or later")
-        if self.block_duration_s[1] > MAX_BLOCK_S:
+        if self.block_duration_s[1] > MAX_CAMPAIGN_BLOCK_S:
             raise InputError(f"campaign block_duration_s up to {self.block_duration_s[1]} s; "
-                             f"at most {MAX_BLOCK_S:g} s")
+                             f"at most {MAX_CAMPAIGN_BLOCK_S:g} s")
         for name in ("payload_mass_error", "payload_inertia_error", "joint_noise_rad"):
             value = getattr(self, name)
             if not (math.isfinite(value) and 0 <= value < 1):

@@ -21,6 +21,14 @@ __all__ = ["write_campaign_plots"]
 _COLOURS = {"event": "#1f77b4", "time": "#d62728"}
 
 
+def _legend(ax: Any) -> None:
+    if ax.get_legend_handles_labels()[0]:
+        ax.legend(fontsize=8)
+    else:  # no block touched an arm: say so rather than show empty axes
+        ax.text(0.5, 0.5, "no block touched an arm", ha="center", va="center",
+                transform=ax.transAxes)
+
+
 def write_campaign_plots(records: Sequence[dict[str, Any]], folder: Path) -> list[Path]:
     """Write the campaign's four figures.
 
@@ -60,7 +68,7 @@ def write_campaign_plots(records: Sequence[dict[str, Any]], folder: Path) -> lis
             ax.axvline(bound, color="black", linestyle="--", label="bound")
         ax.set_xlabel(xlabel)
         ax.set_ylabel("blocks")
-        ax.legend(fontsize=8)
+        _legend(ax)
         fig.tight_layout()
         written.append(folder / f"{name}.png")
         fig.savefig(written[-1], dpi=90)
@@ -80,7 +88,7 @@ def write_campaign_plots(records: Sequence[dict[str, Any]], folder: Path) -> lis
                        marker="_", color="black", s=200)
     ax.set_xlabel("run index")
     ax.set_ylabel("speed after release [m/s] (bar: v_max)")
-    ax.legend(fontsize=8)
+    _legend(ax)
     fig.tight_layout()
     written.append(folder / "speed_after_release.png")
     fig.savefig(written[-1], dpi=90)
