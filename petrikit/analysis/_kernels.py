@@ -1,4 +1,4 @@
-"""Compiled inner loops of the explicit-state explorer (numba).
+"""Inner loops of the explicit-state explorer, run interpreted or compiled by numba.
 
 Markings are rows of a 2-D unsigned array whose row width is padded to a multiple of 8
 bytes, so the same buffer can be viewed as ``uint64`` words for fast comparison. The hash
@@ -9,12 +9,22 @@ a state index (low 40 bits) and 23 bits of the hash (high bits) into one ``int64
 
 Every kernel is resumable: it expands states from ``head`` on, stops at a budget or when
 the caller must grow an array, and never leaves a half-expanded state behind.
+
+Each kernel is written once, as plain Python over numpy arrays. :func:`compiled` gives its
+numba twin (``njit(cache=True)``); :func:`interpreted` runs the same code in the
+interpreter. numba costs about a second per process before the first compiled call
+(importing it, initialising LLVM, loading the cached machine code), so small inputs
+(:data:`SMALL_STATES`) run interpreted and a small net never imports numba at all; the
+answers are the same either way (``tests/petrikit/test_small_path.py``).
 """
 
 from __future__ import annotations
 
+import types
+from collections.abc import Callable
+from typing import Any
+
 import numpy as np
-from numba import njit
 
 INDEX_BITS = 40
 INDEX_MASK = (1 << INDEX_BITS) - 1
@@ -31,8 +41,95 @@ OVERFLOW = 4  # a successor's token count does not fit the marking dtype
 STATE_LIMIT = 5  # the caller's state limit stops the exploration
 GROW_TABLE = 6  # the hash table is half full
 
+#: Up to this many states (graph nodes) :func:`run` runs a kernel interpreted: Tarjan's
+#: algorithm takes about 20 us a state so, 0.1 s at most, less than numba's start-up.
+SMALL_STATES = 4096
 
-@njit(cache=True, inline="always")
+_NJIT_OPTIONS: dict[str, dict[str, Any]] = {}
+_compiled_namespace: dict[str, Any] | None = None
+
+
+def _kernel(**options: Any) -> Callable[[Callable[..., Any]], Callable[..., Any]]:
+    """Register a function as a kernel with its ``njit`` options (compiled on demand)."""
+    def register(func: Callable[..., Any]) -> Callable[..., Any]:
+        _NJIT_OPTIONS[func.__name__] = options
+        return func
+
+    return register
+
+
+def compiled(kernel: Callable[..., Any]) -> Any:
+    """The numba-compiled twin of a kernel (numba is imported on the first call).
+
+    The twins live in their own copy of this module's namespace, where every kernel name
+    is bound to its dispatcher, so that compiled kernels call compiled helpers while the
+    module's own functions stay plain Python.
+
+    Parameters
+    ----------
+    kernel : callable
+        A function of this module registered as a kernel.
+
+    Returns
+    -------
+    numba.core.registry.CPUDispatcher
+    """
+    global _compiled_namespace
+    if _compiled_namespace is None:
+        from numba import njit
+
+        namespace = dict(globals())
+        for name, options in _NJIT_OPTIONS.items():
+            plain = namespace[name]
+            twin = types.FunctionType(plain.__code__, namespace, name, plain.__defaults__,
+                                      plain.__closure__)
+            twin.__qualname__ = plain.__qualname__
+            twin.__doc__ = plain.__doc__
+            namespace[name] = njit(cache=True, **options)(twin)
+        _compiled_namespace = namespace
+    return _compiled_namespace[kernel.__name__]
+
+
+def interpreted(kernel: Callable[..., Any], *args: Any) -> Any:
+    """Run a kernel in the interpreter, with numba's wrap-around uint64 arithmetic.
+
+    Parameters
+    ----------
+    kernel : callable
+        A function of this module registered as a kernel.
+    *args
+        Its arguments.
+
+    Returns
+    -------
+    Whatever the kernel returns.
+    """
+    with np.errstate(over="ignore"):  # the hash multiplies wrap modulo 2**64, as compiled
+        return kernel(*args)
+
+
+def run(kernel: Callable[..., Any], n_states: int, *args: Any) -> Any:
+    """Run a kernel interpreted on inputs of up to :data:`SMALL_STATES` states, else compiled.
+
+    Parameters
+    ----------
+    kernel : callable
+        A function of this module registered as a kernel.
+    n_states : int
+        The size that decides.
+    *args
+        The kernel's arguments.
+
+    Returns
+    -------
+    Whatever the kernel returns.
+    """
+    if n_states <= SMALL_STATES:
+        return interpreted(kernel, *args)
+    return compiled(kernel)(*args)
+
+
+@_kernel(inline="always")
 def _mix(h):
     # splitmix64 finaliser: spreads the linear hash over all bits.
     h ^= h >> np.uint64(30)
@@ -43,7 +140,7 @@ def _mix(h):
     return h
 
 
-@njit(cache=True, inline="always")
+@_kernel(inline="always")
 def row_hash(row, randoms):
     """Linear hash of one marking row (before mixing)."""
     h = np.uint64(0)
@@ -52,7 +149,7 @@ def row_hash(row, randoms):
     return h
 
 
-@njit(cache=True, inline="always")
+@_kernel(inline="always")
 def _lookup_or_insert(table, mask, h, words, store_words, n_states):
     """Find ``words`` in the table; insert it as state ``n_states`` if absent.
 
@@ -79,7 +176,7 @@ def _lookup_or_insert(table, mask, h, words, store_words, n_states):
         slot = (slot + 1) & mask
 
 
-@njit(cache=True)
+@_kernel()
 def rehash(table, markings, randoms, n_states):
     """Insert states ``0..n_states-1`` into an empty table (after growing it)."""
     mask = table.shape[0] - 1
@@ -92,7 +189,7 @@ def rehash(table, markings, randoms, n_states):
         table[slot] = (tag << INDEX_BITS) | i
 
 
-@njit(cache=True)
+@_kernel()
 def expand(
     markings, store_words, n_states, head, budget, max_states,
     table, randoms, parent,
@@ -153,8 +250,9 @@ def expand(
                         # edges: the caller widens the store and expands it again.
                         for b in range(delta_ptr[t], a):
                             scratch[delta_place[b]] -= delta_value[b]
-                        if store_edges:
-                            n_edges = edges_at_start
+                        # Counted again when the state is expanded again (edges stored
+                        # or not).
+                        n_edges = edges_at_start
                         return OVERFLOW, n_states, head, n_edges
                     scratch[q] = value + delta_value[a]
                     h += np.uint64(delta_value[a]) * randoms[q]
@@ -169,6 +267,8 @@ def expand(
                         for a in range(delta_ptr[t], delta_ptr[t + 1]):
                             q = delta_place[a]
                             scratch[q] = scratch[q] - delta_value[a]
+                        # Without stored edges the count keeps those found from this state
+                        # (the partial run's note has always counted them).
                         if store_edges:
                             n_edges = edges_at_start
                         return STATE_LIMIT, n_states, head, n_edges
@@ -195,8 +295,8 @@ def expand(
     return DONE, n_states, head, n_edges
 
 
-@njit(cache=True)
-def strongly_connected_components(n_states, edge_offsets, edge_targets):
+@_kernel()
+def _tarjan(n_states, edge_offsets, edge_targets):
     """Iterative Tarjan over a CSR graph.
 
     Returns
@@ -266,8 +366,8 @@ def strongly_connected_components(n_states, edge_offsets, edge_targets):
     return component, n_components
 
 
-@njit(cache=True)
-def bottom_component_summary(
+@_kernel()
+def _bottom_components(
     n_states, edge_offsets, edge_targets, edge_labels, component, n_components, n_transitions,
     order,
 ):
@@ -302,7 +402,7 @@ def bottom_component_summary(
     return is_bottom, live_count
 
 
-@njit(cache=True)
+@_kernel()
 def _n_enabled(marking, pre_ptr, pre_place, pre_weight):
     count = 0
     for t in range(pre_ptr.shape[0] - 1):
@@ -316,8 +416,8 @@ def _n_enabled(marking, pre_ptr, pre_place, pre_weight):
     return count
 
 
-@njit(cache=True)
-def random_walks(
+@_kernel()
+def _random_walks(
     m0, n_walks, max_depth, greedy_share, seed,
     pre_ptr, pre_place, pre_weight, delta_ptr, delta_place, delta_value,
     visited, walk_of, step_transition,
@@ -393,3 +493,49 @@ def random_walks(
             step_transition[row] = choice
             row += 1
     return row
+
+
+def strongly_connected_components(n_states, edge_offsets, edge_targets):
+    """Strongly connected components of a CSR graph (iterative Tarjan, :func:`_tarjan`).
+
+    Interpreted up to :data:`SMALL_STATES` states, compiled beyond.
+
+    Returns
+    -------
+    component : np.ndarray, shape (n_states,), int32
+        Component id of each state, in reverse topological order.
+    n_components : int
+    """
+    return run(_tarjan, n_states, n_states, edge_offsets, edge_targets)
+
+
+def bottom_component_summary(n_states, edge_offsets, edge_targets, edge_labels, component,
+                             n_components, n_transitions, order):
+    """Bottom components and the transitions live in them (:func:`_bottom_components`).
+
+    Interpreted up to :data:`SMALL_STATES` states, compiled beyond.
+
+    Returns
+    -------
+    is_bottom : np.ndarray, shape (n_components,), bool
+    live_count : np.ndarray, shape (n_transitions,), int64
+    """
+    return run(_bottom_components, n_states, n_states, edge_offsets, edge_targets,
+               edge_labels, component, n_components, n_transitions, order)
+
+
+def random_walks(m0, n_walks, max_depth, greedy_share, seed, pre_ptr, pre_place, pre_weight,
+                 delta_ptr, delta_place, delta_value, visited, walk_of, step_transition):
+    """Random firing sequences from M0 (:func:`_random_walks`), always compiled.
+
+    Always compiled: numba's random generator is not numpy's, so an interpreted run would
+    take other walks for the same seed.
+
+    Returns
+    -------
+    int
+        The number of rows written to ``visited``.
+    """
+    return compiled(_random_walks)(
+        m0, n_walks, max_depth, greedy_share, seed, pre_ptr, pre_place, pre_weight,
+        delta_ptr, delta_place, delta_value, visited, walk_of, step_transition)

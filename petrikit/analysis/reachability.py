@@ -23,6 +23,11 @@ from petrikit.net import PetriNet
 _DTYPES = (np.uint8, np.uint16, np.uint32, np.uint64)
 MAX_STATES = 2**31 - 1
 _CHUNK_STATES = 1 << 17
+#: The explorer runs in Python up to this many states or seconds [s], whichever comes
+#: first, and the compiled kernel takes over beyond (:func:`_explore_small`): numba's
+#: start-up costs about a second per process, so a small net never pays it.
+SMALL_STATES = 4096
+SMALL_SECONDS = 0.05
 
 
 class ExplorationStatus(enum.StrEnum):
@@ -385,7 +390,7 @@ class _Store:
 
     def grow_table(self, n_states: int) -> None:
         self.table = np.full(2 * self.table.shape[0], k.EMPTY, dtype=np.int64)
-        k.rehash(self.table, self.markings, self.randoms, n_states)
+        k.compiled(k.rehash)(self.table, self.markings, self.randoms, n_states)
 
     def grow_edges(self, n_edges: int) -> None:
         capacity = 2 * self.edge_targets.shape[0]
@@ -435,6 +440,151 @@ def _initial_dtype(net: PetriNet) -> type:
         "fit 64 bits")
 
 
+@dataclass
+class _SmallRun:
+    """Where the Python explorer stopped: ``status`` None hands the rest to the kernel."""
+
+    n_states: int
+    head: int
+    n_edges: int
+    fired: list[int]
+    n_dead: int
+    first_dead: int
+    status: ExplorationStatus | None
+
+
+def _explore_small(net: PetriNet, compiled: CompiledNet, limits: ExplorationLimits,
+                   store: _Store, started: float) -> _SmallRun:
+    """Breadth-first search in Python while the state space is small, into ``store``.
+
+    It visits successors in exactly the kernel's order (places in order, each with the
+    transitions filed under it, then those without inputs), so states, parents and edges
+    are numbered as the kernel numbers them. It stops before a state whose expansion the
+    kernel would have to interrupt (an array to grow, a token past the store's dtype), once
+    more than :data:`SMALL_STATES` states are known and after :data:`SMALL_SECONDS`; then
+    ``status`` is None and the kernel resumes from ``head``. State and time limits end it
+    as they end the kernel.
+
+    Parameters
+    ----------
+    net : PetriNet
+    compiled : CompiledNet
+    limits : ExplorationLimits
+    store : _Store
+        Empty; receives the markings, parents and edges found.
+    started : float
+        ``time.perf_counter()`` at the start of the exploration [s].
+
+    Returns
+    -------
+    _SmallRun
+    """
+    def rows(ptr: np.ndarray, first: np.ndarray, second: np.ndarray) -> list[list[tuple[int, int]]]:
+        return [list(zip(first[ptr[t]:ptr[t + 1]].tolist(), second[ptr[t]:ptr[t + 1]].tolist(),
+                         strict=True)) for t in range(net.n_transitions)]
+
+    pre = rows(compiled.pre_ptr, compiled.pre_place, compiled.pre_weight)
+    delta = rows(compiled.delta_ptr, compiled.delta_place, compiled.delta_value)
+    filed_ptr = compiled.filed_ptr.tolist()
+    filed_all = compiled.filed_transition.tolist()
+    filed = [filed_all[filed_ptr[p]:filed_ptr[p + 1]] for p in range(net.n_places + 1)]
+    without_inputs = filed[net.n_places]
+    n_transitions = net.n_transitions
+    token_max = int(min(np.iinfo(store.dtype).max, np.iinfo(np.int64).max))
+    capacity, table_slots = store.markings.shape[0], store.table.shape[0]
+    edge_capacity = store.edge_targets.shape[0]
+    store_edges = limits.store_edges
+    m0 = tuple(int(x) for x in net.initial_marking)
+    index = {m0: 0}
+    states = [m0]
+    parent = [-1]
+    targets: list[int] = []
+    labels: list[int] = []
+    offsets = [0]
+    fired = bytearray(n_transitions)
+    n_dead, first_dead, head, n_edges = 0, -1, 0, 0
+    status: ExplorationStatus | None = ExplorationStatus.COMPLETE
+    python_started = time.perf_counter()
+    while head < len(states):
+        n_states = len(states)
+        if (n_states > SMALL_STATES or n_states + n_transitions > capacity
+                or 2 * (n_states + n_transitions) > table_slots
+                or (store_edges and n_edges + n_transitions > edge_capacity)):
+            status = None
+            break
+        if head & 63 == 63:
+            now = time.perf_counter()
+            if now - started > limits.max_seconds:
+                status = ExplorationStatus.TIME_LIMIT
+                break
+            if now - python_started > SMALL_SECONDS:
+                status = None
+                break
+        m = states[head]
+        edges_at_start, states_at_start = n_edges, n_states
+        n_enabled = 0
+        stop: ExplorationStatus | None = ExplorationStatus.COMPLETE
+        for candidates in [*(filed[p] for p, tokens in enumerate(m) if tokens),
+                           without_inputs]:
+            for t in candidates:
+                if not all(m[q] >= w for q, w in pre[t]):
+                    continue
+                n_enabled += 1
+                successor = list(m)
+                for q, d in delta[t]:
+                    successor[q] += d
+                    if successor[q] > token_max:
+                        stop = None  # the kernel widens the store: it takes over here
+                        break
+                if stop is None:
+                    break
+                key = tuple(successor)
+                target = index.get(key)
+                if target is None:
+                    if len(states) >= limits.max_states:
+                        stop = ExplorationStatus.STATE_LIMIT
+                        break
+                    target = index[key] = len(states)
+                    states.append(key)
+                    parent.append(head)
+                fired[t] = 1
+                if store_edges:
+                    targets.append(target)
+                    labels.append(t)
+                n_edges += 1
+            if stop is not ExplorationStatus.COMPLETE:
+                break
+        if stop is not ExplorationStatus.COMPLETE:
+            # As the kernel does: this state's edges are dropped (a state limit keeps their
+            # count when edges are not stored), the states it found stay.
+            if store_edges or stop is None:
+                n_edges = edges_at_start
+            del targets[edges_at_start:], labels[edges_at_start:]
+            if stop is None:  # the kernel will find them again, in the same order
+                for key in states[states_at_start:]:
+                    del index[key]
+                del states[states_at_start:], parent[states_at_start:]
+            status = stop
+            break
+        if n_enabled == 0:
+            if n_dead == 0:
+                first_dead = head
+            n_dead += 1
+        head += 1
+        if store_edges:
+            offsets.append(n_edges)
+    n_states = len(states)
+    store.markings[:n_states, : net.n_places] = np.array(states, dtype=store.dtype).reshape(
+        n_states, net.n_places)
+    store.parent[:n_states] = parent
+    if store_edges:
+        store.edge_offsets[: head + 1] = offsets
+        store.edge_targets[:n_edges] = targets
+        store.edge_labels[:n_edges] = labels
+    return _SmallRun(n_states, head, n_edges, [t for t in range(n_transitions) if fired[t]],
+                     n_dead, first_dead, status)
+
+
 def explore(
     net: PetriNet,
     limits: ExplorationLimits | None = None,
@@ -470,15 +620,20 @@ def explore(
     compiled = compile_net(net)
     capacity = 1 << 12
     store = _Store(net, _initial_dtype(net), capacity, limits.store_edges)
-    store.markings[0, : net.n_places] = net.initial_marking
-    k.rehash(store.table, store.markings, store.randoms, 1)
     fired = np.zeros(net.n_transitions, dtype=np.bool_)
     dead_info = np.array([0, -1], dtype=np.int64)
-    n_states, head, n_edges = 1, 0, 0
-    status = ExplorationStatus.COMPLETE
+    # A small state space is explored in Python, which needs no compiled code (numba's
+    # start-up is about a second); a larger one is handed to the kernel where Python stopped.
+    small = _explore_small(net, compiled, limits, store, started)
+    n_states, head, n_edges = small.n_states, small.head, small.n_edges
+    fired[small.fired] = True
+    dead_info[:] = (small.n_dead, small.first_dead)
+    status = small.status or ExplorationStatus.COMPLETE
+    if small.status is None and head < n_states:
+        k.compiled(k.rehash)(store.table, store.markings, store.randoms, n_states)
     last_report = started
-    while True:
-        code, n_states, head, n_edges = k.expand(
+    while small.status is None and head < n_states:
+        code, n_states, head, n_edges = k.compiled(k.expand)(
             store.markings, store.words, n_states, head, _CHUNK_STATES,
             limits.max_states, store.table, store.randoms, store.parent,
             compiled.pre_ptr, compiled.pre_place, compiled.pre_weight,

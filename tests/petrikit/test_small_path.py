@@ -1,0 +1,119 @@
+"""The explorer's Python path for small state spaces and the compiled kernel agree exactly.
+
+``explore`` runs in Python up to ``SMALL_STATES`` states (or ``SMALL_SECONDS``) and hands
+over to the numba kernel beyond; the kernels of Tarjan's algorithm run interpreted on small
+graphs. Whichever path runs, and wherever the hand-over falls, the graph is the same: same
+state numbers, parents, edges, statistics and status.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import subprocess
+import sys
+from collections.abc import Iterator
+
+import numpy as np
+from hypothesis import given
+from hypothesis import strategies as st
+
+from petrikit.analysis import _kernels as k
+from petrikit.analysis import reachability as r
+from petrikit.analysis.liveness import components
+from petrikit.analysis.reachability import ExplorationLimits, ReachabilityGraph, explore
+from petrikit.net import PetriNet
+from tests.petrikit.strategies import nets
+
+
+@contextlib.contextmanager
+def _python_up_to(states: int, seconds: float = 1e9) -> Iterator[None]:
+    saved = r.SMALL_STATES, r.SMALL_SECONDS
+    r.SMALL_STATES, r.SMALL_SECONDS = states, seconds
+    try:
+        yield
+    finally:
+        r.SMALL_STATES, r.SMALL_SECONDS = saved
+
+
+def _explore(net: PetriNet, limits: ExplorationLimits, python_states: int) -> ReachabilityGraph:
+    with _python_up_to(python_states):
+        return explore(net, limits)
+
+
+def _assert_same(a: ReachabilityGraph, b: ReachabilityGraph) -> None:
+    assert (a.status, a.n_states, a.n_expanded, a.n_edges, a.n_dead, a.first_dead,
+            a.bytes_used) == (b.status, b.n_states, b.n_expanded, b.n_edges, b.n_dead,
+                              b.first_dead, b.bytes_used)
+    assert a.markings.dtype == b.markings.dtype
+    np.testing.assert_array_equal(a.markings, b.markings)
+    np.testing.assert_array_equal(a.parent, b.parent)
+    np.testing.assert_array_equal(a.fired, b.fired)
+    assert a.has_edges == b.has_edges
+    if a.has_edges:
+        np.testing.assert_array_equal(a.edge_offsets, b.edge_offsets)
+        np.testing.assert_array_equal(a.edge_targets, b.edge_targets)
+        np.testing.assert_array_equal(a.edge_labels, b.edge_labels)
+
+
+limits_strategy = st.builds(
+    ExplorationLimits,
+    max_states=st.integers(1, 3000),
+    store_edges=st.booleans(),
+)
+
+
+@given(net=nets(max_places=5, max_transitions=5), limits=limits_strategy,
+       handover=st.integers(0, 60))
+def test_python_compiled_and_mixed_explorations_are_the_same_graph(net, limits, handover):
+    python = _explore(net, limits, 10**9)
+    _assert_same(python, _explore(net, limits, 0))  # the kernel from the first state on
+    _assert_same(python, _explore(net, limits, handover))  # Python first, then the kernel
+
+
+@given(net=nets(max_places=4, max_transitions=4, max_weight=60, max_tokens=250),
+       limits=limits_strategy)
+def test_tokens_past_the_first_dtype_hand_over_and_agree(net, limits):
+    # Up to 250 tokens and weights up to 60: successors overflow uint8, which the Python path
+    # hands to the kernel to widen the store.
+    _assert_same(_explore(net, limits, 10**9), _explore(net, limits, 0))
+
+
+@given(net=nets(max_places=5, max_transitions=5))
+def test_interpreted_and_compiled_components_agree(net):
+    graph = explore(net, ExplorationLimits(max_states=2000))
+    if not graph.is_complete:
+        return
+    saved = k.SMALL_STATES
+    try:
+        k.SMALL_STATES = 10**9
+        interpreted = components(graph)
+        k.SMALL_STATES = -1
+        compiled = components(graph)
+    finally:
+        k.SMALL_STATES = saved
+    np.testing.assert_array_equal(interpreted.component, compiled.component)
+    np.testing.assert_array_equal(interpreted.is_bottom, compiled.is_bottom)
+    np.testing.assert_array_equal(interpreted.live_count, compiled.live_count)
+    assert interpreted.n_components == compiled.n_components
+
+
+def test_a_large_state_space_is_handed_to_the_kernel_where_python_stopped():
+    from petrikit.models import carry_no_feedback
+
+    limits = ExplorationLimits(max_states=20_000)
+    with _python_up_to(5000, seconds=1e9):
+        mixed = explore(carry_no_feedback(), limits)
+    assert mixed.n_states == 20_000  # the kernel went on past the Python path's 5000
+    _assert_same(mixed, _explore(carry_no_feedback(), limits, 0))
+
+
+def test_a_small_net_is_explored_and_decided_without_numba():
+    code = ("import sys\n"
+            "from petrikit.models import carry_feedback\n"
+            "from petrikit.analysis.reachability import explore\n"
+            "from petrikit.analysis.liveness import liveness\n"
+            "g = explore(carry_feedback())\n"
+            "print(g.n_states, g.n_edges, liveness(g).is_live.to_json(), 'numba' in sys.modules)\n")
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                          check=True, timeout=120)
+    assert done.stdout.split() == ["26", "48", "True", "False"]
