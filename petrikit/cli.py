@@ -382,5 +382,10 @@ def verify_command(net_file: Path, queries: tuple[str, ...], as_json: bool,
             click.echo(f"{dot_file}: partial graph ({report.graph.status.value}, "
                        f"{report.graph.n_states} states)", err=True)
 
+
+from petrikit.batch_cli import make_batch_command  # noqa: E402  (its body lives there)
+
+main.add_command(make_batch_command(fail_cleanly))
+
 if __name__ == "__main__":
     main()

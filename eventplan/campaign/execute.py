@@ -10,10 +10,8 @@ dask is imported here only, when a campaign runs (``eventplan --help`` stays lig
 from __future__ import annotations
 
 import functools
-import logging
 import uuid
-from collections.abc import Callable, Iterator, Sequence
-from contextlib import contextmanager
+from collections.abc import Callable, Sequence
 from typing import Any
 
 from eventplan.campaign.draw import RunSpec
@@ -85,32 +83,6 @@ def failed_record(spec: RunSpec, error: str) -> dict[str, Any]:
             "error": error, "blocks": [], "sim_time_s": None, "wall_time_s": None}
 
 
-@contextmanager
-def _client(scheduler: str | None, workers: int, connect_timeout_s: float) -> Iterator[Any]:
-    from distributed import Client, LocalCluster
-
-    if scheduler is not None:
-        try:
-            client = Client(scheduler, timeout=connect_timeout_s)
-        except (ValueError, TypeError) as err:
-            raise InputError(f"--scheduler {scheduler!r}: not a scheduler address "
-                             f"({err})") from None
-        except OSError as err:  # TimeoutError and refused connections included
-            raise InputError(f"--scheduler {scheduler!r}: cannot connect within "
-                             f"{connect_timeout_s:g} s ({err})") from None
-        with client:
-            yield client
-        return
-    if workers < 1:
-        raise InputError(f"--workers {workers}: a local cluster needs at least one worker")
-    # one thread per process: PyBullet and numba are not shared between threads here, and
-    # a killed process loses one run, not several
-    with LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                      dashboard_address=None, silence_logs=logging.CRITICAL) as cluster, \
-            Client(cluster) as client:
-        yield client
-
-
 def run_campaign(specs: Sequence[RunSpec], *, task_file: str = "carry",
                  scheduler: str | None = None, workers: int = 2,
                  retries: int = DEFAULT_RETRIES,
@@ -148,16 +120,21 @@ def run_campaign(specs: Sequence[RunSpec], *, task_file: str = "carry",
     Raises
     ------
     InputError
-        The scheduler cannot be reached, or ``workers`` < 1, or two specs share an index.
+        Two specs share an index.
+    BatchError
+        The scheduler cannot be reached, or ``workers`` < 1
+        (:func:`petrikit.batch.dask_client`).
     """
     by_index = {spec.index: spec for spec in specs}
     if len(by_index) != len(specs):
         raise InputError("two campaign runs share an index")
     from distributed import as_completed
 
+    from petrikit.batch import dask_client  # the one home of the cluster's set-up
+
     campaign = uuid.uuid4().hex[:12]
     records: dict[int, dict[str, Any]] = {}
-    with _client(scheduler, workers, connect_timeout_s) as client:
+    with dask_client(scheduler, workers, connect_timeout_s) as client:
         futures = {client.submit(runner, spec, task_file, key=f"campaign-{campaign}-{i}",
                                  retries=retries, pure=False): i
                    for i, spec in by_index.items()}
