@@ -3,9 +3,10 @@
 PY ?= python3
 VENV := .venv
 STAMP := $(VENV)/.installed
-# The provers and model checkers of `eventplan verify-code` (issue 10 §4): Debian packages.
-CODE_TOOLS := frama-c why3 z3 cvc4 spin cppcheck
-CODE_PACKAGES := frama-c-base why3 z3 cvc4 spin cppcheck
+# The provers and model checkers of `eventplan verify-code` (issue 10 §4), and the headless
+# browser that checks the main job's report page (issue 11 §1): Debian packages.
+CODE_TOOLS := frama-c why3 z3 cvc4 spin cppcheck chromium-headless-shell
+CODE_PACKAGES := frama-c-base why3 z3 cvc4 spin cppcheck chromium-headless-shell
 
 .PHONY: demo test test-fast bench clean code-tools
 
