@@ -12,7 +12,7 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 from functools import cached_property
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -30,6 +30,9 @@ from petrikit.analysis.structural import LPBoundsResult
 from petrikit.errors import PetriKitError
 from petrikit.limits import DIRECTED_WALK_SHARE, share_of
 from petrikit.net import PetriNet
+
+if TYPE_CHECKING:
+    from petrikit.symbolic.engine import EngineChoice
 
 
 class ExaminationError(PetriKitError, ValueError):
@@ -116,6 +119,27 @@ class ModelContext:
     walk_depth: int = 2000
     # Shared by every formula evaluated on ``graph.markings`` (see formula.evaluate).
     formula_cache: dict[Any, np.ndarray] = field(default_factory=dict)
+    engine: str = "explicit"
+    """``explicit``, ``symbolic`` or ``auto`` (:mod:`petrikit.symbolic.engine`)."""
+    # The symbolic engine's formula BDDs, built once per set.
+    symbolic_cache: dict[str, Any] = field(default_factory=dict)
+
+    @cached_property
+    def engine_choice(self) -> EngineChoice:
+        """The engine that answers, with the symbolic set when it is symbolic.
+
+        Returns
+        -------
+        EngineChoice
+        """
+        from petrikit.symbolic.engine import choose_engine  # CUDD loads only when asked
+
+        return choose_engine(self.net, self.engine, self.limits)
+
+    @property
+    def uses_symbolic(self) -> bool:
+        """Whether the symbolic engine answers (``engine_choice`` says why)."""
+        return self.engine_choice.engine == "symbolic"
 
     @property
     def directed_seconds(self) -> float:

@@ -77,6 +77,10 @@ def answer_examination(context: ModelContext, examination: str) -> list[Answer]:
         )
     if examination in FORMULA_EXAMINATIONS:
         return answer_formulas(context, examination)
+    if context.uses_symbolic:
+        from petrikit.mcc.symbolic_answers import answer_global  # CUDD only when used
+
+        return answer_global(context, examination)
     return _GLOBAL[examination](context)
 
 
@@ -177,6 +181,7 @@ def answer_examinations(
     limits: ExplorationLimits | None = None,
     progress: Callable[[Progress], None] | None = None,
     explored: Callable[[ReachabilityGraph], None] | None = None,
+    engine: str = "explicit",
 ) -> list[Answer]:
     """Answer several examinations of one net, sharing one exploration.
 
@@ -195,6 +200,9 @@ def answer_examinations(
     explored : callable, optional
         Called once with the reachability graph when an examination explored one (complete
         or stopped by a limit), so that a caller can report how far it got.
+    engine : str
+        ``explicit`` (default), ``symbolic`` or ``auto``: explicit while the state space
+        fits the limits, symbolic beyond (:func:`petrikit.symbolic.engine.choose_engine`).
 
     Returns
     -------
@@ -210,7 +218,7 @@ def answer_examinations(
     limits = limits or ExplorationLimits(store_edges=needs_edges)
     if limits.store_edges != needs_edges:
         limits = replace(limits, store_edges=needs_edges)
-    context = ModelContext(net, model_dir, limits, progress)
+    context = ModelContext(net, model_dir, limits, progress, engine=engine)
     answers: list[Answer] = []
     for examination in examinations:
         answers.extend(answer_examination(context, examination))

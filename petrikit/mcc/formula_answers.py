@@ -49,6 +49,10 @@ def answer_formulas(context: ModelContext, examination: str) -> list[Answer]:
     if not path.is_file():
         raise ExaminationError(f"{path}: examination file not found")
     answer = _upper_bound if examination == "UpperBounds" else _reachability
+    if context.uses_symbolic:
+        from petrikit.mcc.symbolic_answers import answer_formula  # dd only when used
+
+        answer = answer_formula
     answers = []
     for prop in read_properties(path, strict=False):
         # One bad formula answers CANNOT_COMPUTE for itself; the others are still answered.

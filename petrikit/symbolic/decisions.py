@@ -1,0 +1,153 @@
+"""The symbolic set's verdicts in the structures the explicit engine returns.
+
+``petrikit verify`` and ``petrikit mcc`` read deadlock, 1-safety and liveness from
+:class:`~petrikit.analysis.deadlock.DeadlockResult`, :class:`~petrikit.analysis.properties.Decision`
+and :class:`~petrikit.analysis.liveness.LivenessResult`; these functions fill the same
+structures from a :class:`~petrikit.symbolic.image.SymbolicReachability`, so that a verdict
+never depends on which command, or which engine, asked for it.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from petrikit.analysis.deadlock import DeadlockResult
+from petrikit.analysis.liveness import LivenessResult
+from petrikit.analysis.properties import Decision
+from petrikit.analysis.reachability import DecisionBasis
+from petrikit.symbolic.answers import (
+    count_markings,
+    dead_markings,
+    has_deadlock,
+    liveness,
+    place_maxima,
+    quasi_live,
+    witness,
+)
+from petrikit.symbolic.image import (
+    LimitReached,
+    SymbolicLimits,
+    SymbolicReachability,
+    SymbolicStatus,
+)
+from petrikit.verdict import Verdict
+
+DECISION_DIAGRAMS = ("DECISION_DIAGRAMS",)
+"""The contest's technique name for answers read off the symbolic set."""
+
+
+def basis(space: SymbolicReachability) -> DecisionBasis:
+    """The decision basis of verdicts read off ``space``.
+
+    Parameters
+    ----------
+    space : SymbolicReachability
+
+    Returns
+    -------
+    DecisionBasis
+        ``COMPLETE``, ``TIME_LIMIT``, or ``MEMORY_LIMIT`` for the node and memory limits.
+    """
+    return {SymbolicStatus.COMPLETE: DecisionBasis.COMPLETE,
+            SymbolicStatus.TIME_LIMIT: DecisionBasis.TIME_LIMIT}.get(
+                space.status, DecisionBasis.MEMORY_LIMIT)
+
+
+def deadlock_result(space: SymbolicReachability,
+                    limits: SymbolicLimits | None = None) -> DeadlockResult:
+    """Reachable deadlock, with a shortest trace to a dead marking when there is one.
+
+    Parameters
+    ----------
+    space : SymbolicReachability
+        TRUE is decided on a partial set too; FALSE needs the complete one.
+    limits : SymbolicLimits, optional
+        For the witness search.
+
+    Returns
+    -------
+    DeadlockResult
+    """
+    verdict = has_deadlock(space)
+    if verdict is not Verdict.TRUE:
+        return DeadlockResult(basis(space), verdict, 0, None, ())
+    dead = dead_markings(space)
+    n_dead = count_markings(space.sym, dead)
+    try:
+        found = witness(space, dead, limits)
+    except LimitReached:
+        found = None
+    if found is None:  # a limit stopped the witness search: the verdict stands
+        return DeadlockResult(basis(space), verdict, n_dead, None, ())
+    return DeadlockResult(basis(space), verdict, n_dead, found.marking, found.trace)
+
+
+def one_safe_decision(space: SymbolicReachability) -> Decision:
+    """Whether no place ever holds more than one token.
+
+    Parameters
+    ----------
+    space : SymbolicReachability
+
+    Returns
+    -------
+    Decision
+        FALSE already from a partial set that holds a marking with 2 tokens in a place.
+    """
+    sym = space.sym
+    two = sym.bdd.false
+    for enc in sym.encoding.places:
+        two |= sym.at_least(enc.place, 2)
+    if (space.reached & two) != sym.bdd.false:
+        return Decision(Verdict.FALSE, DECISION_DIAGRAMS)
+    if space.is_complete:
+        return Decision(Verdict.TRUE, DECISION_DIAGRAMS)
+    return Decision(Verdict.UNKNOWN)
+
+
+def liveness_result(space: SymbolicReachability, limits: SymbolicLimits | None = None,
+                    deadlock: DeadlockResult | None = None) -> LivenessResult:
+    """Quasi-liveness and liveness from the symbolic set.
+
+    Parameters
+    ----------
+    space : SymbolicReachability
+    limits : SymbolicLimits, optional
+        For the backward searches of liveness.
+    deadlock : DeadlockResult, optional
+        :func:`deadlock_result`, if already known.
+
+    Returns
+    -------
+    LivenessResult
+        ``technique`` is ``"decision-diagrams"`` when liveness was decided by the backward
+        searches, ``"deadlock"`` or ``"dead-transition"`` when those settled it. Reversibility
+        and home markings are left UNKNOWN.
+    """
+    ids = space.sym.net.transition_ids
+    quasi = quasi_live(space)
+    values = list(quasi.values())
+    is_quasi = (Verdict.TRUE if all(v is Verdict.TRUE for v in values)
+                else Verdict.FALSE if Verdict.FALSE in values else Verdict.UNKNOWN)
+    deadlock = deadlock or deadlock_result(space, limits)
+    live = dict.fromkeys(ids, Verdict.UNKNOWN)
+    is_live, technique = Verdict.UNKNOWN, ""
+    if deadlock.has_deadlock is Verdict.TRUE:
+        live = dict.fromkeys(ids, Verdict.FALSE)
+        is_live, technique = Verdict.FALSE, "deadlock"
+    elif is_quasi is Verdict.FALSE:
+        live.update({t: Verdict.FALSE for t, v in quasi.items() if v is Verdict.FALSE})
+        is_live, technique = Verdict.FALSE, "dead-transition"
+    elif space.is_complete:
+        answer = liveness(space, limits)
+        live, is_live = answer.live, answer.is_live
+        technique = "decision-diagrams" if is_live.is_known else ""
+    return LivenessResult(
+        status=basis(space), quasi_live=quasi, live=live, is_quasi_live=is_quasi,
+        is_live=is_live, is_reversible=Verdict.UNKNOWN, home_states=(),
+        n_bottom_components=None, technique=technique)
+
+
+def max_token_in_place(space: SymbolicReachability) -> int:
+    """Largest token count of any place over the reachable markings (complete set)."""
+    return int(np.max(place_maxima(space), initial=0))

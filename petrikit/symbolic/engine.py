@@ -1,0 +1,140 @@
+"""Which engine answers: explicit while the state space fits the limits, symbolic beyond.
+
+``--engine explicit`` and ``--engine symbolic`` force one; ``auto`` first builds the
+symbolic set within a share of the time budget (:data:`AUTO_PROBE_SHARE`). Its exact state
+count is the estimate: when the explicit store would need more states than ``max_states``
+or more bytes than ``max_bytes``, the symbolic set (already complete) answers; otherwise, or
+when the probe did not finish, the explicit engine does, as before (docs/symbolic.md).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from petrikit.analysis.reachability import ExplorationLimits
+from petrikit.limits import share_of
+from petrikit.net import PetriNet
+from petrikit.symbolic.answers import count_states
+from petrikit.symbolic.encoding import SymbolicError
+from petrikit.symbolic.image import SymbolicLimits, SymbolicReachability, reachable_set
+
+ENGINES = ("explicit", "symbolic", "auto")
+"""The values of ``--engine``."""
+
+AUTO_PROBE_SHARE = 1 / 10
+"""Share of ``max_seconds`` the ``auto`` engine gives the symbolic set before it decides."""
+
+EXPLICIT_BYTES_PER_STATE = 80
+"""Bytes per state of the explicit store besides the marking row: parent index, hash table
+at a load of at most 1/4, and growth by doubling (an estimate, on the safe side)."""
+
+
+@dataclass(frozen=True)
+class EngineChoice:
+    """The engine that answers and, for the symbolic one, its set.
+
+    Attributes
+    ----------
+    engine : str
+        ``"explicit"`` or ``"symbolic"``.
+    space : SymbolicReachability or None
+        The symbolic set (complete or stopped by a limit) when ``engine`` is symbolic; None
+        where the net could not be encoded (``reason`` says why) or the engine is explicit.
+    reason : str
+        Why this engine (auto), or why the symbolic engine has no set.
+    """
+
+    engine: str
+    space: SymbolicReachability | None
+    reason: str = ""
+
+
+def symbolic_limits(limits: ExplorationLimits, share: float = 1.0) -> SymbolicLimits:
+    """The symbolic limits of a run: the same seconds (times ``share``) and bytes.
+
+    Parameters
+    ----------
+    limits : ExplorationLimits
+    share : float
+
+    Returns
+    -------
+    SymbolicLimits
+    """
+    return SymbolicLimits(max_seconds=share_of(limits.max_seconds, share),
+                          max_bytes=limits.max_bytes)
+
+
+def explicit_bytes(net: PetriNet, states: int, max_tokens: int) -> int:
+    """Estimated bytes of the explicit store for ``states`` markings.
+
+    Parameters
+    ----------
+    net : PetriNet
+    states : int
+    max_tokens : int
+        Largest token count of a place, which sets the store's integer width [tokens].
+
+    Returns
+    -------
+    int
+    """
+    itemsize = next(size for size, top in ((1, 2**8), (2, 2**16), (4, 2**32), (8, 2**64))
+                    if max_tokens < top)
+    row = -(-net.n_places * itemsize // 8) * 8
+    return states * (row + EXPLICIT_BYTES_PER_STATE)
+
+
+def choose_engine(net: PetriNet, engine: str, limits: ExplorationLimits) -> EngineChoice:
+    """Pick the engine for ``net``, building the symbolic set when it is needed.
+
+    Parameters
+    ----------
+    net : PetriNet
+    engine : str
+        One of :data:`ENGINES`.
+    limits : ExplorationLimits
+        The run's limits.
+
+    Returns
+    -------
+    EngineChoice
+
+    Raises
+    ------
+    ValueError
+        For an engine not in :data:`ENGINES`.
+
+    Examples
+    --------
+    >>> from petrikit.models import carry_feedback
+    >>> choose_engine(carry_feedback(), "auto", ExplorationLimits()).engine
+    'explicit'
+    """
+    if engine not in ENGINES:
+        raise ValueError(f"engine '{engine}' is not one of {', '.join(ENGINES)}")
+    if engine == "explicit":
+        return EngineChoice("explicit", None, "asked for")
+    if engine == "symbolic":
+        try:
+            return EngineChoice("symbolic", reachable_set(net, symbolic_limits(limits)),
+                                "asked for")
+        except SymbolicError as err:
+            return EngineChoice("symbolic", None, str(err))
+    try:
+        probe = reachable_set(net, symbolic_limits(limits, AUTO_PROBE_SHARE))
+    except SymbolicError as err:
+        return EngineChoice("explicit", None, f"not symbolic: {err}")
+    if not probe.is_complete:
+        return EngineChoice("explicit", None,
+                            f"the symbolic probe did not finish ({probe.reason})")
+    from petrikit.symbolic.decisions import max_token_in_place
+
+    states = count_states(probe)
+    need = explicit_bytes(net, states, max_token_in_place(probe))
+    if states > limits.max_states or need > limits.max_bytes:
+        return EngineChoice("symbolic", probe,
+                            f"{states} states (about {need} bytes explicitly) exceed the "
+                            f"explicit limits ({limits.max_states} states, "
+                            f"{limits.max_bytes} bytes)")
+    return EngineChoice("explicit", None, f"{states} states fit the explicit limits")
