@@ -61,11 +61,14 @@ class TaskLimits:
     max_states : int
     max_memory_mib : int, MiB
         The state store's memory (``petrikit mcc --max-memory``).
+    kill_grace_s : float, s
+        How long after ``timeout_s`` the process is killed.
     """
 
     timeout_s: float = 60.0
     max_states: int = DEFAULT_MAX_STATES
     max_memory_mib: int = DEFAULT_MAX_MEMORY_MIB
+    kill_grace_s: float = KILL_GRACE_S
 
 
 @dataclass(frozen=True)
@@ -231,8 +234,7 @@ def expected_keys(model_dir: Path, examination: str) -> tuple[str, ...]:
 
 
 def oracle_answers(model_dir: Path, examination: str) -> dict[str, str] | None:
-    """The oracle's value word per key, from ``oracle/<model>-<EX>.out`` (and, for the
-    StateSpace token maxima some of those files omit, ``oracle.json``).
+    """The oracle's value word per key, from ``oracle/<model>-<EX>.out``.
 
     Parameters
     ----------
@@ -253,12 +255,6 @@ def oracle_answers(model_dir: Path, examination: str) -> dict[str, str] | None:
         parts = line.split()
         if len(parts) >= 3 and parts[0] in ("FORMULA", "STATE_SPACE"):
             words[parts[1]] = parts[2]
-    summary = model_dir / "oracle.json"
-    if examination == "StateSpace" and summary.is_file():
-        space = json.loads(summary.read_text()).get("state_space", {})
-        for key in STATE_SPACE_KEYS:
-            if key not in words and key.lower() in space:
-                words[key] = str(space[key.lower()])
     return words
 
 
@@ -274,7 +270,7 @@ def answer_task(task: BatchTask, limits: TaskLimits) -> TaskOutcome:
     -------
     TaskOutcome
         ``timeout`` with CANNOT_COMPUTE lines when the process overran its budget by
-        ``KILL_GRACE_S``; ``error`` with the process's last stderr line when it failed.
+        ``limits.kill_grace_s``; ``error`` with the process's last stderr line when it failed.
     """
     command = [sys.executable, "-m", "petrikit.cli", "mcc", str(task.model_dir),
                "--examination", task.examination, "--json",
@@ -284,7 +280,7 @@ def answer_task(task: BatchTask, limits: TaskLimits) -> TaskOutcome:
     start = time.perf_counter()
     try:
         done = subprocess.run(command, capture_output=True, text=True,
-                              timeout=limits.timeout_s + KILL_GRACE_S, check=False)
+                              timeout=limits.timeout_s + limits.kill_grace_s, check=False)
     except subprocess.TimeoutExpired:  # subprocess.run killed the child
         wall = time.perf_counter() - start
         reason = f"killed after {wall:.1f} s (budget {limits.timeout_s:g} s)"
