@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import ast
 import math
+import operator
 import re
 import tomllib
 from dataclasses import dataclass
@@ -163,6 +164,25 @@ def _resolve(parts: list[str], depth: int = 0) -> tuple[ast.AST | None, str]:
     return node, ""
 
 
+_ARITHMETIC = {ast.Add: operator.add, ast.Sub: operator.sub, ast.Mult: operator.mul,
+               ast.Div: operator.truediv, ast.Pow: operator.pow}
+
+
+def _constant(node: ast.AST) -> Any:
+    """A literal, or arithmetic over numeric literals (``10**5``, ``2 * 0.1``), evaluated."""
+    if isinstance(node, ast.BinOp) and type(node.op) in _ARITHMETIC:
+        left, right = _constant(node.left), _constant(node.right)
+        if isinstance(left, int | float) and isinstance(right, int | float):
+            return _ARITHMETIC[type(node.op)](left, right)
+        raise ValueError("arithmetic over something other than numbers")
+    return ast.literal_eval(node)
+
+
+def _stated(text: str) -> Any:
+    """The value a page states for a name of the code, as the code would write it."""
+    return _constant(ast.parse(text, mode="eval").body)
+
+
 def _code_value(node: ast.AST, item: str | None) -> Any:
     """The literal value an assignment (or one entry of a dict literal) holds."""
     if not isinstance(node, ast.Assign | ast.AnnAssign) or node.value is None:
@@ -178,7 +198,7 @@ def _code_value(node: ast.AST, item: str | None) -> Any:
             raise ValueError(f"it has no key {key!r}")
         value = keys[key]
     try:
-        return ast.literal_eval(value)
+        return _constant(value)
     except ValueError:
         raise ValueError(f"its value {ast.unparse(value)} is not a literal; cite it without "
                          "a value") from None
@@ -242,7 +262,7 @@ def check_citation(citation: Citation) -> str | None:
             except ValueError as error:
                 return f"{citation.where()}: {error}"
             if match.group("value") is not None:
-                stated = ast.literal_eval(match.group("value"))
+                stated = _stated(match.group("value"))
                 if not _same(stated, actual):
                     return f"{citation.where()}: the code holds {actual!r}"
         return None
@@ -306,6 +326,7 @@ def test_reconstruction_states_values_that_are_checked() -> None:
     ("verification.stability.report.DEFAULTS[\"k0\"] = 0.2", "the code holds 0.1"),
     ("eventplan/tasks/carri.toml", "no such file"),
     ("eventplan.experiment.runner.COMPLETION_ANGLE_RAD = 0.5", "not a literal"),
+    ("eventplan.experiment.main_job.NET_MAX_STATES = 10**4", "the code holds 100000"),
 ])
 def test_a_wrong_citation_is_reported(text: str, problem: str) -> None:
     message = check_citation(Citation("x.md", 1, text))
@@ -318,6 +339,7 @@ def test_a_wrong_citation_is_reported(text: str, problem: str) -> None:
     "carry.toml: task.net = \"carry-feedback\"",
     "carry.toml: events.t3.synchronised = true",
     "verification.stability.report.DEFAULTS[\"k0\"] = 0.1",
+    "eventplan.experiment.main_job.NET_MAX_STATES = 100000",  # 10**5 in the code
     "verification.stability.analyse",           # re-exported by the package
     "trajgen.profile.Profile.to_dict",
     "petrikit.models",
