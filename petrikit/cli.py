@@ -22,6 +22,7 @@ from petrikit.analysis.reachability import ExplorationLimits, Progress
 from petrikit.errors import PetriKitError
 from petrikit.limits import DEFAULT_MAX_MEMORY_MIB, DEFAULT_MAX_SECONDS, DEFAULT_MAX_STATES
 from petrikit.net import PetriNet
+from petrikit.symbolic import ENGINES
 
 EXIT_INPUT_ERROR = 1
 
@@ -250,9 +251,12 @@ def main() -> None:
               help="MCC examination (repeatable); default: $BK_EXAMINATION.")
 @click.option("--json", "as_json", is_flag=True,
               help="Print the answers as a JSON list of {examination, key, value, techniques}.")
+@click.option("--engine", type=click.Choice(ENGINES), default="explicit", show_default=True,
+              help="State space: explicit, symbolic (decision diagrams), or auto (explicit "
+                   "while it fits the limits, symbolic beyond).")
 @limit_options
 @fail_cleanly
-def mcc_command(model_dir: Path, examinations: tuple[str, ...], as_json: bool,
+def mcc_command(model_dir: Path, examinations: tuple[str, ...], as_json: bool, engine: str,
                 max_states: int, max_memory_mb: int, max_seconds: float) -> None:
     """Answer MCC examinations for MODEL_DIR/model.pnml in the contest's format.
 
@@ -277,7 +281,7 @@ def mcc_command(model_dir: Path, examinations: tuple[str, ...], as_json: bool,
                        f"states and {graph.n_edges} edges", err=True)
 
     answers = answer_examinations(net, examinations, None if from_stdin else model_dir,
-                                  limits, progress, explored)
+                                  limits, progress, explored, engine)
     if progress is not None:
         click.echo("", err=True)
     for answer in answers:
@@ -353,10 +357,13 @@ def convert_command(in_file: Path, out_file: Path, to_format: str | None,
 @click.option("--json", "as_json", is_flag=True, help="Print the report as JSON.")
 @click.option("--dot", "dot_file", type=click.Path(dir_okay=False, path_type=Path),
               help="Also write the reachability graph as Graphviz DOT to this file.")
+@click.option("--engine", type=click.Choice(ENGINES), default="explicit", show_default=True,
+              help="State space: explicit, symbolic (decision diagrams), or auto (explicit "
+                   "while it fits the limits, symbolic beyond).")
 @limit_options
 @fail_cleanly
 def verify_command(net_file: Path, queries: tuple[str, ...], as_json: bool,
-                   dot_file: Path | None, max_states: int, max_memory_mb: int,
+                   dot_file: Path | None, engine: str, max_states: int, max_memory_mb: int,
                    max_seconds: float) -> None:
     """Verify NET_FILE (.pnml, TINA .net, .lola; '-' reads PNML from stdin): bounds, safety,
     deadlocks, liveness, invariants."""
@@ -365,7 +372,7 @@ def verify_command(net_file: Path, queries: tuple[str, ...], as_json: bool,
 
     net = read_net(str(net_file))
     limits = make_limits(max_states, max_memory_mb, max_seconds)
-    report = verify_net(net, queries, limits, terminal_progress())
+    report = verify_net(net, queries, limits, terminal_progress(), engine)
     # The report first: a --dot that cannot be written does not lose it.
     if as_json:
         click.echo(json.dumps(report.to_dict(), indent=2))

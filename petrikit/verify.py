@@ -56,6 +56,7 @@ from petrikit.verdict import Verdict
 if TYPE_CHECKING:
     # Queries pull in sympy and the state equation: imported only when a query is given.
     from petrikit.analysis.queries import QueryResult
+    from petrikit.symbolic.decisions import SymbolicSummary
 
 
 @dataclass(frozen=True)
@@ -82,6 +83,10 @@ class VerificationReport:
     commoner: CommonerResult
     well_formedness: WellFormednessResult
     bounded_technique: str
+    engine: str = "explicit"
+    """The state-space engine that decided the verdicts: ``explicit`` or ``symbolic``."""
+    symbolic: SymbolicSummary | None = None
+    """The complete symbolic set's figures, when the symbolic engine made one."""
 
     @property
     def techniques(self) -> dict[str, str]:
@@ -110,8 +115,9 @@ class VerificationReport:
                  else by_basis.get(live.status, "partial-exploration"))
         deadlock = self.deadlock
         safe = {"EXPLICIT": "state-space", "COVERABILITY": "coverability",
-                "RANDOM_WALK": "random-walk", "STATE_EQUATION": "state-equation"}
-        return {
+                "RANDOM_WALK": "random-walk", "STATE_EQUATION": "state-equation",
+                "DECISION_DIAGRAMS": "decision-diagrams"}
+        found = {
             "bounded": self.bounded_technique if self.bounded.is_known else "",
             "safe": safe[self.safe.techniques[0]] if self.safe.techniques else "",
             "deadlock": (by_basis.get(deadlock.status, "state-space")
@@ -122,6 +128,10 @@ class VerificationReport:
             "well_formed": (self.well_formedness.technique
                             if self.well_formedness.is_well_formed.is_known else ""),
         }
+        if self.engine == "symbolic":  # the state space was the symbolic set
+            found = {k: "decision-diagrams" if v == "state-space" else v
+                     for k, v in found.items()}
+        return found
 
     @property
     def complete_graph(self) -> ReachabilityGraph | None:
@@ -142,6 +152,8 @@ class VerificationReport:
         if graph is not None:
             maxima = state_space_bounds(graph).place_bounds
             return {p: int(maxima[i]) for i, p in enumerate(net.place_ids)}
+        if self.symbolic is not None:
+            return dict(self.symbolic.place_bounds)
         cover = self.coverability
         if cover is not None and cover.is_complete:
             return dict(cover.bounds)
@@ -168,6 +180,9 @@ class VerificationReport:
         net, graph, complete = self.net, self.graph, self.complete_graph
         bounds = self.bounds
         finite = [int(b) for b in bounds.values() if b is not None and b != math.inf]
+        space = self.symbolic
+        states = complete.n_states if complete is not None else space and space.states
+        edges = complete.n_edges if complete is not None else space and space.edges
         live = self.liveness
         cover = self.coverability
         deadlock = self.deadlock
@@ -175,6 +190,7 @@ class VerificationReport:
         return {
             "net": {"name": net.name, "places": net.n_places, "transitions": net.n_transitions,
                     "arcs": net.n_arcs},
+            "engine": self.engine,
             "exploration": graph.status.value,
             "bounded": self.bounded.to_json(),
             "structurally_bounded": self.structural.is_structurally_bounded.to_json(),
@@ -184,10 +200,10 @@ class VerificationReport:
                         for place, w in (cover.witnesses.items() if cover else ())},
             "safe": self.is_safe.to_json(),
             "safe_techniques": list(self.safe.techniques),
-            "k_bound": (max(finite, default=0)
-                        if self.bounded is Verdict.TRUE and complete is not None else None),
-            "states": complete.n_states if complete is not None else None,
-            "edges": complete.n_edges if complete is not None else None,
+            "k_bound": (max(finite, default=0) if self.bounded is Verdict.TRUE
+                        and (complete is not None or space is not None) else None),
+            "states": states,
+            "edges": edges,
             "states_explored": graph.n_states,
             "edges_explored": graph.n_edges,
             "deadlock": deadlock.has_deadlock.to_json(),
@@ -221,6 +237,7 @@ def verify_net(
     queries: Sequence[str] = (),
     limits: ExplorationLimits | None = None,
     progress: Callable[[Progress], None] | None = None,
+    engine: str = "explicit",
 ) -> VerificationReport:
     """Run every analysis on ``net``; see the module docstring for the order.
 
@@ -237,6 +254,11 @@ def verify_net(
     progress : callable, optional
         Called with a :class:`~petrikit.analysis.reachability.Progress` during the
         exploration.
+    engine : str
+        ``explicit`` (default), ``symbolic`` or ``auto``
+        (:func:`petrikit.symbolic.engine.choose_engine`). With the symbolic set, deadlock,
+        1-safety and liveness come from it (:mod:`petrikit.symbolic.decisions`) and only a
+        prefix of the graph is explored, for ``--dot`` and the queries.
 
     Returns
     -------
@@ -271,9 +293,16 @@ def verify_net(
         # explorer settle a bounded net that it could not finish.
         cover = coverability(net, max_seconds=share_of(limits.max_seconds, COVERABILITY_SHARE))
         bounded = cover.is_bounded
-    if bounded is Verdict.FALSE:
-        # The graph is infinite: explore a prefix of it (a share of the state limit), for the
-        # nearest deadlock, the transitions it fires and --dot.
+    space = None
+    if engine != "explicit" and bounded is not Verdict.FALSE:
+        from petrikit.symbolic.engine import choose_engine  # CUDD only when asked
+
+        choice = choose_engine(net, engine, limits)
+        space = choice.space if choice.engine == "symbolic" else None
+    if bounded is Verdict.FALSE or space is not None:
+        # The graph is infinite, or the symbolic set answers: explore a prefix of it (a
+        # share of the state limit), for the nearest deadlock, the transitions it fires
+        # and --dot.
         prefix_states = max(1, int(limits.max_states * UNBOUNDED_PREFIX_SHARE))
         graph = explore(net, replace(limits, max_states=prefix_states), progress)
     else:
@@ -291,6 +320,14 @@ def verify_net(
     report_deadlock = decide_deadlock(evidence)
     report_liveness = decide_liveness(evidence, report_deadlock)
     safe = decide_one_safe(evidence)
+    summary = None
+    if space is not None:
+        from petrikit.symbolic import decisions
+
+        report_deadlock = decisions.deadlock_result(space)
+        report_liveness = decisions.liveness_result(space, deadlock=report_deadlock)
+        safe = decisions.one_safe_decision(space)
+        summary = decisions.summary(space) if space.is_complete else None
     directed_seconds = share_of(limits.max_seconds, DIRECTED_WALK_SHARE)
     return VerificationReport(
         net=net,
@@ -308,6 +345,8 @@ def verify_net(
         commoner=commoner,
         well_formedness=rank_theorem(net),
         bounded_technique=bounded_technique,
+        engine="symbolic" if space is not None else "explicit",
+        symbolic=summary,
     )
 
 
