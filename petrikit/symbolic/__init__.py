@@ -14,3 +14,6 @@ See docs/symbolic.md.
 """
 
 from __future__ import annotations
+
+ENGINES = ("explicit", "symbolic", "auto")
+"""The values of ``--engine`` (here, so that the command line needs no CUDD to list them)."""

@@ -9,6 +9,8 @@ never depends on which command, or which engine, asked for it.
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 
 from petrikit.analysis.deadlock import DeadlockResult
@@ -16,10 +18,13 @@ from petrikit.analysis.liveness import LivenessResult
 from petrikit.analysis.properties import Decision
 from petrikit.analysis.reachability import DecisionBasis
 from petrikit.symbolic.answers import (
+    count_edges,
     count_markings,
+    count_states,
     dead_markings,
     has_deadlock,
     liveness,
+    max_tokens_per_marking,
     place_maxima,
     quasi_live,
     witness,
@@ -151,3 +156,45 @@ def liveness_result(space: SymbolicReachability, limits: SymbolicLimits | None =
 def max_token_in_place(space: SymbolicReachability) -> int:
     """Largest token count of any place over the reachable markings (complete set)."""
     return int(np.max(place_maxima(space), initial=0))
+
+
+@dataclass(frozen=True)
+class SymbolicSummary:
+    """The StateSpace figures of a complete symbolic set, for reports.
+
+    Attributes
+    ----------
+    states : int
+    edges : int
+        (marking, enabled transition) pairs.
+    place_bounds : dict of str to int
+        Largest token count of each place [tokens].
+    max_tokens_per_marking : int
+    seconds : float
+        Wall time of the fixpoint [s].
+    """
+
+    states: int
+    edges: int
+    place_bounds: dict[str, int]
+    max_tokens_per_marking: int
+    seconds: float
+
+
+def summary(space: SymbolicReachability) -> SymbolicSummary:
+    """The figures of a complete symbolic set.
+
+    Parameters
+    ----------
+    space : SymbolicReachability
+        Complete.
+
+    Returns
+    -------
+    SymbolicSummary
+    """
+    maxima = place_maxima(space)
+    return SymbolicSummary(
+        states=count_states(space), edges=count_edges(space),
+        place_bounds={p: int(maxima[i]) for i, p in enumerate(space.sym.net.place_ids)},
+        max_tokens_per_marking=max_tokens_per_marking(space), seconds=space.seconds)

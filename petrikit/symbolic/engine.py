@@ -1,25 +1,31 @@
 """Which engine answers: explicit while the state space fits the limits, symbolic beyond.
 
-``--engine explicit`` and ``--engine symbolic`` force one; ``auto`` first builds the
-symbolic set within a share of the time budget (:data:`AUTO_PROBE_SHARE`). Its exact state
-count is the estimate: when the explicit store would need more states than ``max_states``
-or more bytes than ``max_bytes``, the symbolic set (already complete) answers; otherwise, or
-when the probe did not finish, the explicit engine does, as before (docs/symbolic.md).
+``--engine explicit`` and ``--engine symbolic`` force one. ``auto`` takes the explicit
+engine at once when the product of the structural place bounds (``prod(bound + 1)``, an
+upper bound on the state count) fits the limits, without loading CUDD; otherwise it builds
+the symbolic set within a share of the time budget (:data:`AUTO_PROBE_SHARE`), and its
+exact state count is the estimate: when the explicit store would need more states than
+``max_states`` or more bytes than ``max_bytes``, the symbolic set (already complete)
+answers; otherwise, or when the probe did not finish, the explicit engine does, as before
+(docs/symbolic.md).
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 from petrikit.analysis.reachability import ExplorationLimits
-from petrikit.limits import share_of
+from petrikit.limits import INVARIANTS_SHARE, share_of
 from petrikit.net import PetriNet
-from petrikit.symbolic.answers import count_states
-from petrikit.symbolic.encoding import SymbolicError
-from petrikit.symbolic.image import SymbolicLimits, SymbolicReachability, reachable_set
+from petrikit.symbolic import ENGINES
+from petrikit.symbolic.encoding import SymbolicError, place_bounds
 
-ENGINES = ("explicit", "symbolic", "auto")
-"""The values of ``--engine``."""
+if TYPE_CHECKING:
+    from petrikit.symbolic.image import SymbolicLimits, SymbolicReachability
+
+__all__ = ["ENGINES", "EngineChoice", "choose_engine", "explicit_bytes", "symbolic_limits"]
 
 AUTO_PROBE_SHARE = 1 / 10
 """Share of ``max_seconds`` the ``auto`` engine gives the symbolic set before it decides."""
@@ -61,6 +67,8 @@ def symbolic_limits(limits: ExplorationLimits, share: float = 1.0) -> SymbolicLi
     -------
     SymbolicLimits
     """
+    from petrikit.symbolic.image import SymbolicLimits
+
     return SymbolicLimits(max_seconds=share_of(limits.max_seconds, share),
                           max_bytes=limits.max_bytes)
 
@@ -116,20 +124,32 @@ def choose_engine(net: PetriNet, engine: str, limits: ExplorationLimits) -> Engi
     if engine == "explicit":
         return EngineChoice("explicit", None, "asked for")
     if engine == "symbolic":
+        from petrikit.symbolic.image import reachable_set  # CUDD: only from here on
+
         try:
             return EngineChoice("symbolic", reachable_set(net, symbolic_limits(limits)),
                                 "asked for")
         except SymbolicError as err:
             return EngineChoice("symbolic", None, str(err))
+    bounds, _, _ = place_bounds(net, share_of(limits.max_seconds, INVARIANTS_SHARE))
+    known = [int(b) for b in bounds if b is not None]
+    if len(known) == len(bounds):
+        most = math.prod(b + 1 for b in known)
+        if (most <= limits.max_states
+                and explicit_bytes(net, most, max(known, default=0)) <= limits.max_bytes):
+            return EngineChoice("explicit", None,
+                                f"at most {most} states by the structural bounds")
+    from petrikit.symbolic.answers import count_states
+    from petrikit.symbolic.decisions import max_token_in_place
+    from petrikit.symbolic.image import reachable_set
+
     try:
         probe = reachable_set(net, symbolic_limits(limits, AUTO_PROBE_SHARE))
     except SymbolicError as err:
         return EngineChoice("explicit", None, f"not symbolic: {err}")
-    if not probe.is_complete:
+    if not probe.is_complete:  # no estimate: the explicit engine, as before
         return EngineChoice("explicit", None,
                             f"the symbolic probe did not finish ({probe.reason})")
-    from petrikit.symbolic.decisions import max_token_in_place
-
     states = count_states(probe)
     need = explicit_bytes(net, states, max_token_in_place(probe))
     if states > limits.max_states or need > limits.max_bytes:

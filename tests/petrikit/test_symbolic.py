@@ -15,6 +15,7 @@ from petrikit.analysis.reachability import ExplorationLimits, explore
 from petrikit.formula import Comparison, Fireable, IntConstant, TokenCount, evaluate
 from petrikit.mcc.examinations import answer_examinations
 from petrikit.models import carry_feedback, carry_printed
+from petrikit.pnml import read_pnml
 from petrikit.symbolic import answers
 from petrikit.symbolic.answers import (
     FormulaBuilder,
@@ -184,3 +185,42 @@ def test_auto_engine_is_explicit_when_the_space_fits_and_symbolic_beyond():
     lines = answer_examinations(net, ["StateSpace"], limits=ExplorationLimits(max_states=1000),
                                 engine="auto")
     assert lines[0].line() == "STATE_SPACE STATES 2002 TECHNIQUES DECISION_DIAGRAMS"
+
+
+def test_cli_engine_option_of_mcc_and_verify(shared_dir):
+    import json
+
+    from click.testing import CliRunner
+
+    from petrikit.cli import main as petrikit_main
+
+    model = shared_dir / "mcc" / "Philosophers-PT-000005"
+    runner = CliRunner()
+    result = runner.invoke(petrikit_main, ["mcc", str(model), "-e", "StateSpace",
+                                           "--engine", "symbolic"])
+    assert result.exit_code == 0, result.output
+    assert result.stdout.splitlines() == [
+        "STATE_SPACE STATES 243 TECHNIQUES DECISION_DIAGRAMS",
+        "STATE_SPACE TRANSITIONS 945 TECHNIQUES DECISION_DIAGRAMS",
+        "STATE_SPACE MAX_TOKEN_IN_PLACE 1 TECHNIQUES DECISION_DIAGRAMS",
+        "STATE_SPACE MAX_TOKEN_PER_MARKING 10 TECHNIQUES DECISION_DIAGRAMS"]
+    reports = {}
+    for engine in ("explicit", "symbolic"):
+        done = runner.invoke(petrikit_main, ["verify", str(model / "model.pnml"), "--json",
+                                             "--engine", engine])
+        assert done.exit_code == 0, done.output
+        reports[engine] = json.loads(done.stdout)
+    assert reports["symbolic"]["engine"] == "symbolic"
+    for key in ("states", "edges", "bounds", "k_bound", "safe", "deadlock", "quasi_live",
+                "live"):
+        assert reports["symbolic"][key] == reports["explicit"][key], key
+    assert reports["symbolic"]["techniques"]["deadlock"] == "decision-diagrams"
+    # The symbolic deadlock trace is replayed on the net: it ends in the reported marking.
+    trace = reports["symbolic"]["deadlock_trace"]
+    net = read_pnml(model / "model.pnml")
+    assert net.format_marking(net.fire_sequence(trace)) == reports["symbolic"][
+        "deadlock_marking"]
+    bad = runner.invoke(petrikit_main, ["mcc", str(model), "-e", "StateSpace",
+                                        "--engine", "bdd"])
+    assert bad.exit_code == 2
+    assert "'bdd' is not one of 'explicit', 'symbolic', 'auto'" in bad.output
