@@ -70,8 +70,20 @@ def _stats(values: list[float]) -> dict[str, Any]:
 
 
 def block_metrics(record: dict[str, Any]) -> list[dict[str, float | None]]:
-    """Per touched block: force ratio, stop latency, speed after release and its ratio to
-    v_max."""
+    """The metrics of each block of a run that touched an arm.
+
+    Parameters
+    ----------
+    record : dict
+        A run's record.
+
+    Returns
+    -------
+    list of dict
+        Per touched block: ``force_ratio`` (force_steady_n / force_bound_n),
+        ``stop_latency_s`` [s], ``speed_after_release_m_s`` [m/s] and ``speed_ratio``
+        (over the event's v_max); None where the run did not measure it.
+    """
     out = []
     for block in record["blocks"]:
         if not block.get("touched"):
