@@ -62,6 +62,35 @@ class Supervisor(Protocol):
             0 fired, 1 not enabled, 2 bad transition, 3 a count would pass 255.
         """
 
+    def enabled(self, marking: Any, t: int) -> bool:
+        """Whether transition t is enabled at a marking (False for a bad t).
+
+        Parameters
+        ----------
+        marking : object
+            A marking of this supervisor.
+        t : int
+            The transition's index.
+
+        Returns
+        -------
+        bool
+        """
+
+    def marking(self, tokens: Any) -> Any:
+        """A new marking with these counts.
+
+        Parameters
+        ----------
+        tokens : sequence of int
+            One count per place, each in [0, 255].
+
+        Returns
+        -------
+        object
+            The marking.
+        """
+
     def tokens(self, marking: Any) -> tuple[int, ...]:
         """The marking's counts.
 
@@ -107,6 +136,15 @@ class _CSupervisor:
     def fire(self, marking: Any, t: int) -> int:
         return int(getattr(self.lib, f"{self.prefix}_fire")(marking, t))
 
+    def enabled(self, marking: Any, t: int) -> bool:
+        return bool(getattr(self.lib, f"{self.prefix}_enabled")(marking, t))
+
+    def marking(self, tokens: Any) -> Any:
+        m = self.ffi.new(f"{self.prefix}_marking *")
+        for p, count in enumerate(tokens):
+            m.tokens[p] = int(count)
+        return m
+
     def tokens(self, marking: Any) -> tuple[int, ...]:
         return tuple(int(marking.tokens[p]) for p in range(self.n_places))
 
@@ -126,6 +164,12 @@ class _PySupervisor:
 
     def fire(self, marking: Any, t: int) -> int:
         return int(self.module.fire(marking, t))
+
+    def enabled(self, marking: Any, t: int) -> bool:
+        return bool(self.module.enabled(marking, t))
+
+    def marking(self, tokens: Any) -> Any:
+        return [int(count) for count in tokens]
 
     def tokens(self, marking: Any) -> tuple[int, ...]:
         return tuple(marking)

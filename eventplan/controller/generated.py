@@ -852,3 +852,141 @@ class GeneratedPipeline:
             return ctl.time_torque(arm, command.path, command.time_profile, command.t_s,
                                    command.gains, q, qd)
         return ctl.reference_torque(arm, command.path, command.ref, command.gains, q, qd)
+
+
+class GeneratedSupervisor:
+    """:mod:`petrikit.supervisor`'s calls, decided by the generated supervisor.
+
+    The runner starts an event for a transition that is enabled by the tokens no running
+    event holds, and fires the transition when the event completes (SPEC §3). Here both
+    decisions are the generated code's: :meth:`startable` asks the generated ``enabled``
+    at the free marking (``marking - reserved``), and :meth:`complete` takes the marking
+    the generated ``fire`` leaves. What the generated code does not hold, the bookkeeping
+    of running events (which tokens each has reserved, what has fired), is
+    :mod:`petrikit.supervisor`'s, so the states are the reference's
+    :class:`~petrikit.supervisor.SupervisorState`.
+
+    Parameters
+    ----------
+    net : PetriNet
+        The net supervised.
+    target : {"c", "python"}
+        The generated C (built here through cffi) or the generated Python.
+    folder : Path, optional
+        Where it is built (default a new temporary folder).
+    code : CSources or str, optional
+        Code to build instead of what the printer gives for the net (e.g. a mutant).
+
+    Attributes
+    ----------
+    decisions : int
+        Calls of the generated ``enabled`` and ``fire`` so far.
+    """
+
+    def __init__(self, net: Any, target: str = "c", folder: Path | None = None, *,
+                 code: Any = None) -> None:
+        from codegen.build import build_c, load_python
+        from codegen.c_printer import print_c
+        from codegen.py_printer import print_python
+        from eventplan.generated.files import supervisor_of
+
+        if target not in TARGETS:
+            raise ValueError(f"target {target!r} should be one of {TARGETS}")
+        model = supervisor_of(net, f"net {net.name!r}")
+        if tuple(model.transition_ids) != tuple(net.transition_ids):
+            raise ValueError(f"net {net.name!r}: the generated supervisor's transitions "
+                             f"{model.transition_ids} are not the net's")
+        folder = Path(tempfile.mkdtemp(prefix="eventplan-sup-")) if folder is None else folder
+        if target == "c":
+            self.code = build_c(print_c(model) if code is None else code, folder / "c")
+        else:
+            text = print_python(model) if code is None else code
+            self.code = load_python(text, folder / "python" / f"{model.name}_supervisor.py")
+        self.target = target
+        self.decisions = 0
+
+    def initial_state(self, net: Any) -> Any:
+        """The supervisor at the generated code's initial marking, nothing running.
+
+        Parameters
+        ----------
+        net : PetriNet
+
+        Returns
+        -------
+        SupervisorState
+        """
+        from petrikit.supervisor import initial_state
+
+        return initial_state(net, np.array(self.code.tokens(self.code.initial())))
+
+    def startable(self, net: Any, state: Any) -> tuple[int, ...]:
+        """The transitions the generated ``enabled`` allows at the free marking.
+
+        Parameters
+        ----------
+        net : PetriNet
+        state : SupervisorState
+
+        Returns
+        -------
+        tuple of int
+            In the net's order (as :func:`petrikit.supervisor.startable`).
+        """
+        free = self.code.marking(state.free)
+        self.decisions += net.n_transitions
+        return tuple(t for t in range(net.n_transitions) if self.code.enabled(free, t))
+
+    def start(self, net: Any, state: Any, transition: str | int) -> Any:
+        """Start an event: its input tokens reserved (:func:`petrikit.supervisor.start`).
+
+        Parameters
+        ----------
+        net : PetriNet
+        state : SupervisorState
+        transition : str or int
+
+        Returns
+        -------
+        SupervisorState
+        """
+        from petrikit.supervisor import start
+
+        return start(net, state, transition)
+
+    def complete(self, net: Any, state: Any, transition: str | int) -> Any:
+        """Fire a running event's transition with the generated ``fire``.
+
+        Parameters
+        ----------
+        net : PetriNet
+        state : SupervisorState
+        transition : str or int
+
+        Returns
+        -------
+        SupervisorState
+            The marking the generated code left; running, reserved and fired as
+            :func:`petrikit.supervisor.complete` keeps them.
+
+        Raises
+        ------
+        FiringError
+            The generated ``fire`` refused the transition (its return code named).
+        """
+        from dataclasses import replace
+
+        from petrikit.errors import FiringError
+        from petrikit.net import TOKEN_DTYPE
+        from petrikit.supervisor import complete
+
+        t = net.transition_index(transition) if isinstance(transition, str) else transition
+        marking = self.code.marking(state.marking)
+        self.decisions += 1
+        code = self.code.fire(marking, t)
+        if code != 0:
+            raise FiringError(f"the generated supervisor ({self.target}) refused to fire "
+                              f"{net.transition_ids[t]} (code {code}) at {state.marking}")
+        after = np.array(self.code.tokens(marking), dtype=TOKEN_DTYPE)
+        after.setflags(write=False)
+        return replace(complete(net, state, t), marking=after)

@@ -3,8 +3,9 @@
 Every control cycle (1 kHz):
 
 1. measure both arms (joint angles and rates → tool pose and twist);
-2. the supervisor (:mod:`petrikit.supervisor`) starts every startable transition whose arms
-   are free, in the net's transition order (the documented deterministic choice);
+2. the supervisor (:mod:`petrikit.supervisor`, or the generated one with generated code)
+   starts every startable transition whose arms are free, in the net's transition order
+   (the documented deterministic choice);
 3. every running event advances its current step (a path motion under eq. 6–7, eq. 5 for the
    time-based baseline, the common reference for a synchronised step; a gripper action; the
    vision system); a finished step starts the next, and when the last is done the
@@ -113,8 +114,9 @@ class RunConfig:
     controller : ControllerKind
         The law of the path motions.
     code : CodeKind
-        Which code computes it: the reference, or the generated C or Python (the same law,
-        the same supervisor, sequencing and common reference in the runner).
+        Which code computes it: the reference, or the generated C or Python (the same law
+        and common reference, and the generated supervisor deciding which events start and
+        the marking each firing leaves; the sequencing stays the runner's).
     workpieces : int
         How many workpieces appear, one after another.
     seed : int
@@ -297,6 +299,16 @@ class _ReferenceLaw:
     advance = staticmethod(reference_sync.advance)
 
 
+class _ReferenceSupervisor:
+    """The supervisor's four calls from :mod:`petrikit.supervisor` (the generated code's are
+    :class:`eventplan.controller.generated.GeneratedSupervisor`'s)."""
+
+    initial_state = staticmethod(initial_state)
+    startable = staticmethod(startable)
+    start = staticmethod(start)
+    complete = staticmethod(complete)
+
+
 class _Run:
     """One closed-loop run (the stateful edge: it owns the PyBullet world)."""
 
@@ -315,12 +327,15 @@ class _Run:
         # the seven calls of the continuous law: the reference modules, or the generated code
         # behind the same signatures (eventplan.controller.generated.GeneratedPipeline)
         self.law: Any = _ReferenceLaw()
+        # and the supervisor: petrikit's, or the generated one deciding the events
+        self.supervisor: Any = _ReferenceSupervisor()
         if config.code is not CodeKind.REFERENCE:
-            from eventplan.controller.generated import GeneratedPipeline
+            from eventplan.controller.generated import GeneratedPipeline, GeneratedSupervisor
             target = "c" if config.code is CodeKind.GENERATED_C else "python"
             self.law = GeneratedPipeline(self.base_models, self.arm_names, target)
+            self.supervisor = GeneratedSupervisor(task.net, target)
         self.net = task.net
-        self.sup: SupervisorState = initial_state(self.net)
+        self.sup: SupervisorState = self.supervisor.initial_state(self.net)
         self.busy: dict[str, str | None] = dict.fromkeys(self.arm_names)
         self.running: dict[str, _Event] = {}
         self.states: list[ArmState] = [self.law.arm_state(self.models[i], *self.world.state(i))
@@ -403,7 +418,7 @@ class _Run:
             self._advance(event, u, moving)
             if self.status is not None:
                 return
-        if not self.running and not startable(self.net, self.sup):
+        if not self.running and not self.supervisor.startable(self.net, self.sup):
             self.status = RunStatus.DEADLOCK
             return
         taus, saturated = [], False
@@ -428,12 +443,12 @@ class _Run:
 
     # ------------------------------------------------------------------ supervisor
     def _start_events(self) -> None:
-        for t in startable(self.net, self.sup):
+        for t in self.supervisor.startable(self.net, self.sup):
             transition = self.net.transition_ids[t]
             row = self.task.events[transition]
             if any(self.busy[arm] is not None for arm in row.arms):
                 continue
-            self.sup = start(self.net, self.sup, t)
+            self.sup = self.supervisor.start(self.net, self.sup, t)
             self.event_starts.setdefault(transition, []).append(self.world.t_s)
             self.intervals.append({"transition": transition, "arms": list(row.arms),
                                    "start_s": self.world.t_s, "end_s": None})
@@ -453,7 +468,7 @@ class _Run:
         return self.pick_location
 
     def _fire(self, event: _Event) -> None:
-        self.sup = complete(self.net, self.sup, event.transition)
+        self.sup = self.supervisor.complete(self.net, self.sup, event.transition)
         del self.running[event.transition]
         for interval in reversed(self.intervals):
             if interval["transition"] == event.transition and interval["end_s"] is None:
