@@ -86,7 +86,8 @@ def answer_global(context: ModelContext, examination: str) -> list[Answer]:
         return [Answer(examination, examination, None, reason=_why(context))]
     limits = symbolic_limits(context.limits)
     if examination == "ReachabilityDeadlock":
-        return _verdict(context, examination, deadlock_result(space, limits).has_deadlock)
+        found = deadlock_result(space, limits, with_trace=False)  # the line needs no trace
+        return _verdict(context, examination, found.has_deadlock)
     if examination == "OneSafe":
         return _verdict(context, examination, one_safe_decision(space).verdict)
     if examination == "QuasiLiveness":

@@ -372,14 +372,17 @@ class LivenessAnswer:
     live: dict[str, Verdict]
     is_live: Verdict
     reason: str = ""
+    is_reversible: Verdict = Verdict.UNKNOWN
 
 
 def liveness(space: SymbolicReachability, limits: SymbolicLimits | None = None) -> LivenessAnswer:
     """Liveness: t is live iff every reachable marking can reach one that enables t.
 
-    For each transition, a backward chaining fixpoint inside the reachable set from the
-    markings that enable it must cover the whole set (AG EF enabled(t)). A reachable
-    deadlock or a dead transition answers FALSE at once.
+    A reachable deadlock or a dead transition answers FALSE at once. Then one backward
+    chaining fixpoint from M0 inside the reachable set: when it covers the set, the net is
+    reversible and every quasi-live transition is live (go back to M0, then fire it).
+    Otherwise, for each transition, the backward fixpoint from the markings that enable it
+    must cover the whole set (AG EF enabled(t)).
 
     Parameters
     ----------
@@ -407,16 +410,21 @@ def liveness(space: SymbolicReachability, limits: SymbolicLimits | None = None) 
     if any(v is Verdict.FALSE for v in live.values()):
         return LivenessAnswer(live, Verdict.FALSE)
     try:
+        home, _ = chaining_fixpoint(sym, sym.marking(sym.net.initial_marking), budget,
+                                    backward=True, within=space.reached)
+        if home == space.reached:
+            return LivenessAnswer(dict.fromkeys(ids, Verdict.TRUE), Verdict.TRUE,
+                                  is_reversible=Verdict.TRUE)
         for rel in sym.relations:
             start = space.reached & rel.enabled
             back, _ = chaining_fixpoint(sym, start, budget, backward=True, within=space.reached)
             verdict = Verdict.of(back == space.reached)
             live[ids[rel.transition]] = verdict
             if verdict is Verdict.FALSE:
-                return LivenessAnswer(live, Verdict.FALSE)
+                return LivenessAnswer(live, Verdict.FALSE, is_reversible=Verdict.FALSE)
     except LimitReached as limit:
         return LivenessAnswer(live, Verdict.UNKNOWN, limit.reason)
-    return LivenessAnswer(live, Verdict.TRUE)
+    return LivenessAnswer(live, Verdict.TRUE, is_reversible=Verdict.FALSE)
 
 
 # -- formulas ------------------------------------------------------------------------------
@@ -570,11 +578,15 @@ class Witness:
 
 def witness(space: SymbolicReachability, target: BDD,
             limits: SymbolicLimits | None = None) -> Witness | None:
-    """A shortest firing sequence from M0 to a marking of ``target``, or None if none.
+    """A firing sequence from M0 to a marking of ``target``, or None if there is none.
 
-    Backward: breadth-first pre-image layers from ``target`` inside the reachable set, until
-    one holds M0. Forward: from M0, fire (with the explicit net) a transition that enters the
-    next layer, down to the target; each step is checked against the net's own firing rule.
+    Backward: a chaining fixpoint of pre-images from ``target`` inside the reachable set,
+    keeping the set before each step that grew it, until the set holds M0. Forward: from M0,
+    the step that first took in the current marking names a transition it enables whose
+    firing (by the explicit net) lands in the set before that step; repeat down to the
+    target. Every step is checked against the net's own firing rule. The trace is not
+    always a shortest one (chaining, unlike breadth-first layers, is what keeps the sets
+    small on large nets).
 
     Parameters
     ----------
@@ -585,47 +597,59 @@ def witness(space: SymbolicReachability, target: BDD,
     Returns
     -------
     Witness or None
-        None when no reachable marking of the set lies in ``target``.
+        None when no marking of the set in ``target`` is reachable from M0 in the set.
 
     Raises
     ------
     LimitReached
-        If the backward layers exceed the limits.
+        If the backward search exceeds the limits.
     """
     sym, net = space.sym, space.sym.net
     bdd = sym.bdd
     initial = sym.marking(net.initial_marking)
-    goal = target & space.reached
-    if goal == bdd.false:
+    grown = target & space.reached
+    if grown == bdd.false:
         return None
     budget = Budget.start(sym, limits or SymbolicLimits(), what="the witness")
-    layers = [goal]
-    seen = goal
-    while (layers[-1] & initial) == bdd.false:
-        layer = bdd.false
-        for rel in sym.relations:
-            layer |= sym.preimage(layers[-1], rel)
+    relations = sorted(sym.relations, key=lambda r: -r.top_level)
+    steps: list[tuple[int, BDD]] = []  # (transition, the set before the step)
+    while (grown & initial) == bdd.false:
+        before_sweep = grown
+        for rel in relations:
+            new = sym.preimage(grown, rel) & space.reached & ~grown
+            if new != bdd.false:
+                steps.append((rel.transition, grown))
+                grown |= new
+                if (grown & initial) != bdd.false:
+                    break
             budget.check()
-        layer &= space.reached & ~seen
-        if layer == bdd.false:
-            return None  # a partial set may hold the target but not a path to it
-        seen |= layer
-        layers.append(layer)
-    return _replay(sym, net, layers)
+        if grown == before_sweep:
+            return None  # a partial set may hold the target but no path to it
+    return _replay(sym, net, steps)
 
 
-def _replay(sym: SymbolicNet, net: PetriNet, layers: Sequence[BDD]) -> Witness:
+def _contains(sym: SymbolicNet, states: BDD, marking: np.ndarray) -> bool:
+    return (sym.marking(marking) & states) != sym.bdd.false
+
+
+def _replay(sym: SymbolicNet, net: PetriNet, steps: Sequence[tuple[int, BDD]]) -> Witness:
     marking = np.asarray(net.initial_marking, dtype=np.int64)
     trace: list[str] = []
-    for layer in reversed(layers[:-1]):
-        for t in np.flatnonzero(net.enabled(marking)):
-            after = net.fire(marking, int(t))
-            if (sym.marking(after) & layer) != sym.bdd.false:
-                marking = np.asarray(after, dtype=np.int64)
-                trace.append(net.transition_ids[int(t)])
-                break
-        else:  # the layers are pre-images, so some enabled transition always enters one
-            raise AssertionError("witness replay found no step into the next layer")
+    last = len(steps)  # the marking lies in the set after step ``last - 1``
+    while last > 0:
+        j = last - 1
+        while j >= 0 and _contains(sym, steps[j][1], marking):
+            j -= 1  # already in the set before step j: an earlier step took it in
+        if j < 0:
+            break  # in the set before the first step: the target
+        t, before = steps[j]
+        if not net.is_enabled(marking, t):
+            raise AssertionError("witness replay: the step's transition is not enabled")
+        marking = np.asarray(net.fire(marking, t), dtype=np.int64)
+        if not _contains(sym, before, marking):
+            raise AssertionError("witness replay: the firing left the backward set")
+        trace.append(net.transition_ids[t])
+        last = j
     return Witness(tuple(trace), marking)
 
 

@@ -58,9 +58,9 @@ def basis(space: SymbolicReachability) -> DecisionBasis:
                 space.status, DecisionBasis.MEMORY_LIMIT)
 
 
-def deadlock_result(space: SymbolicReachability,
-                    limits: SymbolicLimits | None = None) -> DeadlockResult:
-    """Reachable deadlock, with a shortest trace to a dead marking when there is one.
+def deadlock_result(space: SymbolicReachability, limits: SymbolicLimits | None = None,
+                    with_trace: bool = True) -> DeadlockResult:
+    """Reachable deadlock, with a trace to a dead marking when there is one.
 
     Parameters
     ----------
@@ -68,6 +68,9 @@ def deadlock_result(space: SymbolicReachability,
         TRUE is decided on a partial set too; FALSE needs the complete one.
     limits : SymbolicLimits, optional
         For the witness search.
+    with_trace : bool
+        Search the witness (:func:`~petrikit.symbolic.answers.witness`); without it the
+        marking and trace are left out (the MCC answer needs neither).
 
     Returns
     -------
@@ -78,6 +81,8 @@ def deadlock_result(space: SymbolicReachability,
         return DeadlockResult(basis(space), verdict, 0, None, ())
     dead = dead_markings(space)
     n_dead = count_markings(space.sym, dead)
+    if not with_trace:
+        return DeadlockResult(basis(space), verdict, n_dead, None, ())
     try:
         found = witness(space, dead, limits)
     except LimitReached:
@@ -126,17 +131,18 @@ def liveness_result(space: SymbolicReachability, limits: SymbolicLimits | None =
     -------
     LivenessResult
         ``technique`` is ``"decision-diagrams"`` when liveness was decided by the backward
-        searches, ``"deadlock"`` or ``"dead-transition"`` when those settled it. Reversibility
-        and home markings are left UNKNOWN.
+        searches, ``"deadlock"`` or ``"dead-transition"`` when those settled it.
+        Reversibility is known when the backward searches ran (TRUE: M0 is reachable from
+        every reachable marking); home markings are not listed.
     """
     ids = space.sym.net.transition_ids
     quasi = quasi_live(space)
     values = list(quasi.values())
     is_quasi = (Verdict.TRUE if all(v is Verdict.TRUE for v in values)
                 else Verdict.FALSE if Verdict.FALSE in values else Verdict.UNKNOWN)
-    deadlock = deadlock or deadlock_result(space, limits)
+    deadlock = deadlock or deadlock_result(space, limits, with_trace=False)
     live = dict.fromkeys(ids, Verdict.UNKNOWN)
-    is_live, technique = Verdict.UNKNOWN, ""
+    is_live, technique, reversible = Verdict.UNKNOWN, "", Verdict.UNKNOWN
     if deadlock.has_deadlock is Verdict.TRUE:
         live = dict.fromkeys(ids, Verdict.FALSE)
         is_live, technique = Verdict.FALSE, "deadlock"
@@ -145,11 +151,11 @@ def liveness_result(space: SymbolicReachability, limits: SymbolicLimits | None =
         is_live, technique = Verdict.FALSE, "dead-transition"
     elif space.is_complete:
         answer = liveness(space, limits)
-        live, is_live = answer.live, answer.is_live
+        live, is_live, reversible = answer.live, answer.is_live, answer.is_reversible
         technique = "decision-diagrams" if is_live.is_known else ""
     return LivenessResult(
         status=basis(space), quasi_live=quasi, live=live, is_quasi_live=is_quasi,
-        is_live=is_live, is_reversible=Verdict.UNKNOWN, home_states=(),
+        is_live=is_live, is_reversible=reversible, home_states=(),
         n_bottom_components=None, technique=technique)
 
 
