@@ -59,9 +59,10 @@ def test_a_killed_worker_s_run_is_retried_and_counted_once(tmp_path):
 
 @pytest.mark.sim
 def test_a_campaign_and_the_rerun_of_its_run_agree(tmp_path):
-    # short runs: 3 s simulated, blocks of at most 1 s
-    result = CliRunner().invoke(main, ["campaign", "--runs", "2", "--seed", "4", "--max-time",
-                                       "3", "--max-block", "1", "--json", "--report",
+    # short runs: 5 s simulated; seed 22's pair puts the stick on arm 1's forearm at 1.2 s
+    # for 1.1 s, while arm 1 moves to the first pick
+    result = CliRunner().invoke(main, ["campaign", "--runs", "2", "--seed", "22", "--max-time",
+                                       "5", "--max-block", "2", "--json", "--report",
                                        str(tmp_path)])
     assert result.exit_code == 0, result.output
     data = json.loads(result.stdout)
@@ -70,7 +71,9 @@ def test_a_campaign_and_the_rerun_of_its_run_agree(tmp_path):
     for name in ("force_ratio", "stop_latency", "speed_after_release", "success"):
         assert (tmp_path / f"{name}.png").stat().st_size > 1000
     assert json.loads((tmp_path / "campaign.json").read_text())["runs"] == 2
-    case = next(c for c in data["failures"] if c["index"] == 1)  # 3 s delivers nothing
+    assert all(r["blocks"][0]["touched"] for r in data["records"])
+    assert data["laws"]["time"]["blocks_touched"] == 1
+    case = next(c for c in data["failures"] if c["index"] == 1)  # 5 s delivers nothing
     words = shlex.split(case["command"])
     rerun = CliRunner().invoke(main, [*words[1:], "--json"])
     assert rerun.exit_code == 0, rerun.output
