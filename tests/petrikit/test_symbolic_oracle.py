@@ -35,7 +35,9 @@ def _params() -> list:
     params = []
     for model in _models():
         states = json.loads((MCC / model / "oracle.json").read_text())["state_space"]["states"]
-        marks = ([pytest.mark.mcc_large, pytest.mark.slow] if states >= 100_000
+        # Philosophers-PT-000020 takes about a second symbolically: in the default subset.
+        marks = ([] if model in EXPLICIT_BEYOND
+                 else [pytest.mark.mcc_large, pytest.mark.slow] if states >= 100_000
                  else [pytest.mark.slow] if model in SLOW else [])
         params.append(pytest.param(model, marks=marks, id=model))
     return params
