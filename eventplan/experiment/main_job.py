@@ -114,11 +114,14 @@ def _three_laws(scenario: str, workpieces: int) -> tuple[DemoRun, ...]:
             DemoRun(scenario, ControllerKind.EVENT, workpieces, CodeKind.GENERATED_C))
 
 
-# Workpieces: two for nominal (the overlap of the arms needs a second one) and block-free
-# (its block comes in the second fetch); one for block-sync (its block is in the first t3).
-# Three per run would add about 40 % of simulated time and nothing the two do not show.
+# Workpieces: two for block-free (its block comes in the second fetch, t1@2, and the second
+# fetch runs while arm 2 delivers the first workpiece); one for nominal and block-sync (the
+# block is in the first t3). One workpiece already has both arms moving at once (arm 1
+# returns, t6, while arm 2 delivers, t5), and a cycle, so nominal's second and third (the
+# README's 3) would add 40 s of simulation per law and no figure the others lack: a run
+# costs about 1 CPU second per simulated second.
 DEMO_RUNS: tuple[DemoRun, ...] = (
-    *_three_laws("nominal", 2), *_three_laws("block-free", 2), *_three_laws("block-sync", 1))
+    *_three_laws("nominal", 1), *_three_laws("block-free", 2), *_three_laws("block-sync", 1))
 
 
 # ------------------------------------------------------------------------------ 1. the nets
@@ -512,7 +515,8 @@ def run_main_job(report_dir: Path, *, task_name: str = "carry", seed: int = 0,
     -------
     dict
         ``task``, ``seed``, ``workers``, ``nets``, ``profiles``, ``certificates``,
-        ``codegen``, ``runs`` (see the step functions), ``loop_controller_digest`` and
+        ``codegen``, ``runs`` (see the step functions), ``loop_controller_digest``,
+        ``errors`` (per main-process step that raised: ``section``, ``error``) and
         ``timing``: ``parts`` (per step: ``name``, ``where`` (main or worker), ``wall_s``,
         ``cpu_s`` (with the child processes it waited for), ``done_at_s`` since the start),
         ``total_wall_s`` and ``total_cpu_s``.
@@ -539,17 +543,26 @@ def run_main_job(report_dir: Path, *, task_name: str = "carry", seed: int = 0,
             futures[run_futures[run]] = run.label
         say(f"{len(runs)} closed-loop runs queued, {workers} worker processes")
 
-        def timed(name: str, step: Callable[[], Any]) -> Any:
+        errors: list[dict[str, str]] = []
+
+        def timed(name: str, step: Callable[[], Any], empty: Any) -> Any:
+            # A step that raises is an error of its section; the workers' steps go on.
             say(f"{name} ...")
-            value, wall, cpu = _measured(step)
+            try:
+                value, wall, cpu = _measured(step)
+            except Exception as error:  # reported as the section's failure
+                errors.append({"section": name, "error": f"{type(error).__name__}: {error}"})
+                say(f"{name} FAILED: {errors[-1]['error']}")
+                return empty
             record(name, "main", wall, cpu)
             say(f"{name}: {wall:.1f} s")
             return value
 
-        nets = timed("nets", net_section)
-        task = timed("task", lambda: load_task(task_name))
-        profiles = timed("profiles", lambda: profile_section(task))
-        certificates = timed("certificates", lambda: certificate_section(task))
+        nets = timed("nets", net_section, {"reports": {}, "graphs": {}, "expected": {}})
+        task = load_task(task_name)  # a bad task is the user's error: it ends the job
+        profiles = timed("profiles", lambda: profile_section(task), [])
+        certificates = timed("certificates", lambda: certificate_section(task),
+                             {"motions": []})
         digest = _loop_controller_digest(task, seed)
         pending = set(futures)
         while pending:
@@ -576,7 +589,7 @@ def run_main_job(report_dir: Path, *, task_name: str = "carry", seed: int = 0,
               "total_cpu_s": _cpu_s() - cpu_started}
     return {"task": task.name, "seed": seed, "workers": workers, "nets": nets,
             "profiles": profiles, "certificates": certificates, "codegen": codegen,
-            "loop_controller_digest": digest,
+            "loop_controller_digest": digest, "errors": errors,
             "runs": run_section(results) + failed_runs, "timing": timing}
 
 

@@ -37,6 +37,7 @@ OCP_W_TOLERANCE = 1e-2
 TOOL_TOLERANCE_M = 1e-9
 
 SECTIONS = ("nets", "profiles", "gains", "code", "runs", "time")
+_ERROR_SECTIONS = {"certificates": "gains"}
 SECTION_TITLES = {"nets": "1. The net", "profiles": "2. The profiles",
                   "gains": "3. The gains", "code": "4. The generated code",
                   "runs": "5. The closed loop", "time": "Time"}
@@ -326,6 +327,10 @@ def checks_of(job: Mapping[str, Any]) -> list[Check]:
     list of Check
     """
     steps: list[Callable[[], Iterable[Check]]] = []
+    steps.append(lambda: (Check(_ERROR_SECTIONS.get(e["section"], e["section"]),
+                                f"{e['section']}: the step", e["error"], "runs", False,
+                                "raised in eventplan.experiment.main_job")
+                          for e in job.get("errors", ())))
     if "nets" in job:
         steps.append(lambda: _net_checks(job["nets"]))
     if "profiles" in job:

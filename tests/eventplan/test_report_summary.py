@@ -273,3 +273,12 @@ def test_summary_json_is_strict_and_keeps_every_figure(tmp_path):
     assert data["job"]["profiles"][0]["casadi"]["odd"] is None
     assert data["job"]["runs"][0]["series"]["t_s"][:2] == [0.0, 0.05]
     assert copy.deepcopy(data["checks"]) == build_summary(job)["checks"]
+
+
+def test_a_step_that_raised_is_a_failed_check_of_its_section():
+    job = synthetic_job()
+    job["errors"] = [{"section": "certificates", "error": "TaskError: no pose"}]
+    job["certificates"] = {"motions": []}
+    summary = build_summary(job)
+    assert failed_lines(summary) == [
+        "gains: certificates: the step: TaskError: no pose (required: runs)"]
