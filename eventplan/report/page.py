@@ -105,10 +105,10 @@ _HOW = {
             "reference controller, and seeded mutants.",
     "runs": "<code>eventplan.experiment.runner.run_task</code> in the PyBullet world (two "
             "PUMA 560s at 1 kHz, the supervisor over the feedback net, vision, grasp, "
-            "handover), seed 0, per scenario with the event-based law (eq. 6–7), the "
-            "time-based law (eq. 5) and the event-based law computed by the generated C "
-            "controller (through cffi). Forces are the net contact force after a 5-step "
-            "median; the steady force is the median of the block's second half; the bound "
+            "handover), one seed for every run, per scenario with the event-based law "
+            "(eq. 6–7), the time-based law (eq. 5) and the event-based law computed by the "
+            "generated C controller (through cffi). Forces are the net contact force after "
+            "a 5-step median; the steady force is the median of the block's second half; the bound "
             "is the certificate's stall force for that event and arm. The time-based law is "
             "the baseline: its figures are shown, not held to the method's bounds.",
     "time": "Wall time of each step with <code>time.perf_counter</code>; the gate and the "
@@ -251,10 +251,10 @@ def _runs_body(job: Mapping[str, Any]) -> str:
                      100 * d["saturated_fraction"], block.get("speed_after_release_max"),
                      block.get("v_max"), block.get("resumed"), d["sim_time_s"],
                      d["wall_time_s"]])
-    return _table(["run", "workpieces", "success", "delivered", "mean cycle [s]",
-                   "overlap [s]", "stop latency [s]", "F peak [N]", "F steady [N]",
-                   "bound [N]", "saturated [%]", "v after release [m/s]", "v_max [m/s]",
-                   "resumed", "simulated [s]", "wall [s]"], rows)
+    head = ["run", "workpieces", "success", "delivered", "mean cycle [s]", "overlap [s]",
+            "stop latency [s]", "F peak [N]", "F steady [N]", "bound [N]", "saturated [%]",
+            "v after release [m/s]", "v_max [m/s]", "resumed", "simulated [s]", "wall [s]"]
+    return f"<p>Seed {_cell(job.get('seed'))} for every run.</p>" + _table(head, rows)
 
 
 _BODIES = {"nets": _nets_body, "profiles": _profiles_body, "gains": _gains_body,
