@@ -11,6 +11,7 @@ from hypothesis import assume, given, settings
 
 from petrikit import NetBuilder
 from petrikit.analysis.bounds import state_space_bounds
+from petrikit.analysis.liveness import liveness as explicit_liveness
 from petrikit.analysis.reachability import ExplorationLimits, explore
 from petrikit.formula import Comparison, Fireable, IntConstant, TokenCount, evaluate
 from petrikit.mcc.examinations import answer_examinations
@@ -26,10 +27,12 @@ from petrikit.symbolic.answers import (
     place_maxima,
     witness,
 )
+from petrikit.symbolic.decisions import liveness_result
 from petrikit.symbolic.encoding import SymbolicError, encode
 from petrikit.symbolic.engine import choose_engine
 from petrikit.symbolic.image import SymbolicLimits, SymbolicStatus, reachable_set
 from petrikit.symbolic.order import place_order
+from petrikit.verdict import Verdict
 from tests.petrikit.strategies import nets
 
 
@@ -81,6 +84,28 @@ def test_symbolic_set_equals_explicit_set_as_markings(net):
     bounds = state_space_bounds(graph)
     assert list(place_maxima(space)) == [int(v) for v in bounds.place_bounds]
     assert max_tokens_per_marking(space) == bounds.max_tokens_per_marking
+    exact = explicit_liveness(graph)
+    symbolic_live = liveness_result(space)
+    assert symbolic_live.is_live is exact.is_live
+    assert symbolic_live.is_quasi_live is exact.is_quasi_live
+    for t, verdict in symbolic_live.live.items():
+        assert verdict in (exact.live[t], Verdict.UNKNOWN), t
+
+
+def test_liveness_of_a_quasi_live_deadlock_free_net_that_is_not_live():
+    # a -> b once; each of a and b has a self-loop: no deadlock, every transition fires
+    # somewhere, but after 'go' neither 'go' nor 'stay_a' fires again.
+    net = (NetBuilder("one-way").place("a", tokens=1).place("b")
+           .transition("go", inputs={"a": 1}, outputs={"b": 1})
+           .transition("stay_a", inputs={"a": 1}, outputs={"a": 1})
+           .transition("stay_b", inputs={"b": 1}, outputs={"b": 1}).build())
+    result = liveness_result(reachable_set(net))
+    assert result.is_quasi_live is Verdict.TRUE
+    assert result.is_live is Verdict.FALSE
+    assert result.is_reversible is Verdict.FALSE
+    assert result.technique == "decision-diagrams"
+    ring = liveness_result(reachable_set(_chain(4, 2)))
+    assert ring.is_live is Verdict.TRUE and ring.is_reversible is Verdict.TRUE
 
 
 def test_carry_nets_match_the_explicit_engine():
