@@ -17,6 +17,18 @@ The inputs are the carry task's real steps (:func:`carry_steps`: each arm's Cart
 steps, planned with :func:`~eventplan.controller.paths.plan_arm_path` from pose to pose with
 the event's limits, gains and bias) and configurations near them: the analytic inverse
 kinematics of poses along the path (:func:`path_configurations`), plus a perturbation.
+
+The common reference of a synchronised step is compared too (:func:`advance_cases`,
+:func:`compare_advance`): ``<prefix>_advance`` and ``<prefix>_group_reference`` of the C and
+the Python against :func:`eventplan.controller.sync.advance` (on trajgen's action set and
+common profile) and :meth:`GroupReference.reference`, two cycles per case (the second from
+the reference's state after the first, capped or not). The same tolerance: the printed
+statements are the reference's IEEE operations in its order, compiled with
+``-ffp-contract=off``, so the two agree exactly where numpy evaluates the same expression
+the same way; ``1e-12`` leaves room for a reassociation of a few roundings (a few ulps of
+quantities of order ``l_max``, ``v_max``, ``a_max``: ~1e-15 relative) and is still nine
+orders below any visible difference in a reference (a micrometre on a metre-long step).
+A different cap decision or pacer is a failure whatever the numbers.
 """
 
 from __future__ import annotations
@@ -27,7 +39,7 @@ from typing import Any
 
 import numpy as np
 
-from eventplan.controller.generated import GeneratedController
+from eventplan.controller.generated import GeneratedController, GroupState, sync_group_data
 from eventplan.controller.law import (
     Reference,
     arm_state,
@@ -38,13 +50,16 @@ from eventplan.controller.law import (
     time_reference,
 )
 from eventplan.controller.paths import ArmPath, plan_arm_path
+from eventplan.controller.sync import SYNC_LEAD_M, GroupReference, advance, start_group
 from eventplan.task.model import Bias, Gains, Motion, TaskModel
 from trajgen.profile import Profile
 from trajgen.serialise import json_number
 from verification.robot import IKStatus, Puma560, ikine_a
 
-__all__ = ["RELATIVE_TOLERANCE", "BackToBackResult", "CarryStep", "Comparison", "Status",
-           "back_to_back", "carry_steps", "compare", "path_configurations", "reference_step"]
+__all__ = ["RELATIVE_TOLERANCE", "AdvanceCase", "AdvanceComparison", "BackToBackResult",
+           "CarryStep", "Comparison", "Status", "advance_cases", "back_to_back",
+           "carry_steps", "compare", "compare_advance", "path_configurations",
+           "reference_step"]
 
 #: Agreement required between a generated controller and the reference (relative, max norm).
 RELATIVE_TOLERANCE = 1e-12
@@ -294,6 +309,15 @@ class BackToBackResult:
         Largest relative error against the reference (max norm, floor 1).
     tolerance : float
         :data:`RELATIVE_TOLERANCE`.
+    advance_examples : int
+        Common-reference cases compared (two cycles each).
+    advance_mismatches : int
+        Cycles where the C and the Python advance differ in any bit.
+    advance_capped : int
+        Cycles where the reference's cap held (the pacer's branch).
+    max_advance_error : float
+        Largest relative error of the generated state and the arms' references against
+        eventplan's advance (inf: another cap decision, pacer, or a flag).
     """
 
     status: Status
@@ -302,6 +326,10 @@ class BackToBackResult:
     max_tau_error: float
     max_u_error: float
     tolerance: float
+    advance_examples: int = 0
+    advance_mismatches: int = 0
+    advance_capped: int = 0
+    max_advance_error: float = 0.0
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready data.
@@ -315,12 +343,224 @@ class BackToBackResult:
                 "mismatches": self.mismatches,
                 "max_tau_error": json_number(self.max_tau_error),
                 "max_u_error": json_number(self.max_u_error),
-                "tolerance": json_number(self.tolerance)}
+                "tolerance": json_number(self.tolerance),
+                "advance": {"examples": self.advance_examples,
+                            "mismatches": self.advance_mismatches,
+                            "capped": self.advance_capped,
+                            "max_error": json_number(self.max_advance_error)}}
+
+
+@dataclass(frozen=True)
+class AdvanceCase:
+    """One cycle's inputs of a synchronised step's common reference.
+
+    Attributes
+    ----------
+    group : GroupReference
+        The state after the last cycle.
+    progress : np.ndarray, shape (n,), m
+        Each arm's measured s_i.
+    rates : np.ndarray, shape (n,), m/s
+        Each arm's measured ds_i/dt.
+    gains : Gains
+    bias : Bias
+        The event's.
+    next_progress, next_rates : np.ndarray, shape (n,)
+        The second cycle's measurements [m, m/s].
+    """
+
+    group: GroupReference
+    progress: np.ndarray
+    rates: np.ndarray
+    gains: Gains
+    bias: Bias
+    next_progress: np.ndarray
+    next_rates: np.ndarray
+
+
+_SCENARIOS = ("free", "blocked", "pushed back", "ahead", "at the lead", "anywhere")
+
+
+def _measured(rng: np.random.Generator, group: GroupReference, v_max: float
+              ) -> tuple[np.ndarray, np.ndarray]:
+    """Measured progress around c: every arm ahead, or one blocked, pushed back, far ahead,
+    at the edge of the lead, or all anywhere on (and a little past) the scale."""
+    ratios = np.asarray(group.action.ratios, dtype=float)
+    n, c, l_max = len(ratios), group.c, group.action.l_max
+    scaled = c + rng.uniform(0.002, 0.1, n)
+    rates = rng.uniform(-1.5 * v_max, 1.5 * v_max, n)
+    slow = int(rng.integers(n))
+    scenario = _SCENARIOS[int(rng.integers(len(_SCENARIOS)))]
+    if scenario == "blocked":
+        scaled[slow] = c - rng.uniform(0.0, 0.02)
+        rates[slow] = (0.0, 1e-6, -1e-6)[int(rng.integers(3))]
+    elif scenario == "pushed back":
+        scaled[slow] = c - rng.uniform(0.005, 0.1)
+        rates[slow] = -abs(rates[slow])
+    elif scenario == "ahead":
+        scaled[slow] = c + rng.uniform(0.1, 0.5)
+    elif scenario == "at the lead":
+        scaled[slow] = c - SYNC_LEAD_M + rng.uniform(-1e-5, 1e-5)
+    elif scenario == "anywhere":
+        scaled = rng.uniform(-0.05, l_max + 0.05, n)
+    return scaled * ratios, rates
+
+
+def advance_cases(task: TaskModel, examples: int = 200, seed: int = 0
+                  ) -> tuple[AdvanceCase, ...]:
+    """Seeded common-reference cases on the task's own steps.
+
+    Each event's Cartesian step gives a group (:func:`~eventplan.controller.sync.start_group`
+    over its arms' planned paths: two arms for a synchronised step, one otherwise), with
+    the event's limits, gains and bias; the state is anywhere on the common scale (c from
+    1 cm before the start to 1 cm past l_max, c' within 1.2 v_max), and the measured
+    progress one of: all free and ahead, one arm blocked, pushed back, far ahead, at the
+    edge of the lead, or all anywhere.
+
+    Parameters
+    ----------
+    task : TaskModel
+    examples : int
+        Cases (spread over the groups in turn).
+    seed : int
+
+    Returns
+    -------
+    tuple of AdvanceCase
+    """
+    by_event: dict[str, list[CarryStep]] = {}
+    for step in carry_steps(task):
+        by_event.setdefault(step.transition, []).append(step)
+    groups = []
+    for transition, steps in by_event.items():
+        limits = task.events[transition].limits
+        # the arms of one event move in one step when it is synchronised; a group per arm
+        # otherwise (n = 1 is the advance of a lone arm)
+        one_step = len({s.arm for s in steps}) == len(steps) > 1
+        sets = ([steps] if task.events[transition].synchronised and one_step
+                else [[s] for s in steps])
+        for members in sets:
+            start = start_group(transition, [s.path for s in members], limits)
+            groups.append((start, limits.v_max, members[0].gains, members[0].bias))
+    rng = np.random.default_rng(seed)
+    cases = []
+    for k in range(examples if groups else 0):
+        start, v_max, gains, bias_gains = groups[k % len(groups)]
+        l_max = start.action.l_max
+        group = GroupReference(action=start.action, profile=start.profile,
+                               c=float(rng.uniform(-0.01, l_max + 0.01)),
+                               c_dot=float(rng.uniform(-1.2 * v_max, 1.2 * v_max)),
+                               c_ddot=0.0, capped=False)
+        progress, rates = _measured(rng, group, v_max)
+        next_progress, next_rates = _measured(rng, group, v_max)
+        cases.append(AdvanceCase(group, progress, rates, gains, bias_gains, next_progress,
+                                 next_rates))
+    return tuple(cases)
+
+
+@dataclass(frozen=True)
+class AdvanceComparison:
+    """Two cycles of one case through the C, the Python and eventplan's advance.
+
+    Attributes
+    ----------
+    mismatches : int
+        Cycles where the C and the Python differ in any bit (state or references).
+    error : float
+        Largest relative error against the reference (inf: another cap decision or pacer,
+        or a flag).
+    capped : int
+        Cycles where the reference's cap held.
+    """
+
+    mismatches: int
+    error: float
+    capped: int
+
+
+def _state_of(group: GroupReference) -> GroupState:
+    ref = group.pacer_reference
+    return GroupState(c=group.c, c_dot=group.c_dot, c_ddot=group.c_ddot, capped=group.capped,
+                      pacer=-1 if group.pacer is None else group.pacer,
+                      pacer_reference=(0.0, 0.0, 0.0) if ref is None else (ref.s, ref.v, ref.a))
+
+
+def _bits(state: GroupState, refs: list[float]) -> bytes:
+    """Every field of a generated cycle's result, as IEEE bits (so -0.0 differs from 0.0)."""
+    values = [state.c, state.c_dot, state.c_ddot, float(state.capped), float(state.pacer),
+              float(state.flags), *state.pacer_reference, *refs]
+    return np.array(values, dtype=float).tobytes()
+
+
+def _generated_cycle(ctl: GeneratedController, group: GroupReference, case: AdvanceCase,
+                     progress: np.ndarray, rates: np.ndarray, dt_s: float
+                     ) -> tuple[GroupState, list[float], int]:
+    g = ctl.group_struct(sync_group_data(group, case.gains, case.bias, dt_s))
+    out = ctl.advance(g, _state_of(group), progress, rates)
+    refs: list[float] = []
+    flags = out.flags
+    for i in range(len(group.action.ratios)):
+        ref, f = ctl.group_reference(g, out, i)
+        refs += list(ref)
+        flags |= f
+    return out, refs, flags
+
+
+def _cycle_error(out: GroupState, refs: list[float], flags: int,
+                 expected: GroupReference) -> float:
+    if flags or out.capped != expected.capped or (
+            expected.capped and out.pacer != expected.pacer):
+        return float("inf")
+    got = [out.c, out.c_dot, out.c_ddot, *refs]
+    want = [expected.c, expected.c_dot, expected.c_ddot]
+    for i in range(len(expected.action.ratios)):
+        r = expected.reference(i)
+        want += [r.s, r.v, r.a]
+    if expected.capped:
+        pacer = expected.pacer_reference
+        assert pacer is not None
+        got += list(out.pacer_reference)
+        want += [pacer.s, pacer.v, pacer.a]
+    return _relative(np.array(got), np.array(want))
+
+
+def compare_advance(c: GeneratedController, py: GeneratedController, case: AdvanceCase,
+                    dt_s: float = 1e-3) -> AdvanceComparison:
+    """Two cycles of the common reference through both generated controllers and
+    :func:`eventplan.controller.sync.advance`; the second starts from the reference's state
+    after the first (capped or not) in all three.
+
+    Parameters
+    ----------
+    c, py : GeneratedController
+        The generated C and Python.
+    case : AdvanceCase
+    dt_s : float
+        The control period [s].
+
+    Returns
+    -------
+    AdvanceComparison
+    """
+    mismatches, error, capped = 0, 0.0, 0
+    group = case.group
+    for progress, rates in ((case.progress, case.rates),
+                            (case.next_progress, case.next_rates)):
+        expected = advance(group, progress, rates, case.gains, case.bias, dt_s)
+        results = [_generated_cycle(ctl, group, case, progress, rates, dt_s) for ctl in (c, py)]
+        (c_out, c_refs, c_flags), (p_out, p_refs, p_flags) = results
+        same = c_flags == p_flags and _bits(c_out, c_refs) == _bits(p_out, p_refs)
+        mismatches += not same
+        error = max(error, *(_cycle_error(o, r, f, expected) for o, r, f in results))
+        capped += int(expected.capped)
+        group = expected
+    return AdvanceComparison(mismatches, error, capped)
 
 
 def back_to_back(task: TaskModel, models: list[Puma560], c: GeneratedController,
                  py: GeneratedController, examples: int = 200, seed: int = 0,
-                 noise_rad: float = 0.01, qd_max_rad_s: float = 0.5) -> BackToBackResult:
+                 noise_rad: float = 0.01, qd_max_rad_s: float = 0.5,
+                 advance_examples: int | None = None, dt_s: float = 1e-3) -> BackToBackResult:
     """The ``back_to_back`` check over seeded inputs near the task's steps.
 
     Parameters
@@ -339,6 +579,10 @@ def back_to_back(task: TaskModel, models: list[Puma560], c: GeneratedController,
         Standard deviation of the perturbation of q [rad].
     qd_max_rad_s : float
         Joint rates uniform in ``[-qd_max, qd_max]`` [rad/s].
+    advance_examples : int, optional
+        Common-reference cases (:func:`advance_cases`; default ``examples``).
+    dt_s : float
+        The control period of the common reference [s].
 
     Returns
     -------
@@ -359,6 +603,16 @@ def back_to_back(task: TaskModel, models: list[Puma560], c: GeneratedController,
         mismatches += not result.bit_exact
         tau_error = max(tau_error, result.tau_error)
         u_error = max(u_error, result.u_error)
-    ok = mismatches == 0 and max(tau_error, u_error) <= RELATIVE_TOLERANCE
+    cases = advance_cases(task, examples if advance_examples is None else advance_examples,
+                          seed)
+    sync_mismatches, sync_error, capped = 0, 0.0, 0
+    for case in cases:
+        got = compare_advance(c, py, case, dt_s)
+        sync_mismatches += got.mismatches
+        sync_error = max(sync_error, got.error)
+        capped += got.capped
+    ok = (mismatches == 0 and max(tau_error, u_error) <= RELATIVE_TOLERANCE
+          and sync_mismatches == 0 and sync_error <= RELATIVE_TOLERANCE)
     return BackToBackResult(Status.PASS if ok else Status.FAIL, examples, mismatches, tau_error,
-                            u_error, RELATIVE_TOLERANCE)
+                            u_error, RELATIVE_TOLERANCE, len(cases), sync_mismatches, capped,
+                            sync_error)

@@ -18,6 +18,17 @@ task model the manifest names, reloaded now:
   every mutant was checked and the kill rate is at least ``min_kill_rate`` (default 0: the
   figures and the survivors are reported, and the caller sets the bar).
 
+Speed (issue 10 §2 asks for about a minute on two cores): the checks and the mutants are
+independent jobs, run by a pool of forked worker processes, longest first (WP, the
+controller's compile, the controller's mutants). A mutant is killed at its first failing
+check, the checks ordered cheapest first: its build (the strict gcc, as the ``compile``
+check's first tool runs it; built once and the same build driven by ``bisimulation``,
+``planner`` or ``back_to_back``), the behavioural check, Eva, then ``analyzers`` (the
+``compile`` check's other two tools, gcc -fanalyzer and cppcheck) and, for the supervisor,
+WP. Every check still runs on every mutant that the cheaper ones left alive, so a survivor
+has passed all of them; what changes is that ``kills_by_check`` counts each killed mutant
+once, for its first killer.
+
 A folder generated from another model than the task gives now (a digest in the manifest
 that the task no longer produces) is refused before any check: its files would be checked
 against a net they were not printed from.
@@ -26,10 +37,13 @@ against a net they were not printed from.
 from __future__ import annotations
 
 import dataclasses
+import multiprocessing
+import os
 import shutil
 import tempfile
 import time
 from collections.abc import Callable
+from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -56,6 +70,9 @@ class GateResult:
     checks : dict of str to dict
         Per check of :data:`CHECKS` that ran, its ``to_dict()`` (each has ``passed``).
     seconds : float
+        Wall time [s].
+    workers : int
+        Worker processes the checks and mutants ran on (1: in this process).
     """
 
     passed: bool
@@ -63,6 +80,7 @@ class GateResult:
     task: str
     checks: dict[str, dict[str, Any]]
     seconds: float
+    workers: int = 1
 
     def to_dict(self) -> dict[str, Any]:
         """The JSON of ``eventplan verify-code --json``: one key per check.
@@ -73,7 +91,7 @@ class GateResult:
             JSON-ready values.
         """
         return {"passed": self.passed, "folder": self.folder, "task": self.task,
-                **self.checks, "seconds": self.seconds}
+                **self.checks, "seconds": self.seconds, "workers": self.workers}
 
 
 def _all(results: dict[str, dict[str, Any]]) -> dict[str, Any]:
@@ -82,20 +100,24 @@ def _all(results: dict[str, dict[str, Any]]) -> dict[str, Any]:
 
 def verify_folder(folder: Path, *, checks: tuple[str, ...] = CHECKS,
                   per_operator: int = 2, min_kill_rate: float = 0.0,
-                  progress: Callable[[str], None] | None = None) -> GateResult:
+                  progress: Callable[[str], None] | None = None,
+                  workers: int | None = None) -> GateResult:
     """Run the checks on a folder written by ``eventplan codegen``.
 
     Parameters
     ----------
     folder : Path
     checks : tuple of str
-        Which of :data:`CHECKS`, in that order.
+        Which of :data:`CHECKS`, reported in that order.
     per_operator : int
         Mutants per operator and C unit.
     min_kill_rate : float
         The ``mutants`` check fails below this fraction of mutants killed.
     progress : callable, optional
-        Called with each check's name before it runs.
+        Called with each check's name when it has finished.
+    workers : int, optional
+        Worker processes (default: the CPU count, at most 4; 1, or inside a daemonic
+        process such as a dask worker: every job in this process, one after another).
 
     Returns
     -------
@@ -112,6 +134,8 @@ def verify_folder(folder: Path, *, checks: tuple[str, ...] = CHECKS,
     unknown = [c for c in checks if c not in CHECKS]
     if unknown:
         raise InputError(f"unknown check {unknown[0]!r}: the checks are {', '.join(CHECKS)}")
+    if workers is not None and workers < 1:
+        raise InputError(f"workers = {workers}: it should be at least 1")
     started = time.perf_counter()
     generated = read_generated(folder)
     task = load_task(generated.task_source, check_reach=False, certify_gains=False)
@@ -128,19 +152,18 @@ def verify_folder(folder: Path, *, checks: tuple[str, ...] = CHECKS,
     controller = describe(*arm_models(task))
     _check_provenance(generated, controller.digest(), "controller")
 
+    n = workers if workers is not None else max(1, min(4, os.cpu_count() or 1))
+    if multiprocessing.current_process().daemon:
+        n = 1  # a daemonic process may not start children
     work = Path(tempfile.mkdtemp(prefix="eventplan_verify_"))
     try:
         units = _c_units(generated, model, work)
         context = _Context(generated, task, net, model, units, work, per_operator,
                            min_kill_rate, controller_check_inputs(task))
-        results: dict[str, dict[str, Any]] = {}
-        for name in checks:
-            if progress is not None:
-                progress(name)
-            results[name] = _RUNNERS[name](context)
+        results = _run_checks(context, checks, n, progress)
         passed = all(r["passed"] for r in results.values())
         return GateResult(passed=passed, folder=str(folder), task=task.name, checks=results,
-                          seconds=time.perf_counter() - started)
+                          seconds=time.perf_counter() - started, workers=n)
     finally:
         shutil.rmtree(work, ignore_errors=True)
 
@@ -167,11 +190,12 @@ class _Context:
     controller_inputs: tuple[Any, tuple[Any, ...], tuple[Any, ...]]
 
     def folder(self, name: str) -> Path:
-        path = self.work / name
+        # the worker's pid in the name: two workers never race for one folder
+        path = self.work / f"{name}-{os.getpid()}"
         k = 0
         while path.exists():
             k += 1
-            path = self.work / f"{name}-{k}"
+            path = self.work / f"{name}-{os.getpid()}-{k}"
         path.mkdir(parents=True)
         return path
 
@@ -228,11 +252,11 @@ def _write(unit: Any, folder: Path, source: str | None = None) -> Path:
 
 # ---------------------------------------------------------------------------------- checks
 
-def _compile(ctx: _Context) -> dict[str, Any]:
+def _compile(ctx: _Context, role: str) -> dict[str, Any]:
     from verification.codecheck.compile_check import compile_check
 
-    return _all({role: compile_check([_write(unit, ctx.folder(f"compile-{role}"))]).to_dict()
-                 for role, unit in ctx.units.items()})
+    return compile_check([_write(ctx.units[role], ctx.folder(f"compile-{role}"))],
+                         timeout_s=_TOOL_TIMEOUT_S).to_dict()
 
 
 def controller_check_inputs(task: Any) -> tuple[Any, tuple[Any, ...], tuple[Any, ...]]:
@@ -314,10 +338,9 @@ def _eva_unit(role: str, unit: Any, folder: Path, source: str | None = None,
                                 model, steps, loads, folder)
 
 
-def _eva(ctx: _Context) -> dict[str, Any]:
-    return _all({role: _eva_unit(role, unit, ctx.folder(f"eva-{role}"),
-                                 inputs=ctx.controller_inputs).to_dict()
-                 for role, unit in ctx.units.items()})
+def _eva(ctx: _Context, role: str) -> dict[str, Any]:
+    return dict(_eva_unit(role, ctx.units[role], ctx.folder(f"eva-{role}"),
+                          inputs=ctx.controller_inputs).to_dict())
 
 
 def _wp(ctx: _Context) -> dict[str, Any]:
@@ -367,38 +390,62 @@ def _planner(ctx: _Context) -> dict[str, Any]:
     return _all(out)
 
 
-def _back_to_back_of(ctx: _Context, c_sources: Any, python_text: str | None, folder: Path,
-                     examples: int = 200) -> dict[str, Any]:
-    """The generated C (these sources) and Python (this text, or the printer's) against the
-    reference controller on seeded inputs near the task's steps."""
+def _back_to_back_of(ctx: _Context, c: Any, py: Any, examples: int = 200) -> dict[str, Any]:
+    """The generated C and Python controllers (built) against the reference controller on
+    seeded inputs near the task's steps, and their common reference against eventplan's."""
     from eventplan.controller.back_to_back import back_to_back
+    from eventplan.experiment.world_setup import world_config
+
+    models, _ = arm_models(ctx.task)
+    result = back_to_back(ctx.task, models, c, py, examples=examples,
+                          dt_s=world_config(ctx.task).dt_s).to_dict()
+    return {**result, "passed": result["status"] == "pass"}
+
+
+def _controllers(ctx: _Context, c_sources: Any, python_text: str | None, folder: Path
+                 ) -> tuple[Any, Any]:
     from eventplan.controller.generated import GeneratedController
 
     models, names = arm_models(ctx.task)
-    c = GeneratedController(models, names, "c", folder, code=c_sources)
-    py = GeneratedController(models, names, "python", folder, code=python_text)
-    result = back_to_back(ctx.task, models, c, py, examples=examples).to_dict()
-    return {**result, "passed": result["status"] == "pass"}
+    return (GeneratedController(models, names, "c", folder, code=c_sources),
+            GeneratedController(models, names, "python", folder, code=python_text))
 
 
 def _back_to_back(ctx: _Context) -> dict[str, Any]:
     unit = ctx.generated.unit("controller", "python")
     text = ctx.generated.text(unit.files[0]) if unit is not None else None
-    return _back_to_back_of(ctx, ctx.units["controller"], text, ctx.folder("b2b"))
+    return _back_to_back_of(ctx, *_controllers(ctx, ctx.units["controller"], text,
+                                               ctx.folder("b2b")))
 
 
-def _mutants(ctx: _Context) -> dict[str, Any]:
-    from verification.codecheck.mutants import c_mutants, equivalent_comparisons, kill_matrix
+#: Each unit's mutant checks, cheapest first: a mutant is killed at the first that fails.
+MUTANT_CHECKS = {
+    "supervisor": ("compile", "bisimulation", "analyzers", "eva", "wp"),
+    "planner": ("compile", "planner", "eva", "analyzers"),
+    "controller": ("compile", "back_to_back", "eva", "analyzers"),
+}
+_CLAMPS = ("ep_clamp", "ep_nonneg", "ep_clamp_unit")
+# cppcheck takes 9 s of CPU on the controller: on a 2-core machine shared with other work
+# its wall time passed compile_check's default 60 s (measured at a load average of 13)
+_TOOL_TIMEOUT_S = 300.0
+_MUTANTS_TIMEOUT_S = 600.0
 
-    checks = _mutant_checks(ctx)
-    matrices = {}
-    skipped = {}
-    for role, unit in ctx.units.items():
-        skipped[role] = equivalent_comparisons(unit.source, f"{unit.prefix}.c")
-        clamps = ("ep_clamp", "ep_nonneg", "ep_clamp_unit") if role != "supervisor" else ()
-        mutants = c_mutants(unit.source, f"{unit.prefix}.c", per_operator=ctx.per_operator,
-                            clamp_functions=clamps)
-        matrices[role] = kill_matrix(mutants, checks[role], run_only_on_survivors=["wp"])
+
+def _unit_mutants(ctx: _Context, role: str) -> tuple[Any, ...]:
+    from verification.codecheck.mutants import c_mutants
+
+    unit = ctx.units[role]
+    return c_mutants(unit.source, f"{unit.prefix}.c", per_operator=ctx.per_operator,
+                     clamp_functions=_CLAMPS if role != "supervisor" else ())
+
+
+def _mutants_result(ctx: _Context, outcomes: dict[str, list[Any]],
+                    seconds: dict[str, float]) -> dict[str, Any]:
+    """The ``mutants`` check from every mutant's :func:`run_mutant` result, per unit."""
+    from verification.codecheck.mutants import equivalent_comparisons, matrix_of
+
+    matrices = {role: matrix_of(outcomes[role], MUTANT_CHECKS[role], seconds[role])
+                for role in ctx.units}
     total = sum(len(m.outcomes) for m in matrices.values())
     survivors = [s for m in matrices.values() for s in m.survivors]
     rate = (total - len(survivors)) / total if total else 1.0
@@ -406,12 +453,22 @@ def _mutants(ctx: _Context) -> dict[str, Any]:
     return {"passed": timed_out == 0 and rate >= ctx.min_kill_rate, "mutants": total,
             "killed": total - len(survivors), "kill_rate": rate,
             "min_kill_rate": ctx.min_kill_rate, "timed_out": timed_out,
-            "survivors": survivors,
-            "units": {k: {**m.to_dict(), "equivalent_not_mutated": len(skipped[k])}
-                      for k, m in matrices.items()}}
+            "survivors": survivors, "checks_in_order": {k: list(v) for k, v in
+                                                        MUTANT_CHECKS.items()},
+            "units": {role: {**m.to_dict(), "equivalent_not_mutated": len(
+                equivalent_comparisons(ctx.units[role].source,
+                                       f"{ctx.units[role].prefix}.c"))}
+                for role, m in matrices.items()}}
 
 
 def _mutant_checks(ctx: _Context) -> dict[str, dict[str, Callable[[Any], bool]]]:
+    """Per unit, its mutant checks in :data:`MUTANT_CHECKS` order.
+
+    ``compile`` is the mutant's one build (the strict gcc, through cffi where it is driven
+    from Python); the next check drives that build. A job runs one mutant's checks in turn,
+    so the build is kept from one check to the next of the same mutant.
+    """
+    from codegen.build import build_c
     from codegen.errors import CodegenError
     from codegen.profile_planner import build_c_planner
     from verification.codecheck.bisimulation import check_bisimulation
@@ -419,10 +476,52 @@ def _mutant_checks(ctx: _Context) -> dict[str, dict[str, Callable[[Any], bool]]]
     from verification.codecheck.planner_check import check_planner
     from verification.codecheck.wp import check_supervisor_wp
 
-    def compiles(role: str) -> Callable[[Any], bool]:
+    built: dict[str, tuple[str, Any]] = {}
+    shared: dict[str, Any] = {}
+
+    def unit_of(role: str, m: Any) -> Any:
+        return dataclasses.replace(ctx.units[role], source=m.source)
+
+    def python_controller() -> Any:
+        # the same for every mutant of the C: built once per worker
+        if "python" not in shared:
+            from eventplan.controller.generated import GeneratedController
+
+            models, names = arm_models(ctx.task)
+            shared["python"] = GeneratedController(models, names, "python",
+                                                   ctx.folder("m-b2b-py"))
+        return shared["python"]
+
+    def build(role: str) -> Callable[[Any], bool]:
         def check(m: Any) -> bool:
-            path = _write(ctx.units[role], ctx.folder(f"m-compile-{role}"), m.source)
-            return compile_check([path]).passed
+            built.pop(role, None)
+            folder = ctx.folder(f"m-build-{role}")
+            try:
+                if role == "supervisor":
+                    done: Any = build_c(unit_of(role, m), folder)
+                elif role == "planner":
+                    done = build_c_planner(unit_of(role, m), folder)
+                else:
+                    from eventplan.controller.generated import GeneratedController
+
+                    models, names = arm_models(ctx.task)
+                    done = GeneratedController(models, names, "c", folder,
+                                               code=unit_of(role, m))
+            except CodegenError:
+                return False
+            built[role] = (m.name, done)
+            return True
+        return check
+
+    def the_build(role: str, m: Any) -> Any:
+        name, done = built.get(role, ("", None))
+        return done if name == m.name else None
+
+    def analyzers(role: str) -> Callable[[Any], bool]:
+        def check(m: Any) -> bool:
+            path = _write(ctx.units[role], ctx.folder(f"m-analyzers-{role}"), m.source)
+            return compile_check([path], tools=("gcc -fanalyzer", "cppcheck"),
+                                 timeout_s=_TOOL_TIMEOUT_S).passed
         return check
 
     def eva(role: str) -> Callable[[Any], bool]:
@@ -431,43 +530,149 @@ def _mutant_checks(ctx: _Context) -> dict[str, dict[str, Callable[[Any], bool]]]
                                   m.source, ctx.controller_inputs).passed)
         return check
 
-    sup = ctx.units["supervisor"]
-
     def bisim(m: Any) -> bool:
-        return check_bisimulation(ctx.net, dataclasses.replace(sup, source=m.source),
-                                  ctx.folder("m-bisim")).passed
+        supervisor = the_build("supervisor", m)
+        return supervisor is not None and check_bisimulation(
+            ctx.net, supervisor, ctx.folder("m-bisim")).passed
 
     def wp(m: Any) -> bool:
-        return check_supervisor_wp(dataclasses.replace(sup, source=m.source),
-                                   ctx.folder("m-wp")).passed
+        return check_supervisor_wp(unit_of("supervisor", m), ctx.folder("m-wp")).passed
 
     def planner(m: Any) -> bool:
-        unit = dataclasses.replace(ctx.units["planner"], source=m.source)
-        try:
-            built = build_c_planner(unit, ctx.folder("m-planner"))
-        except CodegenError:
-            return False
-        return check_planner(built.plan).passed
+        done = the_build("planner", m)
+        return done is not None and check_planner(done.plan).passed
 
     def back_to_back(m: Any) -> bool:
-        unit = dataclasses.replace(ctx.units["controller"], source=m.source)
-        try:
-            return bool(_back_to_back_of(ctx, unit, None, ctx.folder("m-b2b"),
-                                         examples=40)["passed"])
-        except CodegenError:
-            return False  # the mutant does not build
+        c = the_build("controller", m)
+        return c is not None and bool(
+            _back_to_back_of(ctx, c, python_controller(), examples=40)["passed"])
 
-    return {
-        "supervisor": {"compile": compiles("supervisor"), "eva": eva("supervisor"),
-                       "bisimulation": bisim, "wp": wp},
-        "planner": {"compile": compiles("planner"), "eva": eva("planner"),
-                    "planner": planner},
-        "controller": {"compile": compiles("controller"), "eva": eva("controller"),
-                       "back_to_back": back_to_back},
-    }
+    behaviour = {"bisimulation": bisim, "planner": planner, "back_to_back": back_to_back}
+    out: dict[str, dict[str, Callable[[Any], bool]]] = {}
+    for role, names in MUTANT_CHECKS.items():
+        row: dict[str, Callable[[Any], bool]] = {}
+        for name in names:
+            row[name] = (build(role) if name == "compile" else analyzers(role)
+                         if name == "analyzers" else eva(role) if name == "eva"
+                         else wp if name == "wp" else behaviour[name])
+        out[role] = row
+    return out
 
 
+# ------------------------------------------------------------------------------ scheduling
+
+def _job(kind: str, arg: Any) -> Any:
+    """One job, in a worker (or in this process): a check, one unit of one, or a mutant."""
+    ctx: _Context = _STATE["ctx"]
+    started = time.perf_counter()
+    out: Any
+    if kind == "mutant":
+        from verification.codecheck.mutants import run_mutant
+
+        role, index = arg
+        out = run_mutant(_STATE["mutants"][role][index], _STATE["mutant_checks"][role],
+                         first_kill=True, deadline=_STATE["deadline"])
+    elif kind in _PER_UNIT:
+        out = _PER_UNIT[kind](ctx, arg)
+    else:
+        out = _RUNNERS[kind](ctx)
+    return out, time.perf_counter() - started
+
+
+# What the forked workers read: set before the pool starts (fork copies it, closures too).
+_STATE: dict[str, Any] = {}
+
+# The order jobs are handed out: the longest first, so that the two cores finish together.
+_ORDER = ("wp", "compile:controller", "mutants:controller", "eva:controller",
+          "compile:planner", "mutants:planner", "mutants:supervisor", "eva:supervisor",
+          "back_to_back", "eva:planner", "bisimulation", "planner", "spin",
+          "compile:supervisor")
+
+
+def _jobs(ctx: _Context, checks: tuple[str, ...]) -> list[tuple[str, str, Any]]:
+    """(check, job kind, argument) of every job of the checks, in hand-out order."""
+    jobs: list[tuple[str, str, Any]] = []
+    for entry in _ORDER:
+        name, _, role = entry.partition(":")
+        if name not in checks:
+            continue
+        if name == "mutants":
+            jobs += [("mutants", "mutant", (role, k))
+                     for k in range(len(_STATE["mutants"][role]))]
+        elif role:
+            jobs.append((name, name, role))
+        else:
+            jobs.append((name, name, None))
+    return jobs
+
+
+def _run_checks(ctx: _Context, checks: tuple[str, ...], workers: int,
+                progress: Callable[[str], None] | None) -> dict[str, dict[str, Any]]:
+    _STATE.clear()
+    _STATE["ctx"] = ctx
+    if "mutants" in checks:
+        _STATE["mutants"] = {role: _unit_mutants(ctx, role) for role in ctx.units}
+        _STATE["mutant_checks"] = _mutant_checks(ctx)
+    _STATE["deadline"] = time.perf_counter() + _MUTANTS_TIMEOUT_S
+    jobs = _jobs(ctx, checks)
+    left = {name: sum(1 for j in jobs if j[0] == name) for name in checks}
+    done: list[tuple[tuple[str, str, Any], Any, float]] = []
+
+    def finished(job: tuple[str, str, Any], out: Any, seconds: float) -> None:
+        done.append((job, out, seconds))
+        left[job[0]] -= 1
+        if left[job[0]] == 0 and progress is not None:
+            progress(job[0])
+
+    try:
+        if workers == 1:
+            for job in jobs:
+                finished(job, *_job(job[1], job[2]))
+        else:
+            with ProcessPoolExecutor(max_workers=workers,
+                                     mp_context=multiprocessing.get_context("fork")) as pool:
+                futures: dict[Future[Any], tuple[str, str, Any]] = {
+                    pool.submit(_job, job[1], job[2]): job for job in jobs}
+                pending = set(futures)
+                while pending:
+                    ready, pending = wait(pending, return_when=FIRST_COMPLETED)
+                    for future in ready:
+                        error = future.exception()
+                        if error is not None:
+                            for other in pending:
+                                other.cancel()
+                            raise error
+                        finished(futures[future], *future.result())
+    finally:
+        _STATE.clear()
+    return _assemble(ctx, checks, done)
+
+
+def _assemble(ctx: _Context, checks: tuple[str, ...],
+              done: list[tuple[tuple[str, str, Any], Any, float]]) -> dict[str, dict[str, Any]]:
+    results: dict[str, dict[str, Any]] = {}
+    for name in checks:
+        mine = [(job, out, seconds) for job, out, seconds in done if job[0] == name]
+        if name == "mutants":
+            order = {role: k for k, role in enumerate(ctx.units)}
+            mine.sort(key=lambda d: (order[d[0][2][0]], d[0][2][1]))
+            outcomes: dict[str, list[Any]] = {role: [] for role in ctx.units}
+            seconds = dict.fromkeys(ctx.units, 0.0)
+            for job, out, took in mine:
+                outcomes[job[2][0]].append(out)
+                seconds[job[2][0]] += took
+            results[name] = _mutants_result(ctx, outcomes, seconds)
+        elif name in _PER_UNIT:
+            by_role = {job[2]: out for job, out, _ in mine}
+            results[name] = _all({role: by_role[role] for role in ctx.units})
+        else:
+            results[name] = mine[0][1]
+    return results
+
+
+_PER_UNIT: dict[str, Callable[[_Context, str], dict[str, Any]]] = {
+    "compile": _compile, "eva": _eva}
 _RUNNERS: dict[str, Callable[[_Context], dict[str, Any]]] = {
-    "compile": _compile, "eva": _eva, "wp": _wp, "spin": _spin, "bisimulation": _bisimulation,
-    "planner": _planner, "back_to_back": _back_to_back, "mutants": _mutants,
+    "wp": _wp, "spin": _spin, "bisimulation": _bisimulation, "planner": _planner,
+    "back_to_back": _back_to_back,
 }

@@ -85,3 +85,20 @@ def test_bad_input_and_a_missing_tool_are_one_line_errors(tmp_path, monkeypatch)
     with pytest.raises(ToolError, match=r"^gcc: not found on PATH; the compile check needs it "
                                         r"\(install it with `apt-get install -y gcc`\)$"):
         compile_check([source])
+
+
+def test_a_subset_of_the_tools_runs_only_those(tmp_path):
+    """The mutants check runs the strict gcc as the mutant's build, then the two analyzers
+    alone: the same findings for those tools as the whole gate gives."""
+    source = _write(tmp_path, lambda text: text + _DEFECTS)
+    result = compile_check([source], tools=("gcc -fanalyzer", "cppcheck"))
+    assert [t.tool for t in result.tools] == ["gcc -fanalyzer", "cppcheck"]
+    assert not result.passed and result.counts["gcc -fanalyzer"] == 1
+    assert "[shadowArgument]" in "\n".join(result.tools[1].findings)
+    assert compile_check([source], tools=("gcc",)).counts == {"gcc": 2}
+    (tmp_path / "ok").mkdir()
+    clean = compile_check([_write(tmp_path / "ok", lambda text: text)], tools=("cppcheck",))
+    assert clean.passed and clean.counts == {"cppcheck": 0}
+    for bad in ((), ("clang",)):
+        with pytest.raises(CheckInputError, match="each should be one of gcc, gcc -fanalyzer"):
+            compile_check([source], tools=bad)

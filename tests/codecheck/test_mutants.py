@@ -17,6 +17,8 @@ from verification.codecheck.mutants import (
     code_mask,
     equivalent_comparisons,
     kill_matrix,
+    matrix_of,
+    run_mutant,
 )
 
 SUPERVISOR = print_c(supervisor_model(carry_feedback(), 1))
@@ -89,6 +91,21 @@ def test_bisimulation_kills_a_changed_table_entry_and_passes_the_original(tmp_pa
     assert result.message
 
 
+@pytest.mark.cc
+def test_bisimulation_stops_one_marking_past_the_nets_count(tmp_path):
+    """A mutant whose t0 puts a token back on its own input place (N+ 0u -> 1u) pumps that
+    place up to 255: its graph is not the net's once it has one marking more, and the
+    search stops there instead of running on to max_states."""
+    net = carry_feedback()
+    row = "    {1u, 0u, 0u, 0u, 0u, 0u, 0u, 0u, 0u, 0u}, /* t0 */"  # N+ of t0: P1
+    at = SUPERVISOR.source.index(row, SUPERVISOR.source.index("_post["))
+    pumped = (SUPERVISOR.source[:at] + row.replace("0u}", "1u}")  # and P0, t0's input
+              + SUPERVISOR.source[at + len(row):])
+    result = check_bisimulation(net, dataclasses.replace(SUPERVISOR, source=pumped), tmp_path)
+    assert not result.passed and result.generated_states == result.states
+    assert "more markings than the net's" in result.message
+
+
 def test_a_flip_at_a_clamp_is_equivalent_and_not_made():
     text = ("double f(double x)\n{\n    if (x > 1.0) {\n        x = 1.0;\n    }\n"
             "    return x < 0.0 ? 0.0 : x;\n}\n"
@@ -98,6 +115,44 @@ def test_a_flip_at_a_clamp_is_equivalent_and_not_made():
     assert names == ["comparison_flip@f.c:10:11 (> -> >=)"]  # only g's, which is not a clamp
     assert [s.split(" ")[0] for s in equivalent_comparisons(text, "f.c")] == \
         ["f.c:3:11", "f.c:6:14"]
+
+
+def test_a_flip_at_a_clamp_to_a_parenthesised_bound_is_not_made():
+    """The controller's printer writes negative bounds in parentheses: ``if (x < (-1.0))
+    { x = (-1.0); }`` is a clamp, and ``<=`` there gives the same value."""
+    text = ("double f(double x)\n{\n    if (x < (-1.0)) {\n        x = (-1.0);\n    }\n"
+            "    return x;\n}\n")
+    assert c_mutants(text, "f.c", operators=["comparison_flip"]) == ()
+    assert [s.split(" ")[0] for s in equivalent_comparisons(text, "f.c")] == ["f.c:3:11"]
+
+
+def test_first_kill_stops_each_mutant_at_its_first_failing_check():
+    mutants = c_mutants(SUPERVISOR.source, "sup.c", per_operator=2)
+    tables = {m.name for m in mutants if m.operator == "table_entry"}
+    calls: list[str] = []
+
+    def check(name, kills):
+        def run(m):
+            calls.append(name)
+            return not kills(m)
+        return run
+
+    checks = {"cheap": check("cheap", lambda m: m.name in tables),
+              "blind": check("blind", lambda m: False),
+              "dear": check("dear", lambda m: True)}
+    km = kill_matrix(mutants, checks, first_kill=True)
+    assert km.kills == {"cheap": len(tables), "blind": 0, "dear": len(mutants) - len(tables)}
+    assert km.runs["cheap"] == len(mutants) and km.runs["blind"] == len(mutants) - len(tables)
+    assert calls.count("dear") == len(mutants) - len(tables)
+    for o in km.outcomes:
+        assert len(o.killed_by) == 1
+        assert o.not_run == (("blind", "dear") if o.mutant in tables else ())
+    # without it every check runs on every mutant, and one mutant's run is the matrix's row
+    every = kill_matrix(mutants, checks)
+    assert every.runs == dict.fromkeys(checks, len(mutants))
+    one = run_mutant(mutants[0], checks, first_kill=True)
+    assert one[0] == km.outcomes[0] and matrix_of([one], list(checks), 0.0).outcomes == \
+        (km.outcomes[0],)
 
 
 def test_the_time_limit_leaves_mutants_unchecked_and_counted():

@@ -1,15 +1,26 @@
 """The generated controllers in the loop (issue 10 §3): the carry task run by the code
-``eventplan codegen`` prints gives the reference controller's events and tool trajectories."""
+``eventplan codegen`` prints (the continuous law, the common reference and the supervisor
+that decides the events) gives the reference run's events and tool trajectories."""
 
 from __future__ import annotations
+
+import dataclasses
 
 import numpy as np
 import pytest
 
-from eventplan.controller.generated import GeneratedPipeline
+import codegen.c_printer
+from eventplan.controller.generated import GeneratedPipeline, GeneratedSupervisor
 from eventplan.experiment.blocks import Block
-from eventplan.experiment.runner import CodeKind, ControllerKind, RunConfig, run_task
+from eventplan.experiment.runner import (
+    CodeKind,
+    ControllerKind,
+    RunConfig,
+    RunStatus,
+    run_task,
+)
 from eventplan.task import load_task
+from petrikit.supervisor import initial_state, startable
 
 TOOL_KEYS = ("tool1_x", "tool1_y", "tool1_z", "tool2_x", "tool2_y", "tool2_z")
 
@@ -35,12 +46,46 @@ def reference():
 @pytest.mark.cc
 @pytest.mark.slow
 @pytest.mark.parametrize("code", [CodeKind.GENERATED_C, CodeKind.GENERATED_PYTHON])
-def test_the_generated_controller_repeats_the_reference_run(reference, code):
+def test_the_generated_controller_repeats_the_reference_run(reference, code, monkeypatch):
+    """The same events (time, transition, arms, the marking after it) as the reference run,
+    each one fired by the generated supervisor, and tool points within 1e-9 m."""
+    fired = []
+    generated_complete = GeneratedSupervisor.complete
+
+    def counted(self, net, state, transition):
+        fired.append((self.target, transition))
+        return generated_complete(self, net, state, transition)
+
+    monkeypatch.setattr(GeneratedSupervisor, "complete", counted)
     run = _run(code)
     assert run.success and run.code is code
-    assert [(e["t_s"], e["transition"]) for e in run.events] == \
-        [(e["t_s"], e["transition"]) for e in reference.events]
+    assert list(run.events) == list(reference.events)
+    target = "c" if code is CodeKind.GENERATED_C else "python"
+    assert fired == [(target, e["transition"]) for e in reference.events]
     assert _largest_tool_difference(run, reference) <= 1e-9
+
+
+@pytest.mark.sim
+@pytest.mark.cc
+def test_the_generated_supervisor_decides_which_events_start(monkeypatch):
+    """Generated C whose t1 also asks for a token on P4 (empty at M0): petrikit would start
+    t1 at once, the broken generated supervisor starts nothing, so the run deadlocks."""
+    task = load_task("carry")
+    net = task.net
+    t1 = net.transition_index("t1")
+    assert t1 in startable(net, initial_state(net))
+    printed = codegen.c_printer.print_c
+
+    def broken(model):
+        sources = printed(model)
+        row = "    {1u, 0u, 1u, 0u, 0u, 0u, 0u, 0u, 0u, 0u}, /* t1 */"  # N- of t1
+        assert sources.source.count(row) == 1
+        return dataclasses.replace(sources, source=sources.source.replace(
+            row, row.replace("{1u, 0u, 1u, 0u", "{1u, 0u, 1u, 1u")))
+
+    monkeypatch.setattr(codegen.c_printer, "print_c", broken)
+    run = run_task(task, RunConfig(code=CodeKind.GENERATED_C, workpieces=1, max_time_s=1.0))
+    assert run.status is RunStatus.DEADLOCK and run.events == ()
 
 
 @pytest.mark.sim

@@ -3,13 +3,20 @@ manifest, the gate's verdicts on it, and one clear line for every bad folder."""
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import shutil
 
 import pytest
 from click.testing import CliRunner
 
+from codegen.controller_c import print_controller_c
 from eventplan.cli import main
+from eventplan.controller.back_to_back import RELATIVE_TOLERANCE, Status, back_to_back
+from eventplan.controller.generated import GeneratedController, describe
+from eventplan.generated.files import arm_models
+from eventplan.generated.gate import verify_folder
+from eventplan.task import load_task
 
 
 @pytest.fixture(scope="module")
@@ -133,9 +140,68 @@ def test_the_whole_gate_on_the_shipped_task(generated):
         assert eva["alarms"] == 0 and not eva["preconditions_not_valid"], unit
     assert data["back_to_back"]["mismatches"] == 0
     assert data["back_to_back"]["max_tau_error"] <= 1e-12
+    advance = data["back_to_back"]["advance"]
+    assert advance["examples"] == 200 and advance["mismatches"] == 0
+    assert advance["max_error"] <= 1e-12 and advance["capped"] > 0
     mutants = data["mutants"]
     assert mutants["timed_out"] == 0 and mutants["mutants"] >= 12
+    # killed at the first failing check, cheapest first; a survivor ran every check
+    for unit, matrix in mutants["units"].items():
+        order = mutants["checks_in_order"][unit]
+        for outcome in matrix["outcomes"]:
+            if outcome["killed_by"]:
+                (killer,) = outcome["killed_by"]
+                assert outcome["not_run"] == order[order.index(killer) + 1:], outcome
+            else:
+                assert outcome["not_run"] == [], outcome
     # measured: 13 of 15 killed; the survivors are flips at exact thresholds (a pivot at
     # exactly 1e-9, a rounding loss at exactly 1e-9 L) that no check's inputs reach
     assert mutants["kill_rate"] >= 0.8, mutants["survivors"]
     assert len(mutants["survivors"]) == mutants["mutants"] - mutants["killed"]
+
+
+@pytest.mark.cc
+def test_back_to_back_compares_the_common_reference(tmp_path):
+    """The synchronised step's advance of the generated C and Python against eventplan's
+    (trajgen's action set and common profile): exact here, capped and free cycles both;
+    a C advance with the lead subtracted fails, its event-based steps still agree."""
+    task = load_task("carry")
+    models, names = arm_models(task)
+    py = GeneratedController(models, names, "python", tmp_path / "py")
+    good = back_to_back(task, models, GeneratedController(models, names, "c", tmp_path / "c"),
+                        py, examples=7, advance_examples=150)
+    assert good.status is Status.PASS and good.advance_examples == 150
+    assert good.advance_mismatches == 0 and good.max_advance_error <= RELATIVE_TOLERANCE
+    assert 0 < good.advance_capped < 300  # of 2 x 150 cycles: both branches ran
+    assert good.to_dict()["advance"]["examples"] == 150
+    sources = print_controller_c(describe(models, names))
+    line = "    lead = scaled[pacer] + g->lead;"
+    assert sources.source.count(line) == 1
+    mutant = dataclasses.replace(sources, source=sources.source.replace(
+        line, line.replace("+ g->lead", "- g->lead")))
+    bad = back_to_back(task, models, GeneratedController(models, names, "c", tmp_path / "m",
+                                                         code=mutant),
+                       py, examples=7, advance_examples=150)
+    assert bad.status is Status.FAIL and bad.mismatches == 0
+    assert bad.advance_mismatches > 0 and bad.max_advance_error > RELATIVE_TOLERANCE
+
+
+@pytest.mark.cc
+def test_the_checks_run_the_same_in_workers_and_in_this_process(generated):
+    """The pool of workers changes the wall time, not a verdict or a figure."""
+    checks = ("spin", "bisimulation", "planner")
+
+    def figures(value):
+        """The result without its timings (and without the build folders it names)."""
+        if isinstance(value, dict):
+            return {k: figures(v) for k, v in value.items()
+                    if "second" not in k and k not in ("workdir", "folder")}
+        if isinstance(value, list):
+            return [figures(v) for v in value]
+        return value
+
+    here = verify_folder(generated[0], checks=checks, workers=1)
+    pooled = verify_folder(generated[0], checks=checks, workers=2)
+    assert here.passed and pooled.passed and (here.workers, pooled.workers) == (1, 2)
+    assert list(pooled.checks) == list(checks)
+    assert figures(here.checks) == figures(pooled.checks)

@@ -119,7 +119,8 @@ def check_bisimulation(net: PetriNet, supervisor: CSources | Supervisor, folder:
     folder : Path
         Build folder.
     max_states : int
-        Limit of both explorations.
+        Limit of both explorations (the generated code's also stops one marking past the
+        net's count: equal graphs have equal counts).
 
     Returns
     -------
@@ -137,13 +138,17 @@ def check_bisimulation(net: PetriNet, supervisor: CSources | Supervisor, folder:
                 extra_states=0, missing_edges=len(edges), extra_edges=0,
                 message=f"the code does not build: {str(err).splitlines()[0]}",
                 seconds=time.perf_counter() - started)
-    generated = explore_generated(supervisor, max_states)
+    # A graph with more markings than the net's is not the net's: the search stops there
+    # (a mutant that breaks 1-safety would otherwise run on to max_states).
+    limit = min(max_states, len(markings))
+    generated = explore_generated(supervisor, limit)
     got_markings = set(generated.markings)
     missing, extra = markings - got_markings, got_markings - markings
     missing_edges, extra_edges = edges - generated.edges, generated.edges - edges
     message = ""
     if not generated.complete:
-        message = f"the generated code's graph passes {max_states} states"
+        message = (f"the generated code's graph has more markings than the net's "
+                   f"{len(markings)}")
     elif missing or extra:
         message = (f"markings differ: {len(missing)} of the net's missing, "
                    f"{len(extra)} not the net's (e.g. {sorted(missing or extra)[0]})")

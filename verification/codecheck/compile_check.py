@@ -24,8 +24,13 @@ from typing import Any
 
 from codegen.build import C_FLAGS
 from verification.codecheck._run import check_limit, existing_files, require_tool, run_tool
+from verification.errors import CheckInputError
 
-__all__ = ["ANALYZER_FLAGS", "CPPCHECK_FLAGS", "CompileResult", "ToolFindings", "compile_check"]
+__all__ = ["ANALYZER_FLAGS", "CPPCHECK_FLAGS", "TOOLS", "CompileResult", "ToolFindings",
+           "compile_check"]
+
+#: The gate's tools, in the order they run.
+TOOLS = ("gcc", "gcc -fanalyzer", "cppcheck")
 
 #: The static analyzer's run: the dialect of C_FLAGS, the analyzer, plain diagnostics.
 ANALYZER_FLAGS = ("-std=c99", "-O2", "-fanalyzer", "-fdiagnostics-plain-output")
@@ -136,7 +141,7 @@ def _run_gcc(gcc: str, flags: Sequence[str], sources: tuple[Path, ...], include:
 
 
 def compile_check(sources: Sequence[Path | str], include_dirs: Sequence[Path | str] = (), *,
-                  timeout_s: float = 60.0) -> CompileResult:
+                  timeout_s: float = 60.0, tools: Sequence[str] = TOOLS) -> CompileResult:
     """Run the three tools of the ``compile`` gate on C sources.
 
     Parameters
@@ -147,11 +152,14 @@ def compile_check(sources: Sequence[Path | str], include_dirs: Sequence[Path | s
         Folders searched for their headers (``-I``); by default the sources' folders.
     timeout_s : float
         Wall-time limit of each tool run [s].
+    tools : sequence of str
+        Which of :data:`TOOLS` (all by default; the mutants check runs the strict gcc as
+        the mutant's build, and the two analyzers here).
 
     Returns
     -------
     CompileResult
-        Passed when no tool has a finding.
+        Passed when no tool run has a finding; ``tools`` holds the ones run.
 
     Raises
     ------
@@ -159,24 +167,34 @@ def compile_check(sources: Sequence[Path | str], include_dirs: Sequence[Path | s
         gcc or cppcheck is missing (the message names the apt-get command), or a run went
         past ``timeout_s``.
     CheckInputError
-        A source is missing, or ``timeout_s`` is not a positive number.
+        A source is missing, ``timeout_s`` is not a positive number, or a tool is not one
+        of :data:`TOOLS`.
     """
     limit = check_limit("timeout_s", timeout_s)
+    unknown = [t for t in tools if t not in TOOLS]
+    if unknown or not tools:
+        raise CheckInputError(f"tools {list(tools)}: each should be one of {', '.join(TOOLS)}")
     files = existing_files("C source", sources)
-    gcc, cppcheck = require_tool("gcc", _CHECK), require_tool("cppcheck", _CHECK)
+    gcc = require_tool("gcc", _CHECK)
+    cppcheck = require_tool("cppcheck", _CHECK) if "cppcheck" in tools else ""
     folders = [Path(d).resolve() for d in include_dirs] or sorted({f.parent for f in files})
     include = [f"-I{d}" for d in folders]
+    ran: list[ToolFindings] = []
     with tempfile.TemporaryDirectory(prefix="compile_check_") as tmp:
         folder = Path(tmp)
-        strict = _run_gcc(gcc, C_FLAGS, files, include, folder, limit, None, "gcc")
-        analyzer = _run_gcc(gcc, ANALYZER_FLAGS, files, include, folder, limit,
-                            "[-Wanalyzer-", "gcc -fanalyzer")
-        run = run_tool([cppcheck, *CPPCHECK_FLAGS, *include, *map(str, files)],
-                       check=_CHECK, timeout_s=limit, cwd=folder)
-    found = _diagnostics(run.stdout + run.stderr)
-    if run.returncode != 0 and not found:
-        found = [_failure("cppcheck", files[0], run.returncode, run.stdout + run.stderr)]
-    tools = (strict, analyzer, ToolFindings("cppcheck", tuple(found), run.seconds))
-    return CompileResult(passed=all(t.count == 0 for t in tools),
-                         sources=tuple(map(str, files)), tools=tools,
-                         seconds=sum(t.seconds for t in tools))
+        if "gcc" in tools:
+            ran.append(_run_gcc(gcc, C_FLAGS, files, include, folder, limit, None, "gcc"))
+        if "gcc -fanalyzer" in tools:
+            ran.append(_run_gcc(gcc, ANALYZER_FLAGS, files, include, folder, limit,
+                                "[-Wanalyzer-", "gcc -fanalyzer"))
+        if "cppcheck" in tools:
+            run = run_tool([cppcheck, *CPPCHECK_FLAGS, *include, *map(str, files)],
+                           check=_CHECK, timeout_s=limit, cwd=folder)
+            found = _diagnostics(run.stdout + run.stderr)
+            if run.returncode != 0 and not found:
+                found = [_failure("cppcheck", files[0], run.returncode,
+                                  run.stdout + run.stderr)]
+            ran.append(ToolFindings("cppcheck", tuple(found), run.seconds))
+    return CompileResult(passed=all(t.count == 0 for t in ran),
+                         sources=tuple(map(str, files)), tools=tuple(ran),
+                         seconds=sum(t.seconds for t in ran))

@@ -31,7 +31,7 @@ from typing import Any
 from verification.codecheck._run import check_limit
 
 __all__ = ["KillMatrix", "Mutant", "MutantOutcome", "c_mutants", "code_mask",
-           "equivalent_comparisons", "kill_matrix"]
+           "equivalent_comparisons", "kill_matrix", "matrix_of", "run_mutant"]
 
 OPERATORS = ("table_entry", "comparison_flip", "sign_change", "clamp_removed")
 
@@ -41,7 +41,9 @@ _TABLE = re.compile(r"static\s+const\s+[A-Za-z_ ]+\s+\w+(\[[^\]]*\])+\s*=\s*\{",
 _UNSIGNED_CELL = re.compile(r"\b([01])u\b")
 _FLOAT_CELL = re.compile(r"(?<![\w.])(-?\d+\.\d*(?:[eE][-+]?\d+)?)(?![\w.])")
 _COMPARISON = re.compile(r"(?<![<>=!-])(<=|>=|<|>)(?![<>=])")
-_OPERAND = r"[A-Za-z_][\w\[\]\.>-]*|-?\d+\.?\d*(?:[eE][-+]?\d+)?"
+# a variable, a number, or a parenthesised number (the printers write ``(-1.0)``)
+_OPERAND = (r"[A-Za-z_][\w\[\]\.>-]*|-?\d+\.?\d*(?:[eE][-+]?\d+)?"
+            r"|\(-?\d+\.?\d*(?:[eE][-+]?\d+)?\)")
 _SIGN = re.compile(r"(?<=[\w)\]]) ([+-]) (?=[\w(])")
 
 
@@ -332,9 +334,81 @@ class KillMatrix:
                 "seconds": self.seconds}
 
 
+def run_mutant(mutant: Mutant, checks: Mapping[str, Callable[[Mutant], bool]], *,
+               first_kill: bool = False, run_only_on_survivors: Sequence[str] = (),
+               deadline: float = float("inf")) -> tuple[MutantOutcome, tuple[str, ...], bool]:
+    """Run the checks on one mutant, in the mapping's order.
+
+    Parameters
+    ----------
+    mutant : Mutant
+    checks : mapping of str to callable
+        As :func:`kill_matrix`'s.
+    first_kill : bool
+        Stop at the first check that kills the mutant (the rest are ``not_run``): with the
+        checks ordered cheapest first, a killed mutant costs its cheapest killer only.
+    run_only_on_survivors : sequence of str
+        Checks skipped once another has killed the mutant.
+    deadline : float
+        ``time.perf_counter()`` past which no further check starts.
+
+    Returns
+    -------
+    outcome : MutantOutcome
+    ran : tuple of str
+        The checks run on it.
+    cut : bool
+        The deadline stopped it before any check killed it.
+    """
+    killed: list[str] = []
+    skipped: list[str] = []
+    ran: list[str] = []
+    cut = False
+    for name, check in checks.items():
+        late = time.perf_counter() > deadline
+        cut |= late and not killed
+        if late or (killed and (first_kill or name in run_only_on_survivors)):
+            skipped.append(name)
+            continue
+        ran.append(name)
+        if not check(mutant):
+            killed.append(name)
+    return MutantOutcome(mutant.name, tuple(killed), tuple(skipped)), tuple(ran), cut
+
+
+def matrix_of(outcomes: Sequence[tuple[MutantOutcome, tuple[str, ...], bool]],
+              check_names: Sequence[str], seconds: float) -> KillMatrix:
+    """The kill matrix of mutants run one by one (:func:`run_mutant`'s results).
+
+    Parameters
+    ----------
+    outcomes : sequence of (MutantOutcome, tuple of str, bool)
+        Per mutant, in the order to report.
+    check_names : sequence of str
+        Every check, in order.
+    seconds : float
+        Wall time of the whole run [s].
+
+    Returns
+    -------
+    KillMatrix
+    """
+    kills = dict.fromkeys(check_names, 0)
+    runs = dict.fromkeys(check_names, 0)
+    for outcome, ran, _ in outcomes:
+        for name in ran:
+            runs[name] += 1
+        for name in outcome.killed_by:
+            kills[name] += 1
+    survivors = tuple(o.mutant for o, _, _ in outcomes if not o.killed_by)
+    return KillMatrix(passed=not survivors, outcomes=tuple(o for o, _, _ in outcomes),
+                      kills=kills, runs=runs, survivors=survivors, seconds=seconds,
+                      timed_out=sum(cut for _, _, cut in outcomes))
+
+
 def kill_matrix(mutants: Sequence[Mutant],
                 checks: Mapping[str, Callable[[Mutant], bool]], *,
-                run_only_on_survivors: Sequence[str] = (),
+                run_only_on_survivors: Sequence[str] = (), first_kill: bool = False,
                 timeout_s: float = 600.0) -> KillMatrix:
     """Run every check on every mutant.
 
@@ -348,6 +422,9 @@ def kill_matrix(mutants: Sequence[Mutant],
     run_only_on_survivors : sequence of str
         Expensive checks run only on mutants that the others left alive (the report says
         for how many mutants each check ran).
+    first_kill : bool
+        A mutant is killed at its first failing check: the later ones are not run on it
+        (``not_run``), so ``kills`` counts each killed mutant once, for its first killer.
     timeout_s : float
         Wall-time limit for the whole matrix [s]; past it the remaining mutants are
         reported with every check in ``not_run`` (and count as survivors).
@@ -358,27 +435,7 @@ def kill_matrix(mutants: Sequence[Mutant],
     """
     check_limit("timeout_s", timeout_s)
     started = time.perf_counter()
-    outcomes = []
-    kills = dict.fromkeys(checks, 0)
-    runs = dict.fromkeys(checks, 0)
-    timed_out = 0
-    for mutant in mutants:
-        killed: list[str] = []
-        skipped: list[str] = []
-        cut = False
-        for name, check in checks.items():
-            late = time.perf_counter() - started > timeout_s
-            cut |= late and not killed
-            if late or (name in run_only_on_survivors and killed):
-                skipped.append(name)
-                continue
-            runs[name] += 1
-            if not check(mutant):
-                killed.append(name)
-                kills[name] += 1
-        outcomes.append(MutantOutcome(mutant.name, tuple(killed), tuple(skipped)))
-        timed_out += cut
-    survivors = tuple(o.mutant for o in outcomes if not o.killed_by)
-    return KillMatrix(passed=not survivors, outcomes=tuple(outcomes), kills=kills, runs=runs,
-                      survivors=survivors, seconds=time.perf_counter() - started,
-                      timed_out=timed_out)
+    outcomes = [run_mutant(m, checks, first_kill=first_kill,
+                           run_only_on_survivors=run_only_on_survivors,
+                           deadline=started + timeout_s) for m in mutants]
+    return matrix_of(outcomes, list(checks), time.perf_counter() - started)
