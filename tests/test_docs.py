@@ -413,7 +413,9 @@ def check_command(line: str) -> str | None:
         known = _subcommands(REPO_ROOT / "eventplan" / "cli.py", "SUBCOMMANDS")
         return None if len(words) > 1 and words[1] in known else f"no eventplan {words[1:2]}"
     if words[0] == "petrikit":
-        known = _subcommands(REPO_ROOT / "petrikit" / "cli.py", None)
+        # cli.py holds most; a command whose body lives in its own module (batch_cli.py) too
+        known = set().union(*(_subcommands(path, None)
+                              for path in sorted((REPO_ROOT / "petrikit").glob("*cli.py"))))
         return None if len(words) > 1 and words[1] in known else f"no petrikit {words[1:2]}"
     if words[0] == "make":
         missing = [w for w in words[1:] if w not in _make_targets()]
