@@ -83,3 +83,17 @@ def test_a_campaign_and_the_rerun_of_its_run_agree(tmp_path):
     assert alone["status"] == record["status"]
     assert alone["sim_time_s"] == record["sim_time_s"]
     assert alone["blocks"] == record["blocks"]
+
+
+def test_a_campaign_on_a_scheduler_by_address(tmp_path):
+    from distributed import LocalCluster
+
+    with LocalCluster(n_workers=1, threads_per_worker=1, processes=True,
+                      dashboard_address=":0") as cluster:
+        records = run_campaign(draw_runs(2, 3), scheduler=cluster.scheduler_address,
+                               runner=_killing_runner(str(tmp_path)))
+        # the campaign's client is gone, the cluster is not: it was the user's
+        assert cluster.scheduler_address.startswith("tcp://")
+        assert len(cluster.workers) == 1
+    assert [r["index"] for r in records] == [0, 1, 2]
+    assert [r["status"] for r in records] == ["completed", "completed", "failed"]
