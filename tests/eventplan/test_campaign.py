@@ -244,3 +244,20 @@ def test_the_sensor_noise_reaches_the_world(monkeypatch):
     assert seen == {"seed": config.seed, "joint_noise_rad": config.joint_noise_rad,
                     "camera_noise_m": config.camera_noise_m}
     assert config.joint_noise_rad > 0 and config.camera_noise_m > 0
+
+
+def test_the_command_prints_everything_then_fails_on_a_failed_run(monkeypatch, tmp_path):
+    import eventplan.campaign.execute as execute
+
+    def fake_run_campaign(specs, **options):
+        return [_record(0, seed=6), failed_record(specs[1], "KilledWorker: died 3 times")]
+
+    monkeypatch.setattr(execute, "run_campaign", fake_run_campaign)
+    result = CliRunner().invoke(main, ["campaign", "--runs", "2", "--seed", "6", "--json",
+                                       "--report", str(tmp_path)])
+    assert result.exit_code == 1
+    assert "error: 1 run(s) failed after 2 retries: index 1" in result.stderr
+    data = json.loads(result.stdout)
+    assert data["records"][1]["error"] == "KilledWorker: died 3 times"
+    assert data["laws"]["time"]["failed"] == 1
+    assert json.loads((tmp_path / "campaign.json").read_text())["records"] == data["records"]
