@@ -1,15 +1,25 @@
-"""Explicit-state exploration speed: petrikit against the plain BFS yardstick and pm4py.
+"""Explicit-state exploration speed: petrikit against the plain BFS yardstick, SPIN and pm4py.
 
-Run: ``.venv/bin/python benchmarks/bench_petrikit.py [--plain-cap S] [--models A,B]``.
-``--targets`` instead measures the wall-clock targets that used to be asserted in the test
-suite (PNML import of the largest MCC file, refusing a billion-laughs document, the
-state-equation upper bounds of one MCC model) and prints each with whether it was met.
+Run: ``.venv/bin/python benchmarks/bench_petrikit.py [--plain-cap S] [--models A,B]
+[--repeat N]``. ``--targets`` instead measures the wall-clock targets that used to be
+asserted in the test suite (PNML import of the largest MCC file, refusing a billion-laughs
+document, the state-equation upper bounds of one MCC model) and prints each with whether it
+was met.
 
-Every measurement runs in its own subprocess, so start-up (interpreter, imports, numba's
-cached machine code, PNML parsing) is included in petrikit's wall time and peak memory is
-per tool. The plain BFS and pm4py are stopped after ``--plain-cap`` seconds; their rate is
-then computed over the states they reached. The ratio column is petrikit's states/s
-(start-up included) over the plain BFS's.
+First, commands on a 10-state net from the shell (``petrikit verify``, ``petrikit mcc -e
+StateSpace`` and the interpreter's own floor), median of ``--shell-runs`` runs, with the
+heaviest imports of ``petrikit verify`` by ``python -X importtime``.
+
+Then every measurement runs in its own subprocess, so start-up (interpreter, imports, numba's
+cached machine code when the net is large enough to need it, PNML parsing) is included in
+petrikit's wall time and peak memory is per tool; petrikit runs ``--repeat`` times and the
+run of median wall time is shown. The plain BFS and pm4py are stopped after ``--plain-cap``
+seconds; their rate is then computed over the states they reached. ``x plain`` is
+petrikit's states per second over the whole command (start-up included) against the plain
+BFS's over its bare loop. SPIN (when ``spin`` and ``gcc`` are installed) searches
+``--spin-models``: ``spin s`` is pan's search alone, compiled at -O2 (translation and
+compilation excluded), and ``x spin`` is that time over petrikit's whole command. The
+summary says for each target of issue 12 whether this run met it.
 """
 
 from __future__ import annotations
@@ -18,6 +28,9 @@ import argparse
 import importlib.util
 import json
 import re
+import resource
+import shutil
+import statistics
 import subprocess
 import sys
 import time
@@ -35,30 +48,94 @@ MODELS = [
 ]
 
 
+#: Models of at least this many states are "medium and large": the 10x target is theirs.
+#: Below, the plain BFS finishes in a fraction of a second, less than an interpreter with
+#: numpy takes to start, so no command is 10x faster from the shell.
+MEDIUM_STATES = 100_000
+#: SPIN is run on these by default (``--spin-models``), the two of issue 12.
+SPIN_MODELS = ("Dekker-PT-015", "Kanban-PT-00005")
+#: The targets of issue 12 (last section).
+SHELL_TARGET_S = 0.3
+PLAIN_TARGET = 10.0
+SPIN_TARGET = 2.0
+
+
+def _cpu_seconds() -> float:
+    """CPU time [s] (user + system) of the waited-for children of this process so far."""
+    usage = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return usage.ru_utime + usage.ru_stime
+
+
+def _spin_search(model: str, cap: float) -> dict:
+    """SPIN's exhaustive search of the net alone, compiled at -O2; pan's time measured alone.
+
+    The Promela text is codegen's (``print_promela`` of the net, no invariants asserted,
+    ``-DBARE_NET``), as the ``spin`` check of ``verify-code`` builds it; pan is compiled
+    with ``-O2`` (faster searches than the check's ``-O0``), ``-DSAFETY -DNOREDUCE`` and
+    full state storage, so its states stored are the reachable markings.
+    """
+    import tempfile
+
+    from codegen.promela_printer import BARE_NET, print_promela
+    from codegen.supervisor import supervisor_model
+    from petrikit.pnml import read_pnml
+    from verification.codecheck.spin import SpinLimits, search_settings
+
+    oracle = json.loads((MCC / model / "oracle.json").read_text())["state_space"]
+    net = read_pnml(MCC / model / "model.pnml")
+    supervisor = supervisor_model(net, int(oracle["max_token_in_place"]), p_invariants=[])
+    source = print_promela(supervisor, [])
+    settings = search_settings(supervisor, SpinLimits(max_states=4 * oracle["states"],
+                                                      memory_mb=4096))
+    with tempfile.TemporaryDirectory(prefix="bench-spin-") as where:
+        folder = Path(where)
+        (folder / source.file_name).write_text(source.text)
+        built = time.perf_counter()
+        subprocess.run(["spin", f"-D{BARE_NET}", "-a", source.file_name], cwd=folder,
+                       check=True, capture_output=True)
+        subprocess.run(["gcc", "-O2", "-DSAFETY", "-DNOREDUCE", "-DMEMLIM=4096",
+                        f"-DVECTORSZ={settings.vector_bytes}", "-o", "pan", "pan.c"],
+                       cwd=folder, check=True, capture_output=True)
+        build_seconds = time.perf_counter() - built
+        cpu_before = _cpu_seconds()
+        started = time.perf_counter()
+        done = subprocess.run(["./pan", "-A", "-c0", "-n", f"-m{settings.max_depth}",
+                               f"-w{settings.hash_bits}"], cwd=folder, capture_output=True,
+                              text=True, timeout=cap, check=False)
+        seconds = time.perf_counter() - started
+        cpu = _cpu_seconds() - cpu_before
+    stored = re.search(r"^\s*(\S+) states, stored", done.stdout, re.MULTILINE)
+    complete = stored is not None and "Full statespace search" in done.stdout
+    return {"states": int(float(stored.group(1))) if stored else 0, "complete": complete,
+            "seconds": seconds, "cpu": cpu, "build_seconds": build_seconds}
+
+
 def worker(tool: str, model: str, cap: float) -> None:
     """Run one tool on one model in this process and print a JSON line."""
     started = time.perf_counter()
     path = MCC / model / "model.pnml"
     if tool == "petrikit":
+        # No warm-up: numba's start-up (imports, LLVM, cached machine code) is part of the
+        # command, and a small net never pays it (docs/petrikit.md, "Performance").
         from petrikit.analysis.reachability import ExplorationLimits, explore
-        from petrikit.models import carry_feedback
         from petrikit.pnml import read_pnml
 
-        # numba initialises LLVM on the first compiled call (0.3-0.8 s here): start-up,
-        # paid once per process, so it is kept out of the exploration time.
-        explore(carry_feedback())
         net = read_pnml(path)
         explore_started = time.perf_counter()
         graph = explore(net, ExplorationLimits(store_edges=False))
         result = {"states": graph.n_states, "edges": graph.n_edges,
                   "complete": graph.is_complete, "bytes": graph.bytes_used,
-                  "explore_seconds": time.perf_counter() - explore_started}
+                  "explore_seconds": time.perf_counter() - explore_started,
+                  "numba": "numba" in sys.modules}
     elif tool == "plain":
         sys.path.insert(0, str(ROOT))
         from benchmarks.plain_bfs import plain_bfs
         from petrikit.pnml import read_pnml
 
         result = plain_bfs(read_pnml(path), max_seconds=cap)
+    elif tool == "spin":
+        sys.path.insert(0, str(ROOT))
+        result = _spin_search(model, cap)
     else:
         import pm4py
         from pm4py.objects.petri_net.utils import reachability_graph
@@ -75,11 +152,12 @@ def worker(tool: str, model: str, cap: float) -> None:
 
 
 def measure(tool: str, model: str, cap: float) -> dict:
-    """Run the worker in a subprocess and time it from the outside."""
+    """Run the worker in a subprocess and time it from the outside (wall and CPU)."""
     started = time.perf_counter()
+    cpu_before = _cpu_seconds()
     command = [sys.executable, __file__, "--worker", tool, model, "--plain-cap", str(cap)]
     try:
-        done = subprocess.run(command, capture_output=True, text=True, timeout=cap + 60,
+        done = subprocess.run(command, capture_output=True, text=True, timeout=cap + 120,
                               check=True)
     except subprocess.TimeoutExpired:
         return {"complete": False, "timeout": True, "wall_outside": time.perf_counter() - started}
@@ -87,7 +165,89 @@ def measure(tool: str, model: str, cap: float) -> dict:
         return {"complete": False, "error": err.stderr.strip().splitlines()[-1:]}
     result = json.loads(done.stdout.strip().splitlines()[-1])
     result["wall_outside"] = time.perf_counter() - started
+    result["cpu_outside"] = _cpu_seconds() - cpu_before
     return result
+
+
+def measure_median(tool: str, model: str, cap: float, repeat: int) -> dict:
+    """:func:`measure` ``repeat`` times; the run of median wall time, with the min and max."""
+    runs = [measure(tool, model, cap) for _ in range(repeat)]
+    timed = sorted((r for r in runs if "wall_outside" in r and "states" in r),
+                   key=lambda r: r["wall_outside"])
+    if not timed:
+        return runs[-1]
+    result = dict(timed[len(timed) // 2])
+    result["wall_min"], result["wall_max"] = timed[0]["wall_outside"], timed[-1]["wall_outside"]
+    result["cpu_median"] = statistics.median(r["cpu_outside"] for r in timed)
+    return result
+
+
+def ten_state_net_pnml() -> bytes:
+    """A ring of 10 places with one token: exactly 10 reachable markings, 10 edges."""
+    from petrikit.net import NetBuilder
+    from petrikit.pnml import write_pnml
+
+    builder = NetBuilder("ring10")
+    for i in range(10):
+        builder.place(f"p{i}", tokens=1 if i == 0 else 0)
+    for i in range(10):
+        builder.transition(f"t{i}", inputs={f"p{i}": 1}, outputs={f"p{(i + 1) % 10}": 1})
+    return write_pnml(builder.build())
+
+
+def shell_timings(runs: int) -> tuple[list[dict], list[tuple[str, float]]]:
+    """Median wall time [s] of commands on the 10-state net, each run ``runs`` times.
+
+    Returns
+    -------
+    rows : list of dict
+        ``{"command", "median_s", "min_s", "max_s"}``, the interpreter floors first.
+    imports : list of (str, float)
+        The heaviest imports of ``petrikit verify`` on it (:func:`heaviest_imports`).
+    """
+    import tempfile
+
+    petrikit = str(Path(sys.executable).with_name("petrikit"))
+    with tempfile.TemporaryDirectory(prefix="bench-ring10-") as where:
+        folder = Path(where)
+        (folder / "model.pnml").write_bytes(ten_state_net_pnml())
+        net = str(folder / "model.pnml")
+        commands = {
+            "python -c pass": [sys.executable, "-c", "pass"],
+            "python -c 'import numpy'": [sys.executable, "-c", "import numpy"],
+            "petrikit verify ring10.pnml": [petrikit, "verify", net],
+            "petrikit mcc ring10 -e StateSpace": [petrikit, "mcc", where, "-e", "StateSpace"],
+        }
+        rows = []
+        for name, command in commands.items():
+            subprocess.run(command, check=True, capture_output=True)  # file-system caches
+            times = []
+            for _ in range(runs):
+                started = time.perf_counter()
+                subprocess.run(command, check=True, capture_output=True)
+                times.append(time.perf_counter() - started)
+            rows.append({"command": name, "median_s": statistics.median(times),
+                         "min_s": min(times), "max_s": max(times)})
+        imports = heaviest_imports(["-m", "petrikit.cli", "verify", net])
+    return rows, imports
+
+
+def heaviest_imports(command: list[str], top: int = 8) -> list[tuple[str, float]]:
+    """The top-level imports of a command that take longest, by ``python -X importtime``.
+
+    Returns
+    -------
+    list of (str, float)
+        Module and cumulative import time [s], longest first.
+    """
+    done = subprocess.run([sys.executable, "-X", "importtime", *command], capture_output=True,
+                          text=True, check=False)
+    found = []
+    for line in done.stderr.splitlines():
+        match = re.match(r"import time:\s+\d+ \|\s+(\d+) \| ( *)(\S+)", line)
+        if match and len(match.group(2)) <= 2:  # a module imported by the command itself
+            found.append((match.group(3), int(match.group(1)) / 1e6))
+    return sorted(found, key=lambda item: -item[1])[:top]
 
 
 # Wall-clock targets [s]: (name, limit_s). Measured in this process, after a warm-up.
@@ -161,11 +321,23 @@ def measure_targets(bounds_model: str = "Dekker-PT-010") -> list[dict]:
     return results
 
 
+def _verdict(met: bool) -> str:
+    return "met" if met else "NOT met"
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--worker", nargs=2, metavar=("TOOL", "MODEL"))
     parser.add_argument("--plain-cap", type=float, default=60.0)
     parser.add_argument("--models", default=",".join(MODELS))
+    parser.add_argument("--spin-models", default=",".join(SPIN_MODELS),
+                        help="Models SPIN searches too (when spin and gcc are installed).")
+    parser.add_argument("--repeat", type=int, default=3,
+                        help="Runs of petrikit per model (median reported).")
+    parser.add_argument("--peer-repeat", type=int, default=1,
+                        help="Runs of the plain BFS and of SPIN per model (median reported).")
+    parser.add_argument("--shell-runs", type=int, default=9,
+                        help="Runs of each command on the 10-state net (median reported).")
     parser.add_argument("--pm4py-max-states", type=int, default=100_000)
     parser.add_argument("--targets", action="store_true",
                         help="Measure the wall-clock targets instead of the exploration.")
@@ -178,28 +350,49 @@ def main() -> None:
         for result in measure_targets():
             print(json.dumps(result))
         return
+    print(f"10-state net from the shell (median of {args.shell_runs} runs, wall):")
+    shell, imports = shell_timings(args.shell_runs)
+    for row in shell:
+        print(f"  {row['command']:36s} {row['median_s']:6.3f} s  "
+              f"(min {row['min_s']:.3f}, max {row['max_s']:.3f})")
+    verify_s = next(r["median_s"] for r in shell if r["command"].startswith("petrikit verify"))
+    print("  heaviest imports of petrikit verify (python -X importtime, cumulative): "
+          + ", ".join(f"{name} {seconds:.3f} s" for name, seconds in imports))
+    print()
+    have_spin = shutil.which("spin") is not None and shutil.which("gcc") is not None
+    spin_models = set(args.spin_models.split(",")) if have_spin else set()
     # find_spec, not import: importing pm4py prints a banner on stdout.
     have_pm4py = importlib.util.find_spec("pm4py") is not None
-    header = (f"{'model':32s} {'states':>11s} {'petrikit s':>10s} {'states/s':>11s} "
-              f"{'B/state':>8s} {'peak MB':>8s} {'plain s':>9s} {'plain st/s':>10s} "
-              f"{'ratio':>7s} {'wall':>6s} {'pm4py st/s':>10s}")
+    header = (f"{'model':32s} {'states':>11s} {'petrikit s':>10s} {'cpu s':>6s} "
+              f"{'explore s':>9s} {'B/state':>8s} {'peak MB':>8s} {'plain s':>9s} "
+              f"{'plain st/s':>10s} {'x plain':>8s} {'spin s':>7s} {'x spin':>7s} "
+              f"{'pm4py st/s':>10s}")
     print(header)
     print("-" * len(header))
-    ratios = []
+    plain_ratios: list[tuple[str, int, float]] = []
+    spin_ratios: list[tuple[str, float]] = []
     for model in args.models.split(","):
         states = json.loads((MCC / model / "oracle.json").read_text())["state_space"]["states"]
-        ours = measure("petrikit", model, 600)
-        rate = ours["states"] / ours["explore_seconds"]
-        plain = measure("plain", model, args.plain_cap)
+        ours = measure_median("petrikit", model, 600, args.repeat)
+        plain = measure_median("plain", model, args.plain_cap, args.peer_repeat)
         if "states" in plain:
             plain_rate = plain["states"] / plain["seconds"]
-            plain_time = f"{plain['seconds']:.1f}" + ("" if plain["complete"] else "+")
-            ratio = rate / plain_rate
-            wall = ours["states"] / ours["wall_outside"] / plain_rate
-            ratios.append((ratio, wall))
-            ratio_text, wall_text = f"{ratio:.1f}x", f"{wall:.1f}x"
+            plain_time = f"{plain['seconds']:.2f}" + ("" if plain["complete"] else "+")
+            # petrikit's whole command (start-up included) against the plain bare loop.
+            ratio = ours["states"] / ours["wall_outside"] / plain_rate
+            plain_ratios.append((model, states, ratio))
+            ratio_text = f"{ratio:.1f}x"
         else:
-            plain_rate, plain_time, ratio_text, wall_text = 0.0, "fail", "-", "-"
+            plain_rate, plain_time, ratio_text = 0.0, "fail", "-"
+        spin_time, spin_text = "-", "-"
+        if model in spin_models:
+            spin = measure_median("spin", model, args.plain_cap * 5, args.peer_repeat)
+            if spin.get("complete") and spin["states"] == ours["states"]:
+                spin_ratio = spin["seconds"] / ours["wall_outside"]
+                spin_ratios.append((model, spin_ratio))
+                spin_time, spin_text = f"{spin['seconds']:.2f}", f"{spin_ratio:.1f}x"
+            else:
+                spin_time = "fail"
         pm = "-"
         if have_pm4py and states <= args.pm4py_max_states:
             result = measure("pm4py", model, args.plain_cap)
@@ -209,16 +402,35 @@ def main() -> None:
                 pm = f"DNF {args.plain_cap:.0f}s"
         elif not have_pm4py:
             pm = "n/a"
-        print(f"{model:32s} {ours['states']:>11,} {ours['wall_outside']:>10.2f} {rate:>11,.0f} "
+        print(f"{model:32s} {ours['states']:>11,} {ours['wall_outside']:>10.2f} "
+              f"{ours['cpu_median']:>6.2f} {ours['explore_seconds']:>9.2f} "
               f"{ours['bytes'] / ours['states']:>8.1f} {ours['rss_kb'] / 1024:>8.0f} "
-              f"{plain_time:>9s} {plain_rate:>10,.0f} {ratio_text:>7s} {wall_text:>6s} {pm:>10s}",
-              flush=True)
-    if ratios:
-        explore_ratios = [r for r, _ in ratios]
-        wall_ratios = [w for _, w in ratios]
-        print(f"\nratio to the plain BFS, exploration: min {min(explore_ratios):.1f}x, "
-              f"max {max(explore_ratios):.1f}x; whole command: min {min(wall_ratios):.1f}x, "
-              f"max {max(wall_ratios):.1f}x (plain runs marked + were capped)")
+              f"{plain_time:>9s} {plain_rate:>10,.0f} {ratio_text:>8s} {spin_time:>7s} "
+              f"{spin_text:>7s} {pm:>10s}", flush=True)
+    print("\nTargets (issue 12):")
+    print(f"  petrikit verify on a 10-state net under {SHELL_TARGET_S} s: {verify_s:.3f} s, "
+          f"{_verdict(verify_s < SHELL_TARGET_S)}")
+    medium = [(m, r) for m, n, r in plain_ratios if n >= MEDIUM_STATES]
+    if medium:
+        short = [f"{m} {r:.1f}x" for m, r in medium if r < PLAIN_TARGET]
+        print(f"  >= {PLAIN_TARGET:.0f}x the plain BFS, start-up included, on the "
+              f"{len(medium)} models of >= {MEDIUM_STATES:,} states: min "
+              f"{min(r for _, r in medium):.1f}x, max {max(r for _, r in medium):.1f}x, "
+              f"{_verdict(not short)}" + (f" ({', '.join(short)})" if short else ""))
+    small = [r for _, n, r in plain_ratios if n < MEDIUM_STATES]
+    if small:
+        print(f"  (models under {MEDIUM_STATES:,} states, not a target: "
+              f"{min(small):.1f}x to {max(small):.1f}x)")
+    if spin_ratios:
+        short = [f"{m} {r:.1f}x" for m, r in spin_ratios if r < SPIN_TARGET]
+        print(f"  >= {SPIN_TARGET:.0f}x SPIN (pan's search alone, -O2, compile excluded) on "
+              f"{', '.join(m for m, _ in spin_ratios)}: "
+              + ", ".join(f"{m} {r:.1f}x" for m, r in spin_ratios)
+              + f", {_verdict(not short)}")
+    elif spin_models:
+        print("  >= 2x SPIN: SPIN did not finish a model here (no ratio)")
+    else:
+        print("  >= 2x SPIN: spin or gcc not installed (not measured)")
 
 
 if __name__ == "__main__":

@@ -15,7 +15,11 @@ from petrikit.net import PetriNet
 
 
 def plain_bfs(net: PetriNet, max_seconds: float = 300.0) -> dict:
-    """Explore the state space; stop after ``max_seconds`` with ``complete=False``."""
+    """Explore the state space; stop after ``max_seconds`` with ``complete=False``.
+
+    ``seconds`` is the loop's wall time [s], ``cpu_seconds`` its CPU time [s] (less
+    sensitive to a loaded machine).
+    """
     pre = [
         [(int(p), int(net.pre[p, t])) for p in np.flatnonzero(net.pre[:, t])]
         for t in range(net.n_transitions)
@@ -32,6 +36,7 @@ def plain_bfs(net: PetriNet, max_seconds: float = 300.0) -> dict:
         else:
             always.append(t)
     started = time.perf_counter()
+    cpu_started = time.process_time()
     m0 = bytes(int(x) for x in net.initial_marking)
     seen = {m0: None}
     queue = deque([m0])
@@ -62,5 +67,6 @@ def plain_bfs(net: PetriNet, max_seconds: float = 300.0) -> dict:
         "states": len(seen),
         "edges": n_edges,
         "seconds": time.perf_counter() - started,
+        "cpu_seconds": time.process_time() - cpu_started,
         "complete": complete,
     }

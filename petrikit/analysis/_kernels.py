@@ -79,6 +79,7 @@ def compiled(kernel: Callable[..., Any]) -> Any:
         from numba import njit
 
         namespace = dict(globals())
+        namespace["_prefetch"] = _prefetch_intrinsic()
         for name, options in _NJIT_OPTIONS.items():
             plain = namespace[name]
             twin = types.FunctionType(plain.__code__, namespace, name, plain.__defaults__,
@@ -150,12 +151,12 @@ def row_hash(row, randoms):
 
 
 @_kernel(inline="always")
-def _lookup_or_insert(table, mask, h, words, store_words, n_states):
-    """Find ``words`` in the table; insert it as state ``n_states`` if absent.
+def _lookup_or_insert(table, mask, mixed, words, store_words, n_states):
+    """Find ``words`` (mixed hash ``mixed``) in the table; insert it as state ``n_states``
+    if absent.
 
     Returns the state index, whether it was inserted, and the slot it occupies.
     """
-    mixed = _mix(h)
     tag = np.int64(mixed >> np.uint64(TAG_SHIFT))
     slot = np.int64(mixed & np.uint64(mask))
     n_words = words.shape[0]
@@ -176,6 +177,39 @@ def _lookup_or_insert(table, mask, h, words, store_words, n_states):
         slot = (slot + 1) & mask
 
 
+def _prefetch(array, index):
+    """Hint that ``array[index]`` will be read soon (a no-op when interpreted; compiled,
+    LLVM's prefetch intrinsic: see :func:`_prefetch_intrinsic`)."""
+
+
+def _prefetch_intrinsic() -> Any:
+    """``llvm.prefetch`` of one array element, as a numba intrinsic (imports numba)."""
+    from llvmlite import ir
+    from numba.core import cgutils, types
+    from numba.extending import intrinsic
+
+    @intrinsic
+    def prefetch(typingctx, array, index):
+        def codegen(context, builder, signature, args):
+            array_type = signature.args[0]
+            view = context.make_array(array_type)(context, builder, args[0])
+            pointer = cgutils.get_item_pointer(context, builder, array_type, view, [args[1]],
+                                               wraparound=False)
+            byte_pointer = ir.IntType(8).as_pointer()
+            i32 = ir.IntType(32)
+            function = cgutils.get_or_insert_function(
+                builder.module, ir.FunctionType(ir.VoidType(), [byte_pointer, i32, i32, i32]),
+                "llvm.prefetch.p0")
+            # read, high temporal locality, data cache
+            builder.call(function, [builder.bitcast(pointer, byte_pointer), ir.Constant(i32, 0),
+                                    ir.Constant(i32, 3), ir.Constant(i32, 1)])
+            return context.get_dummy_value()
+
+        return types.void(array, index), codegen
+
+    return prefetch
+
+
 @_kernel()
 def rehash(table, markings, randoms, n_states):
     """Insert states ``0..n_states-1`` into an empty table (after growing it)."""
@@ -194,7 +228,7 @@ def expand(
     markings, store_words, n_states, head, budget, max_states,
     table, randoms, parent,
     pre_ptr, pre_place, pre_weight, delta_ptr, delta_place, delta_value,
-    filed_ptr, filed_transition, n_places,
+    filed_ptr, filed_transition, unit_mask, heavy_ptr, heavy_place, heavy_weight, n_places,
     store_edges, edge_offsets, edge_targets, edge_labels, n_edges,
     fired, dead_info, scratch, scratch_words, token_max,
 ):
@@ -202,7 +236,10 @@ def expand(
 
     Each transition is filed under one of its input places (``filed_ptr`` /
     ``filed_transition``, CSR by place; transitions without inputs under the extra row
-    ``n_places``), so only the transitions filed under a marked place are tested.
+    ``n_places``), so only the transitions filed under a marked place are tested. The test
+    compares the transition's weight-1 input places as bits (``unit_mask``, one row of
+    64-place words per transition) with the marked places of the state, without a branch
+    per arc, then checks its heavier arcs (``heavy_*``, CSR by transition).
 
     Returns
     -------
@@ -212,6 +249,14 @@ def expand(
     mask = table.shape[0] - 1
     capacity = markings.shape[0]
     edge_capacity = edge_targets.shape[0]
+    n_words = scratch_words.shape[0]
+    # A state's successors are all computed first, their table slots prefetched, and only
+    # then looked up: the lookups' cache misses overlap instead of following one another.
+    successors = np.empty((max(n_transitions, 1), n_words), dtype=np.uint64)
+    successor_transition = np.empty(max(n_transitions, 1), dtype=np.int64)
+    successor_hash = np.empty(max(n_transitions, 1), dtype=np.uint64)
+    n_mask_words = unit_mask.shape[1]
+    marked = np.zeros(n_mask_words, dtype=np.uint64)
     expanded = 0
     while head < n_states:
         if expanded >= budget:
@@ -222,69 +267,80 @@ def expand(
             return GROW_TABLE, n_states, head, n_edges
         if store_edges and n_edges + n_transitions > edge_capacity:
             return GROW_EDGES, n_states, head, n_edges
-        for k in range(scratch_words.shape[0]):
+        for k in range(n_words):
             scratch_words[k] = store_words[head, k]
         h0 = row_hash(scratch, randoms)
-        edges_at_start = n_edges
-        n_enabled = 0
+        for w in range(n_mask_words):
+            marked[w] = 0
+        for p in range(n_places):
+            marked[p >> 6] |= np.uint64(scratch[p] != 0) << np.uint64(p & 63)
+        n_successors = 0
         for p in range(n_places + 1):
             if p < n_places and scratch[p] == 0:
                 continue
             for f in range(filed_ptr[p], filed_ptr[p + 1]):
                 t = filed_transition[f]
+                missing = np.uint64(0)
+                for w in range(n_mask_words):
+                    missing |= unit_mask[t, w] & ~marked[w]
+                if missing != 0:
+                    continue
                 enabled = True
-                for a in range(pre_ptr[t], pre_ptr[t + 1]):
-                    if scratch[pre_place[a]] < pre_weight[a]:
+                for a in range(heavy_ptr[t], heavy_ptr[t + 1]):
+                    if scratch[heavy_place[a]] < heavy_weight[a]:
                         enabled = False
                         break
                 if not enabled:
                     continue
-                n_enabled += 1
                 h = h0
                 for a in range(delta_ptr[t], delta_ptr[t + 1]):
                     q = delta_place[a]
                     value = np.int64(scratch[q])
                     # Compared before adding: value + delta could wrap around int64.
                     if delta_value[a] > 0 and value > token_max - delta_value[a]:
-                        # Undo what this transition changed so far, drop this state's
-                        # edges: the caller widens the store and expands it again.
+                        # Undo what this transition changed so far: nothing of this state
+                        # is recorded yet, the caller widens the store and expands it again.
                         for b in range(delta_ptr[t], a):
                             scratch[delta_place[b]] -= delta_value[b]
-                        # Counted again when the state is expanded again (edges stored
-                        # or not).
-                        n_edges = edges_at_start
                         return OVERFLOW, n_states, head, n_edges
                     scratch[q] = value + delta_value[a]
                     h += np.uint64(delta_value[a]) * randoms[q]
-                target, inserted, slot = _lookup_or_insert(
-                    table, mask, h, scratch_words, store_words, n_states
-                )
-                if inserted:
-                    if n_states >= max_states:
-                        # Undo the insertion: nothing was inserted after it, so emptying its
-                        # slot restores the table exactly.
-                        table[slot] = EMPTY
-                        for a in range(delta_ptr[t], delta_ptr[t + 1]):
-                            q = delta_place[a]
-                            scratch[q] = scratch[q] - delta_value[a]
-                        # Without stored edges the count keeps those found from this state
-                        # (the partial run's note has always counted them).
-                        if store_edges:
-                            n_edges = edges_at_start
-                        return STATE_LIMIT, n_states, head, n_edges
-                    for k in range(scratch_words.shape[0]):
-                        store_words[n_states, k] = scratch_words[k]
-                    parent[n_states] = head
-                    n_states += 1
-                fired[t] = True
-                if store_edges:
-                    edge_targets[n_edges] = target
-                    edge_labels[n_edges] = t
-                n_edges += 1
+                mixed = _mix(h)
+                _prefetch(table, np.int64(mixed & np.uint64(mask)))
+                for k in range(n_words):
+                    successors[n_successors, k] = scratch_words[k]
+                successor_transition[n_successors] = t
+                successor_hash[n_successors] = mixed
+                n_successors += 1
                 for a in range(delta_ptr[t], delta_ptr[t + 1]):
                     q = delta_place[a]
                     scratch[q] = scratch[q] - delta_value[a]
-        if n_enabled == 0:
+        edges_at_start = n_edges
+        for j in range(n_successors):
+            target, inserted, slot = _lookup_or_insert(
+                table, mask, successor_hash[j], successors[j], store_words, n_states
+            )
+            t = successor_transition[j]
+            if inserted:
+                if n_states >= max_states:
+                    # Undo the insertion: nothing was inserted after it, so emptying its
+                    # slot restores the table exactly. Without stored edges the count
+                    # keeps those found from this state (the partial run's note has
+                    # always counted them).
+                    table[slot] = EMPTY
+                    if store_edges:
+                        n_edges = edges_at_start
+                    return STATE_LIMIT, n_states, head, n_edges
+                for k in range(n_words):
+                    store_words[n_states, k] = successors[j, k]
+                parent[n_states] = head
+                n_states += 1
+            fired[t] = True
+            if store_edges:
+                edge_targets[n_edges] = target
+                edge_labels[n_edges] = t
+            n_edges += 1
+        if n_successors == 0:
             if dead_info[0] == 0:
                 dead_info[1] = head
             dead_info[0] += 1

@@ -23,11 +23,13 @@ from petrikit.net import PetriNet
 _DTYPES = (np.uint8, np.uint16, np.uint32, np.uint64)
 MAX_STATES = 2**31 - 1
 _CHUNK_STATES = 1 << 17
-#: The explorer runs in Python up to this many states or seconds [s], whichever comes
-#: first, and the compiled kernel takes over beyond (:func:`_explore_small`): numba's
-#: start-up costs about a second per process, so a small net never pays it.
+#: The explorer runs in Python up to this many states or enabled tests (one transition
+#: tested in one state, about 0.5 us each in Python), whichever comes first, and the
+#: compiled kernel takes over beyond (:func:`_explore_small`): numba's start-up costs about
+#: half a second of CPU per process, so a small net never pays it. Counted in work, not
+#: seconds, so that which path runs does not depend on the machine's load.
 SMALL_STATES = 4096
-SMALL_SECONDS = 0.05
+SMALL_TESTS = 100_000
 
 
 class ExplorationStatus(enum.StrEnum):
@@ -305,6 +307,10 @@ class CompiledNet:
     delta_value: np.ndarray
     filed_ptr: np.ndarray
     filed_transition: np.ndarray
+    unit_mask: np.ndarray
+    heavy_ptr: np.ndarray
+    heavy_place: np.ndarray
+    heavy_weight: np.ndarray
 
 
 def compile_net(net: PetriNet) -> CompiledNet:
@@ -339,8 +345,17 @@ def compile_net(net: PetriNet) -> CompiledNet:
     order = np.argsort(filed_under, kind="stable")
     filed_ptr = np.zeros(net.n_places + 2, dtype=np.int64)
     filed_ptr[1:] = np.cumsum(np.bincount(filed_under, minlength=net.n_places + 1))
+    # The enabled test, split: arcs of weight 1 as one bit per place (a transition is
+    # enabled only if its bits are all among the marked places'), heavier arcs as a list.
+    n_mask_words = max(1, -(-net.n_places // 64))
+    unit_mask = np.zeros((net.n_transitions, n_mask_words), dtype=np.uint64)
+    unit_t, unit_p = np.nonzero(net.pre.T == 1)
+    np.bitwise_or.at(unit_mask, (unit_t, unit_p // 64),
+                     np.left_shift(np.uint64(1), (unit_p % 64).astype(np.uint64)))
+    heavy_ptr, heavy_place, heavy_weight = csr(np.where(net.pre > 1, net.pre, 0))
     return CompiledNet(pre_ptr, pre_place, pre_weight, delta_ptr, delta_place, delta_value,
-                       filed_ptr, order.astype(np.int64))
+                       filed_ptr, order.astype(np.int64), unit_mask, heavy_ptr, heavy_place,
+                       heavy_weight)
 
 
 def _row_width(n_places: int, itemsize: int) -> int:
@@ -461,7 +476,8 @@ def _explore_small(net: PetriNet, compiled: CompiledNet, limits: ExplorationLimi
     transitions filed under it, then those without inputs), so states, parents and edges
     are numbered as the kernel numbers them. It stops before a state whose expansion the
     kernel would have to interrupt (an array to grow, a token past the store's dtype), once
-    more than :data:`SMALL_STATES` states are known and after :data:`SMALL_SECONDS`; then
+    more than :data:`SMALL_STATES` states are known and after :data:`SMALL_TESTS` enabled
+    tests; then
     ``status`` is None and the kernel resumes from ``head``. State and time limits end it
     as they end the kernel.
 
@@ -504,7 +520,7 @@ def _explore_small(net: PetriNet, compiled: CompiledNet, limits: ExplorationLimi
     fired = bytearray(n_transitions)
     n_dead, first_dead, head, n_edges = 0, -1, 0, 0
     status: ExplorationStatus | None = ExplorationStatus.COMPLETE
-    python_started = time.perf_counter()
+    tests = 0
     while head < len(states):
         n_states = len(states)
         if (n_states > SMALL_STATES or n_states + n_transitions > capacity
@@ -512,20 +528,19 @@ def _explore_small(net: PetriNet, compiled: CompiledNet, limits: ExplorationLimi
                 or (store_edges and n_edges + n_transitions > edge_capacity)):
             status = None
             break
-        if head & 63 == 63:
-            now = time.perf_counter()
-            if now - started > limits.max_seconds:
-                status = ExplorationStatus.TIME_LIMIT
-                break
-            if now - python_started > SMALL_SECONDS:
-                status = None
-                break
+        if tests > SMALL_TESTS:
+            status = None
+            break
+        if head & 63 == 63 and time.perf_counter() - started > limits.max_seconds:
+            status = ExplorationStatus.TIME_LIMIT
+            break
         m = states[head]
         edges_at_start, states_at_start = n_edges, n_states
         n_enabled = 0
         stop: ExplorationStatus | None = ExplorationStatus.COMPLETE
         for candidates in [*(filed[p] for p, tokens in enumerate(m) if tokens),
                            without_inputs]:
+            tests += len(candidates)
             for t in candidates:
                 if not all(m[q] >= w for q, w in pre[t]):
                     continue
@@ -638,7 +653,8 @@ def explore(
             limits.max_states, store.table, store.randoms, store.parent,
             compiled.pre_ptr, compiled.pre_place, compiled.pre_weight,
             compiled.delta_ptr, compiled.delta_place, compiled.delta_value,
-            compiled.filed_ptr, compiled.filed_transition, net.n_places,
+            compiled.filed_ptr, compiled.filed_transition, compiled.unit_mask,
+            compiled.heavy_ptr, compiled.heavy_place, compiled.heavy_weight, net.n_places,
             limits.store_edges, store.edge_offsets, store.edge_targets, store.edge_labels,
             n_edges, fired, dead_info, store.scratch, store.scratch.view(np.uint64),
             np.int64(min(np.iinfo(store.dtype).max, np.iinfo(np.int64).max)),

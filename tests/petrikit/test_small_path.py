@@ -1,6 +1,6 @@
 """The explorer's Python path for small state spaces and the compiled kernel agree exactly.
 
-``explore`` runs in Python up to ``SMALL_STATES`` states (or ``SMALL_SECONDS``) and hands
+``explore`` runs in Python up to ``SMALL_STATES`` states (or ``SMALL_TESTS``) and hands
 over to the numba kernel beyond; the kernels of Tarjan's algorithm run interpreted on small
 graphs. Whichever path runs, and wherever the hand-over falls, the graph is the same: same
 state numbers, parents, edges, statistics and status.
@@ -26,13 +26,13 @@ from tests.petrikit.strategies import nets
 
 
 @contextlib.contextmanager
-def _python_up_to(states: int, seconds: float = 1e9) -> Iterator[None]:
-    saved = r.SMALL_STATES, r.SMALL_SECONDS
-    r.SMALL_STATES, r.SMALL_SECONDS = states, seconds
+def _python_up_to(states: int, tests: int = 10**12) -> Iterator[None]:
+    saved = r.SMALL_STATES, r.SMALL_TESTS
+    r.SMALL_STATES, r.SMALL_TESTS = states, tests
     try:
         yield
     finally:
-        r.SMALL_STATES, r.SMALL_SECONDS = saved
+        r.SMALL_STATES, r.SMALL_TESTS = saved
 
 
 def _explore(net: PetriNet, limits: ExplorationLimits, python_states: int) -> ReachabilityGraph:
@@ -63,11 +63,14 @@ limits_strategy = st.builds(
 
 
 @given(net=nets(max_places=5, max_transitions=5), limits=limits_strategy,
-       handover=st.integers(0, 60))
-def test_python_compiled_and_mixed_explorations_are_the_same_graph(net, limits, handover):
+       handover=st.integers(0, 60), tests=st.integers(0, 200))
+def test_python_compiled_and_mixed_explorations_are_the_same_graph(net, limits, handover,
+                                                                   tests):
     python = _explore(net, limits, 10**9)
     _assert_same(python, _explore(net, limits, 0))  # the kernel from the first state on
     _assert_same(python, _explore(net, limits, handover))  # Python first, then the kernel
+    with _python_up_to(10**9, tests):  # handed over after a number of enabled tests
+        _assert_same(python, explore(net, limits))
 
 
 @given(net=nets(max_places=4, max_transitions=4, max_weight=60, max_tokens=250),
@@ -101,7 +104,7 @@ def test_a_large_state_space_is_handed_to_the_kernel_where_python_stopped():
     from petrikit.models import carry_no_feedback
 
     limits = ExplorationLimits(max_states=20_000)
-    with _python_up_to(5000, seconds=1e9):
+    with _python_up_to(5000):
         mixed = explore(carry_no_feedback(), limits)
     assert mixed.n_states == 20_000  # the kernel went on past the Python path's 5000
     _assert_same(mixed, _explore(carry_no_feedback(), limits, 0))
