@@ -16,10 +16,12 @@ petrikit's wall time and peak memory is per tool; petrikit runs ``--repeat`` tim
 run of median wall time is shown. The plain BFS and pm4py are stopped after ``--plain-cap``
 seconds; their rate is then computed over the states they reached. ``x plain`` is
 petrikit's states per second over the whole command (start-up included) against the plain
-BFS's over its bare loop. SPIN (when ``spin`` and ``gcc`` are installed) searches
-``--spin-models``: ``spin s`` is pan's search alone, compiled at -O2 (translation and
-compilation excluded), and ``x spin`` is that time over petrikit's whole command. The
-summary says for each target of issue 12 whether this run met it.
+BFS's over its bare loop; ``cpu x`` the same ratio on CPU time (user + system), which a
+machine shared with other jobs inflates less than wall time. SPIN (when ``spin`` and
+``gcc`` are installed) searches ``--spin-models``: ``spin s`` is pan's search alone,
+compiled at -O2 (translation and compilation excluded), and ``x spin`` is that time over
+petrikit's whole command (``cpu x``: on CPU time). The summary says for each target of
+issue 12 whether this run met it.
 """
 
 from __future__ import annotations
@@ -365,12 +367,12 @@ def main() -> None:
     have_pm4py = importlib.util.find_spec("pm4py") is not None
     header = (f"{'model':32s} {'states':>11s} {'petrikit s':>10s} {'cpu s':>6s} "
               f"{'explore s':>9s} {'B/state':>8s} {'peak MB':>8s} {'plain s':>9s} "
-              f"{'plain st/s':>10s} {'x plain':>8s} {'spin s':>7s} {'x spin':>7s} "
-              f"{'pm4py st/s':>10s}")
+              f"{'plain st/s':>10s} {'x plain':>8s} {'cpu x':>6s} {'spin s':>7s} "
+              f"{'x spin':>7s} {'cpu x':>6s} {'pm4py st/s':>10s}")
     print(header)
     print("-" * len(header))
-    plain_ratios: list[tuple[str, int, float]] = []
-    spin_ratios: list[tuple[str, float]] = []
+    plain_ratios: list[tuple[str, int, float, float]] = []
+    spin_ratios: list[tuple[str, float, float]] = []
     for model in args.models.split(","):
         states = json.loads((MCC / model / "oracle.json").read_text())["state_space"]["states"]
         ours = measure_median("petrikit", model, 600, args.repeat)
@@ -380,17 +382,22 @@ def main() -> None:
             plain_time = f"{plain['seconds']:.2f}" + ("" if plain["complete"] else "+")
             # petrikit's whole command (start-up included) against the plain bare loop.
             ratio = ours["states"] / ours["wall_outside"] / plain_rate
-            plain_ratios.append((model, states, ratio))
-            ratio_text = f"{ratio:.1f}x"
+            # The same on CPU time [s], which a loaded machine inflates less than wall time.
+            cpu_ratio = (ours["states"] / ours["cpu_median"]
+                         / (plain["states"] / plain["cpu_seconds"]))
+            plain_ratios.append((model, states, ratio, cpu_ratio))
+            ratio_text, cpu_text = f"{ratio:.1f}x", f"{cpu_ratio:.1f}x"
         else:
-            plain_rate, plain_time, ratio_text = 0.0, "fail", "-"
-        spin_time, spin_text = "-", "-"
+            plain_rate, plain_time, ratio_text, cpu_text = 0.0, "fail", "-", "-"
+        spin_time, spin_text, spin_cpu_text = "-", "-", "-"
         if model in spin_models:
             spin = measure_median("spin", model, args.plain_cap * 5, args.peer_repeat)
             if spin.get("complete") and spin["states"] == ours["states"]:
                 spin_ratio = spin["seconds"] / ours["wall_outside"]
-                spin_ratios.append((model, spin_ratio))
+                spin_cpu_ratio = spin["cpu"] / ours["cpu_median"]
+                spin_ratios.append((model, spin_ratio, spin_cpu_ratio))
                 spin_time, spin_text = f"{spin['seconds']:.2f}", f"{spin_ratio:.1f}x"
+                spin_cpu_text = f"{spin_cpu_ratio:.1f}x"
             else:
                 spin_time = "fail"
         pm = "-"
@@ -405,28 +412,33 @@ def main() -> None:
         print(f"{model:32s} {ours['states']:>11,} {ours['wall_outside']:>10.2f} "
               f"{ours['cpu_median']:>6.2f} {ours['explore_seconds']:>9.2f} "
               f"{ours['bytes'] / ours['states']:>8.1f} {ours['rss_kb'] / 1024:>8.0f} "
-              f"{plain_time:>9s} {plain_rate:>10,.0f} {ratio_text:>8s} {spin_time:>7s} "
-              f"{spin_text:>7s} {pm:>10s}", flush=True)
+              f"{plain_time:>9s} {plain_rate:>10,.0f} {ratio_text:>8s} {cpu_text:>6s} "
+              f"{spin_time:>7s} {spin_text:>7s} {spin_cpu_text:>6s} {pm:>10s}", flush=True)
     print("\nTargets (issue 12):")
     print(f"  petrikit verify on a 10-state net under {SHELL_TARGET_S} s: {verify_s:.3f} s, "
           f"{_verdict(verify_s < SHELL_TARGET_S)}")
-    medium = [(m, r) for m, n, r in plain_ratios if n >= MEDIUM_STATES]
+    medium = [(m, r, c) for m, n, r, c in plain_ratios if n >= MEDIUM_STATES]
     if medium:
-        short = [f"{m} {r:.1f}x" for m, r in medium if r < PLAIN_TARGET]
+        short = [f"{m} {r:.1f}x" for m, r, _ in medium if r < PLAIN_TARGET]
         print(f"  >= {PLAIN_TARGET:.0f}x the plain BFS, start-up included, on the "
-              f"{len(medium)} models of >= {MEDIUM_STATES:,} states: min "
-              f"{min(r for _, r in medium):.1f}x, max {max(r for _, r in medium):.1f}x, "
-              f"{_verdict(not short)}" + (f" ({', '.join(short)})" if short else ""))
-    small = [r for _, n, r in plain_ratios if n < MEDIUM_STATES]
+              f"{len(medium)} models of >= {MEDIUM_STATES:,} states: wall min "
+              f"{min(r for _, r, _ in medium):.1f}x, max {max(r for _, r, _ in medium):.1f}x, "
+              f"{_verdict(not short)}" + (f" ({', '.join(short)})" if short else "")
+              + f"; CPU time min {min(c for _, _, c in medium):.1f}x "
+              f"({_verdict(min(c for _, _, c in medium) >= PLAIN_TARGET)} on CPU time)")
+    small = [r for _, n, r, _ in plain_ratios if n < MEDIUM_STATES]
     if small:
         print(f"  (models under {MEDIUM_STATES:,} states, not a target: "
               f"{min(small):.1f}x to {max(small):.1f}x)")
     if spin_ratios:
-        short = [f"{m} {r:.1f}x" for m, r in spin_ratios if r < SPIN_TARGET]
+        short = [f"{m} {r:.1f}x" for m, r, _ in spin_ratios if r < SPIN_TARGET]
+        cpu_short = [m for m, _, c in spin_ratios if c < SPIN_TARGET]
         print(f"  >= {SPIN_TARGET:.0f}x SPIN (pan's search alone, -O2, compile excluded) on "
-              f"{', '.join(m for m, _ in spin_ratios)}: "
-              + ", ".join(f"{m} {r:.1f}x" for m, r in spin_ratios)
-              + f", {_verdict(not short)}")
+              f"{', '.join(m for m, _, _ in spin_ratios)}: wall "
+              + ", ".join(f"{m} {r:.1f}x" for m, r, _ in spin_ratios)
+              + f", {_verdict(not short)}; CPU time "
+              + ", ".join(f"{m} {c:.1f}x" for m, _, c in spin_ratios)
+              + f", {_verdict(not cpu_short)} on CPU time")
     elif spin_models:
         print("  >= 2x SPIN: SPIN did not finish a model here (no ratio)")
     else:
