@@ -192,6 +192,13 @@ def test_tiny_node_limit_ends_in_cannot_compute_with_a_reason():
     assert all("time limit" in a.reason for a in lines), [a.reason for a in lines]
 
 
+def test_tiny_memory_limit_ends_the_fixpoint_with_a_reason():
+    space = reachable_set(_chain(8, 4), SymbolicLimits(max_bytes=1))
+    assert space.status is SymbolicStatus.MEMORY_LIMIT
+    assert "over the limit of 1" in space.reason
+    assert not space.is_complete
+
+
 def test_a_partial_set_still_proves_what_it_holds():
     net = _chain(8, 4)
     space = reachable_set(net, SymbolicLimits(max_nodes=1))
