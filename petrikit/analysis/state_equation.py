@@ -23,8 +23,6 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
-from scipy.optimize import LinearConstraint as _SciPyConstraint
-from scipy.optimize import linprog, milp
 
 from petrikit.errors import NetDefinitionError
 from petrikit.limits import LP_MAX_MAGNITUDE
@@ -332,9 +330,11 @@ def _solve_one(
         ok = all(_holds(c, comp, net.initial_marking) for c, comp in zip(cons, comparisons,
                                                                           strict=True))
         return ("feasible", x, "no transitions") if ok else ("infeasible", None, "M0 fails")
+    from scipy.optimize import LinearConstraint, milp
+
     res = milp(
         c=np.ones(n_t),
-        constraints=_SciPyConstraint(np.vstack(rows), np.concatenate(lo), np.concatenate(hi)),
+        constraints=LinearConstraint(np.vstack(rows), np.concatenate(lo), np.concatenate(hi)),
         integrality=np.ones(n_t),
         bounds=(0, np.inf),
         options=options,
@@ -417,6 +417,9 @@ def max_linear(
     objective = -(a @ incidence)
     m0 = net.initial_marking.astype(float)
     lp_opts = {"time_limit": options["time_limit"]} if options else {}
+    # scipy.optimize costs 0.4 s to import: only the commands that solve a program pay it.
+    from scipy.optimize import LinearConstraint, linprog, milp
+
     lp = linprog(c=objective, A_ub=-incidence, b_ub=m0, bounds=(0, None), method="highs",
                  options=lp_opts)
     if lp.status in (2, 3):
@@ -429,7 +432,7 @@ def max_linear(
         return LinearBoundResult(LinearBoundStatus.BOUNDED, lp_bound, True, False, lp.message)
     res = milp(
         c=objective,
-        constraints=_SciPyConstraint(incidence, -m0, np.full(net.n_places, np.inf)),
+        constraints=LinearConstraint(incidence, -m0, np.full(net.n_places, np.inf)),
         integrality=np.ones(net.n_transitions),
         bounds=(0, np.inf),
         options=options,

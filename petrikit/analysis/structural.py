@@ -22,7 +22,6 @@ from fractions import Fraction
 from typing import Any
 
 import numpy as np
-from scipy.optimize import linprog
 
 from petrikit.limits import LP_MAX_MAGNITUDE
 from petrikit.net import PetriNet
@@ -43,6 +42,17 @@ __all__ = [
     "lp_place_bounds",
     "structural_boundedness",
 ]
+
+
+def _linprog(**problem: Any) -> Any:
+    """``scipy.optimize.linprog`` imported on first use.
+
+    scipy.optimize takes about 0.4 s to import, most of a small net's ``petrikit verify``;
+    only the analyses that solve a program pay it.
+    """
+    from scipy.optimize import linprog
+
+    return linprog(**problem)
 
 # Tolerance for reading LP optima as integers; bounds are floor(value + _TOL).
 _TOL = 1e-6
@@ -317,7 +327,7 @@ def structural_boundedness(net: PetriNet) -> StructuralBoundednessResult:
     if n_p == 0:
         return StructuralBoundednessResult(
             StructuralBoundednessStatus.STRUCTURALLY_BOUNDED, Verdict.TRUE, {}, {}, "no places")
-    res = linprog(
+    res = _linprog(
         c=np.ones(n_p), A_ub=c.T if net.n_transitions else None,
         b_ub=np.zeros(net.n_transitions) if net.n_transitions else None,
         bounds=[(1, None)] * n_p, method="highs",
@@ -358,7 +368,7 @@ def _positive_semiflow(matrix: np.ndarray, ids: tuple[str, ...]) -> PositiveVect
     n = matrix.shape[0]
     if n == 0:
         return PositiveVectorResult(PositiveVectorStatus.FOUND, Verdict.TRUE, {}, "empty")
-    res = linprog(
+    res = _linprog(
         c=np.ones(n), A_eq=matrix.T.astype(float) if matrix.shape[1] else None,
         b_eq=np.zeros(matrix.shape[1]) if matrix.shape[1] else None,
         bounds=[(1, None)] * n, method="highs",
@@ -482,7 +492,7 @@ def lp_place_bounds(
             # No transition adds to p: the bound is its initial marking.
             bounds[pid] = int(net.initial_marking[p])
             continue
-        res = linprog(c=-c[p], A_ub=-c, b_ub=m0, bounds=(0, None), method="highs")
+        res = _linprog(c=-c[p], A_ub=-c, b_ub=m0, bounds=(0, None), method="highs")
         if res.status in (2, 3):
             # x = 0 is feasible, so HiGHS's "infeasible or unbounded" can only mean unbounded.
             bounds[pid] = None
