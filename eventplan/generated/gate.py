@@ -13,7 +13,8 @@ task model the manifest names, reloaded now:
   deadlocks, invariants);
 - ``bisimulation``: the generated C and Python supervisors' graphs against petrikit's;
 - ``planner``: the generated C and Python planners against ``trajgen.plan_profile``;
-- ``back_to_back``: the generated C and Python controllers against the reference controller;
+- ``back_to_back``: the generated C and Python controllers against the reference controller,
+  and their common reference of a synchronised step against ``eventplan.controller.sync``;
 - ``mutants``: seeded mutants of every C unit, and which check kills each; it passes when
   every mutant was checked and the kill rate is at least ``min_kill_rate`` (default 0: the
   figures and the survivors are reported, and the caller sets the bar).
@@ -21,13 +22,13 @@ task model the manifest names, reloaded now:
 Speed (issue 10 §2 asks for about a minute on two cores): the checks and the mutants are
 independent jobs, run by a pool of forked worker processes, longest first (WP, the
 controller's compile, the controller's mutants). A mutant is killed at its first failing
-check, the checks ordered cheapest first: its build (the strict gcc, as the ``compile``
-check's first tool runs it; built once and the same build driven by ``bisimulation``,
-``planner`` or ``back_to_back``), the behavioural check, Eva, then ``analyzers`` (the
-``compile`` check's other two tools, gcc -fanalyzer and cppcheck) and, for the supervisor,
-WP. Every check still runs on every mutant that the cheaper ones left alive, so a survivor
-has passed all of them; what changes is that ``kills_by_check`` counts each killed mutant
-once, for its first killer.
+check, the checks ordered cheapest first (:data:`MUTANT_CHECKS`): its build (the strict
+gcc, as the ``compile`` check's first tool runs it; built once, and the same build driven by
+``bisimulation``, ``planner`` or ``back_to_back``), the behavioural check, then Eva and
+``analyzers`` (the ``compile`` check's other two tools, gcc -fanalyzer and cppcheck) in the
+order of their cost on that unit and, for the supervisor, WP. Every check still runs on
+every mutant that the cheaper ones left alive, so a survivor has passed all of them; what
+changes is that ``kills_by_check`` counts each killed mutant once, for its first killer.
 
 A folder generated from another model than the task gives now (a digest in the manifest
 that the task no longer produces) is refused before any check: its files would be checked
