@@ -129,7 +129,8 @@ def test_usage_errors(tmp_path):
 @pytest.mark.cc
 @pytest.mark.slow
 def test_the_whole_gate_on_the_shipped_task(generated):
-    """Every check of issue 10 §2 on what `eventplan codegen` writes (about 3 minutes here)."""
+    """Every check of issue 10 §2 on what `eventplan codegen` writes (80-240 s here, with
+    the load of other work on this 2-core VM)."""
     result = _verify(generated[0])
     data = json.loads(result.stdout)
     assert result.exit_code == 0, {k: v for k, v in data.items() if isinstance(v, dict)
@@ -154,8 +155,10 @@ def test_the_whole_gate_on_the_shipped_task(generated):
                 assert outcome["not_run"] == order[order.index(killer) + 1:], outcome
             else:
                 assert outcome["not_run"] == [], outcome
-    # measured: 13 of 15 killed; the survivors are flips at exact thresholds (a pivot at
-    # exactly 1e-9, a rounding loss at exactly 1e-9 L) that no check's inputs reach
+    # measured: 12 of 15 killed; two survivors are equivalent (a reciprocal's sign at an
+    # exactly zero pivot, whose solution is discarded as singular; a sign before an exact
+    # zero in the RNE) and one a flip at an exact threshold (a rounding loss of exactly
+    # 1e-9 L): docs/controller_codegen.md
     assert mutants["kill_rate"] >= 0.8, mutants["survivors"]
     assert len(mutants["survivors"]) == mutants["mutants"] - mutants["killed"]
 
