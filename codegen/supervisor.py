@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import hashlib
 import json
+import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 
@@ -20,12 +21,17 @@ from codegen.errors import CodegenError
 from petrikit.analysis.invariants import p_semiflows
 from petrikit.net import PetriNet
 
-__all__ = ["GENERATOR_VERSION", "MAX_TOKENS", "SupervisorModel", "supervisor_model"]
+__all__ = [
+    "GENERATOR_VERSION", "MAX_TOKENS", "SUPERVISOR_MAX_STATES", "SupervisorModel",
+    "supervisor_model", "supervisor_model_of",
+]
 
 #: Printed in every file header, with the model's hash.
 GENERATOR_VERSION = "eventplan-codegen 0.1"
 #: The largest count an ``unsigned char`` marking holds.
 MAX_TOKENS = 255
+#: The largest reachability graph explored to find a net's bound (markings).
+SUPERVISOR_MAX_STATES = 10**6
 
 
 @dataclass(frozen=True, eq=False)
@@ -158,3 +164,32 @@ def supervisor_model(net: PetriNet, bound: int,
         initial=_small("the initial marking", net.initial_marking), bound=int(bound),
         p_invariants=_checked_invariants(
             net, p_semiflows(net).vectors if p_invariants is None else p_invariants))
+
+
+def supervisor_model_of(net: PetriNet) -> SupervisorModel:
+    """The supervisor description of a net, sized by its reachability graph.
+
+    Parameters
+    ----------
+    net : PetriNet
+        The net.
+
+    Returns
+    -------
+    SupervisorModel
+
+    Raises
+    ------
+    CodegenError
+        The graph is not complete within :data:`SUPERVISOR_MAX_STATES` markings (no bound
+        to size the tables with), or :func:`supervisor_model` refuses the net.
+    """
+    from petrikit.analysis.bounds import state_space_bounds
+    from petrikit.analysis.reachability import ExplorationLimits, explore
+
+    graph = explore(net, ExplorationLimits(max_states=SUPERVISOR_MAX_STATES))
+    if not graph.is_complete:
+        raise CodegenError(f"the net's reachability graph is not complete within "
+                           f"10^{round(math.log10(SUPERVISOR_MAX_STATES))} states "
+                           f"({graph.status}): no bound to size the tables with")
+    return supervisor_model(net, state_space_bounds(graph).max_tokens_in_place)

@@ -887,12 +887,17 @@ class GeneratedSupervisor:
                  code: Any = None) -> None:
         from codegen.build import build_c, load_python
         from codegen.c_printer import print_c
+        from codegen.errors import CodegenError
         from codegen.py_printer import print_python
-        from eventplan.generated.files import supervisor_of
+        from codegen.supervisor import supervisor_model_of
+        from eventplan.cli_support import InputError
 
         if target not in TARGETS:
             raise ValueError(f"target {target!r} should be one of {TARGETS}")
-        model = supervisor_of(net, f"net {net.name!r}")
+        try:
+            model = supervisor_model_of(net)
+        except CodegenError as err:
+            raise InputError(f"net {net.name!r}: {err}") from None
         if tuple(model.transition_ids) != tuple(net.transition_ids):
             raise ValueError(f"net {net.name!r}: the generated supervisor's transitions "
                              f"{model.transition_ids} are not the net's")

@@ -233,19 +233,14 @@ def supervisor_of(net: Any, where: str) -> Any:
     Raises
     ------
     InputError
-        The graph is not complete within 10^6 states, or the generator refuses the net.
+        The graph is not complete within 10^6 states, or the generator refuses the net
+        (:func:`codegen.supervisor.supervisor_model_of`, with ``where`` in the message).
     """
     from codegen.errors import CodegenError
-    from codegen.supervisor import supervisor_model
-    from petrikit.analysis.bounds import state_space_bounds
-    from petrikit.analysis.reachability import ExplorationLimits, explore
+    from codegen.supervisor import supervisor_model_of
 
-    graph = explore(net, ExplorationLimits(max_states=10**6))
-    if not graph.is_complete:
-        raise InputError(f"{where}: the net's reachability graph is not complete within "
-                         f"10^6 states ({graph.status}): no bound to size the tables with")
     try:
-        return supervisor_model(net, state_space_bounds(graph).max_tokens_in_place)
+        return supervisor_model_of(net)
     except CodegenError as err:
         raise InputError(f"{where}: {err}") from None
 
