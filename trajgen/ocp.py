@@ -40,6 +40,12 @@ from trajgen.validation import check_positive
 DEFAULT_MAX_SECONDS = 600.0
 """Default wall-time limit of one solve [s]: the same default as ``petrikit.limits`` (trajgen
 imports no other package, so the number is repeated here, once)."""
+CHECK_EPS_FRACTION = 1e-3
+"""The cost regularisation of a check against the closed form, as a fraction of w_max
+(:class:`CostEpsilon` with ``eps = CHECK_EPS_FRACTION * v_max**2``): the switching points of
+∫ ds / sqrt(w + eps) do not depend on eps, so the check is of the pure profile."""
+CHECK_INTERVALS = 200
+"""Grid intervals of a check against the closed form."""
 
 
 @dataclass(frozen=True)

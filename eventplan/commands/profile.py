@@ -15,11 +15,8 @@ from typing import Any
 import click
 
 from eventplan.cli_support import InputError, fail_cleanly
+from trajgen.ocp import CHECK_EPS_FRACTION, CHECK_INTERVALS
 from trajgen.profile import PathProfile
-
-# Without --w0 the CasADi check regularises the cost instead: the switching points of
-# ∫ ds / sqrt(w + eps) do not depend on eps (trajgen.ocp), so this checks the pure profile.
-CHECK_EPS_FRACTION = 1e-3
 
 
 def _fmt(x: float | str | None) -> str:
@@ -81,7 +78,8 @@ def _table(rec: dict) -> str:
               help="Save a figure of u, a, w, v against s and v against t to FILE.png.")
 @click.option("--check-casadi", is_flag=True,
               help="Solve the regularised problem with CasADi and compare switching points.")
-@click.option("--intervals", type=click.IntRange(min=8), default=200, show_default=True,
+@click.option("--intervals", type=click.IntRange(min=8), default=CHECK_INTERVALS,
+              show_default=True,
               help="Grid intervals of the CasADi check.")
 @click.option("--max-seconds", type=click.FloatRange(min=0.0, min_open=True), default=None,
               help="Wall-time limit of the CasADi check [s] (default: "

@@ -62,9 +62,6 @@ NET_QUERIES: dict[str, tuple[str, ...]] = {
     "carry-feedback": ("AG P0 + P1 = 1", "EF P4 >= 1 and P8 >= 1")}
 #: States explored at most per net (the no-feedback net is unbounded: a partial graph).
 NET_MAX_STATES = 10**5
-#: The CasADi check's grid and cost regularisation (``eventplan profile --check-casadi``).
-OCP_INTERVALS = 200
-OCP_EPS_FRACTION = 1e-3
 #: Points per axis of the sampled stable-region grid.
 REGION_GRID = 61
 #: The report keeps every this many samples of a run's 100 Hz trace (20 Hz); the force keeps
@@ -224,13 +221,13 @@ def _symbolic_check(length: float, v_max: float, a_max: float, u_max: float,
 
 
 def _profile_record(motion: _Motion, limits: Any) -> dict[str, Any]:
-    from trajgen.ocp import CostEpsilon, solve_ocp
+    from trajgen.ocp import CHECK_EPS_FRACTION, CHECK_INTERVALS, CostEpsilon, solve_ocp
     from trajgen.profile import evaluate, plan_profile
 
     v_max, a_max, u_max = limits.v_max, limits.a_max, limits.u_max
     profile = plan_profile(motion.length_m, v_max, a_max, u_max)
-    ocp = solve_ocp(motion.length_m, v_max, a_max, u_max, n_intervals=OCP_INTERVALS,
-                    regularisation=CostEpsilon(OCP_EPS_FRACTION * v_max**2))
+    ocp = solve_ocp(motion.length_m, v_max, a_max, u_max, n_intervals=CHECK_INTERVALS,
+                    regularisation=CostEpsilon(CHECK_EPS_FRACTION * v_max**2))
     exact = evaluate(profile, ocp.s)
     return {"transition": motion.transition, "arm": motion.arm, "from": motion.start_pose,
             "to": motion.goal_pose, "length_m": motion.length_m, "v_max": v_max,

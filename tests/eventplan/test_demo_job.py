@@ -21,6 +21,7 @@ from eventplan.experiment.main_job import (
 from eventplan.experiment.runner import CodeKind, ControllerKind, RunResult, RunStatus
 from eventplan.report.summary import checks_of
 from eventplan.task import load_task
+from trajgen.ocp import CHECK_INTERVALS
 
 
 @pytest.fixture(scope="module")
@@ -60,7 +61,7 @@ def test_every_motion_s_profile_agrees_with_the_derivation_and_casadi(task):
     assert all(c.passed for c in checks), [c for c in checks if not c.passed]
     for p in profiles:
         assert p["symbolic"]["terminal_residuals_zero"] is True
-        assert len(p["samples"]["s"]) == main_job.OCP_INTERVALS + 1
+        assert len(p["samples"]["s"]) == CHECK_INTERVALS + 1
 
 
 def test_a_wrong_closed_form_is_caught_by_the_derivation(task, monkeypatch):
