@@ -326,10 +326,12 @@ def max_tokens_per_marking(space: SymbolicReachability) -> int:
 
 def dead_markings(space: SymbolicReachability) -> BDD:
     """The reachable markings that enable no transition."""
-    some = space.sym.bdd.false
+    # Removing each enabling set from the reached one keeps every step inside it: the
+    # union of all enabling sets over the whole encoding can be far larger (TokenRing).
+    dead = space.reached
     for rel in space.sym.relations:
-        some |= rel.enabled
-    return space.reached & ~some
+        dead &= ~rel.enabled
+    return dead
 
 
 def has_deadlock(space: SymbolicReachability) -> Verdict:
@@ -612,11 +614,12 @@ def witness(space: SymbolicReachability, target: BDD,
         return None
     budget = Budget.start(sym, limits or SymbolicLimits(), what="the witness")
     relations = sorted(sym.relations, key=lambda r: -r.top_level)
+    inside = [rel.relation & space.reached for rel in relations]  # see preimage
     steps: list[tuple[int, BDD]] = []  # (transition, the set before the step)
     while (grown & initial) == bdd.false:
         before_sweep = grown
-        for rel in relations:
-            new = sym.preimage(grown, rel) & space.reached & ~grown
+        for rel, relation in zip(relations, inside, strict=True):
+            new = sym.preimage(grown, rel, relation) & ~grown
             if new != bdd.false:
                 steps.append((rel.transition, grown))
                 grown |= new

@@ -237,7 +237,9 @@ def chaining_fixpoint(sym: SymbolicNet, initial: BDD, budget: Budget,
         With the limit's status.
     """
     relations = sorted(sym.relations, key=lambda r: -r.top_level)
-    step = sym.preimage if backward else sym.image
+    # Backward inside a set: each relation restricted to it once (see SymbolicNet.preimage).
+    restricted = ([rel.relation & within for rel in relations]
+                  if backward and within is not None else [None] * len(relations))
     holder = holder if holder is not None else [initial]
     holder[0] = initial
     # Per transition, the part of the set it has already been fired from: each image
@@ -253,7 +255,8 @@ def chaining_fixpoint(sym: SymbolicNet, initial: BDD, budget: Budget,
             done[i] = reached
             if todo == sym.bdd.false:
                 continue
-            new = step(todo, rel) & ~reached
+            new = (sym.preimage(todo, rel, restricted[i]) if backward
+                   else sym.image(todo, rel)) & ~reached
             if within is not None:
                 new &= within
             if new != sym.bdd.false:

@@ -222,19 +222,25 @@ class SymbolicNet:
         step = cudd.and_exists(states, rel.relation, set(rel.current_vars))
         return self.bdd.let(rel.to_current, step)
 
-    def preimage(self, states: BDD, rel: TransitionRelation) -> BDD:
+    def preimage(self, states: BDD, rel: TransitionRelation,
+                 relation: BDD | None = None) -> BDD:
         """The markings from which firing ``rel``'s transition once reaches ``states``.
 
         Parameters
         ----------
         states : BDD
         rel : TransitionRelation
+        relation : BDD, optional
+            ``rel.relation`` conjoined with the current-state markings to keep (a backward
+            search inside the reachable set): the pre-image of all encodable markings can
+            be far larger than its part inside the set.
 
         Returns
         -------
         BDD
         """
+        relation = rel.relation if relation is None else relation
         if not rel.changed:
-            return states & rel.relation
+            return states & relation
         shifted = self.bdd.let(rel.to_next, states)
-        return cudd.and_exists(shifted, rel.relation, set(rel.next_vars))
+        return cudd.and_exists(shifted, relation, set(rel.next_vars))

@@ -63,9 +63,8 @@ def _printed(answers) -> dict[str, list[str]]:
 
 # Beyond the symbolic engine within the budget below, these examinations may answer
 # CANNOT_COMPUTE (with a reason), and must otherwise be right: Peterson-PT-3's reachable set
-# has a large BDD with the FORCE order; TokenRing-PT-010 is neither live nor reversible nor
-# deadlocked, so liveness needs one backward fixpoint over 1111 transitions per transition.
-SYMBOLIC_HARD = {"Peterson-PT-3": set(EXAMINATIONS), "TokenRing-PT-010": {"Liveness"}}
+# has a large BDD with the FORCE order (all nine take about 15 min with the default budget).
+SYMBOLIC_HARD = {"Peterson-PT-3": set(EXAMINATIONS)}
 BUDGET = ExplorationLimits(max_seconds=240)
 
 
