@@ -484,9 +484,11 @@ class FormulaBuilder:
                 out |= self.build(op)
             return out
         if isinstance(formula, Fireable):
+            # Inside the reached set: the union of many enabling sets over the whole
+            # encoding can be far larger (the answers only meet it with the set).
             out = bdd.false
             for t in transition_indices(self.sym.net, formula.transitions):
-                out |= self.sym.relations[t].enabled
+                out |= self.sym.relations[t].enabled & self.space.reached
             return out
         if isinstance(formula, Comparison):
             return self._comparison(formula)
