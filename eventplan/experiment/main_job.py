@@ -43,6 +43,7 @@ from eventplan.experiment.runner import (
     run_task,
 )
 from eventplan.experiment.scenarios import SCENARIOS
+from eventplan.report.summary import format_value
 from eventplan.task import load_task
 from trajgen.serialise import json_number
 
@@ -593,13 +594,7 @@ def run_main_job(report_dir: Path, *, task_name: str = "carry", seed: int = 0,
 # ------------------------------------------------------------------------------- the table
 
 def _fmt(x: Any, fmt: str = ".3g") -> str:
-    if x is None:
-        return "-"
-    if isinstance(x, bool):
-        return "yes" if x else "no"
-    if isinstance(x, str):
-        return x
-    return f"{x:{fmt}}"
+    return format_value(x, fmt)
 
 
 def comparison_table(results: Sequence[tuple[DemoRun, RunResult]]) -> str:

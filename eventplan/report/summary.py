@@ -24,7 +24,8 @@ from pathlib import Path
 from typing import Any
 
 __all__ = ["PROFILE_TOLERANCE", "SUMMARY_VERSION", "TIME_BUDGET_S", "TOOL_TOLERANCE_M",
-           "Check", "build_summary", "checks_of", "failed_lines", "write_summary"]
+           "Check", "build_summary", "checks_of", "failed_lines", "format_value",
+           "write_summary"]
 
 SUMMARY_VERSION = 1
 #: The main job's wall-time budget on 2 cores (issue 11 §1) [s].
@@ -71,14 +72,32 @@ class Check:
     how: str
 
 
-def _g(x: Any, digits: int = 4) -> str:
+def format_value(x: Any, fmt: str = ".4g") -> str:
+    """A figure as the report's tables show it.
+
+    Parameters
+    ----------
+    x : None, bool, str or number
+        The figure.
+    fmt : str
+        Format specification of a number.
+
+    Returns
+    -------
+    str
+        ``-`` for None, ``yes``/``no`` for a bool, a string as it is, a number formatted.
+    """
     if x is None:
         return "-"
     if isinstance(x, bool):
         return "yes" if x else "no"
     if isinstance(x, str):
         return x
-    return f"{x:.{digits}g}"
+    return f"{x:{fmt}}"
+
+
+def _g(x: Any, digits: int = 4) -> str:
+    return format_value(x, f".{digits}g")
 
 
 # ------------------------------------------------------------------------------- the nets
