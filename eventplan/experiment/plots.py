@@ -69,7 +69,17 @@ class RunView:
         return cls(label, result.trace, result.blocks, result.intervals, result.sim_time_s)
 
     def array(self, key: str) -> np.ndarray:
-        """One series as floats (``None`` in JSON data is NaN)."""
+        """One series as floats (``None`` in JSON data is NaN).
+
+        Parameters
+        ----------
+        key : str
+            The series' name in the run's data.
+
+        Returns
+        -------
+        np.ndarray, float
+        """
         return np.array([np.nan if x is None else x for x in self.series[key]], dtype=float)
 
 
@@ -82,7 +92,15 @@ def _shade_blocks(ax: Any, run: RunView) -> None:
 
 
 def draw_progress(ax: Any, run: RunView) -> None:
-    """s(t) of both arms on one axis, the blocks shaded."""
+    """s(t) of both arms on one axis, the blocks shaded.
+
+    Parameters
+    ----------
+    ax : matplotlib.axes.Axes
+        Where to draw.
+    run : RunView
+        The run's data.
+    """
     t = run.array("t_s")
     for arm in (1, 2):
         ax.plot(t, run.array(f"s{arm}"), label=f"arm {arm}")
@@ -93,7 +111,15 @@ def draw_progress(ax: Any, run: RunView) -> None:
 
 
 def draw_force(ax: Any, runs: Sequence[RunView]) -> None:
-    """The contact force on the blocked arm(s) of each run, against time."""
+    """The contact force on the blocked arm(s) of each run, against time.
+
+    Parameters
+    ----------
+    ax : matplotlib.axes.Axes
+        Where to draw.
+    runs : sequence of RunView
+        The runs' data.
+    """
     blocked = [r for r in runs if r.blocks] or list(runs)
     for i, run in enumerate(blocked):
         arms = sorted({b["arm"] for b in run.blocks}) or [1]
@@ -107,7 +133,15 @@ def draw_force(ax: Any, runs: Sequence[RunView]) -> None:
 
 
 def draw_gantt(ax: Any, run: RunView) -> None:
-    """The events of each arm against time (a transition without arms on top)."""
+    """The events of each arm against time (a transition without arms on top).
+
+    Parameters
+    ----------
+    ax : matplotlib.axes.Axes
+        Where to draw.
+    run : RunView
+        The run's data.
+    """
     rows = {"arm1": 1, "arm2": 0}
     for interval in run.intervals:
         end = interval["end_s"] if interval["end_s"] is not None else run.sim_time_s

@@ -288,6 +288,11 @@ def count_edges(space: SymbolicReachability) -> int:
 def place_maxima(space: SymbolicReachability) -> np.ndarray:
     """Largest token count of each place over the reachable markings.
 
+    Parameters
+    ----------
+    space : SymbolicReachability
+        The reachable set (complete).
+
     Returns
     -------
     np.ndarray, shape (n_places,), object (Python int), tokens
@@ -298,6 +303,11 @@ def place_maxima(space: SymbolicReachability) -> np.ndarray:
 
 def place_minima(space: SymbolicReachability) -> np.ndarray:
     """Smallest token count of each place over the reachable markings.
+
+    Parameters
+    ----------
+    space : SymbolicReachability
+        The reachable set (complete).
 
     Returns
     -------
@@ -317,7 +327,18 @@ def _place_extremes(space: SymbolicReachability) -> tuple[np.ndarray, np.ndarray
 
 
 def max_tokens_per_marking(space: SymbolicReachability) -> int:
-    """Largest total number of tokens in one reachable marking."""
+    """Largest total number of tokens in one reachable marking.
+
+    Parameters
+    ----------
+    space : SymbolicReachability
+        The reachable set (complete).
+
+    Returns
+    -------
+    int
+        Tokens.
+    """
     _need_complete(space, "the largest marking")
     value = max_linear(space.sym, space.reached,
                        np.ones(space.sym.net.n_places, dtype=np.int64))
@@ -325,7 +346,18 @@ def max_tokens_per_marking(space: SymbolicReachability) -> int:
 
 
 def dead_markings(space: SymbolicReachability) -> BDD:
-    """The reachable markings that enable no transition."""
+    """The reachable markings that enable no transition.
+
+    Parameters
+    ----------
+    space : SymbolicReachability
+        The reachable set.
+
+    Returns
+    -------
+    BDD
+        Over the current-state variables.
+    """
     # Removing each enabling set from the reached one keeps every step inside it: the
     # union of all enabling sets over the whole encoding can be far larger (TokenRing).
     dead = space.reached
@@ -335,14 +367,36 @@ def dead_markings(space: SymbolicReachability) -> BDD:
 
 
 def has_deadlock(space: SymbolicReachability) -> Verdict:
-    """Whether a dead marking is reachable (TRUE already from a partial set)."""
+    """Whether a dead marking is reachable (TRUE already from a partial set).
+
+    Parameters
+    ----------
+    space : SymbolicReachability
+        The reachable set, complete or partial.
+
+    Returns
+    -------
+    Verdict
+        UNKNOWN when the set is partial and holds no dead marking.
+    """
     if dead_markings(space) != space.sym.bdd.false:
         return Verdict.TRUE
     return Verdict.FALSE if space.is_complete else Verdict.UNKNOWN
 
 
 def quasi_live(space: SymbolicReachability) -> dict[str, Verdict]:
-    """Per transition, whether some reachable marking enables it (TRUE from a partial set)."""
+    """Per transition, whether some reachable marking enables it (TRUE from a partial set).
+
+    Parameters
+    ----------
+    space : SymbolicReachability
+        The reachable set, complete or partial.
+
+    Returns
+    -------
+    dict of str to Verdict
+        By transition id.
+    """
     sym, out = space.sym, {}
     for rel in sym.relations:
         fires = (space.reached & rel.enabled) != sym.bdd.false
@@ -353,7 +407,18 @@ def quasi_live(space: SymbolicReachability) -> dict[str, Verdict]:
 
 
 def stable_places(space: SymbolicReachability) -> tuple[int, ...]:
-    """Places whose token count is the same in every reachable marking."""
+    """Places whose token count is the same in every reachable marking.
+
+    Parameters
+    ----------
+    space : SymbolicReachability
+        The reachable set (complete).
+
+    Returns
+    -------
+    tuple of int
+        Place rows.
+    """
     _need_complete(space, "stable places")
     low, high = _place_extremes(space)
     return tuple(p for p in range(len(high)) if high[p] == low[p])
@@ -557,7 +622,20 @@ class FormulaBuilder:
 
 
 def exists_reachable(space: SymbolicReachability, target: BDD) -> Verdict:
-    """EF: whether some reachable marking lies in ``target`` (TRUE from a partial set)."""
+    """EF: whether some reachable marking lies in ``target`` (TRUE from a partial set).
+
+    Parameters
+    ----------
+    space : SymbolicReachability
+        The reachable set, complete or partial.
+    target : BDD
+        A set of markings over the current-state variables.
+
+    Returns
+    -------
+    Verdict
+        UNKNOWN when the set is partial and meets no marking of ``target``.
+    """
     if (space.reached & target) != space.sym.bdd.false:
         return Verdict.TRUE
     return Verdict.FALSE if space.is_complete else Verdict.UNKNOWN

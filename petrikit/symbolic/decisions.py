@@ -160,7 +160,18 @@ def liveness_result(space: SymbolicReachability, limits: SymbolicLimits | None =
 
 
 def max_token_in_place(space: SymbolicReachability) -> int:
-    """Largest token count of any place over the reachable markings (complete set)."""
+    """Largest token count of any place over the reachable markings (complete set).
+
+    Parameters
+    ----------
+    space : SymbolicReachability
+        The reachable set (complete).
+
+    Returns
+    -------
+    int
+        Tokens.
+    """
     return int(np.max(place_maxima(space), initial=0))
 
 

@@ -45,11 +45,31 @@ class PlaceEncoding:
     bits: int
 
     def current(self, bit: int) -> str:
-        """Name of the current-state variable of binary digit ``bit`` (0 = least)."""
+        """Name of the current-state variable of binary digit ``bit`` (0 = least).
+
+        Parameters
+        ----------
+        bit : int
+            The digit, 0 the least significant.
+
+        Returns
+        -------
+        str
+        """
         return f"x{self.place}_{bit}"
 
     def next(self, bit: int) -> str:
-        """Name of the next-state variable of binary digit ``bit``."""
+        """Name of the next-state variable of binary digit ``bit``.
+
+        Parameters
+        ----------
+        bit : int
+            The digit, 0 the least significant.
+
+        Returns
+        -------
+        str
+        """
         return f"y{self.place}_{bit}"
 
 

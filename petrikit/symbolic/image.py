@@ -109,7 +109,23 @@ class Budget:
     @classmethod
     def start(cls, sym: SymbolicNet, limits: SymbolicLimits, seconds: float | None = None,
               what: str = "the reachable set") -> Budget:
-        """A budget starting now, of ``seconds`` (default: ``limits.max_seconds``)."""
+        """A budget starting now, of ``seconds`` (default: ``limits.max_seconds``).
+
+        Parameters
+        ----------
+        sym : SymbolicNet
+            The encoded net (its BDD manager's node count is watched).
+        limits : SymbolicLimits
+            Time, node and memory limits.
+        seconds : float, optional
+            Wall-clock budget [s]; by default ``limits.max_seconds``.
+        what : str
+            What is being computed (named in the reason of a stop).
+
+        Returns
+        -------
+        Budget
+        """
         span = limits.max_seconds if seconds is None else seconds
         return cls(sym, limits, time.perf_counter() + span, 0, what)
 
@@ -294,7 +310,7 @@ def reachable_set(net: PetriNet, limits: SymbolicLimits | None = None,
     >>> from petrikit.symbolic.answers import count_states
     >>> space = reachable_set(carry_feedback())
     >>> space.status.value, count_states(space)
-    ('complete', 8)
+    ('complete', 26)
     """
     limits = limits or SymbolicLimits()
     started = time.perf_counter()

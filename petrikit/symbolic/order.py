@@ -40,20 +40,21 @@ def hyperedges(net: PetriNet, semiflow_supports: Sequence[Sequence[int]] = ()) -
     return [e for e in edges if e.size >= 2]
 
 
-def total_span(position: np.ndarray, edges: Sequence[np.ndarray]) -> int:
-    """Sum over hyperedges of (last position - first position), the cost FORCE lowers.
+def total_span(rank: np.ndarray, edges: Sequence[np.ndarray]) -> int:
+    """Sum over hyperedges of (last rank - first rank), the cost FORCE lowers.
 
     Parameters
     ----------
-    position : np.ndarray, shape (n_places,), int
-        Position of each place in the order.
+    rank : np.ndarray, shape (n_places,), int
+        Rank of each place in the order (a count, not a physical position).
     edges : sequence of np.ndarray
+        Hyperedges, each the place rows of a transition or a P-semiflow support.
 
     Returns
     -------
     int
     """
-    return int(sum(int(position[e].max() - position[e].min()) for e in edges))
+    return int(sum(int(rank[e].max() - rank[e].min()) for e in edges))
 
 
 def place_order(net: PetriNet, semiflow_supports: Sequence[Sequence[int]] = (),

@@ -92,7 +92,17 @@ class SymbolicNet:
 
     # -- predicates over current bits ---------------------------------------------------
     def place(self, p: int) -> PlaceEncoding:
-        """The encoding of place row ``p``."""
+        """The encoding of place row ``p``.
+
+        Parameters
+        ----------
+        p : int
+            Place row.
+
+        Returns
+        -------
+        PlaceEncoding
+        """
         return self.encoding.places[p]
 
     def marking(self, marking: Any) -> BDD:
@@ -140,7 +150,20 @@ class SymbolicNet:
         return result
 
     def value_of(self, p: int, assignment: dict[str, bool]) -> int:
-        """The token count of place ``p`` in a satisfying assignment of current bits."""
+        """The token count of place ``p`` in a satisfying assignment of current bits.
+
+        Parameters
+        ----------
+        p : int
+            Place row.
+        assignment : dict of str to bool
+            Values of the current-state variables (missing ones are False).
+
+        Returns
+        -------
+        int
+            Tokens.
+        """
         enc = self.place(p)
         return sum(1 << bit for bit in range(enc.bits) if assignment.get(enc.current(bit)))
 
