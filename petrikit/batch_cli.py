@@ -21,6 +21,7 @@ from typing import Any
 
 import click
 
+from petrikit.cli_params import FiniteFloatRange
 from petrikit.limits import DEFAULT_MAX_MEMORY_MIB, DEFAULT_MAX_STATES
 
 __all__ = ["make_batch_command"]
@@ -52,7 +53,7 @@ def make_batch_command(wrap: Callable[[Callable[..., None]], Callable[..., Any]]
                   help="A dask scheduler (tcp://host:8786); default: a LocalCluster.")
     @click.option("--workers", type=click.IntRange(1, 256), default=2, show_default=True,
                   help="Worker processes of the LocalCluster.")
-    @click.option("--timeout", "timeout_s", type=click.FloatRange(0.1, 86400.0), default=60.0,
+    @click.option("--timeout", "timeout_s", type=FiniteFloatRange(0.1, 86400.0), default=60.0,
                   show_default=True,
                   help="Wall-clock budget of each task [s]; its process is killed 10 s later "
                        "and its lines are CANNOT_COMPUTE.")
@@ -62,7 +63,7 @@ def make_batch_command(wrap: Callable[[Callable[..., None]], Callable[..., Any]]
     @click.option("--max-memory", "max_memory_mib", type=click.IntRange(min=1),
                   default=DEFAULT_MAX_MEMORY_MIB, show_default=True,
                   help="Memory for a task's states, table and edges [MiB].")
-    @click.option("--connect-timeout", "connect_timeout_s", type=click.FloatRange(0.1, 600.0),
+    @click.option("--connect-timeout", "connect_timeout_s", type=FiniteFloatRange(0.1, 600.0),
                   default=10.0, show_default=True, help="How long to wait for --scheduler [s].")
     @click.option("--csv", "csv_file", type=click.Path(dir_okay=False, path_type=Path),
                   help="Also write one row per answer line to this CSV file.")

@@ -19,6 +19,7 @@ from typing import Any
 import click
 
 from petrikit.analysis.reachability import ExplorationLimits, Progress
+from petrikit.cli_params import FiniteFloatRange
 from petrikit.errors import PetriKitError
 from petrikit.limits import DEFAULT_MAX_MEMORY_MIB, DEFAULT_MAX_SECONDS, DEFAULT_MAX_STATES
 from petrikit.net import PetriNet
@@ -188,7 +189,7 @@ def limit_options(command: Callable[..., Any]) -> Callable[..., Any]:
         click.option("--max-memory", "max_memory_mb", type=click.IntRange(min=1),
                      default=DEFAULT_MAX_MEMORY_MIB, show_default=True,
                      help="Memory for states, table and edges [MiB]."),
-        click.option("--max-seconds", type=click.FloatRange(min=0, min_open=True),
+        click.option("--max-seconds", type=FiniteFloatRange(min=0, min_open=True),
                      default=DEFAULT_MAX_SECONDS, show_default=True,
                      help="Wall-clock budget of the run [s]; coverability, the semiflows, "
                           "the LP bounds and the directed walks get fixed shares of it."),

@@ -19,6 +19,7 @@ from typing import Any
 import click
 
 from eventplan.cli_support import InputError, fail_cleanly
+from petrikit.cli_params import FiniteFloatRange
 
 __all__ = ["campaign_command"]
 
@@ -31,7 +32,7 @@ __all__ = ["campaign_command"]
               help="The campaign's seed: run I draws from SeedSequence(SEED, spawn_key=(I//2,)).")
 @click.option("--scheduler", default=None, metavar="ADDRESS",
               help="A dask scheduler (tcp://host:8786); default: a LocalCluster.")
-@click.option("--connect-timeout", "connect_timeout_s", type=click.FloatRange(0.1, 600.0),
+@click.option("--connect-timeout", "connect_timeout_s", type=FiniteFloatRange(0.1, 600.0),
               default=10.0, show_default=True,
               help="How long to wait for --scheduler [s].")
 @click.option("--workers", type=click.IntRange(1, 256), default=2, show_default=True,
@@ -42,9 +43,9 @@ __all__ = ["campaign_command"]
               help="A task file (TOML), or the name of a built-in task.")
 @click.option("--workpieces", type=click.IntRange(1, 100), default=1, show_default=True,
               help="Workpieces per run.")
-@click.option("--max-time", "max_time_s", type=click.FloatRange(1.0, 36000.0), default=120.0,
+@click.option("--max-time", "max_time_s", type=FiniteFloatRange(1.0, 36000.0), default=120.0,
               show_default=True, help="Simulated time limit of each run [s].")
-@click.option("--max-block", "max_block_s", type=click.FloatRange(0.5, 60.0), default=60.0,
+@click.option("--max-block", "max_block_s", type=FiniteFloatRange(0.5, 60.0), default=60.0,
               show_default=True, help="Longest block drawn [s].")
 @click.option("--json", "as_json", is_flag=True,
               help="Print the aggregate and every run's record as JSON.")

@@ -15,6 +15,7 @@ from typing import Any
 import click
 
 from eventplan.cli_support import InputError, fail_cleanly
+from petrikit.cli_params import FiniteFloatRange
 from trajgen.ocp import CHECK_EPS_FRACTION, CHECK_INTERVALS
 from trajgen.profile import PathProfile
 
@@ -81,7 +82,7 @@ def _table(rec: dict) -> str:
 @click.option("--intervals", type=click.IntRange(min=8), default=CHECK_INTERVALS,
               show_default=True,
               help="Grid intervals of the CasADi check.")
-@click.option("--max-seconds", type=click.FloatRange(min=0.0, min_open=True), default=None,
+@click.option("--max-seconds", type=FiniteFloatRange(min=0.0, min_open=True), default=None,
               help="Wall-time limit of the CasADi check [s] (default: "
                    "trajgen.ocp.DEFAULT_MAX_SECONDS, 600).")
 @fail_cleanly

@@ -19,6 +19,7 @@ import numpy as np
 
 from eventplan.cli_support import InputError, fail_cleanly
 from eventplan.experiment.blocks import parse_block
+from petrikit.cli_params import FiniteFloatRange
 
 __all__ = ["format_run", "run_command"]
 
@@ -120,7 +121,7 @@ def _progress(t_s: float, delivered: int) -> None:
               help="How many workpieces appear.")
 @click.option("--seed", type=click.IntRange(0, 2**32 - 1), default=0, show_default=True,
               help="Seed of the noise and of where workpieces appear.")
-@click.option("--max-time", "max_time_s", type=click.FloatRange(1.0, 36000.0), default=600.0,
+@click.option("--max-time", "max_time_s", type=FiniteFloatRange(1.0, 36000.0), default=600.0,
               show_default=True, help="Simulated time limit [s].")
 @click.option("--campaign-seed", type=click.IntRange(0, 2**32 - 1), default=None,
               help="With --campaign-index: run that run of `eventplan campaign --seed` alone "
@@ -128,7 +129,7 @@ def _progress(t_s: float, delivered: int) -> None:
                    "--max-block as the campaign's).")
 @click.option("--campaign-index", type=click.IntRange(0), default=None,
               help="The campaign run's index (see --campaign-seed).")
-@click.option("--max-block", "max_block_s", type=click.FloatRange(0.5, 60.0), default=None,
+@click.option("--max-block", "max_block_s", type=FiniteFloatRange(0.5, 60.0), default=None,
               help="With --campaign-seed: the campaign's --max-block [s] (default 60).")
 @click.option("--allow-unsafe", is_flag=True, help="Run gains the stability analysis refuses.")
 @click.option("--json", "as_json", is_flag=True, help="Print the run as JSON.")

@@ -14,6 +14,7 @@ from typing import Any
 import click
 
 from eventplan.cli_support import InputError, fail, fail_cleanly
+from petrikit.cli_params import FiniteFloatRange
 
 SCENARIOS = ("hold",)
 
@@ -61,7 +62,7 @@ def _number(value: float | str | None, spec: str) -> str:
 @click.command("sim")
 @click.option("--scenario", type=click.Choice(SCENARIOS), default="hold", show_default=True,
               help="hold: both arms hold their idle poses, the stick pushes arm 1.")
-@click.option("--duration", "duration_s", type=click.FloatRange(min=0.001, max=3600.0),
+@click.option("--duration", "duration_s", type=FiniteFloatRange(min=0.001, max=3600.0),
               default=5.0, show_default=True, help="Simulated time [s].")
 @click.option("--no-stick", is_flag=True, help="Leave the stick out.")
 @click.option("--seed", type=click.IntRange(min=0), default=0, show_default=True,

@@ -100,8 +100,8 @@ def test_demo_reports_a_broken_expectation_in_one_line(runner, monkeypatch):
 
 
 # ---------------------------------------------------------------- sim: error style
+# NaN as --duration is a usage error (exit 2) since FiniteFloatRange: tests/test_nan_options.py
 @pytest.mark.parametrize(("args", "message"), [
-    (["--duration", "nan"], "error: duration nan s should be in (0, 3600]\n"),
     (["--gui"], "error: --gui needs a display (DISPLAY is not set)\n"),
 ])
 def test_sim_bad_input_is_one_line_and_exit_1(runner, monkeypatch, args, message):
