@@ -3,7 +3,7 @@
 Places P1..P9 and transitions t1..t7 follow SPEC §3; the arcs are reconstructed from the
 meaning of each place and transition because the printed matrices are illegible
 (SPEC §3, **[reconstructed]**). The vision transition t0 and the feedback place P0 model
-the dashed loop of the paper's Fig. 3 (also reconstructed; see docs/carry_task_nets.md).
+the dashed loop of the paper's Fig. 3 (also reconstructed; see docs/reconstruction.md, A3 and A4).
 """
 
 from __future__ import annotations
