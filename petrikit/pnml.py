@@ -19,7 +19,6 @@ from pathlib import Path
 from typing import NoReturn
 from xml.etree.ElementTree import ParseError
 from xml.parsers import expat
-from xml.sax.saxutils import escape, quoteattr
 
 import numpy as np
 from defusedxml import DefusedXmlException, DTDForbidden, EntitiesForbidden
@@ -460,6 +459,8 @@ def _fresh_id(base: str, used: set[str]) -> str:
 
 
 def _text(value: str) -> str:
+    from xml.sax.saxutils import escape  # writing only: it imports urllib.request (~0.1 s)
+
     return escape(value, {"\r": "&#13;"})
 
 
@@ -485,6 +486,8 @@ def write_pnml(net: PetriNet) -> bytes:
     >>> parse_pnml(write_pnml(net)) == net
     True
     """
+    from xml.sax.saxutils import quoteattr  # writing only: it imports urllib.request
+
     used = set(net.place_ids) | set(net.transition_ids)
     page_id = _fresh_id("page0", used)
     out = [

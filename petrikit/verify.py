@@ -1,12 +1,12 @@
 """One verification run over a net: every analysis, gathered in one report.
 
-Order matters for speed and for honesty: the structural LP proves boundedness cheaply; when
-it cannot, Karp–Miller coverability decides it (and finds the pumping sequences of an
-unbounded net, whose reachability graph is infinite); only a bounded net is explored
-explicitly, within the caller's limits. Liveness of an (extended) free-choice net is decided
-first by Commoner's theorem and well-formedness of a free-choice net by the rank theorem, both
-without a state space; the report names the technique that decided each verdict
-(``techniques`` in :meth:`VerificationReport.to_dict`).
+Order matters for speed and for honesty: the P-semiflows (exact, by Farkas) or else the
+structural LP prove boundedness cheaply; when they cannot, Karp–Miller coverability decides
+it (and finds the pumping sequences of an unbounded net, whose reachability graph is
+infinite); only a bounded net is explored explicitly, within the caller's limits. Liveness
+of an (extended) free-choice net is decided first by Commoner's theorem and well-formedness
+of a free-choice net by the rank theorem, both without a state space; the report names the
+technique that decided each verdict (``techniques`` in :meth:`VerificationReport.to_dict`).
 """
 
 from __future__ import annotations
@@ -38,6 +38,7 @@ from petrikit.analysis.reachability import (
 )
 from petrikit.analysis.siphons import CommonerResult, WellFormednessResult, rank_theorem
 from petrikit.analysis.structural import (
+    SEMIFLOW_CERTIFICATE,
     NetClassification,
     StructuralBoundednessResult,
     classify,
@@ -92,7 +93,8 @@ class VerificationReport:
     def techniques(self) -> dict[str, str]:
         """The technique that decided each verdict, ``""`` where it is unknown.
 
-        ``"structural-lp"``, ``"coverability"``, ``"state-space"`` (the explored graph,
+        ``"structural-lp"``, ``"p-semiflows"`` (structural boundedness certified by the sum of
+        the P-semiflows, no LP), ``"coverability"``, ``"state-space"`` (the explored graph,
         complete or, for a witness, partial), ``"partial-exploration"`` (the explored part and
         random walks), ``"random-walk"``, ``"structural"``, ``"state-equation"``,
         ``"commoner"`` (:func:`~petrikit.analysis.siphons.commoner_liveness`), ``"deadlock"``
@@ -277,14 +279,20 @@ def verify_net(
     >>> report["bounded"], report["unbounded_places"], report["pumping"]["P1"]["pump"]
     (False, ['P1'], ['t0'])
     """
-    from petrikit.query import parse_query
+    if queries:
+        from petrikit.query import parse_query  # its parser only when there is a query
 
-    for query in queries:
-        parse_query(query, net)
+        for query in queries:
+            parse_query(query, net)
     limits = limits or ExplorationLimits()
-    structural = structural_boundedness(net)
+    invariants = invariant_analysis(
+        net, max_seconds=share_of(limits.max_seconds, INVARIANTS_SHARE))
+    # The semiflows, exact and needed for the report anyway, certify most bounded nets
+    # without the LP (and without importing scipy.optimize).
+    structural = structural_boundedness(net, invariants.p_semiflows.vectors)
     cover: CoverabilityResult | None = None
-    bounded_technique = "structural-lp"
+    bounded_technique = ("p-semiflows" if structural.message == SEMIFLOW_CERTIFICATE
+                         else "structural-lp")
     if structural.is_structurally_bounded is Verdict.TRUE:
         bounded = Verdict.TRUE
     else:
@@ -338,12 +346,11 @@ def verify_net(
         deadlock=report_deadlock,
         liveness=report_liveness,
         safe=safe,
-        invariants=invariant_analysis(
-            net, max_seconds=share_of(limits.max_seconds, INVARIANTS_SHARE)),
+        invariants=invariants,
         classification=classify(net),
         queries=_check_queries(net, queries, graph, directed_seconds),
         commoner=commoner,
-        well_formedness=rank_theorem(net),
+        well_formedness=rank_theorem(net, invariants),
         bounded_technique=bounded_technique,
         engine="symbolic" if space is not None else "explicit",
         symbolic=summary,

@@ -33,6 +33,7 @@ from typing import Any
 
 import numpy as np
 
+from petrikit.analysis.invariants import InvariantResult
 from petrikit.analysis.structural import classify, is_conservative_lp, is_consistent_lp
 from petrikit.errors import LimitError
 from petrikit.net import PetriNet
@@ -662,7 +663,8 @@ def _weakly_connected(net: PetriNet) -> bool:
     return len(seen) == n_p + net.n_transitions
 
 
-def rank_theorem(net: PetriNet) -> WellFormednessResult:
+def rank_theorem(net: PetriNet, invariants: InvariantResult | None = None
+                 ) -> WellFormednessResult:
     """Decide well-formedness of a connected free-choice net by the rank theorem.
 
     A weakly connected free-choice net with at least one place and one transition is
@@ -670,11 +672,15 @@ def rank_theorem(net: PetriNet) -> WellFormednessResult:
     S-invariant (conservative), a positive T-invariant (consistent) and
     rank(C) = |C_N| - 1, where C_N is its set of clusters (Desel & Esparza 1995, Thm. 6.1).
     The invariants are found by the exact-checked LPs of :mod:`petrikit.analysis.structural`
-    and the rank in integers.
+    (or read from ``invariants``) and the rank in integers.
 
     Parameters
     ----------
     net : PetriNet
+    invariants : InvariantResult, optional
+        The net's :func:`~petrikit.analysis.invariants.invariant_analysis`: where it decided
+        conservativeness or consistency (exactly, from its semiflows), that verdict is used
+        and the LP is not solved.
 
     Returns
     -------
@@ -704,8 +710,12 @@ def rank_theorem(net: PetriNet) -> WellFormednessResult:
         return refuse("the rank theorem needs a free-choice net: " + check.reason)
     if not _weakly_connected(net):
         return refuse("the rank theorem needs a weakly connected net")
-    conservative = is_conservative_lp(net).holds
-    consistent = is_consistent_lp(net).holds
+    conservative = invariants.is_conservative if invariants is not None else Verdict.UNKNOWN
+    if not conservative.is_known:
+        conservative = is_conservative_lp(net).holds
+    consistent = invariants.is_consistent if invariants is not None else Verdict.UNKNOWN
+    if not consistent.is_known:
+        consistent = is_consistent_lp(net).holds
     rank_ok = rank == n_clusters - 1
     failed = []
     if conservative is Verdict.FALSE:

@@ -17,6 +17,7 @@ from __future__ import annotations
 import enum
 import math
 import time
+from collections.abc import Sequence
 from dataclasses import dataclass
 from fractions import Fraction
 from typing import Any
@@ -34,6 +35,7 @@ __all__ = [
     "NetClassification",
     "PositiveVectorResult",
     "PositiveVectorStatus",
+    "SEMIFLOW_CERTIFICATE",
     "StructuralBoundednessResult",
     "StructuralBoundednessStatus",
     "classify",
@@ -56,6 +58,9 @@ def _linprog(**problem: Any) -> Any:
 
 # Tolerance for reading LP optima as integers; bounds are floor(value + _TOL).
 _TOL = 1e-6
+
+#: The message of a structural-boundedness certificate made of P-semiflows (no LP solved).
+SEMIFLOW_CERTIFICATE = "the sum of the P-semiflows covers every place (y^T C = 0)"
 
 
 class StructuralBoundednessStatus(enum.StrEnum):
@@ -298,7 +303,9 @@ def out_of_range_message(net: PetriNet) -> str | None:
             "(petrikit.limits.LP_MAX_MAGNITUDE), past which the floating-point LP is not trusted")
 
 
-def structural_boundedness(net: PetriNet) -> StructuralBoundednessResult:
+def structural_boundedness(
+    net: PetriNet, semiflows: Sequence[Sequence[int]] = ()
+) -> StructuralBoundednessResult:
     """Decide structural boundedness: does a y >= 1 with y^T C <= 0 exist?
 
     If such a y exists, y . M = y . M0 + y^T C x <= y . M0 for every reachable M (eq. of the
@@ -309,10 +316,18 @@ def structural_boundedness(net: PetriNet) -> StructuralBoundednessResult:
     Parameters
     ----------
     net : PetriNet
+    semiflows : sequence of sequence of int
+        P-semiflows already known (one weight per place, in place order), for example
+        :func:`petrikit.analysis.invariants.p_semiflows`' vectors. When their sum is positive
+        on every place it is a certificate (y^T C = 0) and no LP is solved: scipy.optimize's
+        import alone is most of a small net's ``petrikit verify``. The sum is checked in
+        exact integers like the LP's certificate; a sum that fails is ignored.
 
     Returns
     -------
     StructuralBoundednessResult
+        ``message`` says which way the certificate came (the LP's message, or the
+        semiflows').
 
     Examples
     --------
@@ -322,11 +337,15 @@ def structural_boundedness(net: PetriNet) -> StructuralBoundednessResult:
     >>> structural_boundedness(carry_no_feedback()).status.value
     'not_structurally_bounded'
     """
-    c = net.incidence.astype(float)
     n_p = net.n_places
     if n_p == 0:
         return StructuralBoundednessResult(
             StructuralBoundednessStatus.STRUCTURALLY_BOUNDED, Verdict.TRUE, {}, {}, "no places")
+    if semiflows:
+        covering = [sum(int(v[i]) for v in semiflows) for i in range(n_p)]
+        if min(covering) >= 1 and all(v <= 0 for v in _int_matmul(covering, net.incidence)):
+            return _certified(net, covering, SEMIFLOW_CERTIFICATE)
+    c = net.incidence.astype(float)
     res = _linprog(
         c=np.ones(n_p), A_ub=c.T if net.n_transitions else None,
         b_ub=np.zeros(net.n_transitions) if net.n_transitions else None,
@@ -351,6 +370,11 @@ def structural_boundedness(net: PetriNet) -> StructuralBoundednessResult:
             StructuralBoundednessStatus.UNKNOWN, Verdict.UNKNOWN, {}, {},
             "LP certificate failed the exact integer check",
         )
+    return _certified(net, y, res.message)
+
+
+def _certified(net: PetriNet, y: list[int], message: str) -> StructuralBoundednessResult:
+    """The result for an exactly checked certificate ``y`` (y >= 1, y^T C <= 0)."""
     m0 = [int(v) for v in net.initial_marking]
     total = sum(a * b for a, b in zip(y, m0, strict=True))
     return StructuralBoundednessResult(
@@ -358,7 +382,7 @@ def structural_boundedness(net: PetriNet) -> StructuralBoundednessResult:
         is_structurally_bounded=Verdict.TRUE,
         certificate=dict(zip(net.place_ids, y, strict=True)),
         bounds={p: total // w for p, w in zip(net.place_ids, y, strict=True)},
-        message=res.message,
+        message=message,
     )
 
 

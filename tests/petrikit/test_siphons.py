@@ -306,3 +306,12 @@ def test_the_rank_theorem_equals_live_and_bounded_with_one_token_everywhere(net)
         assert graph.is_complete and liveness(graph).is_live is Verdict.TRUE
     elif graph.is_complete:
         assert liveness(graph).is_live is Verdict.FALSE
+
+
+def test_rank_theorem_from_the_invariants_equals_the_lp_one():
+    """Read off invariant_analysis or solved by LP, the rank theorem's verdict is the same."""
+    from petrikit.analysis.invariants import invariant_analysis
+    from petrikit.models import carry_feedback, carry_no_feedback, carry_printed
+
+    for net in (carry_feedback(), carry_printed(), carry_no_feedback()):
+        assert rank_theorem(net, invariant_analysis(net)) == rank_theorem(net)

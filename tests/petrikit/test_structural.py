@@ -12,6 +12,7 @@ from hypothesis import given
 
 from petrikit.analysis.coverability import coverability
 from petrikit.analysis.structural import (
+    SEMIFLOW_CERTIFICATE,
     classify,
     is_conservative_lp,
     is_consistent_lp,
@@ -173,3 +174,48 @@ def test_structural_checks_on_mcc_nets(model):
     assert max(lp.bounds.values()) >= true_max
     assert max(sb.bounds.values()) >= true_max
     assert seconds < 30, f"LP pre-pass took {seconds:.1f} s on {model}"
+
+
+# -- structural boundedness from known P-semiflows (no LP) -------------------------------
+
+
+@given(matrix_nets(max_places=5, max_transitions=5))
+def test_semiflow_certificate_agrees_with_the_lp(net):
+    """The semiflows' sum, when it certifies, says what the LP says, and its bounds hold."""
+    from petrikit.analysis.invariants import p_semiflows
+
+    vectors = p_semiflows(net).vectors
+    by_semiflows = structural_boundedness(net, vectors)
+    by_lp = structural_boundedness(net)
+    if by_semiflows.message == SEMIFLOW_CERTIFICATE:
+        assert by_lp.is_structurally_bounded is Verdict.TRUE
+        reachable, complete = brute_force_reachable(net)
+        assert complete
+        for i, place in enumerate(net.place_ids):
+            assert max(m[i] for m in reachable) <= by_semiflows.bounds[place]
+    else:
+        assert by_semiflows == by_lp
+
+
+def test_semiflow_certificate_is_checked_not_trusted():
+    """A vector that is not a semiflow is ignored: the LP decides (here: not bounded)."""
+    net = carry_no_feedback()
+    result = structural_boundedness(net, [[1] * net.n_places])
+    assert result.message != SEMIFLOW_CERTIFICATE
+    assert result.is_structurally_bounded is Verdict.FALSE
+
+
+def test_verify_of_a_conservative_net_imports_no_lp_solver():
+    """`petrikit verify` on a small conservative net decides everything without scipy."""
+    import subprocess
+    import sys
+
+    code = ("import sys\n"
+            "from petrikit.models import carry_feedback\n"
+            "from petrikit.verify import verify_net\n"
+            "report = verify_net(carry_feedback())\n"
+            "print(report.techniques['bounded'], report.well_formedness.is_well_formed.value,\n"
+            "      'scipy' in sys.modules)\n")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         check=True).stdout.split()
+    assert out == ["p-semiflows", "true", "False"]
