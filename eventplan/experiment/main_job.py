@@ -343,7 +343,8 @@ def _loop_controller_digest(task: Any, seed: int) -> str:
 
     config = world_config(task, seed=seed)
     return str(describe([controller_model(config, i) for i in range(2)],
-                        [arm.name for arm in task.arms]).digest())
+                        [arm.name for arm in task.arms],
+                        target_region=task.workpiece.region).digest())
 
 
 # ------------------------------------------------------------------------------ 5. the runs
@@ -593,10 +594,6 @@ def run_main_job(report_dir: Path, *, task_name: str = "carry", seed: int = 0,
 
 # ------------------------------------------------------------------------------- the table
 
-def _fmt(x: Any, fmt: str = ".3g") -> str:
-    return format_value(x, fmt)
-
-
 def comparison_table(results: Sequence[tuple[DemoRun, RunResult]]) -> str:
     """The runs' table: one row per run, the block's figures where there is one.
 
@@ -634,12 +631,13 @@ def format_runs(rows: Sequence[tuple[str, dict[str, Any]]]) -> str:
         mean_cycle = sum(cycles) / len(cycles) if cycles else None
         block = data["blocks"][0] if data["blocks"] else {}
         lines.append(
-            f"{label:30} {_fmt(data['success']):>7} {data['delivered']:>5} "
-            f"{_fmt(mean_cycle, '.4g'):>8} {_fmt(data['overlap_s'], '.4g'):>9} "
-            f"{_fmt(block.get('stop_latency_s')):>7} {_fmt(block.get('force_peak_n'), '.4g'):>8} "
-            f"{_fmt(block.get('force_steady_n'), '.4g'):>10} "
-            f"{_fmt(block.get('force_bound_n'), '.4g'):>7} "
-            f"{_fmt(100 * data['saturated_fraction'], '.2g'):>6} "
-            f"{_fmt(block.get('speed_after_release_max')):>7} "
-            f"{_fmt(block.get('resumed')) if block else '-':>7}")
+            f"{label:30} {format_value(data['success'], '.3g'):>7} {data['delivered']:>5} "
+            f"{format_value(mean_cycle, '.4g'):>8} {format_value(data['overlap_s'], '.4g'):>9} "
+            f"{format_value(block.get('stop_latency_s'), '.3g'):>7} "
+            f"{format_value(block.get('force_peak_n'), '.4g'):>8} "
+            f"{format_value(block.get('force_steady_n'), '.4g'):>10} "
+            f"{format_value(block.get('force_bound_n'), '.4g'):>7} "
+            f"{format_value(100 * data['saturated_fraction'], '.2g'):>6} "
+            f"{format_value(block.get('speed_after_release_max'), '.3g'):>7} "
+            f"{format_value(block.get('resumed'), '.3g') if block else '-':>7}")
     return "\n".join(lines)

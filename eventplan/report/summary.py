@@ -96,10 +96,6 @@ def format_value(x: Any, fmt: str = ".4g") -> str:
     return f"{x:{fmt}}"
 
 
-def _g(x: Any, digits: int = 4) -> str:
-    return format_value(x, f".{digits}g")
-
-
 # ------------------------------------------------------------------------------- the nets
 
 _NET_HOW = ("petrikit.verify.verify_net (reachability graph, structural LP, coverability, "
@@ -123,14 +119,14 @@ def _net_value(report: Mapping[str, Any], key: str) -> str:
                           for p, d in (report.get("pumping") or {}).items())
         return f"no ({pumps or 'no pumping sequence'})"
     if key == "bounded":
-        return f"{_g(value)} ({report.get('states')} states)"
+        return f"{format_value(value)} ({report.get('states')} states)"
     if key == "safe":
-        return f"{_g(value)} (every place at most {report.get('k_bound')} token)"
+        return f"{format_value(value)} (every place at most {report.get('k_bound')} token)"
     if key == "reversible":
-        return f"{_g(value)} ({report.get('home_markings')} home markings)"
+        return f"{format_value(value)} ({report.get('home_markings')} home markings)"
     if isinstance(value, list):
         return ", ".join(str(v) for v in value) or "-"
-    return _g(value)
+    return format_value(value)
 
 
 def _net_checks(nets: Mapping[str, Any]) -> Iterable[Check]:
@@ -143,10 +139,10 @@ def _net_checks(nets: Mapping[str, Any]) -> Iterable[Check]:
                                                          ("unbounded_places",) else "-")
             got = report.get(key)
             yield Check("nets", f"{net}: {name}", _net_value(report, key),
-                        _g(want) if not isinstance(want, list) else ", ".join(want),
+                        format_value(want) if not isinstance(want, list) else ", ".join(want),
                         got == want, _NET_HOW.format(technique))
         for query in report.get("queries") or []:
-            yield Check("nets", f"{net}: {query['query']}", _g(query["verdict"]), "yes",
+            yield Check("nets", f"{net}: {query['query']}", format_value(query["verdict"]), "yes",
                         query["verdict"] is True,
                         f"petrikit query ({query['technique']})"
                         + (f"; witness {' '.join(query['trace'])}" if query["trace"] else ""))
@@ -162,7 +158,8 @@ def _profile_checks(records: Iterable[Mapping[str, Any]]) -> Iterable[Check]:
     for rec in records:
         name, sym, ocp = _motion_name(rec), rec["symbolic"], rec["casadi"]
         yield Check("profiles", f"{name}: closed form = derivation (case {rec['case']})",
-                    f"{_g(sym['max_relative_difference'], 2)}", f"≤ {PROFILE_TOLERANCE:g}",
+                    f"{format_value(sym['max_relative_difference'], '.2g')}",
+                    f"≤ {PROFILE_TOLERANCE:g}",
                     sym["max_relative_difference"] <= PROFILE_TOLERANCE
                     and sym["validity_min"] >= -PROFILE_TOLERANCE
                     and sym["terminal_residuals_zero"],
@@ -171,14 +168,15 @@ def _profile_checks(records: Iterable[Mapping[str, Any]]) -> Iterable[Check]:
                     f"{rec['length_m']:.4g} m, v_max {rec['v_max']:g}, a_max {rec['a_max']:g},"
                     f" u_max {rec['u_max']:g} against trajgen.profile.plan_profile")
         yield Check("profiles", f"{name}: closed form = CasADi switching points",
-                    f"{_g(ocp['max_switch_deviation'], 3)} m",
-                    f"≤ grid step {_g(ocp['grid_step'], 3)} m",
+                    f"{format_value(ocp['max_switch_deviation'], '.3g')} m",
+                    f"≤ grid step {format_value(ocp['grid_step'], '.3g')} m",
                     ocp["max_switch_deviation"] <= ocp["grid_step"],
                     f"trajgen.ocp.solve_ocp (Ipopt, N = {ocp['n_intervals']}, "
                     f"{ocp['regularisation']}, {ocp['iterations']} iterations); Hausdorff "
                     "distance of the switching points")
         yield Check("profiles", f"{name}: closed form = CasADi w(s)",
-                    f"{_g(ocp['max_w_deviation'], 3)} of w_max", f"≤ {OCP_W_TOLERANCE:g}",
+                    f"{format_value(ocp['max_w_deviation'], '.3g')} of w_max",
+                    f"≤ {OCP_W_TOLERANCE:g}",
                     ocp["max_w_deviation"] <= OCP_W_TOLERANCE,
                     "max over the CasADi grid of |w_k − w(s_k)| / w_max")
 
@@ -190,16 +188,18 @@ def _gain_checks(motions: Iterable[Mapping[str, Any]]) -> Iterable[Check]:
            "one sample of delay)")
     for m in motions:
         name = _motion_name(m)
-        yield Check("gains", f"{name}: loop stable", _g(m["stable"]), "yes", m["stable"],
+        yield Check("gains", f"{name}: loop stable", format_value(m["stable"]), "yes", m["stable"],
                     how + ": continuous poles, sampled eigenvalues, event-based law")
-        yield Check("gains", f"{name}: k_v bound", f"k_v = {_g(m['k_v'])} 1/s",
-                    f"> sqrt(u_m) = {_g(m['kv_min'])} 1/s", m["k_v"] > m["kv_min"], how)
+        yield Check("gains", f"{name}: k_v bound", f"k_v = {format_value(m['k_v'])} 1/s",
+                    f"> sqrt(u_m) = {format_value(m['kv_min'])} 1/s", m["k_v"] > m["kv_min"], how)
         yield Check("gains", f"{name}: goal condition",
-                    f"{_g(m['goal_condition'])} 1/s²", "> 0 (k_v sqrt(u_m) + k0 k1 k2 − u_m)",
+                    f"{format_value(m['goal_condition'])} 1/s²",
+                    "> 0 (k_v sqrt(u_m) + k0 k1 k2 − u_m)",
                     m["goal_condition"] > 0, how)
         yield Check("gains", f"{name}: stall force",
-                    f"{_g(m['stall_force_n'])} N ({_g(m['mass_kg'], 3)} kg)",
-                    f"≤ {_g(m['force_allowed_n'])} N the torque limits allow",
+                    f"{format_value(m['stall_force_n'])} N "
+                    f"({format_value(m['mass_kg'], '.3g')} kg)",
+                    f"≤ {format_value(m['force_allowed_n'])} N the torque limits allow",
                     m["stall_force_n"] <= m["force_allowed_n"],
                     how + "; |Λ n| (a_m + k_v v_m + k0) against min_j (τ_max − |g_j|) / "
                     "|J_jᵀ n| at both ends")
@@ -221,7 +221,7 @@ def _gate_value(name: str, result: Mapping[str, Any]) -> str:
     units = result.get("units")
     if isinstance(units, dict):
         return ", ".join(f"{u}: {'pass' if r['passed'] else 'FAIL'}" for u, r in units.items())
-    return _g(result["passed"])
+    return format_value(result["passed"])
 
 
 def _code_checks(codegen: Mapping[str, Any], loop_digest: str | None) -> Iterable[Check]:
@@ -273,42 +273,43 @@ def _run_checks(runs: Iterable[Mapping[str, Any]]) -> Iterable[Check]:
         errors = data["delivery_errors_m"]
         yield Check("runs", f"{label}: every workpiece delivered",
                     f"{data['delivered']}/{run['workpieces']} ({data['status']}), tool within "
-                    f"{_g(max(errors) * 1e3 if errors else None, 3)} mm",
+                    f"{format_value(max(errors) * 1e3 if errors else None, '.3g')} mm",
                     "all, within 5 mm", verdict(bool(data["success"])), how)
         if run["scenario"] == "nominal":
             yield Check("runs", f"{label}: both arms move at once",
-                        f"{_g(data['overlap_s'])} s", "> 0", verdict(data["overlap_s"] > 0),
+                        f"{format_value(data['overlap_s'])} s",
+                        "> 0", verdict(data["overlap_s"] > 0),
                         how + "; time with both arms in path motions of different events")
         yield Check("runs", f"{label}: no torque saturated",
-                    f"{_g(100 * data['saturated_fraction'], 3)} % of cycles", "0 %",
+                    f"{format_value(100 * data['saturated_fraction'], '.3g')} % of cycles", "0 %",
                     verdict(data["saturated_fraction"] == 0), how)
         for block in data["blocks"]:
             where = f"arm {block['arm']} {block['link']} in {block['event']}"
             yield Check("runs", f"{label}: blocked arm resumed ({where})",
-                        _g(block["resumed"]) + ("" if block["touched"] else
+                        format_value(block["resumed"]) + ("" if block["touched"] else
                                                 " (the stick never touched it)"),
                         "yes", verdict(bool(block["touched"] and block["resumed"])), how)
             steady, bound = block["force_steady_n"], block["force_bound_n"]
             yield Check("runs", f"{label}: steady contact force",
-                        f"{_g(steady)} N (peak {_g(block['force_peak_n'])} N)",
-                        f"≤ {_g(bound)} N (stall bound of the certificate)",
+                        f"{format_value(steady)} N (peak {format_value(block['force_peak_n'])} N)",
+                        f"≤ {format_value(bound)} N (stall bound of the certificate)",
                         verdict(bound is not None and steady <= bound),
                         how + "; median of the second half of the block, 5-step median "
                         "filter; bound: eventplan.task.certify")
             yield Check("runs", f"{label}: speed after release",
-                        f"{_g(block['speed_after_release_max'])} m/s",
-                        f"shown against v_max = {_g(block['v_max'])} m/s", None,
+                        f"{format_value(block['speed_after_release_max'])} m/s",
+                        f"shown against v_max = {format_value(block['v_max'])} m/s", None,
                         how + "; largest tool speed in the 2.7 s after the stick leaves")
             if block.get("tool_gap_drift_m") is not None:
                 yield Check("runs", f"{label}: tool gap drift",
-                            f"{_g(block['tool_gap_drift_m'] * 1e3, 3)} mm",
+                            f"{format_value(block['tool_gap_drift_m'] * 1e3, '.3g')} mm",
                             "shown (issue 9 asks 2 mm)", None, how)
         versus = run.get("versus_reference")
         if versus is not None:
             diff = versus["max_tool_difference_m"]
             yield Check("runs", f"{label}: repeats the reference code's run",
                         f"events {'equal' if versus['events_equal'] else 'DIFFER'}, tool "
-                        f"points within {_g(diff, 2)} m",
+                        f"points within {format_value(diff, '.2g')} m",
                         f"equal events, ≤ {TOOL_TOLERANCE_M:g} m",
                         bool(versus["events_equal"]) and diff is not None
                         and diff <= TOOL_TOLERANCE_M,
