@@ -8,6 +8,7 @@ turn into a wrong count.
 
 from __future__ import annotations
 
+import weakref
 from collections.abc import Sequence
 from dataclasses import dataclass
 
@@ -317,13 +318,23 @@ def place_minima(space: SymbolicReachability) -> np.ndarray:
     return _place_extremes(space)[0]
 
 
+# Per set, computed once: UpperBounds, StableMarking, the StateSpace lines and the place
+# minima all read them, and each place costs two BDD walks.
+_EXTREMES: weakref.WeakKeyDictionary[SymbolicReachability, tuple[np.ndarray, np.ndarray]] = (
+    weakref.WeakKeyDictionary())
+
+
 def _place_extremes(space: SymbolicReachability) -> tuple[np.ndarray, np.ndarray]:
-    n = space.sym.net.n_places
-    low, high = np.zeros(n, dtype=object), np.zeros(n, dtype=object)
-    for p in range(n):
-        found = place_range(space.sym, space.reached, p)
-        low[p], high[p] = found if found is not None else (0, 0)
-    return low, high
+    """Fewest and most tokens of each place over ``space.reached`` (copies of the cache)."""
+    cached = _EXTREMES.get(space)
+    if cached is None:
+        n = space.sym.net.n_places
+        low, high = np.zeros(n, dtype=object), np.zeros(n, dtype=object)
+        for p in range(n):
+            found = place_range(space.sym, space.reached, p)
+            low[p], high[p] = found if found is not None else (0, 0)
+        cached = _EXTREMES[space] = (low, high)
+    return cached[0].copy(), cached[1].copy()
 
 
 def max_tokens_per_marking(space: SymbolicReachability) -> int:
