@@ -55,11 +55,13 @@ __all__ = [
     "N_ARCS",
     "N_JOINTS",
     "PIVOT_MIN",
+    "SAFE_STOP_K_V",
     "ArmConstants",
     "ControllerModel",
     "LinkSixData",
     "ProfileTable",
     "StepData",
+    "TargetRegion",
     "TimeTable",
     "arm_constants",
     "controller_model",
@@ -67,6 +69,7 @@ __all__ = [
     "link_six_data",
     "profile_table",
     "step_data",
+    "target_region",
     "time_table",
 ]
 
@@ -79,6 +82,9 @@ DEFAULT_QD_MAX_RAD_S = 2.0 * math.pi
 #: A pivot of the Jacobian's LU factorisation below this [m or 1] is a singular configuration
 #: (safe stop); the reference refuses a condition number above 1e12 instead.
 PIVOT_MIN = 1e-9
+#: Damping of the safe stop's brake, u = -k V [1/s]: a constant of the generated code (so
+#: that a step datum that is not finite cannot disable the brake), and the reference's.
+SAFE_STOP_K_V = 20.0
 
 
 def _frozen(x: Any, shape: tuple[int, ...], name: str) -> np.ndarray:
@@ -328,6 +334,116 @@ class GroupData:
 
 
 @dataclass(frozen=True, eq=False)
+class TargetRegion:
+    """Where the camera may locate a workpiece: a box in the world frame (the declared range
+    of the vision target, an input of the generated step).
+
+    :meth:`contains` is the safe stop's rule on a located target, the one home of it: the
+    reference controller calls it, and the generated step prints the same comparisons over
+    the same bounds (``codegen.controller_program``), so that a target on a face of the box
+    is inside in both and a NaN or an infinity is outside in both.
+
+    Attributes
+    ----------
+    min_m, max_m : np.ndarray, shape (3,), m
+        The box's lower and upper corners (world frame), ``min_m < max_m`` per axis.
+    """
+
+    min_m: np.ndarray
+    max_m: np.ndarray
+
+    def contains(self, target_m: Any) -> bool:
+        """Whether a located target is one the controller may move to.
+
+        Parameters
+        ----------
+        target_m : array_like, shape (3,), m
+            The located point (world frame).
+
+        Returns
+        -------
+        bool
+            True when every coordinate is finite and within ``[min_m, max_m]`` (faces
+            included); False for a NaN, an infinity, a point outside or a wrong shape.
+
+        Examples
+        --------
+        >>> box = target_region([0.0, 0.0, 0.0], [1.0, 1.0, 1.0])
+        >>> box.contains([1.0, 0.5, 0.0]), box.contains([1.5, 0.5, 0.0])
+        (True, False)
+        >>> box.contains([float("nan"), 0.5, 0.5])
+        False
+        """
+        point = np.asarray(target_m, dtype=float)
+        if point.shape != (3,):
+            return False
+        return all(math.isfinite(float(x)) and float(lo) <= float(x) <= float(hi)
+                   for x, lo, hi in zip(point, self.min_m, self.max_m, strict=True))
+
+    def grid(self, n: int = 3) -> np.ndarray:
+        """Points of the box on an n x n x n grid (its corners, and for n = 3 the edges'
+        midpoints, the faces' centres and its centre).
+
+        Parameters
+        ----------
+        n : int
+            Points per axis, >= 2.
+
+        Returns
+        -------
+        np.ndarray, shape (n**3, 3), m
+
+        Examples
+        --------
+        >>> target_region([0.0, 0.0, 0.0], [1.0, 2.0, 3.0]).grid(2)[-1].tolist()
+        [1.0, 2.0, 3.0]
+        """
+        axes = [np.linspace(lo, hi, max(n, 2)) for lo, hi in zip(self.min_m, self.max_m,
+                                                                  strict=True)]
+        return np.array(np.meshgrid(*axes, indexing="ij")).reshape(3, -1).T
+
+    def to_dict(self) -> dict[str, Any]:
+        """The box as JSON-ready data (exact float reprs; what the digest hashes).
+
+        Returns
+        -------
+        dict
+            ``min_m`` and ``max_m``.
+        """
+        return {"min_m": _canonical(self.min_m), "max_m": _canonical(self.max_m)}
+
+
+def target_region(min_m: Any, max_m: Any) -> TargetRegion:
+    """The declared region of the vision target.
+
+    Parameters
+    ----------
+    min_m, max_m : array_like, shape (3,), m
+        Lower and upper corners of the box (world frame).
+
+    Returns
+    -------
+    TargetRegion
+
+    Raises
+    ------
+    CodegenError
+        A corner that is not three finite numbers, or ``min_m >= max_m`` on an axis.
+
+    Examples
+    --------
+    >>> target_region([0.3, 0.4, 0.25], [0.5, 0.5, 0.35]).max_m.tolist()
+    [0.5, 0.5, 0.35]
+    """
+    lo, hi = _frozen(min_m, (3,), "min_m"), _frozen(max_m, (3,), "max_m")
+    for axis, a, b in zip("xyz", lo, hi, strict=True):
+        if not a < b:
+            raise CodegenError(f"the region's {axis} range [{a:g}, {b:g}] m should have "
+                               "min < max")
+    return TargetRegion(min_m=lo, max_m=hi)
+
+
+@dataclass(frozen=True, eq=False)
 class ControllerModel:
     """The continuous controller of a set of arms, as printed.
 
@@ -339,11 +455,15 @@ class ControllerModel:
         The arms, in index order (the generated step takes an arm index).
     pivot_min : float
         :data:`PIVOT_MIN`.
+    target_region : TargetRegion or None
+        Where a located vision target may be; None when the task declares none (then no
+        target is inside: a step given one stops).
     """
 
     name: str
     arms: tuple[ArmConstants, ...]
     pivot_min: float = PIVOT_MIN
+    target_region: TargetRegion | None = None
 
     @property
     def n_arms(self) -> int:
@@ -360,7 +480,9 @@ class ControllerModel:
         """
         canonical = json.dumps({"name": self.name, "pivot_min": repr(self.pivot_min),
                                 "version": CONTROLLER_GENERATOR_VERSION,
-                                "arms": [arm.to_dict() for arm in self.arms]}, sort_keys=True)
+                                "arms": [arm.to_dict() for arm in self.arms],
+                                "target_region": None if self.target_region is None
+                                else self.target_region.to_dict()}, sort_keys=True)
         return hashlib.sha256(canonical.encode()).hexdigest()
 
 
@@ -578,7 +700,8 @@ def step_data(*, p0_m: np.ndarray, r0: np.ndarray, s_f: float, profile: Profile,
         time_table=None if time_profile is None else time_table(time_profile))
 
 
-def controller_model(name: str, arms: tuple[ArmConstants, ...]) -> ControllerModel:
+def controller_model(name: str, arms: tuple[ArmConstants, ...],
+                     target_region: TargetRegion | None = None) -> ControllerModel:
     """The controller description of a set of arms.
 
     Parameters
@@ -587,6 +710,8 @@ def controller_model(name: str, arms: tuple[ArmConstants, ...]) -> ControllerMod
         The model's name.
     arms : tuple of ArmConstants
         One per arm, in index order.
+    target_region : TargetRegion, optional
+        Where a located vision target may be (default none: every target stops the step).
 
     Returns
     -------
@@ -602,7 +727,7 @@ def controller_model(name: str, arms: tuple[ArmConstants, ...]) -> ControllerMod
     names = [arm.name for arm in arms]
     if len(set(names)) != len(names):
         raise CodegenError(f"controller {name!r}: arm names {names} should be distinct")
-    return ControllerModel(name=name, arms=tuple(arms))
+    return ControllerModel(name=name, arms=tuple(arms), target_region=target_region)
 
 
 def group_data(action: ActionSet, profile: Profile, *, k_v: float,

@@ -31,12 +31,13 @@ from typing import TypeAlias
 import sympy as sp
 from sympy.codegen.cfunctions import expm1
 
-from codegen.controller_model import N_ARCS, ControllerModel
+from codegen.controller_model import N_ARCS, SAFE_STOP_K_V, ControllerModel
 from trajgen.control import event_based_law
 
 __all__ = [
     "FLAG_BAD_INPUT", "FLAG_NONFINITE", "FLAG_NONFINITE_OUTPUT", "FLAG_QD_RANGE", "FLAG_Q_RANGE",
-    "FLAG_SATURATED", "FLAG_SINGULAR", "MODE_EVENT", "MODE_HOLD", "MODE_REFERENCE", "MODE_TIME",
+    "FLAG_SATURATED", "FLAG_SINGULAR", "FLAG_TARGET_RANGE", "MODE_EVENT", "MODE_HOLD",
+    "MODE_REFERENCE", "MODE_TIME",
     "SAFE_STOP_MASK", "Assign", "CallStmt", "Comment", "Decl", "For", "Function", "If", "Param",
     "Program", "RATIO_MIN", "Return", "SetFlag", "Stmt", "Struct", "Table", "step_program",
 ]
@@ -54,8 +55,9 @@ FLAG_QD_RANGE = 4           # a joint rate above its declared bound: brake
 FLAG_BAD_INPUT = 8          # bad arm index or mode, a reference, pose or step datum not finite
 FLAG_SINGULAR = 16          # the Jacobian's LU has a pivot below pivot_min: no task-space law
 FLAG_NONFINITE_OUTPUT = 32  # a torque came out non-finite (never in range): set to zero
-SAFE_STOP_MASK = 63
 FLAG_SATURATED = 64         # a torque was clipped at tau_max (not a safe stop)
+FLAG_TARGET_RANGE = 128     # the located vision target is NaN, inf or outside its region: brake
+SAFE_STOP_MASK = 63 | FLAG_TARGET_RANGE
 
 #: Bound on the joint acceleration the computed torque asks for [rad/s²]: two orders of
 #: magnitude past what the PUMA's motors give, so it only bounds the dynamics' inputs.
@@ -64,10 +66,6 @@ QDD_MAX_RAD_S2 = 1e4
 #: A ratio k_i = l_i / l_max of a synchronised step below this in magnitude is a bad group
 #: datum (the advance divides by it); trajgen's action sets give |k_i| >= l_min / l_max.
 RATIO_MIN = 1e-9
-
-#: Damping of the safe stop's brake, u = -k V [1/s]: a constant of the generated code, so
-#: that a step datum that is not finite cannot disable the brake.
-SAFE_STOP_K_V = 20.0
 
 Expr: TypeAlias = "str | sp.Basic"
 
@@ -169,7 +167,7 @@ class Function:
 
 @dataclass(frozen=True)
 class Table:
-    """A constant table, indexed by arm first."""
+    """A constant table, indexed by arm first (the arms' constants) or not (the region)."""
 
     name: str
     values: tuple[object, ...]
@@ -701,6 +699,23 @@ def _law_component(target: str, kp: str, kv: str) -> tuple[Stmt, ...]:
     return (Assign("k_p", kp), Assign("k_v", kv), Assign(target, LAW))
 
 
+def _target_check() -> tuple[Stmt, ...]:
+    """The vision target's safe stop: TargetRegion.contains, printed.
+
+    The same comparisons as :meth:`codegen.controller_model.TargetRegion.contains` over the
+    same bounds (the ``T_TARGET_MIN`` / ``T_TARGET_MAX`` tables): finite, and within the box
+    with its faces; a NaN fails every comparison, an infinity the finiteness.
+    """
+    inside = ("isfinite(inp->target[i]) && T_TARGET_MIN[i] <= inp->target[i] && "
+              "inp->target[i] <= T_TARGET_MAX[i]")
+    return (
+        Comment("the located vision target this step's path was planned from, when given:"),
+        Comment("finite and inside its declared region, else a safe stop"),
+        If("inp->has_target", (For("i", 0, 3, (
+            If(inside, (), (SetFlag("flags", FLAG_TARGET_RANGE),)),)),)),
+    )
+
+
 def _step(model: ControllerModel) -> Function:
     """The exported step: validate, kinematics, reference, law, computed torque, saturation."""
     hold = (
@@ -831,6 +846,7 @@ def _step(model: ControllerModel) -> Function:
             For("k", 0, 3, (If("isfinite(inp->hold_r[i][k])", (),
                                (SetFlag("flags", FLAG_BAD_INPUT),)),)),
         )),)),
+        *_target_check(),
         If("flags != 0", (Assign("brake", "1"),)),
         Comment("forward kinematics, Jacobian and twist"),
         CallStmt("kinematics", ("arm", "inp->q", "ct", "st", "frames", "tool", "jac", "rot6",
@@ -1057,7 +1073,24 @@ def _tables(model: ControllerModel) -> tuple[Table, ...]:
         per_arm("T_Q_MIN", lambda a: a.q_min_rad, (6,), "declared range: joint minimum [rad]"),
         per_arm("T_Q_MAX", lambda a: a.q_max_rad, (6,), "declared range: joint maximum [rad]"),
         per_arm("T_QD_MAX", lambda a: a.qd_max_rad_s, (6,), "declared bound on |qd| [rad/s]"),
+        *_region_tables(model),
     )
+
+
+#: The bounds printed when a model declares no region: an empty box (min > max), so that no
+#: target is inside and a step given one stops (ControllerModel.target_region is None).
+_NO_REGION = ((1.0, 1.0, 1.0), (-1.0, -1.0, -1.0))
+
+
+def _region_tables(model: ControllerModel) -> tuple[Table, ...]:
+    region = model.target_region
+    lo, hi = _NO_REGION if region is None else (tuple(float(x) for x in region.min_m),
+                                                tuple(float(x) for x in region.max_m))
+    what = "" if region is not None else " (none declared: an empty box)"
+    return (Table("T_TARGET_MIN", lo, (3,), f"declared region of the vision target: "
+                  f"minimum [m, world]{what}"),
+            Table("T_TARGET_MAX", hi, (3,), f"declared region of the vision target: "
+                  f"maximum [m, world]{what}"))
 
 
 STRUCTS = (
@@ -1088,10 +1121,12 @@ STRUCTS = (
     Struct("inputs", (("double", "q", (6,)), ("double", "qd", (6,)), ("int", "mode", ()),
                       ("double", "t_s", ()),
                       ("double", "ref_s", ()), ("double", "ref_v", ()), ("double", "ref_a", ()),
-                      ("double", "hold_p", (3,)), ("double", "hold_r", (3, 3))),
+                      ("double", "hold_p", (3,)), ("double", "hold_r", (3, 3)),
+                      ("int", "has_target", ()), ("double", "target", (3,))),
            "the measurements [rad, rad/s], the mode, the time since the step began [s] "
            "(MODE_TIME), a given reference [m, m/s, m/s^2] (MODE_REFERENCE) or a pose to hold "
-           "(MODE_HOLD)"),
+           "(MODE_HOLD), and whether the step's path was planned from a located vision "
+           "target, with that target [m, world] (checked against T_TARGET_MIN/MAX)"),
     Struct("outputs", (("double", "tau", (6,)), ("double", "u", (6,)), ("double", "twist", (6,)),
                        ("double", "position", (3,)), ("double", "s", ()), ("double", "ref_s", ()),
                        ("double", "ref_v", ()), ("double", "ref_a", ()), ("int", "saturated", ()),
@@ -1156,6 +1191,7 @@ def step_program(model: ControllerModel) -> Program:
                  ("FLAG_NONFINITE", FLAG_NONFINITE), ("FLAG_Q_RANGE", FLAG_Q_RANGE),
                  ("FLAG_QD_RANGE", FLAG_QD_RANGE), ("FLAG_BAD_INPUT", FLAG_BAD_INPUT),
                  ("FLAG_SINGULAR", FLAG_SINGULAR), ("FLAG_NONFINITE_OUTPUT", FLAG_NONFINITE_OUTPUT),
+                 ("FLAG_TARGET_RANGE", FLAG_TARGET_RANGE),
                  ("SAFE_STOP_MASK", SAFE_STOP_MASK), ("FLAG_SATURATED", FLAG_SATURATED))
     functions: tuple[Function, ...] = (
         _mul_ab(), _mul_abt(), _rotation_vector(), _rotation_about(), _profile_state(),

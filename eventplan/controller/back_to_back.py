@@ -13,6 +13,13 @@ printed from one description. For one input (an arm, a step, q, qd):
   task-space acceleration ``u`` [m/s², rad/s²] (u is compared too because saturation would
   hide a difference in the torque).
 
+A step planned from a located vision target (the carry task's t1 and t2) is given a target
+too (:func:`target_cases`): inside the task's region, on its faces and corners, one ulp
+outside, far outside, NaN and ±inf in one coordinate. The generated step's
+``FLAG_TARGET_RANGE`` must be set exactly where the reference's rule
+(:meth:`codegen.controller_model.TargetRegion.contains`) refuses the target, and the outputs
+(the brake, or the step as without a target) agree as above.
+
 The inputs are the carry task's real steps (:func:`carry_steps`: each arm's Cartesian
 steps, planned with :func:`~eventplan.controller.paths.plan_arm_path` from pose to pose with
 the event's limits, gains and bias) and configurations near them: the analytic inverse
@@ -39,8 +46,11 @@ from typing import Any
 
 import numpy as np
 
+from codegen.controller_model import TargetRegion
+from codegen.controller_program import FLAG_TARGET_RANGE
 from eventplan.controller.generated import GeneratedController, GroupState, sync_group_data
 from eventplan.controller.law import (
+    LocatedTarget,
     Reference,
     arm_state,
     arm_torque,
@@ -59,7 +69,7 @@ from verification.robot import IKStatus, Puma560, ikine_a
 __all__ = ["RELATIVE_TOLERANCE", "AdvanceCase", "AdvanceComparison", "BackToBackResult",
            "CarryStep", "Comparison", "Status", "advance_cases", "back_to_back",
            "carry_steps", "compare", "compare_advance", "path_configurations",
-           "reference_step"]
+           "reference_step", "target_cases"]
 
 #: Agreement required between a generated controller and the reference (relative, max norm).
 RELATIVE_TOLERANCE = 1e-12
@@ -79,6 +89,8 @@ class CarryStep:
         The planned path.
     gains : Gains
     bias : Bias
+    target_m : np.ndarray, shape (3,), m, or None
+        The located workpiece the path was planned from, when its goal is a vision pose.
     """
 
     transition: str
@@ -86,6 +98,7 @@ class CarryStep:
     path: ArmPath
     gains: Gains
     bias: Bias
+    target_m: np.ndarray | None = None
 
 
 def carry_steps(task: TaskModel) -> tuple[CarryStep, ...]:
@@ -117,7 +130,7 @@ def carry_steps(task: TaskModel) -> tuple[CarryStep, ...]:
                 at[arm] = goal
                 if path is not None:
                     steps.append(CarryStep(transition, names.index(arm), path, row.gains,
-                                           row.bias))
+                                           row.bias, location if goal.from_vision else None))
     return tuple(steps)
 
 
@@ -162,7 +175,8 @@ def path_configurations(model: Puma560, path: ArmPath, ik_config: str, n: int = 
 def reference_step(model: Puma560, step: CarryStep, q_rad: np.ndarray, qd_rad_s: np.ndarray,
                    mode: str = "event", ref: Reference | None = None,
                    hold_pose: np.ndarray | None = None, time_profile: Profile | None = None,
-                   t_s: float = 0.0) -> tuple[np.ndarray, bool, np.ndarray]:
+                   t_s: float = 0.0, target: LocatedTarget | None = None
+                   ) -> tuple[np.ndarray, bool, np.ndarray]:
     """The reference pipeline of :mod:`eventplan.controller.law` for one input.
 
     Parameters
@@ -183,6 +197,8 @@ def reference_step(model: Puma560, step: CarryStep, q_rad: np.ndarray, qd_rad_s:
         The path's length planned in time (mode "time").
     t_s : float
         Time since the step started [s] (mode "time").
+    target : LocatedTarget, optional
+        The located target the step was planned from (refused: the safe stop's brake).
 
     Returns
     -------
@@ -194,7 +210,7 @@ def reference_step(model: Puma560, step: CarryStep, q_rad: np.ndarray, qd_rad_s:
     state = arm_state(model, q_rad, qd_rad_s)
     if mode == "hold":
         assert hold_pose is not None
-        u = hold_acceleration(hold_pose, state, step.gains)
+        u = hold_acceleration(hold_pose, state, step.gains, target)
     else:
         if mode == "event":
             s = step.path.measure(state.position_m, state.rotation)
@@ -203,7 +219,8 @@ def reference_step(model: Puma560, step: CarryStep, q_rad: np.ndarray, qd_rad_s:
             assert time_profile is not None
             ref = time_reference(t_s, time_profile)
         assert ref is not None
-        u = task_acceleration(step.path, ref, state, step.gains, event_based=mode != "time")
+        u = task_acceleration(step.path, ref, state, step.gains, event_based=mode != "time",
+                              target=target)
     tau, saturated = arm_torque(model, state, u)
     return tau, saturated, u
 
@@ -221,12 +238,16 @@ class Comparison:
         (max norm, floor 1) on the torques and on the task acceleration.
     flags : int
         The step's flags (the same in C and Python when ``bit_exact``).
+    target_flag_agrees : bool
+        ``FLAG_TARGET_RANGE`` set in both generated steps exactly when the reference's rule
+        refuses the target (True without a target when neither sets it).
     """
 
     bit_exact: bool
     tau_error: float
     u_error: float
     flags: int
+    target_flag_agrees: bool = True
 
 
 def _relative(x: np.ndarray, ref: np.ndarray) -> float:
@@ -236,7 +257,8 @@ def _relative(x: np.ndarray, ref: np.ndarray) -> float:
 def compare(c: GeneratedController, py: GeneratedController, model: Puma560, step: CarryStep,
             q_rad: np.ndarray, qd_rad_s: np.ndarray, mode: str = "event",
             ref: Reference | None = None, hold_pose: np.ndarray | None = None,
-            time_profile: Profile | None = None, t_s: float = 0.0) -> Comparison:
+            time_profile: Profile | None = None, t_s: float = 0.0,
+            target: LocatedTarget | None = None) -> Comparison:
     """Run one input through both generated controllers and the reference.
 
     Parameters
@@ -259,32 +281,90 @@ def compare(c: GeneratedController, py: GeneratedController, model: Puma560, ste
         Mode "time": the path's length planned in time.
     t_s : float
         Mode "time": time since the step started [s].
+    target : LocatedTarget, optional
+        The located target the step was planned from: its position goes to the generated
+        steps (whose region is the one printed into them), the whole to the reference.
 
     Returns
     -------
     Comparison
     """
     outputs = []
+    target_m = None if target is None else np.asarray(target.position_m, dtype=float)
     for ctl in (c, py):
         if mode == "event":
-            ctl.event_torque(step.arm, step.path, step.gains, step.bias, q_rad, qd_rad_s)
+            ctl.event_torque(step.arm, step.path, step.gains, step.bias, q_rad, qd_rad_s,
+                             target_m)
         elif mode == "reference":
             assert ref is not None
-            ctl.reference_torque(step.arm, step.path, ref, step.gains, q_rad, qd_rad_s)
+            ctl.reference_torque(step.arm, step.path, ref, step.gains, q_rad, qd_rad_s,
+                                 target_m)
         elif mode == "time":
             assert time_profile is not None
-            ctl.time_torque(step.arm, step.path, time_profile, t_s, step.gains, q_rad, qd_rad_s)
+            ctl.time_torque(step.arm, step.path, time_profile, t_s, step.gains, q_rad, qd_rad_s,
+                            target_m)
         else:
             assert hold_pose is not None
-            ctl.hold_torque(step.arm, hold_pose, step.gains, q_rad, qd_rad_s)
+            ctl.hold_torque(step.arm, hold_pose, step.gains, q_rad, qd_rad_s, target_m)
         outputs.append(ctl.output())
     tau_ref, _, u_ref = reference_step(model, step, q_rad, qd_rad_s, mode, ref, hold_pose,
-                                       time_profile, t_s)
+                                       time_profile, t_s, target)
     errors = [(_relative(np.array(o["tau"]), tau_ref), _relative(np.array(o["u"]), u_ref))
               for o in outputs]
-    return Comparison(bit_exact=outputs[0] == outputs[1],
+    refused = target is not None and not target.accepted
+    return Comparison(bit_exact=_same(outputs[0], outputs[1]),
                       tau_error=max(e[0] for e in errors), u_error=max(e[1] for e in errors),
-                      flags=int(outputs[0]["flags"]))
+                      flags=int(outputs[0]["flags"]),
+                      target_flag_agrees=all(bool(o["flags"] & FLAG_TARGET_RANGE) == refused
+                                             for o in outputs))
+
+
+def _same(a: dict[str, Any], b: dict[str, Any]) -> bool:
+    """Every output of two generated steps the same double (NaN equal to NaN, -0.0 not 0.0)."""
+    return a.keys() == b.keys() and all(
+        np.array(a[k], dtype=float).tobytes() == np.array(b[k], dtype=float).tobytes()
+        for k in a)
+
+
+def target_cases(region: TargetRegion | None, rng: np.random.Generator,
+                 centre_m: np.ndarray) -> np.ndarray:
+    """Located targets for a vision-planned step: inside, on the boundary, just and far
+    outside the region, NaN and ±inf.
+
+    Parameters
+    ----------
+    region : TargetRegion or None
+        The task's region (None: targets around ``centre_m``, all refused by the rule).
+    rng : np.random.Generator
+    centre_m : np.ndarray, shape (3,), m
+        Where the task's workpiece starts (the centre of the draws without a region).
+
+    Returns
+    -------
+    np.ndarray, shape (12, 3), m
+        Uniform inside, a corner, a point on a face, the upper and lower corner one ulp
+        outside on one axis, 1 m outside, NaN, +inf and -inf in one coordinate, and the
+        start.
+    """
+    lo = centre_m - 0.05 if region is None else np.asarray(region.min_m, dtype=float)
+    hi = centre_m + 0.05 if region is None else np.asarray(region.max_m, dtype=float)
+    axis = int(rng.integers(3))
+    inside = rng.uniform(lo, hi)
+    corner = np.where(rng.integers(2, size=3) == 1, hi, lo)
+    face = inside.copy()
+    face[axis] = hi[axis] if rng.integers(2) else lo[axis]
+    above, below = hi.copy(), lo.copy()
+    above[axis] = np.nextafter(hi[axis], np.inf)
+    below[axis] = np.nextafter(lo[axis], -np.inf)
+    far = inside.copy()
+    far[axis] = hi[axis] + 1.0
+    bad = []
+    for value in (np.nan, np.inf, -np.inf):
+        point = inside.copy()
+        point[axis] = value
+        bad.append(point)
+    return np.array([inside, rng.uniform(lo, hi), corner, face, above, below, far, *bad,
+                     np.asarray(centre_m, dtype=float)])
 
 
 class Status(StrEnum):
@@ -311,6 +391,12 @@ class BackToBackResult:
         :data:`RELATIVE_TOLERANCE`.
     advance_examples : int
         Common-reference cases compared (two cycles each).
+    target_examples : int
+        Inputs of vision-planned steps given a located target (:func:`target_cases`).
+    targets_refused : int
+        Of those, the ones the reference's rule refuses (the safe stop).
+    target_flag_mismatches : int
+        Inputs where a generated step's ``FLAG_TARGET_RANGE`` and the rule disagree.
     advance_mismatches : int
         Cycles where the C and the Python advance differ in any bit.
     advance_capped : int
@@ -330,6 +416,9 @@ class BackToBackResult:
     advance_mismatches: int = 0
     advance_capped: int = 0
     max_advance_error: float = 0.0
+    target_examples: int = 0
+    targets_refused: int = 0
+    target_flag_mismatches: int = 0
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready data.
@@ -344,6 +433,8 @@ class BackToBackResult:
                 "max_tau_error": json_number(self.max_tau_error),
                 "max_u_error": json_number(self.max_u_error),
                 "tolerance": json_number(self.tolerance),
+                "targets": {"examples": self.target_examples, "refused": self.targets_refused,
+                            "flag_mismatches": self.target_flag_mismatches},
                 "advance": {"examples": self.advance_examples,
                             "mismatches": self.advance_mismatches,
                             "capped": self.advance_capped,
@@ -593,14 +684,24 @@ def back_to_back(task: TaskModel, models: list[Puma560], c: GeneratedController,
     configs = [path_configurations(models[s.arm], s.path, task.arms[s.arm].ik_config)
                for s in steps]
     mismatches, tau_error, u_error = 0, 0.0, 0.0
+    targets, refused, flag_mismatches = 0, 0, 0
+    region = task.workpiece.region
     for n in range(examples):
         k = n % len(steps)
         if not len(configs[k]):
             continue
         q = configs[k][rng.integers(len(configs[k]))] + rng.normal(0.0, noise_rad, 6)
         qd = rng.uniform(-qd_max_rad_s, qd_max_rad_s, 6)
-        result = compare(c, py, models[steps[k].arm], steps[k], q, qd)
+        step, target = steps[k], None
+        if step.target_m is not None:
+            # a vision-planned step carries its located target, drawn over the cases in turn
+            drawn = target_cases(region, rng, step.target_m)
+            target = LocatedTarget(drawn[(n // len(steps)) % len(drawn)], region)
+            targets += 1
+            refused += not target.accepted
+        result = compare(c, py, models[step.arm], step, q, qd, target=target)
         mismatches += not result.bit_exact
+        flag_mismatches += not result.target_flag_agrees
         tau_error = max(tau_error, result.tau_error)
         u_error = max(u_error, result.u_error)
     cases = advance_cases(task, examples if advance_examples is None else advance_examples,
@@ -612,7 +713,8 @@ def back_to_back(task: TaskModel, models: list[Puma560], c: GeneratedController,
         sync_error = max(sync_error, got.error)
         capped += got.capped
     ok = (mismatches == 0 and max(tau_error, u_error) <= RELATIVE_TOLERANCE
+          and flag_mismatches == 0
           and sync_mismatches == 0 and sync_error <= RELATIVE_TOLERANCE)
     return BackToBackResult(Status.PASS if ok else Status.FAIL, examples, mismatches, tau_error,
                             u_error, RELATIVE_TOLERANCE, len(cases), sync_mismatches, capped,
-                            sync_error)
+                            sync_error, targets, refused, flag_mismatches)

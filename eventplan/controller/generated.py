@@ -18,7 +18,9 @@ builds or imports it, and answers one call per arm and cycle with ``(tau, satura
 
 :meth:`~GeneratedController.set_payload` gives an arm's held workpiece (link 6's lumped data,
 run-time). ``last_flags`` holds each arm's flags of the last call
-(:data:`codegen.controller_program.SAFE_STOP_MASK`: a safe stop).
+(:data:`codegen.controller_program.SAFE_STOP_MASK`: a safe stop). Each call takes, for a
+step planned from a located vision target, that target (``target_m``): the generated step
+checks it against the region printed from the task (``FLAG_TARGET_RANGE``, a brake).
 
 :class:`GeneratedPipeline` is the drop-in for the runner: the five calls of the reference
 pipeline with their signatures (``arm_state``, ``event_reference``, ``time_reference``,
@@ -48,6 +50,7 @@ from codegen.controller_model import (
     GroupData,
     ProfileTable,
     StepData,
+    TargetRegion,
     arm_constants,
     controller_model,
     group_data,
@@ -57,7 +60,7 @@ from codegen.controller_model import (
 from codegen.controller_program import MODE_EVENT, MODE_HOLD, MODE_REFERENCE, MODE_TIME
 from codegen.controller_py import print_controller_python
 from eventplan.controller import law as _law
-from eventplan.controller.law import Reference
+from eventplan.controller.law import LocatedTarget, Reference
 from eventplan.controller.paths import ArmPath
 from eventplan.controller.sync import SYNC_LEAD_M, GroupReference
 from eventplan.task.model import Bias, Gains
@@ -72,7 +75,8 @@ _NO_BIAS = Bias(k0=0.0, k1=0.0, k2=0.0)
 
 
 def describe(models: Sequence[Puma560], names: Sequence[str], name: str = "carry",
-             qd_max_rad_s: float = DEFAULT_QD_MAX_RAD_S) -> ControllerModel:
+             qd_max_rad_s: float = DEFAULT_QD_MAX_RAD_S, *,
+             target_region: TargetRegion | None = None) -> ControllerModel:
     """The controller description of the application's arms.
 
     Parameters
@@ -85,13 +89,17 @@ def describe(models: Sequence[Puma560], names: Sequence[str], name: str = "carry
         The description's name (the C prefix is ``ep_<name>``).
     qd_max_rad_s : float
         Declared bound on the measured joint rates [rad/s].
+    target_region : TargetRegion, optional
+        Where a located vision target may be (the task's ``workpiece.region``); default
+        none: every target given to the step stops it.
 
     Returns
     -------
     ControllerModel
     """
     return controller_model(name, tuple(arm_constants(m, n, qd_max_rad_s)
-                                        for m, n in zip(models, names, strict=True)))
+                                        for m, n in zip(models, names, strict=True)),
+                            target_region)
 
 
 def arm_step_data(path: ArmPath, gains: Gains, bias: Bias,
@@ -312,6 +320,8 @@ class GeneratedController:
         Code to build instead of what the printers give for the description: the C
         sources (target ``c``) or the module's text (``python``), e.g. files read from a
         folder ``eventplan codegen`` wrote, or a mutant.
+    target_region : TargetRegion, optional
+        Where a located vision target may be (printed into the code; default none).
 
     Examples
     --------
@@ -326,10 +336,11 @@ class GeneratedController:
 
     def __init__(self, models: Sequence[Puma560], names: Sequence[str], target: str = "c",
                  folder: Path | None = None, name: str = "carry", *,
-                 code: ControllerCSources | str | None = None) -> None:
+                 code: ControllerCSources | str | None = None,
+                 target_region: TargetRegion | None = None) -> None:
         if target not in TARGETS:
             raise ValueError(f"target {target!r} should be one of {TARGETS}")
-        self.model = describe(models, names, name)
+        self.model = describe(models, names, name, target_region=target_region)
         self.target = target
         folder = Path(tempfile.mkdtemp(prefix="eventplan-codegen-")) if folder is None else folder
         if code is not None and isinstance(code, str) != (target == "python"):
@@ -388,20 +399,24 @@ class GeneratedController:
         self._steps[key] = (path, time_profile, struct)
         return struct
 
-    def _run(self, arm: int, p: Any, mode: int, q_rad: np.ndarray, qd_rad_s: np.ndarray
-             ) -> tuple[np.ndarray, bool]:
+    def _run(self, arm: int, p: Any, mode: int, q_rad: np.ndarray, qd_rad_s: np.ndarray,
+             target_m: np.ndarray | None = None) -> tuple[np.ndarray, bool]:
         inp, out = self.inputs, self.outputs
         inp.mode = mode
         for i in range(6):
             inp.q[i] = float(q_rad[i])
             inp.qd[i] = float(qd_rad_s[i])
+        inp.has_target = int(target_m is not None)
+        for i in range(3):
+            inp.target[i] = 0.0 if target_m is None else float(target_m[i])
         flags = int(self.backend.step(arm, self.loads[arm], p, inp, out))
         if 0 <= arm < len(self.last_flags):
             self.last_flags[arm] = flags
         return np.array([out.tau[i] for i in range(6)]), bool(out.saturated)
 
     def event_torque(self, arm: int, path: ArmPath, gains: Gains, bias: Bias,
-                     q_rad: np.ndarray, qd_rad_s: np.ndarray) -> tuple[np.ndarray, bool]:
+                     q_rad: np.ndarray, qd_rad_s: np.ndarray,
+                     target_m: np.ndarray | None = None) -> tuple[np.ndarray, bool]:
         """Eq. 6–7 on a path: s measured from the arm, the profile and the bias.
 
         Parameters
@@ -418,6 +433,8 @@ class GeneratedController:
             Measured joint angles.
         qd_rad_s : np.ndarray, shape (6,), rad/s
             Measured joint rates.
+        target_m : np.ndarray, shape (3,), m, optional
+            The located vision target the path was planned from (checked by the step).
 
         Returns
         -------
@@ -426,10 +443,12 @@ class GeneratedController:
         saturated : bool
             Whether a joint was clipped.
         """
-        return self._run(arm, self._step_struct(path, gains, bias), MODE_EVENT, q_rad, qd_rad_s)
+        return self._run(arm, self._step_struct(path, gains, bias), MODE_EVENT, q_rad, qd_rad_s,
+                         target_m)
 
     def reference_torque(self, arm: int, path: ArmPath, ref: Reference, gains: Gains,
-                         q_rad: np.ndarray, qd_rad_s: np.ndarray) -> tuple[np.ndarray, bool]:
+                         q_rad: np.ndarray, qd_rad_s: np.ndarray,
+                         target_m: np.ndarray | None = None) -> tuple[np.ndarray, bool]:
         """A given reference on a path (the common reference, or the time-based one).
 
         Parameters
@@ -444,6 +463,8 @@ class GeneratedController:
             The event's gains.
         q_rad : np.ndarray, shape (6,), rad
         qd_rad_s : np.ndarray, shape (6,), rad/s
+        target_m : np.ndarray, shape (3,), m, optional
+            The located vision target the path was planned from (checked by the step).
 
         Returns
         -------
@@ -452,11 +473,11 @@ class GeneratedController:
         """
         self.inputs.ref_s, self.inputs.ref_v, self.inputs.ref_a = ref.s, ref.v, ref.a
         return self._run(arm, self._step_struct(path, gains, _NO_BIAS), MODE_REFERENCE, q_rad,
-                         qd_rad_s)
+                         qd_rad_s, target_m)
 
     def time_torque(self, arm: int, path: ArmPath, time_profile: Profile, t_s: float,
-                    gains: Gains, q_rad: np.ndarray, qd_rad_s: np.ndarray
-                    ) -> tuple[np.ndarray, bool]:
+                    gains: Gains, q_rad: np.ndarray, qd_rad_s: np.ndarray,
+                    target_m: np.ndarray | None = None) -> tuple[np.ndarray, bool]:
         """Eq. 5: the path's profile planned in time, read ``t_s`` into the step.
 
         The generated step computes what ``time_reference(t_s, time_profile)`` and
@@ -476,6 +497,8 @@ class GeneratedController:
             The event's gains.
         q_rad : np.ndarray, shape (6,), rad
         qd_rad_s : np.ndarray, shape (6,), rad/s
+        target_m : np.ndarray, shape (3,), m, optional
+            The located vision target the path was planned from (checked by the step).
 
         Returns
         -------
@@ -484,10 +507,11 @@ class GeneratedController:
         """
         self.inputs.t_s = float(t_s)
         return self._run(arm, self._step_struct(path, gains, _NO_BIAS, time_profile), MODE_TIME,
-                         q_rad, qd_rad_s)
+                         q_rad, qd_rad_s, target_m)
 
     def hold_torque(self, arm: int, pose: np.ndarray, gains: Gains, q_rad: np.ndarray,
-                    qd_rad_s: np.ndarray) -> tuple[np.ndarray, bool]:
+                    qd_rad_s: np.ndarray, target_m: np.ndarray | None = None
+                    ) -> tuple[np.ndarray, bool]:
         """Hold a tool pose at rest (``hold_acceleration``).
 
         Parameters
@@ -500,6 +524,8 @@ class GeneratedController:
             The gains of the hold.
         q_rad : np.ndarray, shape (6,), rad
         qd_rad_s : np.ndarray, shape (6,), rad/s
+        target_m : np.ndarray, shape (3,), m, optional
+            The located vision target of the step this hold stands in for (checked).
 
         Returns
         -------
@@ -511,7 +537,7 @@ class GeneratedController:
             for k in range(3):
                 self.inputs.hold_r[i][k] = float(pose[i, k])
         _fill_gains(self.hold_data, gains)
-        return self._run(arm, self.hold_data, MODE_HOLD, q_rad, qd_rad_s)
+        return self._run(arm, self.hold_data, MODE_HOLD, q_rad, qd_rad_s, target_m)
 
     def group_struct(self, data: GroupData) -> Any:
         """The ``group_data`` struct of a synchronised step, filled.
@@ -630,6 +656,8 @@ class Command:
         Kind "time": time since the step started [s].
     pose : np.ndarray, shape (4, 4), or None
         Kind "hold".
+    target_m : np.ndarray, shape (3,), m, or None
+        The located vision target the step was planned from (any kind), for the step's check.
     """
 
     kind: str
@@ -640,6 +668,7 @@ class Command:
     time_profile: Profile | None = None
     t_s: float = 0.0
     pose: np.ndarray | None = None
+    target_m: np.ndarray | None = None
 
 
 class GeneratedPipeline:
@@ -666,11 +695,16 @@ class GeneratedPipeline:
         Which generated code runs.
     folder : Path, optional
         Where it is built.
+    target_region : TargetRegion, optional
+        The task's region of the vision target, printed into the code (default none).
     """
 
     def __init__(self, models: Sequence[Puma560], names: Sequence[str], target: str = "c",
-                 folder: Path | None = None) -> None:
-        self.controller = GeneratedController(models, names, target, folder)
+                 folder: Path | None = None, *,
+                 target_region: TargetRegion | None = None) -> None:
+        self.controller = GeneratedController(models, names, target, folder,
+                                              target_region=target_region)
+        self.target_region = target_region
         self.bases = [np.asarray(m.base) for m in models]
         self._origin: dict[int, tuple[Reference, str, Any, Any]] = {}
         self._loaded: list[Puma560 | None] = [None] * len(models)
@@ -678,6 +712,11 @@ class GeneratedPipeline:
         self.last_group_flags = 0
 
     arm_state = staticmethod(_law.arm_state)
+
+    @property
+    def last_flags(self) -> list[int]:
+        """Each arm's flags of its last generated step (``SAFE_STOP_MASK``: a safe stop)."""
+        return self.controller.last_flags
 
     def event_reference(self, path: ArmPath, s: float, bias_gains: Bias) -> Reference:
         """:func:`eventplan.controller.law.event_reference`, remembered as eq. 6–7.
@@ -772,7 +811,8 @@ class GeneratedPipeline:
         self._origin[id(ref)] = (ref, kind, a, b)
 
     def task_acceleration(self, path: ArmPath, ref: Reference, state: _law.ArmState,
-                          gains: Gains, *, event_based: bool = True) -> Command:
+                          gains: Gains, *, event_based: bool = True,
+                          target: LocatedTarget | None = None) -> Command:
         """The command for a path step (in place of ``task_acceleration``'s u).
 
         Parameters
@@ -785,23 +825,40 @@ class GeneratedPipeline:
         gains : Gains
         event_based : bool
             Unused: the law's formula is the same; the reference's origin decides.
+        target : LocatedTarget, optional
+            The located target the path was planned from: its position goes to the
+            generated step, which checks it against the region printed into it.
 
         Returns
         -------
         Command
         """
         del state, event_based
+        target_m = self._target_of(target)
         origin = self._origin.get(id(ref))
         if origin is not None and origin[0] is ref:
             _, kind, a, b = origin
             if kind == "event":
-                return Command("event", gains, path, ref, bias=a)
+                return Command("event", gains, path, ref, bias=a, target_m=target_m)
             if b is not None and b.length_m == path.s_f:
-                return Command("time", gains, path, ref, time_profile=b, t_s=a)
-        return Command("reference", gains, path, ref)
+                return Command("time", gains, path, ref, time_profile=b, t_s=a,
+                               target_m=target_m)
+        return Command("reference", gains, path, ref, target_m=target_m)
 
-    def hold_acceleration(self, pose: np.ndarray, state: _law.ArmState, gains: Gains
-                          ) -> Command:
+    def _target_of(self, target: LocatedTarget | None) -> np.ndarray | None:
+        if target is None:
+            return None
+        mine, theirs = self.target_region, target.region
+        if (mine is None) != (theirs is None) or (
+                mine is not None and theirs is not None
+                and not (np.array_equal(mine.min_m, theirs.min_m)
+                         and np.array_equal(mine.max_m, theirs.max_m))):
+            raise ValueError("the located target's region is not the one printed into the "
+                             "generated controller (generated from another task?)")
+        return np.asarray(target.position_m, dtype=float)
+
+    def hold_acceleration(self, pose: np.ndarray, state: _law.ArmState, gains: Gains,
+                          target: LocatedTarget | None = None) -> Command:
         """The command for a hold (in place of ``hold_acceleration``'s u).
 
         Parameters
@@ -810,13 +867,16 @@ class GeneratedPipeline:
         state : ArmState
             Unused.
         gains : Gains
+        target : LocatedTarget, optional
+            The located target of the step the hold stands in for (checked by the step).
 
         Returns
         -------
         Command
         """
         del state
-        return Command("hold", gains, pose=np.asarray(pose, dtype=float))
+        return Command("hold", gains, pose=np.asarray(pose, dtype=float),
+                       target_m=self._target_of(target))
 
     def arm_torque(self, model: Puma560, state: _law.ArmState, command: Command
                    ) -> tuple[np.ndarray, bool]:
@@ -839,19 +899,21 @@ class GeneratedPipeline:
         if self._loaded[arm] is not model:
             self.controller.set_payload(arm, model)
             self._loaded[arm] = model
-        ctl, q, qd = self.controller, state.q_rad, state.qd_rad_s
+        ctl, q, qd, target_m = self.controller, state.q_rad, state.qd_rad_s, command.target_m
         if command.kind == "hold":
             assert command.pose is not None
-            return ctl.hold_torque(arm, command.pose, command.gains, q, qd)
+            return ctl.hold_torque(arm, command.pose, command.gains, q, qd, target_m)
         assert command.path is not None and command.ref is not None
         if command.kind == "event":
             assert command.bias is not None
-            return ctl.event_torque(arm, command.path, command.gains, command.bias, q, qd)
+            return ctl.event_torque(arm, command.path, command.gains, command.bias, q, qd,
+                                    target_m)
         if command.kind == "time":
             assert command.time_profile is not None
             return ctl.time_torque(arm, command.path, command.time_profile, command.t_s,
-                                   command.gains, q, qd)
-        return ctl.reference_torque(arm, command.path, command.ref, command.gains, q, qd)
+                                   command.gains, q, qd, target_m)
+        return ctl.reference_torque(arm, command.path, command.ref, command.gains, q, qd,
+                                    target_m)
 
 
 class GeneratedSupervisor:

@@ -15,6 +15,11 @@ the laws of :mod:`trajgen.control` (the same functions the stability analysis us
 position and for the orientation (the rotation error as the position error of the angular
 part), and :func:`arm_torque` into joint torques by the task-space computed torque of
 :mod:`verification.robot.control`, saturated at the motors' limits.
+
+A step planned from a located vision target carries it (:class:`LocatedTarget`): when the
+target is not finite or outside its declared region
+(:meth:`codegen.controller_model.TargetRegion.contains`, the rule the generated step prints),
+both calls return the safe stop's brake (:func:`safe_stop_acceleration`) instead of moving.
 """
 
 from __future__ import annotations
@@ -24,6 +29,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from codegen.controller_model import SAFE_STOP_K_V, TargetRegion
 from eventplan.controller.paths import ArmPath
 from eventplan.task.model import Bias, Gains
 from trajgen.control import bias, event_based_law, time_based_law
@@ -32,8 +38,8 @@ from trajgen.profile import Profile
 from verification.robot import Puma560
 from verification.robot.control import task_space_computed_torque
 
-__all__ = ["ArmState", "Reference", "arm_state", "arm_torque", "event_reference",
-           "task_acceleration", "time_reference"]
+__all__ = ["ArmState", "LocatedTarget", "Reference", "arm_state", "arm_torque",
+           "event_reference", "safe_stop_acceleration", "task_acceleration", "time_reference"]
 
 
 @dataclass(frozen=True)
@@ -119,6 +125,43 @@ class Reference:
     a: float
 
 
+@dataclass(frozen=True, eq=False)
+class LocatedTarget:
+    """The located workpiece a vision-planned step was planned from, and where it may be.
+
+    Attributes
+    ----------
+    position_m : np.ndarray, shape (3,), m
+        What the camera reported (world frame; may be NaN or anywhere).
+    region : TargetRegion or None
+        The task's declared region (None: none declared, no target accepted).
+    """
+
+    position_m: np.ndarray
+    region: TargetRegion | None
+
+    @property
+    def accepted(self) -> bool:
+        """Whether the controller may move to it (``region.contains``)."""
+        return self.region is not None and self.region.contains(self.position_m)
+
+
+def safe_stop_acceleration(state: ArmState) -> np.ndarray:
+    """The safe stop's brake, ``u = -k [V; w]``: zero commanded motion along the path.
+
+    Parameters
+    ----------
+    state : ArmState
+        The measured state.
+
+    Returns
+    -------
+    np.ndarray, shape (6,)
+        ``[m/s², rad/s²]``, with k = :data:`codegen.controller_model.SAFE_STOP_K_V`.
+    """
+    return -SAFE_STOP_K_V * np.concatenate([state.velocity_m_s, state.omega_rad_s])
+
+
 def _profile_state(profile: Profile, s: float) -> tuple[float, float]:
     """(v_d, a) of the profile at s, read at the nearer end outside [0, L]."""
     samples = profile.evaluate(np.array([min(max(s, profile.s0), profile.s_f)]))
@@ -171,7 +214,8 @@ def time_reference(t_s: float, time_profile: Profile) -> Reference:
 
 
 def task_acceleration(path: ArmPath, ref: Reference, state: ArmState, gains: Gains,
-                      *, event_based: bool = True) -> np.ndarray:
+                      *, event_based: bool = True, target: LocatedTarget | None = None
+                      ) -> np.ndarray:
     """The commanded task-space acceleration ``[u_lin; u_ang]`` for a reference.
 
     Position: ``u = A_d + k_v (V_d - V) + k_p (X_d - X)`` with ``X_d = X_d(ref.s)``,
@@ -191,12 +235,16 @@ def task_acceleration(path: ArmPath, ref: Reference, state: ArmState, gains: Gai
         k_p, k_v and the orientation gains.
     event_based : bool
         Eq. 6 (True) or eq. 5 (False); the formula is the same, the source of ``ref`` differs.
+    target : LocatedTarget, optional
+        The located target the path was planned from; not accepted: the safe stop.
 
     Returns
     -------
     np.ndarray, shape (6,)
         ``[m/s², rad/s²]``.
     """
+    if target is not None and not target.accepted:
+        return safe_stop_acceleration(state)
     law = event_based_law if event_based else time_based_law
     linear, angular = path.directions()
     x_d, r_d = path.pose_at(ref.s)
@@ -208,7 +256,8 @@ def task_acceleration(path: ArmPath, ref: Reference, state: ArmState, gains: Gai
     return np.concatenate([u_lin, u_ang])
 
 
-def hold_acceleration(pose: np.ndarray, state: ArmState, gains: Gains) -> np.ndarray:
+def hold_acceleration(pose: np.ndarray, state: ArmState, gains: Gains,
+                      target: LocatedTarget | None = None) -> np.ndarray:
     """Hold a tool pose at rest: eq. 5 with a constant reference.
 
     Parameters
@@ -219,12 +268,16 @@ def hold_acceleration(pose: np.ndarray, state: ArmState, gains: Gains) -> np.nda
         The measured state.
     gains : Gains
         The gains of the hold.
+    target : LocatedTarget, optional
+        The located target of the step the hold stands in for; not accepted: the safe stop.
 
     Returns
     -------
     np.ndarray, shape (6,)
         ``[m/s², rad/s²]``.
     """
+    if target is not None and not target.accepted:
+        return safe_stop_acceleration(state)
     zero = np.zeros(3)
     u_lin = time_based_law(zero, zero, pose[:3, 3], state.velocity_m_s, state.position_m,
                            gains.k_p, gains.k_v)

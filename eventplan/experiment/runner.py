@@ -33,7 +33,7 @@ import numpy as np
 
 from eventplan.controller import law as reference_law
 from eventplan.controller import sync as reference_sync
-from eventplan.controller.law import ArmState, Reference
+from eventplan.controller.law import ArmState, LocatedTarget, Reference
 from eventplan.controller.paths import ArmPath, plan_arm_path
 from eventplan.controller.sync import GroupReference, start_group
 from eventplan.experiment.blocks import BLOCK_LINKS, Block
@@ -74,6 +74,9 @@ TRACE_KEYS = ("t_s", "s1", "s2", "speed1", "speed2", "force1", "force2",
               "tool1_x", "tool1_y", "tool1_z", "tool2_x", "tool2_y", "tool2_z")
 #: A tool slower than this has stopped (stop latency) [m/s].
 STOPPED_SPEED_M_S = 1e-3
+#: An arm in the safe stop of a refused vision target is held there this long before the
+#: run ends with status ``safe_stop`` (so that the stop itself is in the run's record) [s].
+SAFE_STOP_HOLD_S = 0.5
 
 
 class ControllerKind(StrEnum):
@@ -103,6 +106,8 @@ class RunStatus(StrEnum):
     TIME_LIMIT = "time_limit"
     GRASP_FAILED = "grasp_failed"
     DEADLOCK = "deadlock"
+    SAFE_STOP = "safe_stop"
+    """An arm stopped on a located target that is NaN, infinite or outside the region."""
 
 
 @dataclass(frozen=True)
@@ -159,6 +164,8 @@ class _Step:
     group_time_profile: Profile | None = None
     dwell_s: float = 0.0
     hold: dict[str, np.ndarray] = field(default_factory=dict)
+    targets: dict[str, LocatedTarget] = field(default_factory=dict)
+    stopped_s: float = 0.0
 
 
 @dataclass
@@ -332,7 +339,8 @@ class _Run:
         if config.code is not CodeKind.REFERENCE:
             from eventplan.controller.generated import GeneratedPipeline, GeneratedSupervisor
             target = "c" if config.code is CodeKind.GENERATED_C else "python"
-            self.law = GeneratedPipeline(self.base_models, self.arm_names, target)
+            self.law = GeneratedPipeline(self.base_models, self.arm_names, target,
+                                         target_region=task.workpiece.region)
             self.supervisor = GeneratedSupervisor(task.net, target)
         self.net = task.net
         self.sup: SupervisorState = self.supervisor.initial_state(self.net)
@@ -510,6 +518,14 @@ class _Run:
         if step.motion in (Motion.CARTESIAN, Motion.JOINT):
             for arm, target in zip(step.arms, step.targets, strict=True):
                 pose = self.task.poses[target]
+                if pose.from_vision:
+                    assert event.location is not None
+                    located = LocatedTarget(event.location, self.task.workpiece.region)
+                    state.targets[arm] = located
+                    if not located.accepted:
+                        # nothing is planned from it: the controller, given it, stops the arm
+                        state.hold[arm] = self.states[index[arm]].pose
+                        continue
                 goal = pose.transform(event.location if pose.from_vision else None)
                 path = plan_arm_path(arm, self.states[index[arm]].pose, goal, event.row.limits)
                 if path is None:
@@ -587,10 +603,18 @@ class _Run:
         for arm, path in step.paths.items():
             u[arm] = self.law.task_acceleration(
                 path, refs[arm], self.states[index[arm]], row.gains,
-                event_based=self.config.controller is ControllerKind.EVENT)
+                event_based=self.config.controller is ControllerKind.EVENT,
+                target=step.targets.get(arm))
             moving[arm] = event.transition
         for arm, goal in step.hold.items():
-            u[arm] = self.law.hold_acceleration(goal, self.states[index[arm]], row.gains)
+            u[arm] = self.law.hold_acceleration(goal, self.states[index[arm]], row.gains,
+                                                step.targets.get(arm))
+        refused = [(arm, t) for arm, t in step.targets.items() if not t.accepted]
+        if refused:
+            step.stopped_s += self.dt
+            if step.stopped_s >= SAFE_STOP_HOLD_S:
+                self._safe_stop(event, *refused[0])
+            return False
         arrived = all(self._at_goal(path, self.states[index[arm]])
                       for arm, path in step.paths.items())
         if self.config.controller is ControllerKind.TIME:
@@ -599,6 +623,21 @@ class _Run:
             arrived &= all(t >= p.duration_s for p in profiles if p is not None)
         step.dwell_s = step.dwell_s + self.dt if arrived else 0.0
         return step.dwell_s >= DWELL_S
+
+    def _safe_stop(self, event: _Event, arm: str, target: LocatedTarget) -> None:
+        region = target.region
+        where = (f"outside workpiece.region_m {region.min_m.tolist()} .. "
+                 f"{region.max_m.tolist()} m" if region is not None
+                 else "given, but the task declares no region")
+        point = np.asarray(target.position_m, dtype=float)
+        what = where if np.all(np.isfinite(point)) else "not finite"
+        flags = getattr(self.law, "last_flags", None)
+        by = ("the reference controller" if flags is None
+              else f"the generated step, flags {flags[self.arm_index[arm]]}")
+        self.status = RunStatus.SAFE_STOP
+        self.failure = (f"{event.transition}: {arm} held in a safe stop for "
+                        f"{SAFE_STOP_HOLD_S:g} s ({by}): the located workpiece "
+                        f"{point.tolist()} m is {what}")
 
     @staticmethod
     def _at_goal(path: ArmPath, state: ArmState) -> bool:

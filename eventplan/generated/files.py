@@ -173,7 +173,7 @@ def write_generated(task_file: str, out_dir: Path, target: str = "all") -> Gener
         raise InputError(f"target {target!r} should be c, python or all")
     task = load_task(task_file, check_reach=False, certify_gains=False)
     supervisor = supervisor_of(task.net, str(task.source))
-    controller = describe(*arm_models(task))
+    controller = describe(*arm_models(task), target_region=task.workpiece.region)
     try:
         planner = planner_model()
     except CodegenError as err:

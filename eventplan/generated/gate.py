@@ -150,7 +150,7 @@ def verify_folder(folder: Path, *, checks: tuple[str, ...] = CHECKS,
     _check_provenance(generated, model.digest(), "supervisor")
     _check_provenance(generated, model.digest(), "promela")
     from eventplan.controller.generated import describe
-    controller = describe(*arm_models(task))
+    controller = describe(*arm_models(task), target_region=task.workpiece.region)
     _check_provenance(generated, controller.digest(), "controller")
 
     n = workers if workers is not None else max(1, min(4, os.cpu_count() or 1))
@@ -290,7 +290,7 @@ def controller_check_inputs(task: Any) -> tuple[Any, tuple[Any, ...], tuple[Any,
     from verification.robot import Payload
 
     models, names = arm_models(task)
-    model = describe(models, names)
+    model = describe(models, names, target_region=task.workpiece.region)
     steps = [arm_step_data(s.path, s.gains, s.bias,
                            time_profile(s.path.s_f, task.events[s.transition].limits))
              for s in carry_steps(task)]
@@ -408,8 +408,11 @@ def _controllers(ctx: _Context, c_sources: Any, python_text: str | None, folder:
     from eventplan.controller.generated import GeneratedController
 
     models, names = arm_models(ctx.task)
-    return (GeneratedController(models, names, "c", folder, code=c_sources),
-            GeneratedController(models, names, "python", folder, code=python_text))
+    region = ctx.task.workpiece.region
+    return (GeneratedController(models, names, "c", folder, code=c_sources,
+                                target_region=region),
+            GeneratedController(models, names, "python", folder, code=python_text,
+                                target_region=region))
 
 
 def _back_to_back(ctx: _Context) -> dict[str, Any]:
@@ -436,8 +439,29 @@ def _unit_mutants(ctx: _Context, role: str) -> tuple[Any, ...]:
     from verification.codecheck.mutants import c_mutants
 
     unit = ctx.units[role]
-    return c_mutants(unit.source, f"{unit.prefix}.c", per_operator=ctx.per_operator,
-                     clamp_functions=_CLAMPS if role != "supervisor" else ())
+    spread = c_mutants(unit.source, f"{unit.prefix}.c", per_operator=ctx.per_operator,
+                       clamp_functions=_CLAMPS if role != "supervisor" else ())
+    return spread + (_target_check_removed(unit) if role == "controller" else ())
+
+
+def _target_check_removed(unit: Any) -> tuple[Any, ...]:
+    """The one named mutant beside the operators' even spread: the controller's vision-target
+    safe stop removed (``FLAG_TARGET_RANGE`` never set), which back_to_back must kill."""
+    from codegen.controller_program import FLAG_TARGET_RANGE
+    from verification.codecheck.mutants import Mutant
+
+    source, anchor = unit.source, "inp->target[i] <= T_TARGET_MAX[i]"
+    original = f"flags |= {FLAG_TARGET_RANGE};"
+    at = source.find(original, max(source.find(anchor), 0))
+    if source.find(anchor) < 0 or at < 0:
+        return ()
+    replacement = "flags |= 0;"
+    line = source.count("\n", 0, at) + 1
+    column = at - source.rfind("\n", 0, at)
+    name = (f"check_removed@{unit.prefix}.c:{line}:{column} (the vision target's safe stop: "
+            f"{original} -> {replacement})")
+    return (Mutant(name, "check_removed", f"{unit.prefix}.c", line, original, replacement,
+                   source[:at] + replacement + source[at + len(original):]),)
 
 
 def _mutants_result(ctx: _Context, outcomes: dict[str, list[Any]],
@@ -490,7 +514,8 @@ def _mutant_checks(ctx: _Context) -> dict[str, dict[str, Callable[[Any], bool]]]
 
             models, names = arm_models(ctx.task)
             shared["python"] = GeneratedController(models, names, "python",
-                                                   ctx.folder("m-b2b-py"))
+                                                   ctx.folder("m-b2b-py"),
+                                                   target_region=ctx.task.workpiece.region)
         return shared["python"]
 
     def build(role: str) -> Callable[[Any], bool]:
@@ -507,7 +532,8 @@ def _mutant_checks(ctx: _Context) -> dict[str, dict[str, Callable[[Any], bool]]]
 
                     models, names = arm_models(ctx.task)
                     done = GeneratedController(models, names, "c", folder,
-                                               code=unit_of(role, m))
+                                               code=unit_of(role, m),
+                                               target_region=ctx.task.workpiece.region)
             except CodegenError:
                 return False
             built[role] = (m.name, done)

@@ -16,6 +16,7 @@ from typing import Any
 
 import numpy as np
 
+from codegen.controller_model import TargetRegion
 from eventplan.task import certify, reach
 from eventplan.task.errors import TaskError
 from eventplan.task.model import (
@@ -35,7 +36,7 @@ from petrikit.models import CARRY_MODELS
 from petrikit.net import PetriNet
 from petrikit.pnml import read_pnml
 
-__all__ = ["BUILTIN_TASKS", "load_task"]
+__all__ = ["BUILTIN_TASKS", "check_region_reach", "load_task"]
 
 TASKS_DIR = Path(__file__).resolve().parent.parent / "tasks"
 BUILTIN_TASKS: dict[str, Path] = {"carry": TASKS_DIR / "carry.toml"}
@@ -130,7 +131,8 @@ def load_task(task: str | Path = "carry", *, check_reach: bool = True,
         A built-in task's name (``"carry"``, see ``BUILTIN_TASKS``) or a path to a TOML file.
     check_reach : bool
         Also solve every pose by inverse kinematics and require 5° from every joint limit
-        (:func:`eventplan.task.reach.check_reach`); default True.
+        (:func:`eventplan.task.reach.check_reach`), a vision pose at every point of the
+        region's grid too (:func:`check_region_reach`); default True.
     certify_gains : bool
         Also certify every event's gains by the stability analysis
         (:func:`eventplan.task.certify.certify`, about 0.7 s); default True.
@@ -169,6 +171,7 @@ def load_task(task: str | Path = "carry", *, check_reach: bool = True,
     model = _task(_Table(data, "", str(path)), path, source)
     if check_reach:
         reach.check_reach(model)
+        check_region_reach(model)
     if certify_gains and not allow_unsafe:
         certify.check_certificates(model, certify.certify(model))
     return model
@@ -189,10 +192,15 @@ def _task(root: _Table, path: Path, source: str) -> TaskModel:
     if len(set(names)) != len(names):
         raise root.fail("arms", f"arm names should be unique, got {names}")
 
-    workpiece = _workpiece(root.table("workpiece"))
+    workpiece_table = root.table("workpiece")
+    workpiece = _workpiece(workpiece_table)
     poses_table = root.table("poses")
     poses = {key: _pose(poses_table.table(key), key, names) for key in list(poses_table.data)}
     poses_table.done()
+    from_vision = [name for name, pose in poses.items() if pose.from_vision]
+    if from_vision and workpiece.region is None:
+        raise workpiece_table.fail("region_m", "missing (required: poses "
+                                   + ", ".join(from_vision) + " are filled from vision)")
 
     idle_table = root.table("idle")
     idle = {}
@@ -260,11 +268,68 @@ def _arm(table: _Table) -> Arm:
 
 
 def _workpiece(table: _Table) -> Workpiece:
+    start = table.vector("start_m", 3)
+    region = _region(table.table("region_m")) if "region_m" in table.data else None
+    table.taken.add("region_m")
+    if region is not None and not region.contains(start):
+        raise table.fail("region_m", f"the box {region.min_m.tolist()} .. "
+                         f"{region.max_m.tolist()} m should hold start_m = {start.tolist()}")
     workpiece = Workpiece(size_m=table.number("size_m", positive=True),
                           mass_kg=table.number("mass_kg", positive=True),
-                          start_m=table.vector("start_m", 3))
+                          start_m=start, region=region)
     table.done()
     return workpiece
+
+
+def _region(table: _Table) -> TargetRegion:
+    """The box where the camera may locate a workpiece (world frame): min < max per axis."""
+    lo, hi = table.vector("min", 3), table.vector("max", 3)
+    table.done()
+    for axis, a, b in zip("xyz", lo, hi, strict=True):
+        if not a < b:
+            raise table.fail("max", f"{hi.tolist()}: the {axis} range [{a:g}, {b:g}] m "
+                             "should have min < max")
+    return TargetRegion(min_m=lo, max_m=hi)
+
+
+def check_region_reach(task: TaskModel) -> int:
+    """Every vision pose solved at every point of the region's 3 x 3 x 3 grid (its corners,
+    the edges' midpoints, the faces' centres and its centre) with the 5° margin.
+
+    The rule is checked on these 27 points, not on the whole box: reach and margins are
+    smooth in the located point, and the box is small beside the arm, but a fold of the
+    inverse kinematics strictly between two grid points would not be seen.
+
+    Parameters
+    ----------
+    task : TaskModel
+
+    Returns
+    -------
+    int
+        The number of (pose, point) pairs solved.
+
+    Raises
+    ------
+    TaskError
+        A vision pose out of reach, or within 5° of a joint limit, at a point of the region;
+        the message names ``workpiece.region_m``, the point and the pose.
+    """
+    region = task.workpiece.region
+    vision = [pose for pose in task.poses.values() if pose.from_vision]
+    if region is None or not vision:
+        return 0
+    models = {arm.name: reach.arm_model(arm) for arm in task.arms}
+    solved = 0
+    for point in region.grid(3):
+        for pose in vision:
+            try:
+                reach.solve_pose(task, pose, workpiece_m=point, model=models[pose.arm])
+            except TaskError as err:
+                raise TaskError(f"{task.source}: workpiece.region_m: with the workpiece "
+                                f"located at {np.round(point, 4).tolist()} m, {err}") from None
+            solved += 1
+    return solved
 
 
 def _pose(table: _Table, name: str, arms: list[str]) -> Pose:

@@ -14,6 +14,7 @@ from enum import StrEnum
 
 import numpy as np
 
+from codegen.controller_model import TargetRegion
 from eventplan.task.errors import TaskError
 from petrikit.net import PetriNet
 
@@ -265,11 +266,16 @@ class Workpiece:
         Its mass (the payload of the arm that holds it).
     start_m : np.ndarray, shape (3,), m
         Where the first workpiece appears (centre).
+    region : TargetRegion or None
+        Where the camera may locate one (a box in the world frame, ``region_m`` in the
+        file): a located target outside it, NaN or infinite, puts the arm that would move to
+        it in a safe stop. None only in a task without vision poses.
     """
 
     size_m: float
     mass_kg: float
     start_m: np.ndarray
+    region: TargetRegion | None = None
 
 
 @dataclass(frozen=True)

@@ -20,6 +20,7 @@ from eventplan.generated.gate import controller_check_inputs
 from eventplan.task import load_task
 from verification.codecheck.eva import (
     CONTROLLER_Q_MARGIN_RAD,
+    CONTROLLER_TARGET_MARGIN_M,
     check_controller_eva,
     print_controller_harness,
     run_eva,
@@ -133,6 +134,23 @@ def test_the_harness_ranges_come_from_the_model(carry):
     assert f".s_f = {steps[0].s_f!r}," in text
     assert f".t_duration = {steps[0].time_table.duration_s!r} }}" in text
     assert "nan" not in text.lower() and "inf" not in text.lower()
+
+
+def test_the_harness_ranges_the_vision_target_over_its_region_and_past_it(carry):
+    """The located target over the task's declared region widened on every side (so the
+    step's check passes and fails), given or not; the region is the model's, printed."""
+    model, sources, steps, loads = carry
+    region = model.target_region
+    assert region is not None and region.contains(load_task("carry").workpiece.start_m)
+    text = print_controller_harness(sources, model, steps, loads)
+    bounds = [tuple(map(float, m)) for m in re.findall(
+        r"in\.target\[\d\] = Frama_C_double_interval\(([^,]+), ([^)]+)\);", text)]
+    m = CONTROLLER_TARGET_MARGIN_M
+    assert bounds == [(lo - m, hi + m) for lo, hi in zip(region.min_m, region.max_m,
+                                                         strict=True)]
+    assert "in.has_target = Frama_C_interval(0, 1);" in text
+    assert ("static const double T_TARGET_MIN[3] = {0.32, 0.37, 0.25};"
+            in sources.source)
 
 
 def test_a_harness_without_steps_or_with_another_model_is_refused(carry):

@@ -9,6 +9,7 @@ import pytest
 
 from eventplan.task import BUILTIN_TASKS, Motion, TaskError, load_task
 from eventplan.task.certify import certify
+from eventplan.task.loader import check_region_reach
 from eventplan.task.reach import JOINT_MARGIN_RAD, check_reach
 from petrikit.models import carry_feedback
 from petrikit.pnml import write_pnml_file
@@ -153,3 +154,55 @@ def test_gains_that_fail_the_analysis_are_refused_unless_allowed(tmp_path, gains
         _load(tmp_path, text, certify_gains=True)
     assert str(caught.value).endswith("(--allow-unsafe runs it anyway)")
     _load(tmp_path, text, certify_gains=True, allow_unsafe=True)
+
+
+# --------------------------------------------------------------------------- the vision region
+
+_REGION = "region_m = { min = [0.32, 0.37, 0.25], max = [0.48, 0.53, 0.35] }"
+
+
+def test_the_carry_task_declares_where_the_camera_may_locate_a_workpiece():
+    task = load_task("carry", certify_gains=False)
+    region = task.workpiece.region
+    assert region is not None
+    np.testing.assert_array_equal(region.min_m, [0.32, 0.37, 0.25])
+    np.testing.assert_array_equal(region.max_m, [0.48, 0.53, 0.35])
+    assert region.contains(task.workpiece.start_m)
+    # both vision poses at each of the 27 points of the box's grid, with the 5° margin
+    assert check_region_reach(task) == 2 * 27
+
+
+@pytest.mark.parametrize(("region", "message"), [
+    ("", "workpiece.region_m: missing (required: poses above_pick, grasp are filled from "
+         "vision)"),
+    ("region_m = { min = [0.32, 0.37, 0.25], max = [0.48, 0.53, 0.25] }",
+     "workpiece.region_m.max: [0.48, 0.53, 0.25]: the z range [0.25, 0.25] m should have "
+     "min < max"),
+    ("region_m = { min = [0.32, 0.37], max = [0.48, 0.53, 0.35] }",
+     "workpiece.region_m.min: should be a list of 3 numbers, got [0.32, 0.37]"),
+    ("region_m = { min = [0.32, 0.37, nan], max = [0.48, 0.53, 0.35] }",
+     "workpiece.region_m.min: should be finite, got [0.32, 0.37, nan]"),
+    ("region_m = { min = [0.32, 0.37, 0.25], max = [0.48, 0.53, 0.35], margin = 1 }",
+     "workpiece.region_m.margin: unknown key (misspelt?)"),
+    ("region_m = [0.32, 0.48]", "workpiece.region_m should be a table, got [0.32, 0.48]"),
+    ("region_m = { min = [0.42, 0.37, 0.25], max = [0.48, 0.53, 0.35] }",
+     "workpiece.region_m: the box [0.42, 0.37, 0.25] .. [0.48, 0.53, 0.35] m should hold "
+     "start_m = [0.4, 0.45, 0.3]"),
+])
+def test_a_bad_region_names_the_key_and_the_rule(tmp_path, region, message):
+    with pytest.raises(TaskError) as caught:
+        _load(tmp_path, _replace(_REGION, region), check_reach=False)
+    assert message in str(caught.value) and "\n" not in str(caught.value)
+
+
+def test_a_region_out_of_reach_is_refused_at_the_point_that_is(tmp_path):
+    # 0.4 m deep into the table's side: the grasp from above is still reached at start_m,
+    # not at the box's low corners
+    text = _replace(_REGION, "region_m = { min = [0.32, 0.37, -0.8], max = [0.48, 0.53, 0.35] }")
+    with pytest.raises(TaskError) as caught:
+        _load(tmp_path, text)
+    message = str(caught.value)
+    assert message.startswith(f"{tmp_path / 'task.toml'}: workpiece.region_m: with the "
+                              "workpiece located at [0.32, 0.37, -0.8] m, ")
+    assert "poses.above_pick" in message or "poses.grasp" in message
+    _load(tmp_path, text, check_reach=False)  # the rule is the reach check's

@@ -170,20 +170,22 @@ def test_back_to_back_compares_the_common_reference(tmp_path):
     a C advance with the lead subtracted fails, its event-based steps still agree."""
     task = load_task("carry")
     models, names = arm_models(task)
-    py = GeneratedController(models, names, "python", tmp_path / "py")
-    good = back_to_back(task, models, GeneratedController(models, names, "c", tmp_path / "c"),
+    region = task.workpiece.region
+    py = GeneratedController(models, names, "python", tmp_path / "py", target_region=region)
+    good = back_to_back(task, models, GeneratedController(models, names, "c", tmp_path / "c",
+                                                          target_region=region),
                         py, examples=7, advance_examples=150)
     assert good.status is Status.PASS and good.advance_examples == 150
     assert good.advance_mismatches == 0 and good.max_advance_error <= RELATIVE_TOLERANCE
     assert 0 < good.advance_capped < 300  # of 2 x 150 cycles: both branches ran
     assert good.to_dict()["advance"]["examples"] == 150
-    sources = print_controller_c(describe(models, names))
+    sources = print_controller_c(describe(models, names, target_region=region))
     line = "    lead = scaled[pacer] + g->lead;"
     assert sources.source.count(line) == 1
     mutant = dataclasses.replace(sources, source=sources.source.replace(
         line, line.replace("+ g->lead", "- g->lead")))
     bad = back_to_back(task, models, GeneratedController(models, names, "c", tmp_path / "m",
-                                                         code=mutant),
+                                                         code=mutant, target_region=region),
                        py, examples=7, advance_examples=150)
     assert bad.status is Status.FAIL and bad.mismatches == 0
     assert bad.advance_mismatches > 0 and bad.max_advance_error > RELATIVE_TOLERANCE

@@ -47,7 +47,8 @@ if TYPE_CHECKING:  # the controller's printer (sympy, trajgen) is imported when 
     from codegen.controller_program import Struct
 
 __all__ = ["CONTROLLER_QD_MARGIN_RAD_S", "CONTROLLER_Q_MARGIN_RAD",
-           "CONTROLLER_REFERENCE_FACTOR", "EVA_FLAGS", "EvaProperty", "EvaResult",
+           "CONTROLLER_REFERENCE_FACTOR", "CONTROLLER_TARGET_MARGIN_M", "EVA_FLAGS",
+           "EvaProperty", "EvaResult",
            "check_controller_eva", "check_supervisor_eva", "print_controller_harness",
            "print_planner_harness", "print_supervisor_harness", "run_eva"]
 
@@ -412,6 +413,8 @@ def check_supervisor_eva(sources: CSources, folder: Path, *,
 #: far enough to reach the safe stop of an out-of-range joint [rad] or rate [rad/s].
 CONTROLLER_Q_MARGIN_RAD = 0.5
 CONTROLLER_QD_MARGIN_RAD_S = 1.0
+#: ... and how far past each face of the declared region the located vision target goes [m].
+CONTROLLER_TARGET_MARGIN_M = 0.1
 #: The given reference (ref_s, ref_v, ref_a) and the clock t_s range over this multiple of
 #: what the steps reach: s over [-(f - 1) s_f, f s_f], v and a over +-f times their peak,
 #: t_s over [0, f duration].
@@ -537,6 +540,10 @@ def print_controller_harness(sources: ControllerCSources, model: ControllerModel
       and ``ref_a`` in ``+-f (a_peak + |k0|)``, over the steps' profile tables and bias;
     - ``hold_p[i]`` in a cube that holds every arm's reach from its base, ``hold_r[i][k]``
       in ``[-1, 1]`` (not only rotations);
+    - ``has_target`` in ``{0, 1}`` and ``target[i]`` over the model's declared region
+      (``target_region``; the reach cube when it has none) widened by
+      :data:`CONTROLLER_TARGET_MARGIN_M` on each side, so that the step's check passes and
+      fails;
 
     with f = ``reference_factor``; then it calls ``<prefix>_step``. On the other branch of a
     nondeterministic choice it calls ``<prefix>_advance`` (a synchronised step's common
@@ -649,6 +656,13 @@ def print_controller_harness(sources: ControllerCSources, model: ControllerModel
     v_peak = max(_peak_speed(s) for s in steps)
     a_peak = max(_peak_acceleration(s) for s in steps)
     box_lo, box_hi = _workspace_box(model)
+    region = model.target_region
+    target_lo = ([box_lo] * 3 if region is None else [float(x) for x in region.min_m])
+    target_hi = ([box_hi] * 3 if region is None else [float(x) for x in region.max_m])
+    m = CONTROLLER_TARGET_MARGIN_M
+    target_lines = "\n        ".join(
+        f"in.target[{i}] = Frama_C_double_interval({_c_double(target_lo[i] - m)}, "
+        f"{_c_double(target_hi[i] + m)});" for i in range(3))
     c = _c_double
     return f"""/* Eva harness of {sources.header_name}: any arm index, mode, step and load, every
    measured input over its declared interval and past it, any step count. */
@@ -719,6 +733,8 @@ int main(void)
                 in.hold_r[i][j] = Frama_C_double_interval(-1.0, 1.0);
             }}
         }}
+        in.has_target = Frama_C_interval(0, 1);
+        {target_lines}
         (void){prefix}_step(arm, &LOADS[l], &STEPS[k], &in, &out);
     }}
     return 0;
