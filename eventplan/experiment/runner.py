@@ -36,6 +36,15 @@ from eventplan.controller import sync as reference_sync
 from eventplan.controller.law import ArmState, LocatedTarget, Reference
 from eventplan.controller.paths import ArmPath, plan_arm_path
 from eventplan.controller.sync import GroupReference, start_group
+from eventplan.experiment.block_metrics import (
+    AFTER_RELEASE_S,
+    CONTACT_FORCE_N,
+    BlockSeries,
+    release_time,
+    slowest_touching,
+    speed_after_release,
+    stop_time,
+)
 from eventplan.experiment.blocks import BLOCK_LINKS, Block
 from eventplan.experiment.world_setup import as_point, world_config
 from eventplan.task.certify import certify
@@ -183,14 +192,15 @@ class _BlockWatch:
     start_s: float | None = None  # absolute, once known
     push: StickPush | None = None
     contact_s: float | None = None
-    stopped_s: float | None = None
-    partner_stopped_s: float | None = None
+    stick_back_s: float = math.inf  # when the stick is parked again (scheduled)
     event: str | None = None
     synchronised: bool = False
     forces: list[float] = field(default_factory=list)
     saturated_steps: int = 0
     block_steps: int = 0
-    speed_after: float = 0.0
+    # per cycle from contact on: t, speed, ds/dt, force, in the event, stick out, partner speed
+    samples: list[tuple[float, float, float, float, bool, bool, float]] = \
+        field(default_factory=list)
     gap_drift_m: float = 0.0
     v_max: float | None = None
     resumed: bool = False
@@ -757,6 +767,8 @@ class _Run:
             w.push = StickPush(as_point(target), as_point(direction), t_start_s=self.world.t_s,
                                hold_s=b.duration_s + lead, depth_m=depth,
                                approach_m=STICK_APPROACH_M)
+            travel_s = (STICK_APPROACH_M + depth) / self.world_config.stick.speed_m_s
+            w.stick_back_s = w.push.t_start_s + w.push.hold_s + 2.0 * travel_s
             self.world.push_stick(w.push)
 
     def _watch_blocks(self, saturated: bool) -> None:
@@ -773,7 +785,7 @@ class _Run:
                 w.block_steps += 1
                 w.saturated_steps += saturated
                 w.forces.append(force)
-                if w.contact_s is None and force > 1.0:
+                if w.contact_s is None and force > CONTACT_FORCE_N:
                     w.contact_s = t
                     transition = self.busy[self.arm_names[arm]]
                     w.event = transition
@@ -783,25 +795,42 @@ class _Run:
                         w.v_max = row.limits.v_max
             if w.contact_s is None:
                 continue
-            speed = float(np.linalg.norm(self.states[arm].velocity_m_s))
-            if w.stopped_s is None and speed < STOPPED_SPEED_M_S and t <= end:
-                w.stopped_s = t
-            if w.synchronised and w.partner_stopped_s is None and t <= end:
-                other = 1 - arm
-                if float(np.linalg.norm(self.states[other].velocity_m_s)) < STOPPED_SPEED_M_S:
-                    w.partner_stopped_s = t
-            if end + 0.3 < t <= end + 3.0:
-                w.speed_after = max(w.speed_after, speed)
+            if t <= w.stick_back_s + AFTER_RELEASE_S:
+                w.samples.append(self._block_sample(w, arm, force))
             if w.synchronised and in_block and w.event in self.running:
                 step = self.running[w.event].step
                 if step is not None and step.group is not None and len(step.paths) == 2:
                     w.gap_drift_m = max(w.gap_drift_m, _gap_drift(step, self.states,
                                                                   self.arm_names))
 
+    def _block_sample(self, w: _BlockWatch, arm: int, force: float
+                      ) -> tuple[float, float, float, float, bool, bool, float]:
+        """The blocked arm's sample of this cycle for :mod:`block_metrics`."""
+        state, name = self.states[arm], self.arm_names[arm]
+        event = self.running.get(w.event or "")
+        rate = math.nan
+        if event is not None and event.step is not None and name in event.step.paths:
+            rate = event.step.paths[name].rate(state.velocity_m_s, state.omega_rad_s)
+        t = self.world.t_s
+        return (t, float(np.linalg.norm(state.velocity_m_s)), rate, force, event is not None,
+                t <= w.stick_back_s, float(np.linalg.norm(self.states[1 - arm].velocity_m_s)))
+
     def _block_record(self, w: _BlockWatch) -> dict[str, Any]:
         forces = np.array(w.forces) if w.forces else np.zeros(1)
         steady = forces[len(forces) // 2:] if len(forces) > 10 else forces
         contact = w.contact_s
+        stopped = partner_stopped = release = speed_after = path_after = slowest = None
+        if contact is not None and w.samples:
+            t, speed, rate, force, in_event, out, partner = np.array(w.samples, dtype=float).T
+            series = BlockSeries(t, speed, rate, force, in_event > 0, out > 0)
+            release = release_time(series)
+            until = release if release is not None else math.inf
+            stopped = stop_time(t, speed, contact, until, STOPPED_SPEED_M_S)
+            slowest = slowest_touching(t, speed, contact, until)
+            if w.synchronised:
+                partner_stopped = stop_time(t, partner, contact, until, STOPPED_SPEED_M_S)
+            if release is not None:
+                speed_after, path_after = speed_after_release(series, release)
         bound = self.force_bounds.get((w.event or "", self.arm_names[w.block.arm - 1]))
         return {
             **w.block.to_dict(), "at_s": json_number(w.start_s) if w.start_s is not None
@@ -809,15 +838,20 @@ class _Run:
             "contact_s": json_number(contact) if contact is not None else None,
             "event": w.event,
             "synchronised": w.synchronised,
-            "stop_latency_s": json_number(w.stopped_s - contact)
-            if contact is not None and w.stopped_s is not None else None,
-            "partner_stop_latency_s": json_number(w.partner_stopped_s - contact)
-            if contact is not None and w.partner_stopped_s is not None else None,
+            "release_s": json_number(release) if release is not None else None,
+            "stop_latency_s": json_number(stopped - contact)
+            if contact is not None and stopped is not None else None,
+            "partner_stop_latency_s": json_number(partner_stopped - contact)
+            if contact is not None and partner_stopped is not None else None,
+            "slowest_touching_m_s": json_number(slowest) if slowest is not None else None,
             "force_peak_n": json_number(float(forces.max())),
             "force_steady_n": json_number(float(np.median(steady))),
             "force_bound_n": json_number(bound) if bound is not None else None,
             "saturated_fraction": json_number(w.saturated_steps / max(w.block_steps, 1)),
-            "speed_after_release_max": json_number(w.speed_after),
+            "speed_after_release_max": json_number(speed_after)
+            if speed_after is not None else None,
+            "path_speed_after_release_max": json_number(path_after)
+            if path_after is not None else None,
             "v_max": json_number(w.v_max) if w.v_max is not None else None,
             "tool_gap_drift_m": json_number(w.gap_drift_m) if w.synchronised else None,
             "resumed": w.resumed,
