@@ -252,7 +252,7 @@ def main() -> None:
               help="MCC examination (repeatable); default: $BK_EXAMINATION.")
 @click.option("--json", "as_json", is_flag=True,
               help="Print the answers as a JSON list of {examination, key, value, techniques}.")
-@click.option("--engine", type=click.Choice(ENGINES), default="explicit", show_default=True,
+@click.option("--engine", type=click.Choice(ENGINES), default="auto", show_default=True,
               help="State space: explicit, symbolic (decision diagrams), or auto (explicit "
                    "while it fits the limits, symbolic beyond).")
 @limit_options
@@ -358,7 +358,7 @@ def convert_command(in_file: Path, out_file: Path, to_format: str | None,
 @click.option("--json", "as_json", is_flag=True, help="Print the report as JSON.")
 @click.option("--dot", "dot_file", type=click.Path(dir_okay=False, path_type=Path),
               help="Also write the reachability graph as Graphviz DOT to this file.")
-@click.option("--engine", type=click.Choice(ENGINES), default="explicit", show_default=True,
+@click.option("--engine", type=click.Choice(ENGINES), default="auto", show_default=True,
               help="State space: explicit, symbolic (decision diagrams), or auto (explicit "
                    "while it fits the limits, symbolic beyond).")
 @limit_options

@@ -239,7 +239,7 @@ def verify_net(
     queries: Sequence[str] = (),
     limits: ExplorationLimits | None = None,
     progress: Callable[[Progress], None] | None = None,
-    engine: str = "explicit",
+    engine: str = "auto",
 ) -> VerificationReport:
     """Run every analysis on ``net``; see the module docstring for the order.
 
@@ -257,7 +257,7 @@ def verify_net(
         Called with a :class:`~petrikit.analysis.reachability.Progress` during the
         exploration.
     engine : str
-        ``explicit`` (default), ``symbolic`` or ``auto``
+        ``auto`` (default), ``explicit`` or ``symbolic``
         (:func:`petrikit.symbolic.engine.choose_engine`). With the symbolic set, deadlock,
         1-safety and liveness come from it (:mod:`petrikit.symbolic.decisions`) and only a
         prefix of the graph is explored, for ``--dot`` and the queries.

@@ -134,7 +134,7 @@ class ModelContext:
         """
         from petrikit.symbolic.engine import choose_engine  # CUDD loads only when asked
 
-        return choose_engine(self.net, self.engine, self.limits)
+        return choose_engine(self.net, self.engine, self.limits, keep_complete_probe=True)
 
     @property
     def uses_symbolic(self) -> bool:

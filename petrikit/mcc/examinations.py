@@ -181,7 +181,7 @@ def answer_examinations(
     limits: ExplorationLimits | None = None,
     progress: Callable[[Progress], None] | None = None,
     explored: Callable[[ReachabilityGraph], None] | None = None,
-    engine: str = "explicit",
+    engine: str = "auto",
 ) -> list[Answer]:
     """Answer several examinations of one net, sharing one exploration.
 
@@ -201,7 +201,7 @@ def answer_examinations(
         Called once with the reachability graph when an examination explored one (complete
         or stopped by a limit), so that a caller can report how far it got.
     engine : str
-        ``explicit`` (default), ``symbolic`` or ``auto``: explicit while the state space
+        ``auto`` (default), ``explicit`` or ``symbolic``: explicit while the state space
         fits the limits, symbolic beyond (:func:`petrikit.symbolic.engine.choose_engine`).
 
     Returns

@@ -93,7 +93,8 @@ def explicit_bytes(net: PetriNet, states: int, max_tokens: int) -> int:
     return states * (row + EXPLICIT_BYTES_PER_STATE)
 
 
-def choose_engine(net: PetriNet, engine: str, limits: ExplorationLimits) -> EngineChoice:
+def choose_engine(net: PetriNet, engine: str, limits: ExplorationLimits,
+                  keep_complete_probe: bool = False) -> EngineChoice:
     """Pick the engine for ``net``, building the symbolic set when it is needed.
 
     Parameters
@@ -103,6 +104,12 @@ def choose_engine(net: PetriNet, engine: str, limits: ExplorationLimits) -> Engi
         One of :data:`ENGINES`.
     limits : ExplorationLimits
         The run's limits.
+    keep_complete_probe : bool
+        With ``auto``: when the probe built the whole reachable set, answer from it even if
+        the explicit engine would fit (``petrikit mcc`` answers every examination from the
+        set, so exploring again only costs time: SwimmingPool-PT-03's set takes about half
+        its explicit exploration). ``verify`` keeps the explicit graph, which its queries'
+        traces and ``--dot`` read.
 
     Returns
     -------
@@ -157,4 +164,8 @@ def choose_engine(net: PetriNet, engine: str, limits: ExplorationLimits) -> Engi
                             f"{states} states (about {need} bytes explicitly) exceed the "
                             f"explicit limits ({limits.max_states} states, "
                             f"{limits.max_bytes} bytes)")
+    if keep_complete_probe:
+        return EngineChoice("symbolic", probe,
+                            f"{states} states fit the explicit limits, but the symbolic set "
+                            "is already complete")
     return EngineChoice("explicit", None, f"{states} states fit the explicit limits")

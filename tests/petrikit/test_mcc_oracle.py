@@ -1,8 +1,10 @@
 """Every examination of every MCC model that fits the CI budget, against the contest oracle.
 
 The oracle's own answer lines (``oracle/<model>-<EX>.out``) are compared line by line with
-what ``petrikit mcc`` prints, the TECHNIQUES part aside; StateSpace's two token maxima,
-which some of those files omit, are compared with ``oracle.json``.
+what ``petrikit mcc --engine explicit`` prints, the TECHNIQUES part aside; StateSpace's two
+token maxima, which some of those files omit, are compared with ``oracle.json``. The
+symbolic engine's lines are compared in test_symbolic_oracle.py; ``auto`` (the default)
+picks one of the two (test_one_truth.py).
 """
 
 from __future__ import annotations
@@ -59,7 +61,8 @@ def test_the_oracle_set_is_complete():
 def test_every_examination_matches_the_oracle(model):
     oracle = json.loads((MCC / model / "oracle.json").read_text())
     net = read_pnml(MCC / model / "model.pnml")
-    answers = answer_examinations(net, EXAMINATIONS, MCC / model, ExplorationLimits())
+    answers = answer_examinations(net, EXAMINATIONS, MCC / model, ExplorationLimits(),
+                                  engine="explicit")
     printed: dict[str, list[str]] = {}
     for answer in answers:
         printed.setdefault(answer.examination, []).append(_strip(answer.line()))

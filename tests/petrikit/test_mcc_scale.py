@@ -68,7 +68,7 @@ def test_philosophers_20_answers_what_structure_and_walks_can_prove():
     net = read_pnml(model / "model.pnml")
     # 3.5e9 states: the exploration is cut at 10^6 on purpose.
     limits = ExplorationLimits(max_states=1_000_000, max_seconds=120)
-    answers = answer_examinations(net, EXAMINATIONS, model, limits)
+    answers = answer_examinations(net, EXAMINATIONS, model, limits, engine="explicit")
     oracle = _oracle_lines(model)
     undecided = []
     for answer in answers:

@@ -131,7 +131,8 @@ def test_dot_of_a_partial_graph_keeps_the_report(tmp_path):
     shutil.copy(src, tmp_path / "model.pnml")
     dot = tmp_path / "g.dot"
     result = CliRunner().invoke(petrikit_main, ["verify", str(tmp_path / "model.pnml"),
-                                                "--max-states", "50", "--dot", str(dot)])
+                                                "--max-states", "50", "--dot", str(dot),
+                                                "--engine", "explicit"])
     assert result.exit_code == 0, result.output
     assert "partial (state_limit): 50 states" in result.stdout
     assert "// partial (state_limit): 50 states" in dot.read_text()
@@ -145,7 +146,7 @@ def test_a_partial_mcc_run_says_how_far_it_explored(shared_dir):
 
     result = CliRunner().invoke(petrikit_main, [
         "mcc", str(shared_dir / "mcc" / "Dekker-PT-010"), "-e", "StateSpace",
-        "--max-states", "100"])
+        "--max-states", "100", "--engine", "explicit"])
     assert result.exit_code == 0
     assert result.stderr == "note: exploration stopped (state_limit) after 100 states and " \
                             "159 edges\n"
@@ -153,3 +154,51 @@ def test_a_partial_mcc_run_says_how_far_it_explored(shared_dir):
     complete = CliRunner().invoke(petrikit_main, [
         "mcc", str(shared_dir / "mcc" / "Dekker-PT-010"), "-e", "StateSpace"])
     assert complete.stderr == ""
+
+
+def test_the_default_engine_answers_past_the_explicit_state_limit(shared_dir):
+    """`mcc` and `verify` pick the engine by default (auto): past --max-states the symbolic
+    set answers, with the oracle's numbers, where the explicit engine alone cannot."""
+    import json
+
+    from click.testing import CliRunner
+
+    from petrikit.cli import main as petrikit_main
+
+    model = shared_dir / "mcc" / "Dekker-PT-010"
+    oracle = json.loads((model / "oracle.json").read_text())
+    result = CliRunner().invoke(petrikit_main, [
+        "mcc", str(model), "-e", "StateSpace", "--max-states", "100"])
+    assert result.exit_code == 0, result.output
+    lines = [line.split() for line in result.stdout.splitlines()]
+    states = next(line for line in lines if line[1] == "STATES")
+    assert states[2] == str(oracle["state_space"]["states"])
+    assert states[3:] == ["TECHNIQUES", "DECISION_DIAGRAMS"]
+    verify = CliRunner().invoke(petrikit_main, [
+        "verify", str(model / "model.pnml"), "--max-states", "100", "--json"])
+    assert verify.exit_code == 0, verify.output
+    report = json.loads(verify.stdout)
+    assert report["engine"] == "symbolic"
+    assert report["states"] == oracle["state_space"]["states"]
+
+
+def test_auto_answers_from_a_complete_probe_only_where_asked(shared_dir):
+    """Dekker-PT-010: its structural bounds allow 2^50 markings, so `auto` probes; the probe
+    finds all 6144 states. Within 10^5 states the explicit engine would fit: `verify` keeps
+    it (its queries and --dot read the graph), `mcc` answers from the complete set."""
+    from petrikit.analysis.reachability import ExplorationLimits
+    from petrikit.mcc.examinations import answer_examinations
+    from petrikit.pnml import read_pnml
+    from petrikit.symbolic.answers import count_states
+    from petrikit.symbolic.engine import choose_engine
+
+    model = shared_dir / "mcc" / "Dekker-PT-010"
+    net = read_pnml(model / "model.pnml")
+    limits = ExplorationLimits(max_states=100_000)
+    assert choose_engine(net, "auto", limits).engine == "explicit"
+    kept = choose_engine(net, "auto", limits, keep_complete_probe=True)
+    assert kept.engine == "symbolic" and kept.space is not None
+    assert count_states(kept.space) == 6144
+    states = next(a for a in answer_examinations(net, ["StateSpace"], model, limits)
+                  if a.key == "STATES")
+    assert (states.value, states.techniques) == (6144, ("DECISION_DIAGRAMS",))
