@@ -31,7 +31,7 @@ import numpy as np
 
 from codegen.controller_model import SAFE_STOP_K_V, TargetRegion
 from eventplan.controller.paths import ArmPath
-from eventplan.task.model import Bias, Gains
+from eventplan.task.model import Bias, Gains, Limits
 from trajgen.control import bias, event_based_law, time_based_law
 from trajgen.paths import rotation_vector
 from trajgen.profile import Profile
@@ -39,7 +39,8 @@ from verification.robot import Puma560
 from verification.robot.control import task_space_computed_torque
 
 __all__ = ["ArmState", "LocatedTarget", "Reference", "arm_state", "arm_torque",
-           "event_reference", "safe_stop_acceleration", "task_acceleration", "time_reference"]
+           "bounded_velocity_reference", "event_reference", "safe_stop_acceleration",
+           "speed_bound", "task_acceleration", "time_reference"]
 
 
 @dataclass(frozen=True)
@@ -220,8 +221,11 @@ def task_acceleration(path: ArmPath, ref: Reference, state: ArmState, gains: Gai
 
     Position: ``u = A_d + k_v (V_d - V) + k_p (X_d - X)`` with ``X_d = X_d(ref.s)``,
     ``V_d = ref.v dX/ds``, ``A_d = ref.a dX/ds`` (eq. 6, or eq. 5 when ``event_based`` is
-    False: the same formula with the references planned in time). Orientation: the same law
-    on the rotation error ``rotvec(R_d R^T)`` with the orientation gains.
+    False: the same formula with the references planned in time). Event-based on a path
+    with ``speed_limit_m_s``, the velocity reference ``V_d + (k_p / k_v)(X_d - X)`` is held
+    within that norm (:func:`bounded_velocity_reference`; inactive while the arm tracks its
+    path). Orientation: the same law on the rotation error ``rotvec(R_d R^T)`` with the
+    orientation gains.
 
     Parameters
     ----------
@@ -248,12 +252,88 @@ def task_acceleration(path: ArmPath, ref: Reference, state: ArmState, gains: Gai
     law = event_based_law if event_based else time_based_law
     linear, angular = path.directions()
     x_d, r_d = path.pose_at(ref.s)
-    u_lin = law(ref.a * linear, ref.v * linear, x_d, state.velocity_m_s, state.position_m,
-                gains.k_p, gains.k_v)
+    bounded = None
+    if event_based and path.speed_limit_m_s is not None:
+        bounded = bounded_velocity_reference(ref.v * linear, x_d, state.position_m, gains,
+                                             path.speed_limit_m_s)
+    if bounded is None:
+        u_lin = law(ref.a * linear, ref.v * linear, x_d, state.velocity_m_s, state.position_m,
+                    gains.k_p, gains.k_v)
+    else:  # the same law with the position term folded into the bounded velocity reference
+        u_lin = law(ref.a * linear, bounded, state.position_m, state.velocity_m_s,
+                    state.position_m, gains.k_p, gains.k_v)
     error = rotation_vector(r_d @ state.rotation.T)
     u_ang = law(ref.a * angular, ref.v * angular, error, state.omega_rad_s, np.zeros(3),
                 gains.k_p_rot, gains.k_v_rot)
     return np.concatenate([u_lin, u_ang])
+
+
+def speed_bound(limits: Limits, gains: Gains, bias_gains: Bias) -> float:
+    """The bound on the event-based law's velocity reference: ``v_m + k0 / k_v``.
+
+    Eq. 6 reads ``u = A_d + k_v (V_r - V)`` with the velocity reference
+    ``V_r = V_d(s) + (k_p / k_v)(X_d(s) - X)``. Along the path ``|V_d| <= v_m`` and the bias
+    of eq. 7 adds at most ``k0 / k_v`` to the steady speed, so an arm on its path is never
+    asked for more than this bound. Off the path (pushed sideways, then let go) the position
+    term alone grows without limit: 147 mm from the path with k_p 36, k_v 12 it asks 0.44
+    m/s sideways, and the tool springs back at 0.5 m/s (v_m 0.4; docs/experiment.md). The
+    certified stall force ``|Λ n| (a_m + k_v v_m + k0)`` is this bound times k_v plus a_m.
+
+    Parameters
+    ----------
+    limits : Limits
+        The event's limits (v_max [m/s]).
+    gains : Gains
+        k_v [1/s].
+    bias_gains : Bias
+        k0 [m/s²].
+
+    Returns
+    -------
+    float, m/s
+        ``v_max + k0 / k_v``.
+    """
+    return limits.v_max + bias_gains.k0 / gains.k_v
+
+
+def bounded_velocity_reference(v_d: np.ndarray, x_d: np.ndarray, x: np.ndarray, gains: Gains,
+                               limit_m_s: float) -> np.ndarray | None:
+    """Eq. 6's velocity reference ``V_d + (k_p / k_v)(X_d - X)`` scaled to a norm bound.
+
+    Parameters
+    ----------
+    v_d : np.ndarray, shape (3,), m/s
+        The desired velocity ``V_d(s)``.
+    x_d, x : np.ndarray, shape (3,), m
+        Desired and measured tool points.
+    gains : Gains
+        k_p [1/s²], k_v [1/s].
+    limit_m_s : float, m/s
+        The bound (:func:`speed_bound`).
+
+    Returns
+    -------
+    np.ndarray, shape (3,), m/s, or None
+        None while the reference is within the bound: eq. 6 then applies exactly as
+        printed (a tracking arm, whose error is a fraction of a millimetre, never reaches
+        it); otherwise the reference scaled to the bound, its direction kept, so the arm
+        returns to its path and goes on along it no faster than the bound.
+
+    Examples
+    --------
+    >>> g = Gains(k_p=36.0, k_v=12.0, k_p_rot=400.0, k_v_rot=40.0)
+    >>> bounded_velocity_reference(np.array([0.4, 0, 0]), np.zeros(3), np.array([0, 1e-4, 0]),
+    ...                            g, 0.4167) is None
+    True
+    >>> bounded_velocity_reference(np.array([0.4, 0, 0]), np.zeros(3), np.array([0, 0.1, 0]),
+    ...                            g, 0.25).round(3).tolist()
+    [0.2, -0.15, 0.0]
+    """
+    reference = v_d + (gains.k_p / gains.k_v) * (x_d - x)
+    norm = float(np.linalg.norm(reference))
+    if norm <= limit_m_s:
+        return None
+    return reference * (limit_m_s / norm)
 
 
 def hold_acceleration(pose: np.ndarray, state: ArmState, gains: Gains,

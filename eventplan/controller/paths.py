@@ -56,6 +56,10 @@ class ArmPath:
     s_f : float
         L, the action reference's length (s at the goal): [m] for a segment, [rad] for a
         turn alone.
+    speed_limit_m_s : float or None, m/s
+        The bound on the norm of the event-based law's velocity reference
+        ``V_d + (k_p / k_v)(X_d - X)`` (:func:`eventplan.controller.law.speed_bound`); None:
+        eq. 6 as printed, unbounded (and always for a turn alone, whose s is an angle).
     """
 
     arm: str
@@ -67,6 +71,7 @@ class ArmPath:
     turn: OrientationChange | None
     profile: Profile
     s_f: float
+    speed_limit_m_s: float | None = None
 
     @property
     def angle_per_length(self) -> float:
@@ -152,7 +157,8 @@ class ArmPath:
         return linear, angular
 
 
-def plan_arm_path(arm: str, start: np.ndarray, goal: np.ndarray, limits: Limits) -> ArmPath | None:
+def plan_arm_path(arm: str, start: np.ndarray, goal: np.ndarray, limits: Limits,
+                  speed_limit_m_s: float | None = None) -> ArmPath | None:
     """Plan one arm's step from its measured pose to a goal pose.
 
     Parameters
@@ -163,6 +169,8 @@ def plan_arm_path(arm: str, start: np.ndarray, goal: np.ndarray, limits: Limits)
         Tool poses (world): where the arm is when the event starts, and the target.
     limits : Limits
         The event's limits; a turn alone reads them in rad/s, rad/s², 1/s².
+    speed_limit_m_s : float, optional, m/s
+        :attr:`ArmPath.speed_limit_m_s` (dropped for a turn alone).
 
     Returns
     -------
@@ -183,7 +191,8 @@ def plan_arm_path(arm: str, start: np.ndarray, goal: np.ndarray, limits: Limits)
         p1 = p0
     profile = plan_profile(length, limits.v_max, limits.a_max, limits.u_max)
     return ArmPath(arm=arm, p0_m=p0, p1_m=p1, r0=r0, r1=r1 if turn is not None else r0,
-                   segment=segment, turn=turn, profile=profile, s_f=length)
+                   segment=segment, turn=turn, profile=profile, s_f=length,
+                   speed_limit_m_s=speed_limit_m_s if segment is not None else None)
 
 
 def _orthonormal(r: np.ndarray) -> np.ndarray:

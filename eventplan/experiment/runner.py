@@ -537,7 +537,12 @@ class _Run:
                         state.hold[arm] = self.states[index[arm]].pose
                         continue
                 goal = pose.transform(event.location if pose.from_vision else None)
-                path = plan_arm_path(arm, self.states[index[arm]].pose, goal, event.row.limits)
+                # a synchronised arm's reference rate is the common reference's, which carries
+                # the bias already: its steps keep eq. 6 as printed (docs/experiment.md)
+                row = event.row
+                bound = None if row.synchronised else \
+                    reference_law.speed_bound(row.limits, row.gains, row.bias)
+                path = plan_arm_path(arm, self.states[index[arm]].pose, goal, row.limits, bound)
                 if path is None:
                     state.hold[arm] = goal
                     continue
