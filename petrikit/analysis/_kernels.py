@@ -76,6 +76,7 @@ def compiled(kernel: Callable[..., Any]) -> Any:
     """
     global _compiled_namespace
     if _compiled_namespace is None:
+        _import_numba_without_blas_probe()
         from numba import njit
 
         namespace = dict(globals())
@@ -89,6 +90,32 @@ def compiled(kernel: Callable[..., Any]) -> Any:
             namespace[name] = njit(cache=True, **options)(twin)
         _compiled_namespace = namespace
     return _compiled_namespace[kernel.__name__]
+
+
+def _import_numba_without_blas_probe() -> None:
+    """Import numba, and its array registry without the BLAS probe's import of scipy.linalg.
+
+    numba loads all its registries before the first kernel is compiled or loaded from its
+    cache; one of them, ``numba.np.arraymath``, probes for BLAS once, by importing
+    ``scipy.linalg`` (0.3 s of CPU here, a third of numba's start-up), for the float
+    ``np.correlate`` / ``np.convolve`` only, which no kernel here uses. When scipy.linalg is
+    not loaded yet, the probe is made to fail (``None`` in ``sys.modules`` stops that import)
+    while that module loads, and the entry is removed after: a later ``import scipy.linalg``
+    works as usual, and numba's ``np.dot`` and ``np.linalg`` still use BLAS (they probe
+    again when they are compiled); only a numba-compiled float ``np.correlate`` in this
+    process would use its own loop instead.
+    """
+    import sys
+
+    probe = "scipy.linalg.cython_blas"
+    if "numba.np.arraymath" in sys.modules or "scipy.linalg" in sys.modules:
+        return
+    sys.modules[probe] = None  # type: ignore[assignment]
+    try:
+        import numba.np.arraymath  # noqa: F401 - imported for its side effect, see above
+    finally:
+        if sys.modules.get(probe, 0) is None:
+            del sys.modules[probe]
 
 
 def interpreted(kernel: Callable[..., Any], *args: Any) -> Any:
@@ -315,31 +342,158 @@ def expand(
                 for a in range(delta_ptr[t], delta_ptr[t + 1]):
                     q = delta_place[a]
                     scratch[q] = scratch[q] - delta_value[a]
-        edges_at_start = n_edges
-        for j in range(n_successors):
-            target, inserted, slot = _lookup_or_insert(
-                table, mask, successor_hash[j], successors[j], store_words, n_states
-            )
-            t = successor_transition[j]
-            if inserted:
-                if n_states >= max_states:
-                    # Undo the insertion: nothing was inserted after it, so emptying its
-                    # slot restores the table exactly. Without stored edges the count
-                    # keeps those found from this state (the partial run's note has
-                    # always counted them).
-                    table[slot] = EMPTY
-                    if store_edges:
-                        n_edges = edges_at_start
-                    return STATE_LIMIT, n_states, head, n_edges
-                for k in range(n_words):
-                    store_words[n_states, k] = successors[j, k]
-                parent[n_states] = head
-                n_states += 1
-            fired[t] = True
-            if store_edges:
-                edge_targets[n_edges] = target
-                edge_labels[n_edges] = t
-            n_edges += 1
+        code, n_states, n_edges = _record(
+            n_successors, successors, successor_transition, successor_hash, table, mask,
+            store_words, n_states, max_states, head, parent, fired, store_edges, edge_targets,
+            edge_labels, n_edges)
+        if code == STATE_LIMIT:
+            return STATE_LIMIT, n_states, head, n_edges
+        if n_successors == 0:
+            if dead_info[0] == 0:
+                dead_info[1] = head
+            dead_info[0] += 1
+        head += 1
+        if store_edges:
+            edge_offsets[head] = n_edges
+        expanded += 1
+    return DONE, n_states, head, n_edges
+
+
+@_kernel(inline="always")
+def bits_hash(words, randoms):
+    """The linear hash of a marking stored one bit per place (``row_hash``'s value for the
+    same tokens, so a table stays valid when the store is widened to bytes)."""
+    h = np.uint64(0)
+    for p in range(randoms.shape[0]):
+        if (words[p >> 6] >> np.uint64(p & 63)) & np.uint64(1):
+            h += randoms[p]
+    return h
+
+
+@_kernel()
+def rehash_bits(table, store_words, randoms, n_states):
+    """:func:`rehash` for a store of one bit per place."""
+    mask = table.shape[0] - 1
+    for i in range(n_states):
+        mixed = _mix(bits_hash(store_words[i], randoms))
+        tag = np.int64(mixed >> np.uint64(TAG_SHIFT))
+        slot = np.int64(mixed & np.uint64(mask))
+        while table[slot] != EMPTY:
+            slot = (slot + 1) & mask
+        table[slot] = (tag << INDEX_BITS) | i
+
+
+@_kernel(inline="always")
+def _record(n_successors, successors, successor_transition, successor_hash, table, mask,
+            store_words, n_states, max_states, head, parent, fired, store_edges, edge_targets,
+            edge_labels, n_edges):
+    """Look up a state's successors, insert the new ones and record the edges.
+
+    Returns ``(status, n_states, n_edges)``: ``STATE_LIMIT`` (nothing of this state is
+    recorded when edges are stored) or ``DONE``.
+    """
+    n_words = store_words.shape[1]
+    edges_at_start = n_edges
+    for j in range(n_successors):
+        target, inserted, slot = _lookup_or_insert(
+            table, mask, successor_hash[j], successors[j], store_words, n_states
+        )
+        t = successor_transition[j]
+        if inserted:
+            if n_states >= max_states:
+                # Undo the insertion: nothing was inserted after it, so emptying its
+                # slot restores the table exactly. Without stored edges the count
+                # keeps those found from this state (the partial run's note has
+                # always counted them).
+                table[slot] = EMPTY
+                if store_edges:
+                    n_edges = edges_at_start
+                return STATE_LIMIT, n_states, n_edges
+            for k in range(n_words):
+                store_words[n_states, k] = successors[j, k]
+            parent[n_states] = head
+            n_states += 1
+        fired[t] = True
+        if store_edges:
+            edge_targets[n_edges] = target
+            edge_labels[n_edges] = t
+        n_edges += 1
+    return DONE, n_states, n_edges
+
+
+@_kernel()
+def expand_bits(
+    store_words, n_states, head, budget, max_states, table, randoms, parent,
+    filed_ptr, filed_transition, take_bits, give_bits, hash_change,
+    store_edges, edge_offsets, edge_targets, edge_labels, n_edges, fired, dead_info,
+):
+    """:func:`expand` for a store of one bit per place (every marking so far 1-safe, every
+    arc of weight 1).
+
+    A transition is enabled when its input places (``take_bits``, one row of 64-place words
+    per transition) are all marked; its successor is the state without them, with its
+    output places (``give_bits``) added, and its hash the state's plus ``hash_change[t]``
+    (the transition's token changes times the place weights). An output place that is still
+    marked would hold two tokens: the kernel returns ``OVERFLOW`` before it records
+    anything of the state, and the caller widens the store to bytes. Successors, states,
+    edges and statistics are those :func:`expand` finds, in the same order.
+
+    Returns
+    -------
+    status, n_states, head, n_edges
+    """
+    n_places = randoms.shape[0]
+    n_transitions = filed_transition.shape[0]
+    mask = table.shape[0] - 1
+    capacity = store_words.shape[0]
+    edge_capacity = edge_targets.shape[0]
+    n_words = store_words.shape[1]
+    successors = np.empty((max(n_transitions, 1), n_words), dtype=np.uint64)
+    successor_transition = np.empty(max(n_transitions, 1), dtype=np.int64)
+    successor_hash = np.empty(max(n_transitions, 1), dtype=np.uint64)
+    state = np.empty(n_words, dtype=np.uint64)
+    expanded = 0
+    while head < n_states:
+        if expanded >= budget:
+            return BUDGET, n_states, head, n_edges
+        if n_states + n_transitions > capacity:
+            return GROW_STATES, n_states, head, n_edges
+        if 2 * (n_states + n_transitions) > table.shape[0]:
+            return GROW_TABLE, n_states, head, n_edges
+        if store_edges and n_edges + n_transitions > edge_capacity:
+            return GROW_EDGES, n_states, head, n_edges
+        for w in range(n_words):
+            state[w] = store_words[head, w]
+        h0 = bits_hash(state, randoms)
+        n_successors = 0
+        for p in range(n_places + 1):
+            if p < n_places and (state[p >> 6] >> np.uint64(p & 63)) & np.uint64(1) == 0:
+                continue
+            for f in range(filed_ptr[p], filed_ptr[p + 1]):
+                t = filed_transition[f]
+                missing = np.uint64(0)
+                for w in range(n_words):
+                    missing |= take_bits[t, w] & ~state[w]
+                if missing != 0:
+                    continue
+                clash = np.uint64(0)
+                for w in range(n_words):
+                    kept = state[w] & ~take_bits[t, w]
+                    clash |= kept & give_bits[t, w]
+                    successors[n_successors, w] = kept | give_bits[t, w]
+                if clash != 0:
+                    return OVERFLOW, n_states, head, n_edges
+                mixed = _mix(h0 + hash_change[t])
+                _prefetch(table, np.int64(mixed & np.uint64(mask)))
+                successor_transition[n_successors] = t
+                successor_hash[n_successors] = mixed
+                n_successors += 1
+        code, n_states, n_edges = _record(
+            n_successors, successors, successor_transition, successor_hash, table, mask,
+            store_words, n_states, max_states, head, parent, fired, store_edges, edge_targets,
+            edge_labels, n_edges)
+        if code == STATE_LIMIT:
+            return STATE_LIMIT, n_states, head, n_edges
         if n_successors == 0:
             if dead_info[0] == 0:
                 dead_info[1] = head

@@ -20,7 +20,9 @@ from petrikit.errors import GraphError, LimitError, TokenOverflowError
 from petrikit.limits import DEFAULT_MAX_BYTES, DEFAULT_MAX_SECONDS, DEFAULT_MAX_STATES
 from petrikit.net import PetriNet
 
-_DTYPES = (np.uint8, np.uint16, np.uint32, np.uint64)
+#: How a store holds a place's tokens, narrowest first: ``bool`` is one bit per place (a
+#: net whose arcs all weigh 1, while every marking found is 1-safe), then whole bytes.
+_DTYPES = (np.bool_, np.uint8, np.uint16, np.uint32, np.uint64)
 MAX_STATES = 2**31 - 1
 _CHUNK_STATES = 1 << 17
 #: The explorer runs in Python up to this many states or enabled tests (one transition
@@ -311,6 +313,7 @@ class CompiledNet:
     heavy_ptr: np.ndarray
     heavy_place: np.ndarray
     heavy_weight: np.ndarray
+    output_mask: np.ndarray
 
 
 def compile_net(net: PetriNet) -> CompiledNet:
@@ -347,20 +350,44 @@ def compile_net(net: PetriNet) -> CompiledNet:
     filed_ptr[1:] = np.cumsum(np.bincount(filed_under, minlength=net.n_places + 1))
     # The enabled test, split: arcs of weight 1 as one bit per place (a transition is
     # enabled only if its bits are all among the marked places'), heavier arcs as a list.
-    n_mask_words = max(1, -(-net.n_places // 64))
-    unit_mask = np.zeros((net.n_transitions, n_mask_words), dtype=np.uint64)
-    unit_t, unit_p = np.nonzero(net.pre.T == 1)
-    np.bitwise_or.at(unit_mask, (unit_t, unit_p // 64),
-                     np.left_shift(np.uint64(1), (unit_p % 64).astype(np.uint64)))
+    unit_mask = _place_bits(net.pre == 1)
     heavy_ptr, heavy_place, heavy_weight = csr(np.where(net.pre > 1, net.pre, 0))
     return CompiledNet(pre_ptr, pre_place, pre_weight, delta_ptr, delta_place, delta_value,
                        filed_ptr, order.astype(np.int64), unit_mask, heavy_ptr, heavy_place,
-                       heavy_weight)
+                       heavy_weight, _place_bits(net.post == 1))
 
 
-def _row_width(n_places: int, itemsize: int) -> int:
-    """Columns per stored row, padded so a row is a whole number of uint64 words."""
-    per_word = 8 // itemsize
+def _place_bits(arcs: np.ndarray) -> np.ndarray:
+    """Each transition's places with an arc, as bits in words of 64 places.
+
+    Parameters
+    ----------
+    arcs : np.ndarray, shape (n_places, n_transitions), bool
+
+    Returns
+    -------
+    np.ndarray, shape (n_transitions, max(1, ceil(n_places / 64))), uint64
+        Bit ``p % 64`` of word ``p // 64`` is set when place ``p`` has an arc.
+    """
+    n_places, n_transitions = arcs.shape
+    bits = np.zeros((n_transitions, _bit_words(n_places)), dtype=np.uint64)
+    t_idx, p_idx = np.nonzero(arcs.T)
+    np.bitwise_or.at(bits, (t_idx, p_idx // 64),
+                     np.left_shift(np.uint64(1), (p_idx % 64).astype(np.uint64)))
+    return bits
+
+
+def _bit_words(n_places: int) -> int:
+    """64-bit words of a marking stored one bit per place."""
+    return max(1, -(-n_places // 64))
+
+
+def _row_width(n_places: int, dtype: np.dtype[Any]) -> int:
+    """Columns per stored row, padded so a row is a whole number of uint64 words (for a
+    store of one bit per place, the row's uint64 words)."""
+    if dtype.type is np.bool_:
+        return _bit_words(n_places)
+    per_word = 8 // dtype.itemsize
     return max(per_word, -(-n_places // per_word) * per_word)
 
 
@@ -370,8 +397,9 @@ class _Store:
     def __init__(self, net: PetriNet, dtype: type, capacity: int, store_edges: bool) -> None:
         self.dtype: np.dtype[Any] = np.dtype(dtype)
         self.n_places = net.n_places
-        self.width = _row_width(net.n_places, self.dtype.itemsize)
-        self.markings = np.zeros((capacity, self.width), dtype=self.dtype)
+        self.width = _row_width(net.n_places, self.dtype)
+        self.markings: np.ndarray = np.zeros((capacity, self.width),
+                                             dtype=self._held_as(self.dtype))
         self.parent = np.full(capacity, -1, dtype=np.int32)
         self.table = np.full(_pow2(4 * capacity), k.EMPTY, dtype=np.int64)
         self.store_edges = store_edges
@@ -380,14 +408,57 @@ class _Store:
         self.edge_offsets = np.zeros(capacity + 1 if store_edges else 1, dtype=np.int64)
         self.edge_targets = np.zeros(edge_capacity, dtype=np.int32)
         self.edge_labels = np.zeros(edge_capacity, dtype=label_dtype)
-        rng = np.random.default_rng(0x5EED)
-        self.randoms = rng.integers(1, 2**63, size=net.n_places, dtype=np.int64).astype(np.uint64)
-        self.randoms |= np.uint64(1)
+        self.randoms = _hash_weights(net.n_places)
         self.scratch = np.zeros(self.width, dtype=self.dtype)
+
+    @staticmethod
+    def _held_as(dtype: np.dtype[Any]) -> type:
+        return np.uint64 if dtype.type is np.bool_ else dtype.type
+
+    @property
+    def is_bits(self) -> bool:
+        """Whether the store holds one bit per place."""
+        return self.dtype.type is np.bool_
+
+    @property
+    def token_max(self) -> int:
+        """The most tokens a place can hold in this store."""
+        if self.is_bits:
+            return 1
+        return int(min(np.iinfo(self.dtype).max, np.iinfo(np.int64).max))
 
     @property
     def words(self) -> np.ndarray:
         return self.markings.view(np.uint64)
+
+    def rows(self, n_states: int) -> np.ndarray:
+        """The first ``n_states`` markings, shape (n_states, n_places), tokens (uint8 for a
+        store of bits)."""
+        if not self.is_bits:
+            rows: np.ndarray = self.markings[:n_states, : self.n_places]
+            return rows
+        little = self.markings[:n_states].astype("<u8", copy=False).view(np.uint8)
+        unpacked: np.ndarray = np.unpackbits(little, axis=1, count=self.n_places,
+                                             bitorder="little")
+        return unpacked
+
+    def set_rows(self, rows: np.ndarray) -> None:
+        """Store ``rows`` (shape (n, n_places), tokens) as the first n markings."""
+        n_states = rows.shape[0]
+        if not self.is_bits:
+            self.markings[:n_states, : self.n_places] = rows
+            return
+        packed = np.packbits(rows.astype(np.uint8), axis=1, bitorder="little")
+        little = self.markings[:n_states].astype("<u8", copy=False).view(np.uint8)
+        little[:, : packed.shape[1]] = packed
+        self.markings[:n_states] = little.view("<u8")
+
+    def rehash(self, n_states: int) -> None:
+        """Insert states ``0..n_states-1`` into the (empty) table."""
+        if self.is_bits:
+            k.compiled(k.rehash_bits)(self.table, self.markings, self.randoms, n_states)
+        else:
+            k.compiled(k.rehash)(self.table, self.markings, self.randoms, n_states)
 
     @property
     def nbytes(self) -> int:
@@ -405,7 +476,7 @@ class _Store:
 
     def grow_table(self, n_states: int) -> None:
         self.table = np.full(2 * self.table.shape[0], k.EMPTY, dtype=np.int64)
-        k.compiled(k.rehash)(self.table, self.markings, self.randoms, n_states)
+        self.rehash(n_states)
 
     def grow_edges(self, n_edges: int) -> None:
         capacity = 2 * self.edge_targets.shape[0]
@@ -418,9 +489,10 @@ class _Store:
         new = object.__new__(_Store)
         new.__dict__.update(self.__dict__)
         new.dtype = np.dtype(wider)
-        new.width = _row_width(self.n_places, new.dtype.itemsize)
+        new.width = _row_width(self.n_places, new.dtype)
         new.markings = np.zeros((self.markings.shape[0], new.width), dtype=wider)
-        new.markings[:n_states, : self.n_places] = self.markings[:n_states, : self.n_places]
+        # The hash is of the tokens, whatever the store: the table stays valid.
+        new.markings[:n_states, : self.n_places] = self.rows(n_states)
         new.scratch = np.zeros(new.width, dtype=wider)
         return new
 
@@ -431,7 +503,39 @@ class _Store:
             return self.table.nbytes
         if status == k.GROW_EDGES:
             return self.edge_targets.nbytes + self.edge_labels.nbytes
+        if self.is_bits:  # to one byte per place
+            return int(self.markings.shape[0]) * _row_width(self.n_places, np.dtype(np.uint8))
         return self.markings.nbytes  # widening at most doubles the marking store
+
+
+def _hash_weights(n_places: int) -> np.ndarray:
+    """The fixed odd multipliers ``R`` of the linear marking hash, one per place.
+
+    A splitmix64 stream (the finaliser applied to multiples of the golden ratio), so that
+    the weights need no ``numpy.random``, whose import alone costs about 20-50 ms here.
+    """
+    golden = np.arange(1, n_places + 1, dtype=np.uint64) * np.uint64(0x9E3779B97F4A7C15)
+    weights: np.ndarray = k.interpreted(k._mix, golden) | np.uint64(1)
+    return weights
+
+
+def _hash_changes(net: PetriNet, weights: np.ndarray) -> np.ndarray:
+    """How each transition changes the linear marking hash: ``sum_p C[p, t] R[p]`` mod 2^64.
+
+    Parameters
+    ----------
+    net : PetriNet
+    weights : np.ndarray, shape (n_places,), uint64
+        The hash's place weights ``R`` (:func:`_hash_weights`).
+
+    Returns
+    -------
+    np.ndarray, shape (n_transitions,), uint64
+    """
+    # int64 -> uint64 is two's complement, so the products and the sum wrap mod 2^64.
+    changes: np.ndarray = (net.incidence.T.astype(np.int64).astype(np.uint64)
+                           * weights).sum(axis=1, dtype=np.uint64)
+    return changes
 
 
 def _pow2(n: int) -> int:
@@ -447,7 +551,9 @@ def _grown(array: np.ndarray, capacity: int, used: int, fill: int = 0) -> np.nda
 
 def _initial_dtype(net: PetriNet) -> type:
     largest = int(max(net.initial_marking.max(initial=0), net.post.max(initial=0)))
-    for dtype in _DTYPES:
+    if largest <= 1 and net.pre.max(initial=0) <= 1:
+        return np.bool_
+    for dtype in _DTYPES[1:]:
         if largest <= np.iinfo(dtype).max:
             return dtype
     raise TokenOverflowError(
@@ -501,12 +607,19 @@ def _explore_small(net: PetriNet, compiled: CompiledNet, limits: ExplorationLimi
 
     pre = rows(compiled.pre_ptr, compiled.pre_place, compiled.pre_weight)
     delta = rows(compiled.delta_ptr, compiled.delta_place, compiled.delta_value)
+    # The kernel's enabled test in Python ints: the weight-1 input places as one bit mask
+    # (tested against the state's unmarked places in one operation), heavier arcs listed.
+    bit = [1 << p for p in range(net.n_places)]
+    entries = [(t, sum(bit[q] for q, w in pre[t] if w == 1),
+                [(q, w) for q, w in pre[t] if w > 1], delta[t])
+               for t in range(net.n_transitions)]
     filed_ptr = compiled.filed_ptr.tolist()
     filed_all = compiled.filed_transition.tolist()
-    filed = [filed_all[filed_ptr[p]:filed_ptr[p + 1]] for p in range(net.n_places + 1)]
+    filed = [[entries[t] for t in filed_all[filed_ptr[p]:filed_ptr[p + 1]]]
+             for p in range(net.n_places + 1)]
     without_inputs = filed[net.n_places]
     n_transitions = net.n_transitions
-    token_max = int(min(np.iinfo(store.dtype).max, np.iinfo(np.int64).max))
+    token_max = store.token_max
     capacity, table_slots = store.markings.shape[0], store.table.shape[0]
     edge_capacity = store.edge_targets.shape[0]
     store_edges = limits.store_edges
@@ -538,15 +651,22 @@ def _explore_small(net: PetriNet, compiled: CompiledNet, limits: ExplorationLimi
         edges_at_start, states_at_start = n_edges, n_states
         n_enabled = 0
         stop: ExplorationStatus | None = ExplorationStatus.COMPLETE
-        for candidates in [*(filed[p] for p, tokens in enumerate(m) if tokens),
-                           without_inputs]:
+        marked = 0
+        groups = []
+        for p, tokens in enumerate(m):
+            if tokens:
+                marked |= bit[p]
+                groups.append(filed[p])
+        groups.append(without_inputs)
+        unmarked = ~marked
+        for candidates in groups:
             tests += len(candidates)
-            for t in candidates:
-                if not all(m[q] >= w for q, w in pre[t]):
+            for t, unit_bits, heavy, changes in candidates:
+                if unit_bits & unmarked or (heavy and not all(m[q] >= w for q, w in heavy)):
                     continue
                 n_enabled += 1
                 successor = list(m)
-                for q, d in delta[t]:
+                for q, d in changes:
                     successor[q] += d
                     if successor[q] > token_max:
                         stop = None  # the kernel widens the store: it takes over here
@@ -589,8 +709,7 @@ def _explore_small(net: PetriNet, compiled: CompiledNet, limits: ExplorationLimi
         if store_edges:
             offsets.append(n_edges)
     n_states = len(states)
-    store.markings[:n_states, : net.n_places] = np.array(states, dtype=store.dtype).reshape(
-        n_states, net.n_places)
+    store.set_rows(np.array(states, dtype=np.int64).reshape(n_states, net.n_places))
     store.parent[:n_states] = parent
     if store_edges:
         store.edge_offsets[: head + 1] = offsets
@@ -645,20 +764,29 @@ def explore(
     dead_info[:] = (small.n_dead, small.first_dead)
     status = small.status or ExplorationStatus.COMPLETE
     if small.status is None and head < n_states:
-        k.compiled(k.rehash)(store.table, store.markings, store.randoms, n_states)
+        store.rehash(n_states)
     last_report = started
     while small.status is None and head < n_states:
-        code, n_states, head, n_edges = k.compiled(k.expand)(
-            store.markings, store.words, n_states, head, _CHUNK_STATES,
-            limits.max_states, store.table, store.randoms, store.parent,
-            compiled.pre_ptr, compiled.pre_place, compiled.pre_weight,
-            compiled.delta_ptr, compiled.delta_place, compiled.delta_value,
-            compiled.filed_ptr, compiled.filed_transition, compiled.unit_mask,
-            compiled.heavy_ptr, compiled.heavy_place, compiled.heavy_weight, net.n_places,
-            limits.store_edges, store.edge_offsets, store.edge_targets, store.edge_labels,
-            n_edges, fired, dead_info, store.scratch, store.scratch.view(np.uint64),
-            np.int64(min(np.iinfo(store.dtype).max, np.iinfo(np.int64).max)),
-        )
+        if store.is_bits:
+            code, n_states, head, n_edges = k.compiled(k.expand_bits)(
+                store.markings, n_states, head, _CHUNK_STATES, limits.max_states,
+                store.table, store.randoms, store.parent, compiled.filed_ptr,
+                compiled.filed_transition, compiled.unit_mask, compiled.output_mask,
+                _hash_changes(net, store.randoms), limits.store_edges, store.edge_offsets,
+                store.edge_targets, store.edge_labels, n_edges, fired, dead_info,
+            )
+        else:
+            code, n_states, head, n_edges = k.compiled(k.expand)(
+                store.markings, store.words, n_states, head, _CHUNK_STATES,
+                limits.max_states, store.table, store.randoms, store.parent,
+                compiled.pre_ptr, compiled.pre_place, compiled.pre_weight,
+                compiled.delta_ptr, compiled.delta_place, compiled.delta_value,
+                compiled.filed_ptr, compiled.filed_transition, compiled.unit_mask,
+                compiled.heavy_ptr, compiled.heavy_place, compiled.heavy_weight, net.n_places,
+                limits.store_edges, store.edge_offsets, store.edge_targets, store.edge_labels,
+                n_edges, fired, dead_info, store.scratch, store.scratch.view(np.uint64),
+                np.int64(store.token_max),
+            )
         if code == k.DONE:
             break
         if code == k.STATE_LIMIT:
@@ -691,7 +819,7 @@ def explore(
     return ReachabilityGraph(
         net=net,
         status=status,
-        markings=store.markings[:n_states, : net.n_places],
+        markings=store.rows(n_states),
         parent=store.parent[:n_states],
         n_expanded=head,
         n_edges=n_edges,

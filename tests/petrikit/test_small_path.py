@@ -120,3 +120,73 @@ def test_a_small_net_is_explored_and_decided_without_numba():
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                           check=True, timeout=120)
     assert done.stdout.split() == ["26", "48", "True", "False"]
+
+
+@contextlib.contextmanager
+def _byte_store() -> Iterator[None]:
+    saved = r._initial_dtype
+    r._initial_dtype = lambda net: np.uint8
+    try:
+        yield
+    finally:
+        r._initial_dtype = saved
+
+
+def _assert_same_but_memory(bits: ReachabilityGraph, byte: ReachabilityGraph) -> None:
+    # The same graph; only the store's size differs (one bit per place against one byte).
+    assert bits.bytes_used <= byte.bytes_used
+    object.__setattr__(bits, "bytes_used", byte.bytes_used)
+    _assert_same(bits, byte)
+
+
+@given(net=nets(max_places=5, max_transitions=6, max_weight=1, max_tokens=1),
+       limits=limits_strategy, handover=st.integers(0, 60))
+def test_a_store_of_one_bit_per_place_gives_the_byte_store_graph(net, limits, handover):
+    # Arcs of weight 1 and a 1-safe M0 start with one bit per place; a place that gets a
+    # second token widens the store to bytes where the kernel or the Python path stands.
+    assert r._initial_dtype(net) is np.bool_
+    with _byte_store():
+        byte = _explore(net, limits, 0)
+    _assert_same_but_memory(_explore(net, limits, 0), byte)
+    _assert_same_but_memory(_explore(net, limits, handover), byte)
+    _assert_same_but_memory(_explore(net, limits, 10**9), byte)
+
+
+@given(net=nets(min_places=60, max_places=140, min_transitions=1, max_transitions=12,
+                max_weight=1, max_tokens=1))
+def test_bits_of_markings_wider_than_one_word(net):
+    limits = ExplorationLimits(max_states=3000)
+    with _byte_store():
+        byte = _explore(net, limits, 0)
+    _assert_same_but_memory(_explore(net, limits, 0), byte)
+
+
+def test_a_safe_net_is_stored_one_bit_per_place():
+    from petrikit.models import carry_feedback
+
+    net = carry_feedback()
+    assert r._initial_dtype(net) is np.bool_
+    graph = _explore(net, ExplorationLimits(), 0)
+    with _byte_store():
+        byte = _explore(net, ExplorationLimits(), 0)
+    assert graph.markings.dtype == np.uint8
+    # 8 bytes a state for the bits of up to 64 places, against a byte per place, padded.
+    assert byte.bytes_used - graph.bytes_used == 4096 * (r._row_width(net.n_places, np.dtype(
+        np.uint8)) - 8)
+    _assert_same_but_memory(graph, byte)
+
+
+def test_numba_starts_without_importing_scipy_linalg():
+    # numba's BLAS probe would import scipy.linalg (0.3 s of CPU); the kernels use no BLAS.
+    code = ("import sys\n"
+            "from petrikit.models import carry_no_feedback\n"
+            "from petrikit.analysis.reachability import ExplorationLimits, explore\n"
+            "g = explore(carry_no_feedback(), ExplorationLimits(max_states=20_000))\n"
+            "print(g.n_states, 'numba' in sys.modules, 'scipy.linalg' in sys.modules,\n"
+            "      'scipy.linalg.cython_blas' in sys.modules)\n"
+            "import scipy.linalg.cython_blas\n"  # still importable afterwards
+            "print(scipy.linalg.cython_blas.__name__)\n")
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                          check=True, timeout=300)
+    assert done.stdout.split() == ["20000", "True", "False", "False",
+                                   "scipy.linalg.cython_blas"]
