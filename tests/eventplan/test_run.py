@@ -11,6 +11,7 @@ from hypothesis import Phase, example, given, settings
 from hypothesis import strategies as st
 
 from eventplan.cli import main
+from eventplan.controller.law import speed_bound
 from eventplan.experiment.blocks import Block, parse_block
 from eventplan.experiment.runner import RunConfig, run_task
 from eventplan.experiment.scenarios import SCENARIOS
@@ -111,6 +112,18 @@ def test_a_free_block_stops_one_arm_and_the_other_goes_on():
     t = r.trace["t_s"]
     during = (t > start) & (t < end)
     assert np.nanmax(r.trace["speed2"][during]) > 0.05
+    # issue 9: the arm leans on the stick until it has slid out (measured 20.69 s, nominal
+    # end 19.77 s); let go 147 mm beside its path, it returns to it and goes on along it no
+    # faster than its bounded velocity reference plus the bias (0.430 m/s; eq. 6 as printed
+    # sprang back at 0.497 m/s), and along the path at the planned v_m + k0 / k_v
+    row = load_task("carry", check_reach=False, certify_gains=False).events["t1"]
+    bound, bias = speed_bound(row.limits, row.gains, row.bias), row.bias.k0 / row.gains.k_v
+    assert block["release_s"] > end
+    assert block["speed_after_release_max"] <= bound + bias + 2e-3
+    assert block["path_speed_after_release_max"] <= row.limits.v_max + bias + 2e-3
+    # shoved sideways, it creeps along the stick and settles (1.7 mm/s at release): it never
+    # gets under the 1 mm/s of a stop while it touches (docs/experiment.md)
+    assert block["slowest_touching_m_s"] < 5e-3
 
 
 @pytest.mark.sim
