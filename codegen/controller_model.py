@@ -24,10 +24,15 @@ The description has three parts, each an immutable value of float64 arrays:
   (:class:`ProfileTable`, the plain data of :class:`trajgen.profile.Profile`), the gains and
   the bias of eq. 7; run-time data too, since paths are planned from measured poses.
 
-:class:`ControllerModel` holds the arms' constants; its :meth:`~ControllerModel.digest`
-(SHA-256) is printed in every generated file's header. Nothing here imports the application:
-the builders take :mod:`verification.robot` models, :mod:`trajgen` profiles and plain floats
-(``eventplan.controller.generated`` adapts the application's paths and gains).
+:class:`TargetRegion` is the declared range of one more input, the located vision target (a
+box in the world frame; :meth:`TargetRegion.contains` is the safe stop's rule, printed into the
+step and called by the reference controller).
+
+:class:`ControllerModel` holds the arms' constants and the region; its
+:meth:`~ControllerModel.digest` (SHA-256) is printed in every generated file's header.
+Nothing here imports the application: the builders take :mod:`verification.robot` models,
+:mod:`trajgen` profiles and plain floats (``eventplan.controller.generated`` adapts the
+application's paths and gains).
 """
 
 from __future__ import annotations

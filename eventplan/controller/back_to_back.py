@@ -341,7 +341,7 @@ def target_cases(region: TargetRegion | None, rng: np.random.Generator,
 
     Returns
     -------
-    np.ndarray, shape (12, 3), m
+    np.ndarray, shape (11, 3), m
         Uniform inside, a corner, a point on a face, the upper and lower corner one ulp
         outside on one axis, 1 m outside, NaN, +inf and -inf in one coordinate, and the
         start.
