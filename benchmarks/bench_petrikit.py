@@ -22,6 +22,12 @@ machine shared with other jobs inflates less than wall time. SPIN (when ``spin``
 compiled at -O2 (translation and compilation excluded), and ``x spin`` is that time over
 petrikit's whole command (``cpu x``: on CPU time). The summary says for each target of
 issue 12 whether this run met it.
+
+``--baseline DIR`` (another checkout, say ``git archive <commit> petrikit | tar -x -C DIR``)
+runs that tree's petrikit alternately with this one's on each model and prints its row
+under this tree's, with its ratios against the same plain BFS and SPIN runs: a before and
+after from one run. numba's on-disk cache of each tree is filled first (compiling is not
+part of a user's run once the cache holds the kernels; loading it is, and is measured).
 """
 
 from __future__ import annotations
@@ -29,6 +35,7 @@ from __future__ import annotations
 import argparse
 import importlib.util
 import json
+import os
 import re
 import resource
 import shutil
@@ -128,7 +135,8 @@ def worker(tool: str, model: str, cap: float) -> None:
         result = {"states": graph.n_states, "edges": graph.n_edges,
                   "complete": graph.is_complete, "bytes": graph.bytes_used,
                   "explore_seconds": time.perf_counter() - explore_started,
-                  "numba": "numba" in sys.modules}
+                  "numba": "numba" in sys.modules,
+                  "tree": str(Path(sys.modules[explore.__module__].__file__).parents[2])}
     elif tool == "plain":
         sys.path.insert(0, str(ROOT))
         from benchmarks.plain_bfs import plain_bfs
@@ -153,14 +161,18 @@ def worker(tool: str, model: str, cap: float) -> None:
     print(json.dumps(result))
 
 
-def measure(tool: str, model: str, cap: float) -> dict:
-    """Run the worker in a subprocess and time it from the outside (wall and CPU)."""
+def measure(tool: str, model: str, cap: float, tree: Path | None = None) -> dict:
+    """Run the worker in a subprocess and time it from the outside (wall and CPU).
+
+    With ``tree`` (a checkout of this repository), the worker imports petrikit from there.
+    """
     started = time.perf_counter()
     cpu_before = _cpu_seconds()
     command = [sys.executable, __file__, "--worker", tool, model, "--plain-cap", str(cap)]
+    env = None if tree is None else {**os.environ, "PYTHONPATH": str(tree)}
     try:
         done = subprocess.run(command, capture_output=True, text=True, timeout=cap + 120,
-                              check=True)
+                              check=True, env=env)
     except subprocess.TimeoutExpired:
         return {"complete": False, "timeout": True, "wall_outside": time.perf_counter() - started}
     except subprocess.CalledProcessError as err:
@@ -173,7 +185,45 @@ def measure(tool: str, model: str, cap: float) -> dict:
 
 def measure_median(tool: str, model: str, cap: float, repeat: int) -> dict:
     """:func:`measure` ``repeat`` times; the run of median wall time, with the min and max."""
-    runs = [measure(tool, model, cap) for _ in range(repeat)]
+    return _median_run([measure(tool, model, cap) for _ in range(repeat)])
+
+
+def measure_against(model: str, repeat: int, baseline: Path) -> tuple[dict, dict]:
+    """petrikit of this tree and of ``baseline``, runs alternated; each its median run.
+
+    Returns
+    -------
+    ours, base : dict
+        As :func:`measure_median`.
+    """
+    ours, base = [], []
+    for _ in range(repeat):
+        ours.append(measure("petrikit", model, 600))
+        base.append(measure("petrikit", model, 600, tree=baseline))
+    trees = {run.get("tree") for run in base}
+    if trees != {str(baseline.resolve())}:
+        raise SystemExit(f"--baseline {baseline}: petrikit was imported from {trees}")
+    return _median_run(ours), _median_run(base)
+
+
+def fill_numba_cache(tree: Path | None = None) -> None:
+    """Compile the explorer's kernels into numba's on-disk cache (of ``tree``'s checkout).
+
+    Not a warm-up of the measured runs: each of those still starts a fresh interpreter and
+    loads the cached machine code, as a user's second run does; this only keeps a first
+    compilation (seconds, after a kernel's source changed) out of the table. The net is
+    unbounded and starts 1-safe, so both the bit and the byte kernels are compiled.
+    """
+    code = ("from petrikit.analysis import reachability as r\n"
+            "from petrikit.models import carry_no_feedback\n"
+            "r.SMALL_STATES = 0\n"
+            "r.explore(carry_no_feedback(), r.ExplorationLimits(max_states=20_000))\n")
+    env = None if tree is None else {**os.environ, "PYTHONPATH": str(tree)}
+    subprocess.run([sys.executable, "-c", code], check=True, env=env, cwd=tree or ROOT,
+                   capture_output=True)
+
+
+def _median_run(runs: list[dict]) -> dict:
     timed = sorted((r for r in runs if "wall_outside" in r and "states" in r),
                    key=lambda r: r["wall_outside"])
     if not timed:
@@ -341,6 +391,10 @@ def main() -> None:
     parser.add_argument("--shell-runs", type=int, default=9,
                         help="Runs of each command on the 10-state net (median reported).")
     parser.add_argument("--pm4py-max-states", type=int, default=100_000)
+    parser.add_argument("--baseline", type=Path,
+                        help="Another checkout of this repository (say, the commit before a "
+                             "change): its petrikit runs alternately with this tree's, and "
+                             "its ratios against the same plain BFS and SPIN runs are shown.")
     parser.add_argument("--targets", action="store_true",
                         help="Measure the wall-clock targets instead of the exploration.")
     args = parser.parse_args()
@@ -352,6 +406,9 @@ def main() -> None:
         for result in measure_targets():
             print(json.dumps(result))
         return
+    fill_numba_cache()
+    if args.baseline:
+        fill_numba_cache(args.baseline)
     print(f"10-state net from the shell (median of {args.shell_runs} runs, wall):")
     shell, imports = shell_timings(args.shell_runs)
     for row in shell:
@@ -373,9 +430,15 @@ def main() -> None:
     print("-" * len(header))
     plain_ratios: list[tuple[str, int, float, float]] = []
     spin_ratios: list[tuple[str, float, float]] = []
+    baseline_rows: list[tuple[str, int, dict, str, str, str, str]] = []
+    runs_of: dict[str, dict] = {}
     for model in args.models.split(","):
         states = json.loads((MCC / model / "oracle.json").read_text())["state_space"]["states"]
-        ours = measure_median("petrikit", model, 600, args.repeat)
+        if args.baseline:
+            ours, base = measure_against(model, args.repeat, args.baseline)
+            runs_of[model] = ours
+        else:
+            ours, base = measure_median("petrikit", model, 600, args.repeat), None
         plain = measure_median("plain", model, args.plain_cap, args.peer_repeat)
         if "states" in plain:
             plain_rate = plain["states"] / plain["seconds"]
@@ -414,6 +477,31 @@ def main() -> None:
               f"{ours['bytes'] / ours['states']:>8.1f} {ours['rss_kb'] / 1024:>8.0f} "
               f"{plain_time:>9s} {plain_rate:>10,.0f} {ratio_text:>8s} {cpu_text:>6s} "
               f"{spin_time:>7s} {spin_text:>7s} {spin_cpu_text:>6s} {pm:>10s}", flush=True)
+        if base is not None and "states" in base:
+            # The baseline against the same peer runs: a before/after from one run.
+            x_plain = x_cpu = x_spin = x_spin_cpu = "-"
+            if "states" in plain:
+                x_plain = f"{base['states'] / base['wall_outside'] / plain_rate:.1f}x"
+                plain_cpu_rate = plain["states"] / plain["cpu_seconds"]
+                x_cpu = f"{base['states'] / base['cpu_median'] / plain_cpu_rate:.1f}x"
+            if spin_text != "-" and spin_time != "fail":
+                x_spin = f"{spin['seconds'] / base['wall_outside']:.1f}x"
+                x_spin_cpu = f"{spin['cpu'] / base['cpu_median']:.1f}x"
+            baseline_rows.append((model, states, base, x_plain, x_cpu, x_spin, x_spin_cpu))
+            print(f"{'  baseline':32s} {base['states']:>11,} {base['wall_outside']:>10.2f} "
+                  f"{base['cpu_median']:>6.2f} {base['explore_seconds']:>9.2f} "
+                  f"{base['bytes'] / base['states']:>8.1f} {base['rss_kb'] / 1024:>8.0f} "
+                  f"{'':>9s} {'':>10s} {x_plain:>8s} {x_cpu:>6s} {'':>7s} {x_spin:>7s} "
+                  f"{x_spin_cpu:>6s}", flush=True)
+    if baseline_rows:
+        print(f"\nWall / CPU time of this tree against the baseline {args.baseline} "
+              "(median runs, alternated):")
+        for model, _, base, *_ in baseline_rows:
+            ours_run = runs_of[model]
+            print(f"  {model:32s} {base['wall_outside'] / ours_run['wall_outside']:5.2f}x wall"
+                  f" ({base['wall_min']:.2f}-{base['wall_max']:.2f} s against "
+                  f"{ours_run['wall_min']:.2f}-{ours_run['wall_max']:.2f} s), "
+                  f"{base['cpu_median'] / ours_run['cpu_median']:5.2f}x CPU")
     print("\nTargets (issue 12):")
     print(f"  petrikit verify on a 10-state net under {SHELL_TARGET_S} s: {verify_s:.3f} s, "
           f"{_verdict(verify_s < SHELL_TARGET_S)}")
