@@ -112,12 +112,25 @@ def task_space_computed_torque(model: Puma560, q: np.ndarray, qd: np.ndarray,
     qd = as_joint_vector(qd, "qd")
     u = as_joint_vector(u, "u")
     J = jacob0(model, q) if jacobian is None else jacobian
-    if np.linalg.cond(J) > JACOBIAN_CONDITION_LIMIT:
+    if _is_singular(J):
         raise SingularConfigurationError(
             f"task-space computed torque undefined at q = {q.tolist()} rad: "
             "the Jacobian is singular")
     qdd = np.linalg.solve(J, u - jacob_dot_qd(model, q, qd))
     return computed_torque(model, q, qd, qdd)
+
+
+def _is_singular(J: np.ndarray) -> bool:
+    """``np.linalg.cond(J) > JACOBIAN_CONDITION_LIMIT``, the same answer at half the cost.
+
+    np.linalg.cond is the ratio of the extreme singular values behind an errstate context
+    and NaN bookkeeping that cost as much as the SVD itself, once per arm and control cycle;
+    a zero smallest singular value is singular (cond answers inf), a NaN ratio is not
+    (cond answers NaN for a matrix with NaN entries).
+    """
+    s = np.linalg.svd(J, compute_uv=False)
+    s_max, s_min = float(s[0]), float(s[-1])
+    return s_min == 0.0 or s_max / s_min > JACOBIAN_CONDITION_LIMIT
 
 
 def joint_pd_acceleration(q: np.ndarray, qd: np.ndarray, q_ref: np.ndarray,

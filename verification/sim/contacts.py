@@ -91,30 +91,51 @@ class MedianFilter:
 
     A state holder at the I/O edge of the simulation (not a value object). The window
     starts filled with zeros; while it holds only zeros the median is returned without
-    sorting (the common no-contact case costs nothing).
+    sorting (the common no-contact case costs nothing), and :meth:`push_zero` says so
+    without building the zero array.
     """
 
     def __init__(self, width: int, shape: tuple[int, ...]) -> None:
         self.width = width
         self.shape = shape
         self._buffer = np.zeros((width, *shape))
-        self._nonzero = np.zeros(width, dtype=bool)
+        self._nonzero = [False] * width
+        self._n_nonzero = 0
         self._next = 0
 
     def __call__(self, x: np.ndarray, is_zero: bool = False) -> np.ndarray:
         """Push a sample (``is_zero``: the caller knows it is all zeros) and return the median."""
+        if is_zero:
+            median = self.push_zero()
+            return np.zeros(self.shape) if median is None else median
         k = self._next
         self._next = (k + 1) % self.width
-        if is_zero:
-            if self._nonzero[k]:
-                self._buffer[k] = 0.0
-                self._nonzero[k] = False
-        else:
-            x = np.asarray(x, dtype=float)
-            self._buffer[k] = x
-            self._nonzero[k] = bool(np.any(x))
-        if not self._nonzero.any():
+        x = np.asarray(x, dtype=float)
+        self._buffer[k] = x
+        nonzero = bool(np.any(x))
+        self._n_nonzero += nonzero - self._nonzero[k]
+        self._nonzero[k] = nonzero
+        if not self._n_nonzero:
             return np.zeros(self.shape)
         if self.width == 1:
             return x.copy()
+        return self._median()
+
+    def push_zero(self) -> np.ndarray | None:
+        """Push an all-zero sample.
+
+        Returns
+        -------
+        np.ndarray or None
+            The median, or None when the window holds only zeros (the median is zero).
+        """
+        k = self._next
+        self._next = (k + 1) % self.width
+        if self._nonzero[k]:
+            self._buffer[k] = 0.0
+            self._nonzero[k] = False
+            self._n_nonzero -= 1
+        return self._median() if self._n_nonzero else None
+
+    def _median(self) -> np.ndarray:
         return np.partition(self._buffer, self.width // 2, axis=0)[self.width // 2]

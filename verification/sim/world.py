@@ -159,6 +159,10 @@ class TwoArmWorld:
         Per arm, the magnitude of the net contact force after the sliding median
         (``config.contact_filter_steps``) in the last step; what a force metric should read,
         because the raw first-contact impulses reach kN.
+    stick : int or None
+        The stick's body id; None until the first :meth:`push_stick` (a parked stick is a
+        separate island that changes nothing the arms do, but it costs PyBullet a third of
+        its step, docs/plant.md).
 
     Notes
     -----
@@ -205,7 +209,12 @@ class TwoArmWorld:
                                rgba=(0.55, 0.4, 0.25, 1.0))
         self.workpieces: list[int] = []
         self.workpiece = self.add_workpiece(cfg.workpiece_start_m)
-        self._make_stick()
+        self.stick: int | None = None  # built by the first push_stick
+        self._stick_active: StickPush | None = None
+        self._stick_parked = True
+        # the saturation bounds, once (step reads them every period)
+        self._tau_high = [np.array(arm.model.tau_max, dtype=float) for arm in self.arms]
+        self._tau_low = [-high for high in self._tau_high]
         self.t_s = 0.0
         self.step_count = 0
         self._grasps: dict[int, int] = {}
@@ -220,6 +229,12 @@ class TwoArmWorld:
         self.last_contacts: list[ContactSample] = [NO_CONTACT, NO_CONTACT]
         # |net contact force| on each arm after the sliding median of the last step [N]
         self.last_filtered_force_n = [0.0, 0.0]
+        # the last step's per-arm samples, for the step log
+        self._states_after: list[Any] = [None, None]
+        self._raw_force = [NO_CONTACT.force_n, NO_CONTACT.force_n]
+        self._filtered_force = [NO_CONTACT.force_n, NO_CONTACT.force_n]
+        self._filtered_torque = [NO_CONTACT.torque_n_m, NO_CONTACT.torque_n_m]
+        self._stick_force = [0.0, 0.0]
 
     # ------------------------------------------------------------------ building
     def _box(self, size, centre, mass: float, rgba) -> int:
@@ -294,8 +309,6 @@ class TwoArmWorld:
                                               physicsClientId=c)
         p.changeConstraint(self._stick_hand, maxForce=s.max_force_n, physicsClientId=c)
         self._stick_pose = (np.asarray(s.parked, dtype=float), np.eye(3))
-        self._stick_active: StickPush | None = None
-        self._stick_parked = True
 
     # ------------------------------------------------------------------ queries
     def state(self, arm: int, noisy: bool = True) -> tuple[np.ndarray, np.ndarray]:
@@ -508,10 +521,14 @@ class TwoArmWorld:
     def push_stick(self, push: StickPush) -> None:
         """Schedule a stick push (one at a time; a later push waits for the earlier one).
 
+        The stick is built, parked, by the first push.
+
         Parameters
         ----------
         push : StickPush
         """
+        if self.stick is None:
+            self._make_stick()
         self._pushes.append(push)
         self._pushes.sort(key=lambda s: s.t_start_s)
 
@@ -560,12 +577,12 @@ class TwoArmWorld:
             raise SimConfigError(f"step needs 2 torque vectors, got {len(tau_cmd)}")
         applied: list[np.ndarray] = []
         links: list[np.ndarray] = []
-        for arm, tau in zip(self.arms, tau_cmd, strict=True):
-            tau = np.asarray(tau, dtype=float)
+        for i, arm in enumerate(self.arms):
+            tau = np.asarray(tau_cmd[i], dtype=float)
             if tau.shape != (6,) or not np.isfinite(tau).all():
                 raise SimConfigError(f"torque command {tau.tolist()} should be 6 finite N m")
-            sat = np.minimum(np.maximum(tau, arm.neg_tau_max), arm.model.tau_max)
-            links.append(self._rotor_compensated(len(applied), sat))
+            sat = np.minimum(np.maximum(tau, self._tau_low[i]), self._tau_high[i])
+            links.append(self._rotor_compensated(i, sat))
             arm.send_torques(links[-1])
             applied.append(sat)
         self._move_stick()
@@ -591,47 +608,71 @@ class TwoArmWorld:
                                  self._contact_torque[i])
 
     def _after_step(self, tau_cmd, applied, links) -> None:
-        states: list[Any] = [None, None]
-        filtered = []
-        raw = []
-        stick_force = np.zeros(2)
-        torques = []
+        log = self.log
         for i, arm in enumerate(self.arms):
             points = p.getContactPoints(bodyA=arm.body, physicsClientId=self.client)
-            if points or self.log is not None:
-                states[i] = arm.state()
-            if points:
-                sample = contact_on_arm(arm, states[i][0], points=points)
-                stick = contact_on_arm(arm, states[i][0], other=self.stick, points=points)
-                stick_force[i] = float(np.linalg.norm(stick.force_n.sum(axis=0)))
-            else:
-                sample = NO_CONTACT
-            none = sample.n_points == 0
-            self._contact_torque[i] = sample.torque_n_m
-            raw.append(sample.force_n)
-            filtered.append(self._filters[i](sample.force_n, is_zero=none))
-            torques.append(self._torque_filters[i](sample.torque_n_m, is_zero=none))
-            self.last_contacts[i] = sample
-        self.last_filtered_force_n = [float(np.linalg.norm(f.sum(axis=0))) for f in filtered]
-        if self.log is None:
-            return
+            if not points and log is None:
+                # nothing touches the arm (the common case): no sample to build, and the
+                # filtered force is zero once the window holds only zeros
+                self._contact_torque[i] = NO_CONTACT.torque_n_m
+                force = self._filters[i].push_zero()
+                self._torque_filters[i].push_zero()
+                self.last_filtered_force_n[i] = (
+                    0.0 if force is None else float(np.linalg.norm(force.sum(axis=0))))
+                self.last_contacts[i] = NO_CONTACT
+                continue
+            self._record_contacts(i, arm, points)
+        if log is not None:
+            self._log_step(tau_cmd, applied, links)
+
+    def _record_contacts(self, i: int, arm: PyBulletArm, points: tuple) -> None:
+        """Arm i's contact sample of this step, its filters and its contact torque."""
+        state = arm.state()
+        self._states_after[i] = state
+        if points:
+            sample = contact_on_arm(arm, state[0], points=points)
+            stick = (contact_on_arm(arm, state[0], other=self.stick, points=points)
+                     if self.stick is not None else NO_CONTACT)
+            self._stick_force[i] = float(np.linalg.norm(stick.force_n.sum(axis=0)))
+        else:
+            sample = NO_CONTACT
+            self._stick_force[i] = 0.0
+        none = sample.n_points == 0
+        self._contact_torque[i] = sample.torque_n_m
+        self._raw_force[i] = sample.force_n
+        filtered = self._filters[i](sample.force_n, is_zero=none)
+        self._filtered_force[i] = filtered
+        self._filtered_torque[i] = self._torque_filters[i](sample.torque_n_m, is_zero=none)
+        self.last_contacts[i] = sample
+        self.last_filtered_force_n[i] = float(np.linalg.norm(filtered.sum(axis=0)))
+
+    def _log_step(self, tau_cmd, applied, links) -> None:
+        """One row of the step log (every arm's sample was recorded this step)."""
+        assert self.log is not None
+        states = self._states_after
         # the massless tool link's centre-of-mass frame is the tool frame (exact, see arm.py)
         tool = [p.getLinkState(arm.body, LINKS.tool_index, computeLinkVelocity=1,
                                computeForwardKinematics=1, physicsClientId=self.client)
                 for arm in self.arms]
         wp = self.workpiece_pose()[:3, 3]
-        pos, quat = p.getBasePositionAndOrientation(self.stick, physicsClientId=self.client)
-        axis = np.array(p.getMatrixFromQuaternion(quat)).reshape(3, 3)[:, 2]
-        tip = np.asarray(pos) + axis * (0.5 * self.config.stick.length_m
-                                         + self.config.stick.radius_m)
+        s = self.config.stick
+        if self.stick is None:
+            pos, axis = np.asarray(s.parked, dtype=float), np.array([0.0, 0.0, 1.0])
+        else:
+            pos, quat = p.getBasePositionAndOrientation(self.stick, physicsClientId=self.client)
+            axis = np.array(p.getMatrixFromQuaternion(quat)).reshape(3, 3)[:, 2]
+        tip = np.asarray(pos) + axis * (0.5 * s.length_m + s.radius_m)
         self.log.record(
-            t=self.t_s, q=np.array([s[0] for s in states]), qd=np.array([s[1] for s in states]),
+            t=self.t_s, q=np.array([st[0] for st in states]),
+            qd=np.array([st[1] for st in states]),
             tau_cmd=np.array(tau_cmd, dtype=float), tau_applied=np.array(applied),
             tau_links=np.array(links),
             tool_pos=np.array([st[0] for st in tool]), tool_quat=np.array([st[1] for st in tool]),
-            tool_vel=np.array([st[6] + st[7] for st in tool]), contact_force=np.array(raw),
-            contact_force_filtered=np.array(filtered),
-            contact_torque_filtered=np.array(torques), stick_force=stick_force,
+            tool_vel=np.array([st[6] + st[7] for st in tool]),
+            contact_force=np.array(self._raw_force),
+            contact_force_filtered=np.array(self._filtered_force),
+            contact_torque_filtered=np.array(self._filtered_torque),
+            stick_force=np.array(self._stick_force),
             grasp=np.array([float(self.holds(0)), float(self.holds(1))]),
             workpiece_pos=wp, stick_tip=tip)
 
