@@ -175,6 +175,7 @@ class _Step:
     hold: dict[str, np.ndarray] = field(default_factory=dict)
     targets: dict[str, LocatedTarget] = field(default_factory=dict)
     stopped_s: float = 0.0
+    goals: dict[str, tuple[np.ndarray, np.ndarray]] = field(default_factory=dict)
 
 
 @dataclass
@@ -354,6 +355,10 @@ class _Run:
             self.supervisor = GeneratedSupervisor(task.net, target)
         self.net = task.net
         self.sup: SupervisorState = self.supervisor.initial_state(self.net)
+        # startable is a pure function of the supervisor's state, which changes only when an
+        # event starts or completes: computed once per state, not once per cycle
+        self._startable_of: SupervisorState | None = None
+        self._startable: tuple[int, ...] = ()
         self.busy: dict[str, str | None] = dict.fromkeys(self.arm_names)
         self.running: dict[str, _Event] = {}
         self.states: list[ArmState] = [self.law.arm_state(self.models[i], *self.world.state(i))
@@ -436,7 +441,7 @@ class _Run:
             self._advance(event, u, moving)
             if self.status is not None:
                 return
-        if not self.running and not self.supervisor.startable(self.net, self.sup):
+        if not self.running and not self._startable_now():
             self.status = RunStatus.DEADLOCK
             return
         taus, saturated = [], False
@@ -460,8 +465,14 @@ class _Run:
             self.progress(world.t_s, len(self.delivery_errors))
 
     # ------------------------------------------------------------------ supervisor
+    def _startable_now(self) -> tuple[int, ...]:
+        if self._startable_of is not self.sup:
+            self._startable = tuple(self.supervisor.startable(self.net, self.sup))
+            self._startable_of = self.sup
+        return self._startable
+
     def _start_events(self) -> None:
-        for t in self.supervisor.startable(self.net, self.sup):
+        for t in self._startable_now():
             transition = self.net.transition_ids[t]
             row = self.task.events[transition]
             if any(self.busy[arm] is not None for arm in row.arms):
@@ -547,6 +558,7 @@ class _Run:
                     state.hold[arm] = goal
                     continue
                 state.paths[arm] = path
+                state.goals[arm] = path.pose_at(path.s_f)
                 if self.config.controller is ControllerKind.TIME:
                     state.time_profiles[arm] = _time_profile(path.s_f, event.row.limits)
             if event.row.synchronised and len(state.paths) > 1:
@@ -577,8 +589,8 @@ class _Run:
         if self.status is not None:
             return
         if done:
-            for arm, path in step.paths.items():
-                self.hold_pose[arm] = _pose(*path.pose_at(path.s_f))
+            for arm in step.paths:
+                self.hold_pose[arm] = _pose(*step.goals[arm])
             for arm, goal in step.hold.items():
                 self.hold_pose[arm] = goal
             event.index += 1
@@ -630,8 +642,8 @@ class _Run:
             if step.stopped_s >= SAFE_STOP_HOLD_S:
                 self._safe_stop(event, *refused[0])
             return False
-        arrived = all(self._at_goal(path, self.states[index[arm]])
-                      for arm, path in step.paths.items())
+        arrived = all(self._at_goal(step.goals[arm], self.states[index[arm]])
+                      for arm in step.paths)
         if self.config.controller is ControllerKind.TIME:
             profiles = ([step.group_time_profile] if step.group_time_profile is not None
                         else list(step.time_profiles.values()))
@@ -655,12 +667,16 @@ class _Run:
                         f"{point.tolist()} m is {what}")
 
     @staticmethod
-    def _at_goal(path: ArmPath, state: ArmState) -> bool:
-        position, rotation = path.pose_at(path.s_f)
+    def _at_goal(goal: tuple[np.ndarray, np.ndarray], state: ArmState) -> bool:
+        position, rotation = goal
+        # the rotation error only once position and speed pass (the same answer, and a NaN
+        # fails every test as before)
+        if not float(np.linalg.norm(position - state.position_m)) <= COMPLETION_TOL_M:
+            return False
+        if not float(np.linalg.norm(state.velocity_m_s)) <= COMPLETION_SPEED_M_S:
+            return False
         angle = float(np.linalg.norm(rotation_vector(rotation @ state.rotation.T)))
-        return (float(np.linalg.norm(position - state.position_m)) <= COMPLETION_TOL_M
-                and float(np.linalg.norm(state.velocity_m_s)) <= COMPLETION_SPEED_M_S
-                and angle <= COMPLETION_ANGLE_RAD)
+        return angle <= COMPLETION_ANGLE_RAD
 
     def _vision(self) -> bool:
         if self.world.t_s < self.next_vision_s:
