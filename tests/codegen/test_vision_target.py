@@ -36,8 +36,8 @@ from eventplan.controller.back_to_back import (
     compare,
     path_configurations,
 )
-from eventplan.controller.generated import GeneratedController, describe
-from eventplan.controller.law import LocatedTarget, Reference
+from eventplan.controller.generated import GeneratedController, GeneratedPipeline, describe
+from eventplan.controller.law import LocatedTarget, Reference, arm_state
 from eventplan.experiment.runner import _time_profile
 from eventplan.generated.files import arm_models
 from eventplan.generated.gate import _target_check_removed
@@ -227,3 +227,26 @@ def test_back_to_back_covers_the_targets_and_kills_the_check_removed(carry, cont
                                 target_region=task.workpiece.region)
     bad = back_to_back(task, models, bad_c, py, examples=60, advance_examples=4)
     assert bad.status is Status.FAIL and bad.target_flag_mismatches == bad.targets_refused > 0
+
+
+def test_the_pipeline_passes_the_target_and_refuses_another_tasks_region(carry, tmp_path):
+    task, models, names, steps, configs = carry
+    region = task.workpiece.region
+    step = steps[0]
+    state = arm_state(models[step.arm], configs[0][2], np.zeros(6))
+    located = LocatedTarget(np.array([0.4, math.nan, 0.3]), region)
+    pipeline = GeneratedPipeline(models, names, "python", tmp_path, target_region=region)
+    ref = pipeline.event_reference(step.path, 0.0, step.bias)
+    command = pipeline.task_acceleration(step.path, ref, state, step.gains, target=located)
+    assert command.kind == "event" and command.target_m is not None
+    assert np.isnan(command.target_m[1])
+    tau, _ = pipeline.arm_torque(models[step.arm], state, command)
+    assert pipeline.last_flags[step.arm] & SAFE_STOP_MASK == FLAG_TARGET_RANGE
+    assert np.all(np.isfinite(tau))
+    hold = pipeline.hold_acceleration(state.pose, state, step.gains, located)
+    assert hold.kind == "hold" and hold.target_m is not None
+    assert pipeline.task_acceleration(step.path, ref, state, step.gains).target_m is None
+    # code printed without the task's region cannot check the task's targets
+    bare = GeneratedPipeline(models, names, "python", tmp_path)
+    with pytest.raises(ValueError, match="not the one printed into the generated controller"):
+        bare.task_acceleration(step.path, ref, state, step.gains, target=located)
