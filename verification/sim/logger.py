@@ -31,7 +31,8 @@ FIELDS: dict[str, tuple[tuple[int, ...], str, str]] = {
     "stick_force": ((2,), "N", "magnitude of the stick's normal force on each arm (raw)"),
     "grasp": ((2,), "1", "1 while the arm holds the workpiece"),
     "workpiece_pos": ((3,), "m", "workpiece centre, world"),
-    "stick_tip": ((3,), "m", "tip of the stick (actual, not the hand's target), world"),
+    "stick_tip": ((3,), "m", "tip of the stick (actual, not the hand's target; its parked "
+                  "tip until the first push builds it), world"),
 }
 
 
