@@ -330,7 +330,10 @@ def bounded_velocity_reference(v_d: np.ndarray, x_d: np.ndarray, x: np.ndarray, 
     [0.2, -0.15, 0.0]
     """
     reference = v_d + (gains.k_p / gains.k_v) * (x_d - x)
-    norm = float(np.linalg.norm(reference))
+    # the sum of squares in index order, as the generated step prints it (np.linalg.norm's
+    # dot product may associate differently: the two would then differ in the last bit)
+    norm = math.sqrt(float(reference[0] * reference[0] + reference[1] * reference[1]
+                           + reference[2] * reference[2]))
     if norm <= limit_m_s:
         return None
     return reference * (limit_m_s / norm)
