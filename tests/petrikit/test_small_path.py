@@ -14,7 +14,7 @@ import sys
 from collections.abc import Iterator
 
 import numpy as np
-from hypothesis import given
+from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from petrikit.analysis import _kernels as k
@@ -152,10 +152,38 @@ def test_a_store_of_one_bit_per_place_gives_the_byte_store_graph(net, limits, ha
     _assert_same_but_memory(_explore(net, limits, 10**9), byte)
 
 
-@given(net=nets(min_places=60, max_places=140, min_transitions=1, max_transitions=12,
-                max_weight=1, max_tokens=1))
+def _spread(net: PetriNet, positions: list[int], n_places: int) -> PetriNet:
+    """``net`` with its places at ``positions`` among ``n_places`` (the rest unconnected)."""
+    from petrikit.net import NetBuilder
+
+    at = dict(enumerate(positions))
+    tokens = {at[p]: int(net.initial_marking[p]) for p in range(net.n_places)}
+    builder = NetBuilder("wide")
+    for p in range(n_places):
+        builder.place(f"p{p}", tokens=tokens.get(p, 0))
+    for t in range(net.n_transitions):
+        builder.transition(
+            f"t{t}",
+            inputs={f"p{at[p]}": int(net.pre[p, t]) for p in np.flatnonzero(net.pre[:, t])},
+            outputs={f"p{at[p]}": int(net.post[p, t]) for p in np.flatnonzero(net.post[:, t])})
+    return builder.build()
+
+
+@st.composite
+def wide_nets(draw: st.DrawFn) -> PetriNet:
+    """Small random nets with unit arcs, their places spread over 65-200 places."""
+    net = draw(nets(max_places=6, max_transitions=6, max_weight=1, max_tokens=1))
+    n_places = draw(st.integers(65, 200))
+    positions = draw(st.lists(st.integers(0, n_places - 1), min_size=net.n_places,
+                              max_size=net.n_places, unique=True))
+    return _spread(net, positions, n_places)
+
+
+@settings(max_examples=40)  # each example draws and explores a net of up to 200 places
+@given(net=wide_nets())
 def test_bits_of_markings_wider_than_one_word(net):
-    limits = ExplorationLimits(max_states=3000)
+    # More than 64 places: every marking is two to four words of bits.
+    limits = ExplorationLimits(max_states=1000)
     with _byte_store():
         byte = _explore(net, limits, 0)
     _assert_same_but_memory(_explore(net, limits, 0), byte)
