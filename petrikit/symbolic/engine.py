@@ -17,7 +17,7 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 from petrikit.analysis.reachability import ExplorationLimits
-from petrikit.limits import INVARIANTS_SHARE, share_of
+from petrikit.limits import INVARIANTS_SHARE, MAX_TOKENS, share_of
 from petrikit.net import PetriNet
 from petrikit.symbolic import ENGINES
 from petrikit.symbolic.encoding import SymbolicError, place_bounds
@@ -81,14 +81,16 @@ def explicit_bytes(net: PetriNet, states: int, max_tokens: int) -> int:
     net : PetriNet
     states : int
     max_tokens : int
-        Largest token count of a place, which sets the store's integer width [tokens].
+        Largest token count of a place, which sets the store's integer width [tokens]; past
+        :data:`petrikit.limits.MAX_TOKENS` the explicit engine stops (``token_limit``), and
+        the estimate is that of its widest store.
 
     Returns
     -------
     int
     """
-    itemsize = next(size for size, top in ((1, 2**8), (2, 2**16), (4, 2**32), (8, 2**64))
-                    if max_tokens < top)
+    itemsize = next((size for size, top in ((1, 2**8), (2, 2**16), (4, 2**32))
+                     if max_tokens < top), 8)
     row = -(-net.n_places * itemsize // 8) * 8
     return states * (row + EXPLICIT_BYTES_PER_STATE)
 
@@ -158,7 +160,12 @@ def choose_engine(net: PetriNet, engine: str, limits: ExplorationLimits,
         return EngineChoice("explicit", None,
                             f"the symbolic probe did not finish ({probe.reason})")
     states = count_states(probe)
-    need = explicit_bytes(net, states, max_token_in_place(probe))
+    top = max_token_in_place(probe)
+    if top > MAX_TOKENS:
+        return EngineChoice("symbolic", probe,
+                            f"a place reaches {top} tokens, past the explicit store's "
+                            f"{MAX_TOKENS} (petrikit.limits.MAX_TOKENS)")
+    need = explicit_bytes(net, states, top)
     if states > limits.max_states or need > limits.max_bytes:
         return EngineChoice("symbolic", probe,
                             f"{states} states (about {need} bytes explicitly) exceed the "

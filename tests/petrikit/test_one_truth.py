@@ -48,8 +48,8 @@ SMALL = ExplorationLimits(max_states=10_000, max_seconds=60)
 
 
 def mcc_value(net: PetriNet, examination: str, limits: ExplorationLimits = SMALL,
-              tmp_path=None) -> bool | None:
-    answers = answer_examinations(net, [examination], tmp_path, limits)
+              tmp_path=None, engine: str = "auto") -> bool | None:
+    answers = answer_examinations(net, [examination], tmp_path, limits, engine=engine)
     assert len(answers) == 1
     return answers[0].value
 
@@ -72,8 +72,9 @@ def test_a_dead_marking_one_step_away_is_found_by_verify_as_by_mcc():
 def test_dekker_one_safe_under_a_small_state_limit_is_the_same_in_both():
     net = read_pnml(shared_path("mcc", "Dekker-PT-010", "model.pnml"))
     limits = ExplorationLimits(max_states=200, max_seconds=60)
-    data = verify_net(net, limits=limits).to_dict()
-    value = mcc_value(net, "OneSafe", limits)
+    # The explicit engine's partial run (auto would answer from the symbolic set).
+    data = verify_net(net, limits=limits, engine="explicit").to_dict()
+    value = mcc_value(net, "OneSafe", limits, engine="explicit")
     assert data["exploration"] == "state_limit" and data["states_explored"] == 200
     assert value is True
     assert data["safe"] is True and data["safe_techniques"] == ["STATE_EQUATION"]
@@ -106,7 +107,8 @@ def test_verify_and_mcc_agree_on_every_global_property(net_factory):
 def test_partial_runs_report_states_and_edges_explored():
     net = read_pnml(shared_path("mcc", "Dekker-PT-010", "model.pnml"))
     from petrikit.verify import format_report
-    report = verify_net(net, limits=ExplorationLimits(max_states=200, max_seconds=60))
+    report = verify_net(net, limits=ExplorationLimits(max_states=200, max_seconds=60),
+                        engine="explicit")
     data = report.to_dict()
     assert data["states_explored"] == 200 and data["edges_explored"] > 0
     assert (f"partial (state_limit): 200 states, {data['edges_explored']} edges explored"
