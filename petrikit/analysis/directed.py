@@ -13,10 +13,9 @@ from __future__ import annotations
 import enum
 import time
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
-import sympy
 
 from petrikit.formula import (
     And,
@@ -32,8 +31,13 @@ from petrikit.formula import (
 from petrikit.limits import DEFAULT_MAX_SECONDS, DIRECTED_WALK_SHARE
 from petrikit.net import PetriNet
 
+if TYPE_CHECKING:
+    import sympy
+
 
 def _skeleton(formula: StateFormula, atoms: dict) -> sympy.Basic:
+    import sympy
+
     if isinstance(formula, BoolConstant):
         return sympy.true if formula.value else sympy.false
     if isinstance(formula, Not):
@@ -67,7 +71,10 @@ def is_propositionally_unsatisfiable(formula: StateFormula) -> bool:
     >>> is_propositionally_unsatisfiable(Or((x, Not(x))))
     False
     """
-    return sympy.logic.inference.satisfiable(_skeleton(formula, {})) is False
+    # sympy on first use: its import (about 0.5 s) is most of a small model's `petrikit mcc`.
+    from sympy.logic.inference import satisfiable
+
+    return satisfiable(_skeleton(formula, {})) is False
 
 
 def _distance(formula: StateFormula, net: PetriNet, markings: np.ndarray,
