@@ -283,6 +283,10 @@ class StepData:
         The same path planned with a finite duration, for the time-based reference of eq. 5.
     time_table : TimeTable or None
         Its clock.
+    speed_limit_m_s : float, m/s
+        The bound on the norm of eq. 6's velocity reference ``V_d + (k_p / k_v)(X_d - X)``
+        in the event mode (``eventplan.controller.law.speed_bound``); 0: none, eq. 6 as
+        printed.
     """
 
     has_segment: bool
@@ -303,6 +307,7 @@ class StepData:
     k2: float
     time_profile: ProfileTable | None = None
     time_table: TimeTable | None = None
+    speed_limit_m_s: float = 0.0
 
 
 @dataclass(frozen=True, eq=False)
@@ -644,8 +649,8 @@ def time_table(profile: Profile) -> TimeTable:
 def step_data(*, p0_m: np.ndarray, r0: np.ndarray, s_f: float, profile: Profile,
               direction: np.ndarray | None, axis: np.ndarray | None,
               turn_rad_per_m: float, gains: tuple[float, float, float, float],
-              bias: tuple[float, float, float], time_profile: Profile | None = None
-              ) -> StepData:
+              bias: tuple[float, float, float], time_profile: Profile | None = None,
+              speed_limit_m_s: float = 0.0) -> StepData:
     """One step's data from plain values and a trajgen profile.
 
     Parameters
@@ -670,6 +675,8 @@ def step_data(*, p0_m: np.ndarray, r0: np.ndarray, s_f: float, profile: Profile,
         (k0 [m/s²], k1 [-], k2 [1/m]) of eq. 7.
     time_profile : Profile, optional
         The path planned with a finite duration, for the time-based reference (eq. 5).
+    speed_limit_m_s : float, m/s
+        The bound on eq. 6's velocity reference in the event mode; 0 (default): none.
 
     Returns
     -------
@@ -678,8 +685,8 @@ def step_data(*, p0_m: np.ndarray, r0: np.ndarray, s_f: float, profile: Profile,
     Raises
     ------
     CodegenError
-        Neither a segment nor a turn, a value that is not finite, or a profile planned for
-        another length.
+        Neither a segment nor a turn, a value that is not finite, a speed limit that is
+        negative, or a profile planned for another length.
     """
     if direction is None and axis is None:
         raise CodegenError("a step needs a segment, a turn or both")
@@ -688,6 +695,9 @@ def step_data(*, p0_m: np.ndarray, r0: np.ndarray, s_f: float, profile: Profile,
     values = (s_f, turn_rad_per_m, *gains, *bias)
     if not all(math.isfinite(v) for v in values):
         raise CodegenError(f"step values {values} should be finite")
+    if not (math.isfinite(speed_limit_m_s) and speed_limit_m_s >= 0.0):
+        raise CodegenError(f"step speed_limit_m_s {speed_limit_m_s!r} should be finite and "
+                           f">= 0 (0: no bound)")
     if time_profile is not None and not math.isclose(time_profile.length_m, s_f, rel_tol=1e-9,
                                                      abs_tol=0.0):
         raise CodegenError(f"time profile length {time_profile.length_m!r} should equal s_f "
@@ -702,7 +712,8 @@ def step_data(*, p0_m: np.ndarray, r0: np.ndarray, s_f: float, profile: Profile,
         k_p=float(gains[0]), k_v=float(gains[1]), k_p_rot=float(gains[2]),
         k_v_rot=float(gains[3]), k0=float(bias[0]), k1=float(bias[1]), k2=float(bias[2]),
         time_profile=None if time_profile is None else profile_table(time_profile),
-        time_table=None if time_profile is None else time_table(time_profile))
+        time_table=None if time_profile is None else time_table(time_profile),
+        speed_limit_m_s=float(speed_limit_m_s))
 
 
 def controller_model(name: str, arms: tuple[ArmConstants, ...],

@@ -674,7 +674,7 @@ def _finite_params() -> Function:
                                                  "a_p", "u_max", "mid", "duration")]
     checks += [f"isfinite(p->t_hs[{i}])" for i in range(4)]
     checks += [f"isfinite(p->{g})" for g in ("k_p", "k_v", "k_p_rot", "k_v_rot", "k0", "k1",
-                                               "k2")]
+                                               "k2", "speed_limit")]
     body: list[Stmt] = [Decl("int", "i", init="0"), Decl("int", "j", init="0"),
                         Decl("int", "ok", init="1")]
     body.append(If(" && ".join(checks), (), (Assign("ok", "0"),)))
@@ -716,6 +716,37 @@ def _target_check() -> tuple[Stmt, ...]:
     )
 
 
+def _speed_bound() -> tuple[Stmt, ...]:
+    """The event mode's bound on eq. 6's velocity reference, printed.
+
+    ``eventplan.controller.law.bounded_velocity_reference`` operation for operation:
+    ``vr = V_d + (k_p / k_v)(X_d - X)``, its norm as the square root of the sum of squares
+    in index order, and, past ``speed_limit > 0``, ``V_d := vr (speed_limit / |vr|)`` with
+    ``X_d := X`` (the position term folded into the velocity reference). The other modes,
+    and a step without a limit (0), keep eq. 6 as printed: ``vd = V_d``, ``xd = X_d``.
+    """
+    return (
+        *_vec3("vd", lambda i: f"ref_v * lin[{i}]"),
+        Comment("event mode with a speed limit: the velocity reference V_d + (k_p/k_v)(X_d"),
+        Comment("- X) held within it in norm (law.bounded_velocity_reference)"),
+        If(f"inp->mode == {MODE_EVENT} && p->speed_limit > 0.0 && p->k_v > 0.0", (
+            *_vec3("vr", lambda i: f"vd[{i}] + (p->k_p / p->k_v) * (xd[{i}] - pos[{i}])"),
+            Assign("nrm", "vr[0] * vr[0] + vr[1] * vr[1] + vr[2] * vr[2]"),
+            Comment("a sum of squares: >= 0 (the bound is written out for Eva)"),
+            If("nrm < 0.0", (Assign("nrm", "0.0"),)),
+            Assign("nrm", "sqrt(nrm)"),
+            If("nrm > p->speed_limit", (
+                Assign("scale", "p->speed_limit / nrm"),
+                Comment("a smaller positive double over a larger: <= 1 (written out for"),
+                Comment("Eva, which does not relate the two)"),
+                If("scale > 1.0", (Assign("scale", "1.0"),)),
+                *_vec3("vd", lambda i: f"vr[{i}] * scale"),
+                *_vec3("xd", lambda i: f"pos[{i}]"),
+            )),
+        )),
+    )
+
+
 def _step(model: ControllerModel) -> Function:
     """The exported step: validate, kinematics, reference, law, computed torque, saturation."""
     hold = (
@@ -749,9 +780,10 @@ def _step(model: ControllerModel) -> Function:
         )),
         If("p->has_turn", (CallStmt("rotation_about", ("axis", "sp * p->turn_rad_per_m", "rm")),
                            CallStmt("mul_ab", ("rm", "r0", "rd")))),
+        *_speed_bound(),
         Comment("eq. 6 on the position, then on the rotation error rotvec(R_d R^T)"),
         For("i", 0, 3, (
-            Assign("a_d", "ref_a * lin[i]"), Assign("v_d", "ref_v * lin[i]"),
+            Assign("a_d", "ref_a * lin[i]"), Assign("v_d", "vd[i]"),
             Assign("x_d", "xd[i]"), Assign("v_m", "twist[i]"), Assign("x_m", "pos[i]"),
             *_law_component("u[i]", "p->k_p", "p->k_v"),
         )),
@@ -799,6 +831,8 @@ def _step(model: ControllerModel) -> Function:
         Decl("double", "jd", (6,)), Decl("double", "va", (2,)), Decl("double", "tref", (3,)),
         Decl("double", "lin", (3,)), Decl("double", "ang", (3,)), Decl("double", "xd", (3,)),
         Decl("double", "axis", (3,)), Decl("double", "err", (3,)), Decl("double", "r0", (3, 3)),
+        Decl("double", "vd", (3,)), Decl("double", "vr", (3,)),
+        Decl("double", "nrm", init="0.0"), Decl("double", "scale", init="0.0"),
         Decl("double", "rd", (3, 3)), Decl("double", "rm", (3, 3)), Decl("double", "re", (3, 3)),
         Decl("double", "s", init="0.0"), Decl("double", "sp", init="0.0"),
         Decl("double", "ref_s", init="0.0"), Decl("double", "ref_v", init="0.0"),
@@ -833,6 +867,7 @@ def _step(model: ControllerModel) -> Function:
         If(f"inp->mode == {MODE_TIME}", (If("p->has_time && isfinite(inp->t_s)", (),
                                             (SetFlag("flags", FLAG_BAD_INPUT),)),)),
         If("finite_params(p) && isfinite(load->mass)", (), (SetFlag("flags", FLAG_BAD_INPUT),)),
+        If("p->speed_limit >= 0.0", (), (SetFlag("flags", FLAG_BAD_INPUT),)),
         For("i", 0, 3, (
             If("isfinite(load->com[i])", (), (SetFlag("flags", FLAG_BAD_INPUT),)),
             For("k", 0, 3, (If("isfinite(load->inertia[i][k])", (),
@@ -1115,9 +1150,10 @@ STRUCTS = (
                     ("double", "t_w0", ()), ("double", "t_w1", ()), ("double", "t_w2", ()),
                     ("double", "t_w_peak", ()), ("double", "t_a_p", ()), ("double", "t_u_max", ()),
                     ("double", "t_hs", (4,)), ("double", "t_mid", ()),
-                    ("double", "t_duration", ())),
-           "one event step: path, profile arc tables, gains and bias, and the profile planned "
-           "in time with its clock (codegen.controller_model.StepData)"),
+                    ("double", "t_duration", ()), ("double", "speed_limit", ())),
+           "one event step: path, profile arc tables, gains and bias, the profile planned "
+           "in time with its clock, and the event mode's bound on the velocity reference "
+           "[m/s] (0: none) (codegen.controller_model.StepData)"),
     Struct("inputs", (("double", "q", (6,)), ("double", "qd", (6,)), ("int", "mode", ()),
                       ("double", "t_s", ()),
                       ("double", "ref_s", ()), ("double", "ref_v", ()), ("double", "ref_a", ()),

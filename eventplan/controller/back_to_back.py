@@ -22,8 +22,14 @@ outside, far outside, NaN and ±inf in one coordinate. The generated step's
 
 The inputs are the carry task's real steps (:func:`carry_steps`: each arm's Cartesian
 steps, planned with :func:`~eventplan.controller.paths.plan_arm_path` from pose to pose with
-the event's limits, gains and bias) and configurations near them: the analytic inverse
-kinematics of poses along the path (:func:`path_configurations`), plus a perturbation.
+the event's limits, gains and bias, and the runner's bound on the velocity reference for an
+unsynchronised step) and configurations near them: the analytic inverse kinematics of poses
+along the path (:func:`path_configurations`), plus a perturbation, or of poses up to
+:data:`OFF_PATH_M` beside it, where the event-based law's bound on its velocity reference
+``V_d + (k_p / k_v)(X_d - X)`` (:func:`eventplan.controller.law.bounded_velocity_reference`)
+is active. Each step is compared with its bound and without it (the same path with
+``speed_limit_m_s`` None), so that the printed bound and eq. 6 as printed are both covered;
+``bound_active`` counts the inputs where the reference bounds the velocity reference.
 
 The common reference of a synchronised step is compared too (:func:`advance_cases`,
 :func:`compare_advance`): ``<prefix>_advance`` and ``<prefix>_group_reference`` of the C and
@@ -40,13 +46,14 @@ A different cap decision or pacer is a failure whatever the numbers.
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 from enum import StrEnum
 from typing import Any
 
 import numpy as np
 
-from codegen.controller_model import TargetRegion
+from codegen.controller_model import ArmConstants, TargetRegion
 from codegen.controller_program import FLAG_TARGET_RANGE
 from eventplan.controller.generated import GeneratedController, GroupState, sync_group_data
 from eventplan.controller.law import (
@@ -54,8 +61,10 @@ from eventplan.controller.law import (
     Reference,
     arm_state,
     arm_torque,
+    bounded_velocity_reference,
     event_reference,
     hold_acceleration,
+    speed_bound,
     task_acceleration,
     time_reference,
 )
@@ -66,13 +75,17 @@ from trajgen.profile import Profile
 from trajgen.serialise import json_number
 from verification.robot import IKStatus, Puma560, ikine_a
 
-__all__ = ["RELATIVE_TOLERANCE", "AdvanceCase", "AdvanceComparison", "BackToBackResult",
-           "CarryStep", "Comparison", "Status", "advance_cases", "back_to_back",
-           "carry_steps", "compare", "compare_advance", "path_configurations",
-           "reference_step", "target_cases"]
+__all__ = ["OFF_PATH_M", "RELATIVE_TOLERANCE", "AdvanceCase", "AdvanceComparison",
+           "BackToBackResult", "CarryStep", "Comparison", "Status", "advance_cases",
+           "back_to_back", "bound_is_active", "carry_steps", "compare", "compare_advance",
+           "path_configurations", "reference_step", "target_cases"]
 
 #: Agreement required between a generated controller and the reference (relative, max norm).
 RELATIVE_TOLERANCE = 1e-12
+
+#: How far beside its path an input's tool point may be [m]: an arm pushed off its path and
+#: let go (block-free's 147 mm), where the velocity reference's bound is active.
+OFF_PATH_M = 0.2
 
 
 @dataclass(frozen=True, eq=False)
@@ -86,7 +99,7 @@ class CarryStep:
     arm : int
         The arm's index.
     path : ArmPath
-        The planned path.
+        The planned path (with the runner's ``speed_limit_m_s`` for an unsynchronised step).
     gains : Gains
     bias : Bias
     target_m : np.ndarray, shape (3,), m, or None
@@ -124,9 +137,13 @@ def carry_steps(task: TaskModel) -> tuple[CarryStep, ...]:
                 continue
             for arm, target in zip(step.arms, step.targets, strict=True):
                 start, goal = at[arm], task.poses[target]
+                # the runner's bound: a synchronised step keeps eq. 6 as printed
+                bound = None if row.synchronised else speed_bound(row.limits, row.gains,
+                                                                  row.bias)
                 path = plan_arm_path(
                     arm, start.transform(location if start.from_vision else None),
-                    goal.transform(location if goal.from_vision else None), row.limits)
+                    goal.transform(location if goal.from_vision else None), row.limits,
+                    bound)
                 at[arm] = goal
                 if path is not None:
                     steps.append(CarryStep(transition, names.index(arm), path, row.gains,
@@ -135,7 +152,8 @@ def carry_steps(task: TaskModel) -> tuple[CarryStep, ...]:
 
 
 def path_configurations(model: Puma560, path: ArmPath, ik_config: str, n: int = 11,
-                        overshoot: float = 0.05) -> np.ndarray:
+                        overshoot: float = 0.05, offsets_m: np.ndarray | None = None
+                        ) -> np.ndarray:
     """Joint angles of poses along a path (analytic inverse kinematics).
 
     Parameters
@@ -151,6 +169,8 @@ def path_configurations(model: Puma560, path: ArmPath, ik_config: str, n: int = 
         point on the segment's line (past its ends too), the orientation held at the ends.
     overshoot : float
         Fraction of L before the start and past the goal.
+    offsets_m : np.ndarray, shape (n, 3), m, optional
+        Added to each pose's tool point (an arm beside its path); default none.
 
     Returns
     -------
@@ -158,14 +178,16 @@ def path_configurations(model: Puma560, path: ArmPath, ik_config: str, n: int = 
         The solutions found (m <= n).
     """
     out = []
-    for s in np.linspace(-overshoot * path.s_f, (1.0 + overshoot) * path.s_f, n):
+    shifts = np.zeros((n, 3)) if offsets_m is None else np.asarray(offsets_m, dtype=float)
+    for s, shift in zip(np.linspace(-overshoot * path.s_f, (1.0 + overshoot) * path.s_f, n),
+                        shifts, strict=True):
         position, rotation = path.pose_at(float(s))
         if path.segment is not None:
             # on the segment's line past both ends too (pose_at holds the ends): an arm pushed
             # behind its start or past its goal, where the reference clips and the arm does not
             position = path.p0_m + float(s) * path.segment.direction_cosines
         T = np.eye(4)
-        T[:3, :3], T[:3, 3] = rotation, position
+        T[:3, :3], T[:3, 3] = rotation, position + shift
         solution = ikine_a(model, T, ik_config)
         if solution.status is IKStatus.OK:
             out.append(solution.q)
@@ -219,7 +241,11 @@ def reference_step(model: Puma560, step: CarryStep, q_rad: np.ndarray, qd_rad_s:
             assert time_profile is not None
             ref = time_reference(t_s, time_profile)
         assert ref is not None
-        u = task_acceleration(step.path, ref, state, step.gains, event_based=mode != "time",
+        # the bound on the velocity reference is the event mode's: the runner gives a path
+        # with a limit only to an unsynchronised event-based step, whose reference is
+        # event_reference's; a given reference (a synchronised step's, or eq. 5's) keeps the
+        # law as printed (the same formula), as the generated MODE_REFERENCE does
+        u = task_acceleration(step.path, ref, state, step.gains, event_based=mode == "event",
                               target=target)
     tau, saturated = arm_torque(model, state, u)
     return tau, saturated, u
@@ -397,6 +423,12 @@ class BackToBackResult:
         Of those, the ones the reference's rule refuses (the safe stop).
     target_flag_mismatches : int
         Inputs where a generated step's ``FLAG_TARGET_RANGE`` and the rule disagree.
+    bound_examples : int
+        Inputs of a step with a bound on its velocity reference (``speed_limit_m_s``).
+    bound_active : int
+        Of those, the ones where the reference bounds it (the tool beside its path).
+    off_path_examples : int
+        Inputs whose tool point was placed up to :data:`OFF_PATH_M` beside the path.
     advance_mismatches : int
         Cycles where the C and the Python advance differ in any bit.
     advance_capped : int
@@ -419,6 +451,9 @@ class BackToBackResult:
     target_examples: int = 0
     targets_refused: int = 0
     target_flag_mismatches: int = 0
+    bound_examples: int = 0
+    bound_active: int = 0
+    off_path_examples: int = 0
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready data.
@@ -435,6 +470,8 @@ class BackToBackResult:
                 "tolerance": json_number(self.tolerance),
                 "targets": {"examples": self.target_examples, "refused": self.targets_refused,
                             "flag_mismatches": self.target_flag_mismatches},
+                "speed_bound": {"examples": self.bound_examples, "active": self.bound_active,
+                                "off_path": self.off_path_examples},
                 "advance": {"examples": self.advance_examples,
                             "mismatches": self.advance_mismatches,
                             "capped": self.advance_capped,
@@ -648,6 +685,52 @@ def compare_advance(c: GeneratedController, py: GeneratedController, case: Advan
     return AdvanceComparison(mismatches, error, capped)
 
 
+def bound_is_active(model: Puma560, step: CarryStep, q_rad: np.ndarray,
+                    qd_rad_s: np.ndarray) -> bool:
+    """Whether the reference bounds the event-based law's velocity reference for one input.
+
+    Parameters
+    ----------
+    model : Puma560
+        The controller's model of ``step.arm``.
+    step : CarryStep
+        The step (no bound without ``path.speed_limit_m_s``).
+    q_rad, qd_rad_s : np.ndarray, shape (6,)
+        Measured joint angles [rad] and rates [rad/s].
+
+    Returns
+    -------
+    bool
+        :func:`~eventplan.controller.law.bounded_velocity_reference` scales it (event mode).
+    """
+    limit = step.path.speed_limit_m_s
+    if limit is None:
+        return False
+    state = arm_state(model, q_rad, qd_rad_s)
+    ref = event_reference(step.path, step.path.measure(state.position_m, state.rotation),
+                          step.bias)
+    linear, _ = step.path.directions()
+    x_d, _ = step.path.pose_at(ref.s)
+    return bounded_velocity_reference(ref.v * linear, x_d, state.position_m, step.gains,
+                                      limit) is not None
+
+
+def _off_path_offsets(rng: np.random.Generator, n: int) -> np.ndarray:
+    """n offsets [m], each in a uniform direction with a norm uniform in [0, OFF_PATH_M]."""
+    directions = rng.normal(size=(n, 3))
+    directions /= np.linalg.norm(directions, axis=1, keepdims=True)
+    return directions * rng.uniform(0.0, OFF_PATH_M, (n, 1))
+
+
+def _within_range(arm: ArmConstants, configs: np.ndarray, margin_rad: float) -> np.ndarray:
+    """The configurations [rad] inside the arm's declared joint range by ``margin_rad``: a
+    pose beside the path may need a joint past it, the generated step's safe stop, which
+    the reference does not model (its own tests cover it)."""
+    inside = np.all((configs >= arm.q_min_rad + margin_rad)
+                    & (configs <= arm.q_max_rad - margin_rad), axis=1)
+    return configs[inside]
+
+
 def back_to_back(task: TaskModel, models: list[Puma560], c: GeneratedController,
                  py: GeneratedController, examples: int = 200, seed: int = 0,
                  noise_rad: float = 0.01, qd_max_rad_s: float = 0.5,
@@ -681,18 +764,32 @@ def back_to_back(task: TaskModel, models: list[Puma560], c: GeneratedController,
     """
     rng = np.random.default_rng(seed)
     steps = carry_steps(task)
+    # each step also without its bound: eq. 6 as printed on the same inputs
+    unbounded = [dataclasses.replace(s, path=dataclasses.replace(s.path, speed_limit_m_s=None))
+                 for s in steps]
     configs = [path_configurations(models[s.arm], s.path, task.arms[s.arm].ik_config)
                for s in steps]
+    off_configs = [_within_range(c.model.arms[s.arm], path_configurations(
+        models[s.arm], s.path, task.arms[s.arm].ik_config, offsets_m=_off_path_offsets(rng, 11)),
+        5.0 * noise_rad) for s in steps]
     mismatches, tau_error, u_error = 0, 0.0, 0.0
     targets, refused, flag_mismatches = 0, 0, 0
+    bound_examples, bound_active, off_path = 0, 0, 0
     region = task.workpiece.region
     for n in range(examples):
-        k = n % len(steps)
-        if not len(configs[k]):
+        k, turn = n % len(steps), n // len(steps)
+        # in turn per step: on its path and beside it, then the same without the bound
+        beside = turn % 2 == 1 and len(off_configs[k]) > 0
+        pool = off_configs[k] if beside else configs[k]
+        if not len(pool):
             continue
-        q = configs[k][rng.integers(len(configs[k]))] + rng.normal(0.0, noise_rad, 6)
+        q = pool[rng.integers(len(pool))] + rng.normal(0.0, noise_rad, 6)
         qd = rng.uniform(-qd_max_rad_s, qd_max_rad_s, 6)
-        step, target = steps[k], None
+        step, target = (unbounded[k] if turn % 4 >= 2 else steps[k]), None
+        off_path += beside
+        if step.path.speed_limit_m_s is not None:
+            bound_examples += 1
+            bound_active += bound_is_active(models[step.arm], step, q, qd)
         if step.target_m is not None:
             # a vision-planned step carries its located target, drawn over the cases in turn
             drawn = target_cases(region, rng, step.target_m)
@@ -717,4 +814,5 @@ def back_to_back(task: TaskModel, models: list[Puma560], c: GeneratedController,
           and sync_mismatches == 0 and sync_error <= RELATIVE_TOLERANCE)
     return BackToBackResult(Status.PASS if ok else Status.FAIL, examples, mismatches, tau_error,
                             u_error, RELATIVE_TOLERANCE, len(cases), sync_mismatches, capped,
-                            sync_error, targets, refused, flag_mismatches)
+                            sync_error, targets, refused, flag_mismatches, bound_examples,
+                            bound_active, off_path)

@@ -121,14 +121,22 @@ def arm_step_data(path: ArmPath, gains: Gains, bias: Bias,
     Returns
     -------
     StepData
+        With the path's ``speed_limit_m_s`` (0.0 for None: no bound).
+
+    Raises
+    ------
+    CodegenError
+        A value that is not finite, or a negative speed limit.
     """
+    limit = path.speed_limit_m_s
     return step_data(
         p0_m=path.p0_m, r0=path.r0, s_f=path.s_f, profile=path.profile,
         direction=None if path.segment is None else path.segment.direction_cosines,
         axis=None if path.turn is None else path.turn.axis,
         turn_rad_per_m=path.angle_per_length,
         gains=(gains.k_p, gains.k_v, gains.k_p_rot, gains.k_v_rot),
-        bias=(bias.k0, bias.k1, bias.k2), time_profile=time_profile)
+        bias=(bias.k0, bias.k1, bias.k2), time_profile=time_profile,
+        speed_limit_m_s=0.0 if limit is None else float(limit))
 
 
 def sync_group_data(group: GroupReference, gains: Gains, bias: Bias, dt_s: float) -> GroupData:
@@ -184,6 +192,7 @@ def _fill_step(target: Any, data: StepData) -> None:
     for name in ("s_f", "turn_rad_per_m", "k_p", "k_v", "k_p_rot", "k_v_rot", "k0", "k1",
                  "k2"):
         setattr(target, name, float(getattr(data, name)))
+    target.speed_limit = float(data.speed_limit_m_s)
     _fill_profile(target, data.profile)
     for i in range(3):
         target.p0[i] = float(data.p0_m[i])
@@ -824,7 +833,11 @@ class GeneratedPipeline:
             Unused: the generated step measures the state itself.
         gains : Gains
         event_based : bool
-            Unused: the law's formula is the same; the reference's origin decides.
+            The law's formula is the same; the reference's origin decides the mode. A
+            reference from :meth:`event_reference` runs the event mode, the one that applies
+            the path's bound on the velocity reference (as the reference does for
+            ``event_based`` with ``speed_limit_m_s``); any other reference with
+            ``event_based`` on a path with a limit is refused.
         target : LocatedTarget, optional
             The located target the path was planned from: its position goes to the
             generated step, which checks it against the region printed into it.
@@ -832,8 +845,13 @@ class GeneratedPipeline:
         Returns
         -------
         Command
+
+        Raises
+        ------
+        ValueError
+            A given reference, ``event_based``, on a path with ``speed_limit_m_s``.
         """
-        del state, event_based
+        del state
         target_m = self._target_of(target)
         origin = self._origin.get(id(ref))
         if origin is not None and origin[0] is ref:
@@ -843,6 +861,11 @@ class GeneratedPipeline:
             if b is not None and b.length_m == path.s_f:
                 return Command("time", gains, path, ref, time_profile=b, t_s=a,
                                target_m=target_m)
+        if event_based and path.speed_limit_m_s is not None:
+            raise ValueError("a given reference for the event-based law on a path with "
+                             "speed_limit_m_s: the generated step bounds the velocity "
+                             "reference in its event mode only (the runner plans a "
+                             "synchronised step's paths without a limit)")
         return Command("reference", gains, path, ref, target_m=target_m)
 
     def _target_of(self, target: LocatedTarget | None) -> np.ndarray | None:

@@ -441,27 +441,47 @@ def _unit_mutants(ctx: _Context, role: str) -> tuple[Any, ...]:
     unit = ctx.units[role]
     spread = c_mutants(unit.source, f"{unit.prefix}.c", per_operator=ctx.per_operator,
                        clamp_functions=_CLAMPS if role != "supervisor" else ())
-    return spread + (_target_check_removed(unit) if role == "controller" else ())
+    if role != "controller":
+        return spread
+    return spread + _target_check_removed(unit) + _speed_bound_removed(unit)
+
+
+def _named_mutant(unit: Any, anchor: str, original: str, replacement: str, operator: str,
+                  what: str) -> tuple[Any, ...]:
+    """The mutant replacing the first ``original`` after ``anchor`` (none if either is
+    missing), named ``operator@file:line:column (what: original -> replacement)``."""
+    from verification.codecheck.mutants import Mutant
+
+    source = unit.source
+    start = source.find(anchor)
+    at = source.find(original, max(start, 0))
+    if start < 0 or at < 0:
+        return ()
+    line = source.count("\n", 0, at) + 1
+    column = at - source.rfind("\n", 0, at)
+    name = (f"{operator}@{unit.prefix}.c:{line}:{column} ({what}: "
+            f"{original} -> {replacement})")
+    return (Mutant(name, operator, f"{unit.prefix}.c", line, original, replacement,
+                   source[:at] + replacement + source[at + len(original):]),)
 
 
 def _target_check_removed(unit: Any) -> tuple[Any, ...]:
-    """The one named mutant beside the operators' even spread: the controller's vision-target
+    """A named mutant beside the operators' even spread: the controller's vision-target
     safe stop removed (``FLAG_TARGET_RANGE`` never set), which back_to_back must kill."""
     from codegen.controller_program import FLAG_TARGET_RANGE
-    from verification.codecheck.mutants import Mutant
 
-    source, anchor = unit.source, "inp->target[i] <= T_TARGET_MAX[i]"
-    original = f"flags |= {FLAG_TARGET_RANGE};"
-    at = source.find(original, max(source.find(anchor), 0))
-    if source.find(anchor) < 0 or at < 0:
-        return ()
-    replacement = "flags |= 0;"
-    line = source.count("\n", 0, at) + 1
-    column = at - source.rfind("\n", 0, at)
-    name = (f"check_removed@{unit.prefix}.c:{line}:{column} (the vision target's safe stop: "
-            f"{original} -> {replacement})")
-    return (Mutant(name, "check_removed", f"{unit.prefix}.c", line, original, replacement,
-                   source[:at] + replacement + source[at + len(original):]),)
+    return _named_mutant(unit, "inp->target[i] <= T_TARGET_MAX[i]",
+                         f"flags |= {FLAG_TARGET_RANGE};", "flags |= 0;", "check_removed",
+                         "the vision target's safe stop")
+
+
+def _speed_bound_removed(unit: Any) -> tuple[Any, ...]:
+    """A named mutant: the event mode's bound on the velocity reference removed (its guard
+    never true, a limit being >= 0: eq. 6 as printed beside the path too), which
+    back_to_back must kill."""
+    return _named_mutant(unit, "event mode with a speed limit", "p->speed_limit > 0.0 &&",
+                         "p->speed_limit < 0.0 &&", "bound_removed",
+                         "the velocity reference's bound")
 
 
 def _mutants_result(ctx: _Context, outcomes: dict[str, list[Any]],

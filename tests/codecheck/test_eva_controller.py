@@ -132,7 +132,8 @@ def test_the_harness_ranges_come_from_the_model(carry):
     assert "while (Frama_C_nondet(0, 1))" in text
     # every double of the step data printed as the same double (shortest repr)
     assert f".s_f = {steps[0].s_f!r}," in text
-    assert f".t_duration = {steps[0].time_table.duration_s!r} }}" in text
+    assert f".t_duration = {steps[0].time_table.duration_s!r}," in text
+    assert f".speed_limit = {steps[0].speed_limit_m_s!r} }}" in text
     assert "nan" not in text.lower() and "inf" not in text.lower()
 
 

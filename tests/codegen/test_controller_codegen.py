@@ -10,6 +10,7 @@ steps and configurations near them (inverse kinematics of poses along each path,
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import re
 
@@ -145,8 +146,10 @@ def test_the_c_text_has_the_header_const_tables_and_no_heap_recursion_or_globals
     # every division has a clamped or constant denominator, every acos/sqrt a clamped argument
     code = re.sub(r"/\*.*?\*/", "", c.source, flags=re.S)
     # den, nrm, piv and the ratio k are clamped away from zero where they are set;
-    # om = sqrt(u_max) after u_max >= 1e-300
-    assert set(re.findall(r"/ ([^ ;)]+)", code)) == {"den", "nrm", "piv", "om", "u_max", "k"}
+    # om = sqrt(u_max) after u_max >= 1e-300; the speed bound divides by p->k_v under
+    # p->k_v > 0 and by its nrm under nrm > speed_limit > 0
+    assert set(re.findall(r"/ ([^ ;)]+)", code)) == {"den", "nrm", "piv", "om", "u_max", "k",
+                                                     "p->k_v"}
     assert set(re.findall(r"acos\(([^)]*)\)", code)) == {"c"}
     assert set(re.findall(r"sqrt\((\w+)\)", code)) == {"w", "den", "u_max", "nrm"}
 
@@ -393,17 +396,24 @@ def test_the_pipeline_answers_the_reference_pipelines_calls(carry, tmp_path, tar
             (pipe.time_reference(0.7, profile), law.time_reference(0.7, profile), False),
             (Reference(0.1, 0.2, 0.3), Reference(0.1, 0.2, 0.3), True),
         ]
-        for mine, theirs, event_based in calls:
+        # a given reference reaches the event-based law on a synchronised step, whose path
+        # the runner plans without a bound on its velocity reference
+        free = dataclasses.replace(step.path, speed_limit_m_s=None)
+        for (mine, theirs, event_based), path in zip(calls, (step.path, step.path, free),
+                                                     strict=True):
             assert mine == theirs
-            command = pipe.task_acceleration(step.path, mine, state, step.gains,
+            command = pipe.task_acceleration(path, mine, state, step.gains,
                                              event_based=event_based)
             tau, _ = pipe.arm_torque(model, state, command)
-            u = law.task_acceleration(step.path, theirs, state, step.gains,
+            u = law.task_acceleration(path, theirs, state, step.gains,
                                       event_based=event_based)
             expected, _ = law.arm_torque(model, state, u)
             assert np.max(np.abs(tau - expected)) <= 1e-12 * max(np.max(np.abs(expected)), 1.0)
-        assert [c.kind for c in (pipe.task_acceleration(step.path, r, state, step.gains)
+        assert [c.kind for c in (pipe.task_acceleration(free, r, state, step.gains)
                                  for r, _, _ in calls)] == ["event", "time", "reference"]
+        if step.path.speed_limit_m_s is not None:
+            with pytest.raises(ValueError, match="event mode only"):
+                pipe.task_acceleration(step.path, calls[2][0], state, step.gains)
         pose = state.pose
         tau, _ = pipe.arm_torque(model, state, pipe.hold_acceleration(pose, state, step.gains))
         expected, _ = law.arm_torque(model, state, law.hold_acceleration(pose, state, step.gains))

@@ -449,7 +449,8 @@ def _step_values(step: StepData) -> dict[str, Any]:
         "arc_start": table.starts_m, "arc_length": table.lengths_m, "arc_w": table.w_m2_s2,
         "arc_a": table.a_m_s2, "arc_u": table.u_1_s2, "k_p": step.k_p, "k_v": step.k_v,
         "k_p_rot": step.k_p_rot, "k_v_rot": step.k_v_rot, "k0": step.k0, "k1": step.k1,
-        "k2": step.k2, "has_time": int(timed is not None and clock is not None)}
+        "k2": step.k2, "has_time": int(timed is not None and clock is not None),
+        "speed_limit": step.speed_limit_m_s}
     if timed is None or clock is None:
         # no time profile: its fields are zero, as a zero-filled struct of cffi holds them
         zeros = [0.0] * len(table.starts_m)
@@ -544,6 +545,10 @@ def print_controller_harness(sources: ControllerCSources, model: ControllerModel
       (``target_region``; the reach cube when it has none) widened by
       :data:`CONTROLLER_TARGET_MARGIN_M` on each side, so that the step's check passes and
       fails;
+    - the chosen step's ``speed_limit`` (the event mode's bound on the velocity reference)
+      either 0 (none) or over ``[min, max]`` of the steps' own non-zero limits (the runner's
+      ``speed_bound`` of the task's unsynchronised events), so that the bound is taken and
+      not taken whatever the step;
 
     with f = ``reference_factor``; then it calls ``<prefix>_step``. On the other branch of a
     nondeterministic choice it calls ``<prefix>_advance`` (a synchronised step's common
@@ -603,7 +608,7 @@ def print_controller_harness(sources: ControllerCSources, model: ControllerModel
     ...                  gains=(100.0, 20.0, 100.0, 20.0), bias=(0.1, 1.0, 10.0))
     >>> text = print_controller_harness(print_controller_c(model), model, [step],
     ...                                 [link_six_data(puma560())])
-    >>> "ep_one_step(arm, &LOADS[l], &STEPS[k], &in, &out);" in text
+    >>> "ep_one_step(arm, &LOADS[l], &sd, &in, &out);" in text
     True
     """
     if not steps or not loads:
@@ -659,6 +664,19 @@ def print_controller_harness(sources: ControllerCSources, model: ControllerModel
     region = model.target_region
     target_lo = ([box_lo] * 3 if region is None else [float(x) for x in region.min_m])
     target_hi = ([box_hi] * 3 if region is None else [float(x) for x in region.max_m])
+    limits = [s.speed_limit_m_s for s in steps if s.speed_limit_m_s > 0.0]
+    # the step's bound: none, or anywhere between the task's smallest and largest (two
+    # calls, so that Eva, which joins the states of one call site, keeps the two apart)
+    call = f"(void){prefix}_step(arm, &LOADS[l], &sd, &in, &out);"
+    speed_lines = (f"sd.speed_limit = 0.0;\n        {call}" if not limits else
+                   f"""if (Frama_C_nondet(0, 1)) {{
+            sd.speed_limit = 0.0;
+            {call}
+        }} else {{
+            sd.speed_limit = Frama_C_double_interval({_c_double(min(limits))}, \
+{_c_double(max(limits))});
+            {call}
+        }}""")
     m = CONTROLLER_TARGET_MARGIN_M
     target_lines = "\n        ".join(
         f"in.target[{i}] = Frama_C_double_interval({_c_double(target_lo[i] - m)}, "
@@ -688,6 +706,7 @@ int main(void)
     {prefix}_outputs out;
     {prefix}_group_data g;
     {prefix}_group_state prev, next;
+    {prefix}_step_data sd;
     double progress[{model.n_arms}], rates[{model.n_arms}], ref[3];
     int arm, k, l, i, j, n;
     while (Frama_C_nondet(0, 1)) {{
@@ -735,7 +754,8 @@ int main(void)
         }}
         in.has_target = Frama_C_interval(0, 1);
         {target_lines}
-        (void){prefix}_step(arm, &LOADS[l], &STEPS[k], &in, &out);
+        sd = STEPS[k];
+        {speed_lines}
     }}
     return 0;
 }}
