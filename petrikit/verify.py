@@ -16,8 +16,7 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass, replace
 from typing import TYPE_CHECKING, Any
 
-from petrikit.analysis.bounds import state_space_bounds
-from petrikit.analysis.coverability import CoverabilityResult, coverability, json_bound
+from petrikit.analysis.bounds import json_bound, state_space_bounds
 from petrikit.analysis.deadlock import DeadlockResult
 from petrikit.analysis.invariants import InvariantResult, invariant_analysis
 from petrikit.analysis.liveness import LivenessResult
@@ -55,6 +54,8 @@ from petrikit.net import PetriNet
 from petrikit.verdict import Verdict
 
 if TYPE_CHECKING:
+    from petrikit.analysis.coverability import CoverabilityResult
+
     # Queries pull in sympy and the state equation: imported only when a query is given.
     from petrikit.analysis.queries import QueryResult
     from petrikit.symbolic.decisions import SymbolicSummary
@@ -299,6 +300,8 @@ def verify_net(
         bounded_technique = "coverability"
         # Karp-Miller runs in Python: give it a share of the budget, and let the compiled
         # explorer settle a bounded net that it could not finish.
+        from petrikit.analysis.coverability import coverability  # Karp-Miller: only here
+
         cover = coverability(net, max_seconds=share_of(limits.max_seconds, COVERABILITY_SHARE))
         bounded = cover.is_bounded
     space = None
@@ -320,6 +323,8 @@ def verify_net(
     if cover is None and graph.status is ExplorationStatus.TOKEN_LIMIT:
         # Markings past int64: the coverability tree, in Python integers, still gives the
         # exact bounds (and, on a bounded net, is the reachability set itself).
+        from petrikit.analysis.coverability import coverability
+
         cover = coverability(net, max_seconds=share_of(limits.max_seconds, COVERABILITY_SHARE))
         if bounded is Verdict.UNKNOWN:
             bounded = cover.is_bounded

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Any
 
@@ -101,3 +102,22 @@ def state_space_bounds(graph: ReachabilityGraph, chunk: int = 1 << 20) -> StateS
         max_tokens_in_place=int(maxima.max(initial=0)),
         max_tokens_per_marking=largest_total,
     )
+
+
+def json_bound(bound: int | float | None) -> int | str | None:
+    """A token bound in JSON: an int, ``"inf"`` for an unbounded place, null if unknown.
+
+    Parameters
+    ----------
+    bound : int, float or None
+        ``math.inf`` for unbounded, None for unknown.
+
+    Returns
+    -------
+    int, str or None
+    """
+    if bound is None:
+        return None
+    if bound == math.inf:
+        return "inf"
+    return int(bound)

@@ -27,6 +27,7 @@ from typing import Any
 
 import numpy as np
 
+from petrikit.analysis.bounds import json_bound
 from petrikit.errors import FiringError, LimitError, NetDefinitionError
 from petrikit.limits import COVERABILITY_SHARE, DEFAULT_MAX_SECONDS, share_of
 from petrikit.net import PetriNet
@@ -193,25 +194,6 @@ class CoverabilityResult:
             "edges": self.n_edges,
             "seconds": self.seconds,
         }
-
-
-def json_bound(bound: int | float | None) -> int | str | None:
-    """A token bound in JSON: an int, ``"inf"`` for an unbounded place, null if unknown.
-
-    Parameters
-    ----------
-    bound : int, float or None
-        ``math.inf`` for unbounded, None for unknown.
-
-    Returns
-    -------
-    int, str or None
-    """
-    if bound is None:
-        return None
-    if bound == math.inf:
-        return "inf"
-    return int(bound)
 
 
 def check_pumping_witness(net: PetriNet, witness: PumpingWitness) -> bool:

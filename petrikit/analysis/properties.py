@@ -32,20 +32,22 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field, replace
 from functools import cached_property
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from petrikit.analysis.coverability import CoverabilityResult
 from petrikit.analysis.deadlock import DeadlockResult, deadlocks
 from petrikit.analysis.liveness import LivenessResult, liveness
 from petrikit.analysis.reachability import DecisionBasis, ExplorationLimits, ReachabilityGraph
-from petrikit.analysis.simulation import WalkSample, random_walks
 from petrikit.analysis.siphons import CommonerResult, commoner_liveness
 from petrikit.analysis.structural import LPBoundsResult, LPBoundsStatus, lp_place_bounds
 from petrikit.limits import LP_BOUNDS_SHARE, SIPHONS_SHARE, share_of
 from petrikit.net import PetriNet
 from petrikit.verdict import Verdict
+
+if TYPE_CHECKING:  # both load only where a net needs them (a small net's verify never does)
+    from petrikit.analysis.coverability import CoverabilityResult
+    from petrikit.analysis.simulation import WalkSample
 
 __all__ = ["Decision", "Evidence", "decide_deadlock", "decide_liveness", "decide_one_safe"]
 
@@ -112,6 +114,8 @@ class Evidence:
         -------
         WalkSample
         """
+        from petrikit.analysis.simulation import random_walks
+
         return random_walks(self.net, self.walk_count, self.walk_depth)
 
     @cached_property

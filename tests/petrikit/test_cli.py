@@ -182,6 +182,7 @@ def test_eventplan_demo_json(runner):
 def test_verify_settles_boundedness_by_exploration_when_coverability_runs_out(monkeypatch):
     import petrikit.verify as verify
     from petrikit import NetBuilder
+    from petrikit.analysis.coverability import coverability
 
     # Not structurally bounded (t would pump q), but t is dead, so the net is bounded.
     net = (NetBuilder("dead-pump").place("a").place("q").place("p", tokens=1)
@@ -189,7 +190,7 @@ def test_verify_settles_boundedness_by_exploration_when_coverability_runs_out(mo
            .build())
     monkeypatch.setattr(verify, "COVERABILITY_SHARE", 1e-12)
     # really undecided
-    assert verify.coverability(net, max_seconds=1e-9).is_bounded is verify.Verdict.UNKNOWN
+    assert coverability(net, max_seconds=1e-9).is_bounded is verify.Verdict.UNKNOWN
     report = verify.verify_net(net).to_dict()
     assert report["structurally_bounded"] is False
     assert report["bounded"] is True and report["states"] == 1

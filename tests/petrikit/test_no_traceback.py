@@ -147,7 +147,7 @@ def test_a_broken_pipe_ends_quietly():
     model = str(shared_path("mcc", "Dekker-PT-010"))
     proc = subprocess.Popen(
         [sys.executable, "-m", "petrikit.cli", "mcc", model, "-e", "ReachabilityDeadlock",
-         "-e", "StateSpace", "--max-states", "1000"],
+         "-e", "StateSpace", "--max-states", "1000", "--engine", "explicit"],
         stdout=subprocess.PIPE, stderr=subprocess.PIPE)
     assert proc.stdout is not None and proc.stderr is not None
     proc.stdout.close()  # the reader is gone before the first line is written

@@ -49,7 +49,8 @@ def test_unbounded_bound_is_inf_and_unknown_is_null():
     assert data["safe"] is False and data["unbounded_places"] == ["P1"]
     assert data["pumping"]["P1"]["pump"] == ["t0"]
     # A partial exploration of a bounded net: what is not known is null, never "inf".
-    partial = verify_net(carry_feedback(), limits=ExplorationLimits(max_states=3)).to_dict()
+    partial = verify_net(carry_feedback(), limits=ExplorationLimits(max_states=3),
+                         engine="explicit").to_dict()  # auto: the symbolic set, all 26
     assert partial["states"] is None and partial["reversible"] is None
     assert partial["deadlock"] is None and partial["techniques"]["deadlock"] == ""
     # liveness needs no state space here: Commoner's theorem decides it (a free-choice net)
