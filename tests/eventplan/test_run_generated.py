@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 
 import codegen.c_printer
+from eventplan.controller import law
 from eventplan.controller.generated import GeneratedPipeline, GeneratedSupervisor
 from eventplan.experiment.blocks import Block
 from eventplan.experiment.runner import (
@@ -19,6 +20,7 @@ from eventplan.experiment.runner import (
     RunStatus,
     run_task,
 )
+from eventplan.experiment.scenarios import SCENARIOS
 from eventplan.task import load_task
 from petrikit.supervisor import initial_state, startable
 
@@ -112,6 +114,33 @@ def test_a_synchronised_block_and_the_time_law_too(monkeypatch):
         if controller is ControllerKind.EVENT:
             # every cycle of the synchronised t3 (from about 6 s on) ran the generated advance
             assert calls["advance"] > 1000
+
+
+@pytest.mark.sim
+@pytest.mark.cc
+@pytest.mark.slow
+def test_block_free_with_the_bound_on_the_velocity_reference(monkeypatch):
+    """block-free (two workpieces, ``make demo``'s run): arm 1, pushed off t1's path and let
+    go, returns under the bound on its velocity reference; the generated C prints the bound,
+    so its run gives the reference's events and tool points within 1e-9 m (without the bound
+    in the generated step the arm returns faster and the runs part by centimetres)."""
+    active = {"cycles": 0}
+    bounded_reference = law.bounded_velocity_reference
+
+    def counted(*args):
+        out = bounded_reference(*args)
+        active["cycles"] += out is not None
+        return out
+
+    monkeypatch.setattr(law, "bounded_velocity_reference", counted)
+    blocks = SCENARIOS["block-free"].blocks
+    config = RunConfig(workpieces=2, blocks=blocks)
+    ref = run_task(load_task("carry"), config)
+    assert active["cycles"] > 100  # the reference's bound acted (after the release)
+    gen = run_task(load_task("carry"), dataclasses.replace(config, code=CodeKind.GENERATED_C))
+    assert gen.status is ref.status and gen.code is CodeKind.GENERATED_C
+    assert list(gen.events) == list(ref.events)
+    assert _largest_tool_difference(gen, ref) <= 1e-9
 
 
 @pytest.mark.sim
