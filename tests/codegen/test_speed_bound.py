@@ -64,6 +64,8 @@ def controllers(carry, tmp_path_factory):
     region = task.workpiece.region
     sources = print_controller_c(describe(models, names, target_region=region))
     (mutant,) = _speed_bound_removed(sources)
+    assert mutant.name.startswith("bound_removed@ep_carry.c:")
+    assert mutant.original == "p->speed_limit > 0.0 &&" and mutant.source != sources.source
     unbounded_c = dataclasses.replace(sources, source=mutant.source)
     return _Fixture((
         GeneratedController(models, names, "c", folder / "c", target_region=region),
