@@ -722,15 +722,20 @@ def _speed_bound() -> tuple[Stmt, ...]:
     ``eventplan.controller.law.bounded_velocity_reference`` operation for operation:
     ``vr = V_d + (k_p / k_v)(X_d - X)``, its norm as the square root of the sum of squares
     in index order, and, past ``speed_limit > 0``, ``V_d := vr (speed_limit / |vr|)`` with
-    ``X_d := X`` (the position term folded into the velocity reference). The other modes,
-    and a step without a limit (0), keep eq. 6 as printed: ``vd = V_d``, ``xd = X_d``.
+    ``X_d := X`` (the position term folded into the velocity reference): ``bounded`` set,
+    ``vr`` the bounded reference. The other modes, and a step without a limit (0), keep
+    eq. 6 as printed. (A flag rather than copies of V_d and X_d: the copies cost the
+    synchronised cycle 0.06 us, bench_codegen.)
     """
     return (
-        *_vec3("vd", lambda i: f"ref_v * lin[{i}]"),
+        Assign("bounded", "0"),
+        Comment("vr is read only when bounded, which Eva does not relate to its being set"),
+        *_vec3("vr", lambda i: "0.0"),
         Comment("event mode with a speed limit: the velocity reference V_d + (k_p/k_v)(X_d"),
         Comment("- X) held within it in norm (law.bounded_velocity_reference)"),
         If(f"inp->mode == {MODE_EVENT} && p->speed_limit > 0.0 && p->k_v > 0.0", (
-            *_vec3("vr", lambda i: f"vd[{i}] + (p->k_p / p->k_v) * (xd[{i}] - pos[{i}])"),
+            *_vec3("vr", lambda i: f"ref_v * lin[{i}] + (p->k_p / p->k_v) * (xd[{i}] - "
+                                   f"pos[{i}])"),
             Assign("nrm", "vr[0] * vr[0] + vr[1] * vr[1] + vr[2] * vr[2]"),
             Comment("a sum of squares: >= 0 (the bound is written out for Eva)"),
             If("nrm < 0.0", (Assign("nrm", "0.0"),)),
@@ -740,8 +745,8 @@ def _speed_bound() -> tuple[Stmt, ...]:
                 Comment("a smaller positive double over a larger: <= 1 (written out for"),
                 Comment("Eva, which does not relate the two)"),
                 If("scale > 1.0", (Assign("scale", "1.0"),)),
-                *_vec3("vd", lambda i: f"vr[{i}] * scale"),
-                *_vec3("xd", lambda i: f"pos[{i}]"),
+                *_vec3("vr", lambda i: f"vr[{i}] * scale"),
+                Assign("bounded", "1"),
             )),
         )),
     )
@@ -783,8 +788,10 @@ def _step(model: ControllerModel) -> Function:
         *_speed_bound(),
         Comment("eq. 6 on the position, then on the rotation error rotvec(R_d R^T)"),
         For("i", 0, 3, (
-            Assign("a_d", "ref_a * lin[i]"), Assign("v_d", "vd[i]"),
-            Assign("x_d", "xd[i]"), Assign("v_m", "twist[i]"), Assign("x_m", "pos[i]"),
+            Assign("a_d", "ref_a * lin[i]"), Assign("v_d", "ref_v * lin[i]"),
+            Assign("x_d", "xd[i]"),
+            If("bounded", (Assign("v_d", "vr[i]"), Assign("x_d", "pos[i]"))),
+            Assign("v_m", "twist[i]"), Assign("x_m", "pos[i]"),
             *_law_component("u[i]", "p->k_p", "p->k_v"),
         )),
         CallStmt("mul_abt", ("rd", "rot", "re")),
@@ -831,7 +838,7 @@ def _step(model: ControllerModel) -> Function:
         Decl("double", "jd", (6,)), Decl("double", "va", (2,)), Decl("double", "tref", (3,)),
         Decl("double", "lin", (3,)), Decl("double", "ang", (3,)), Decl("double", "xd", (3,)),
         Decl("double", "axis", (3,)), Decl("double", "err", (3,)), Decl("double", "r0", (3, 3)),
-        Decl("double", "vd", (3,)), Decl("double", "vr", (3,)),
+        Decl("double", "vr", (3,)), Decl("int", "bounded", init="0"),
         Decl("double", "nrm", init="0.0"), Decl("double", "scale", init="0.0"),
         Decl("double", "rd", (3, 3)), Decl("double", "rm", (3, 3)), Decl("double", "re", (3, 3)),
         Decl("double", "s", init="0.0"), Decl("double", "sp", init="0.0"),
