@@ -82,7 +82,9 @@ def test_a_task_agrees_with_the_oracle():
     outcome = answer_task(BatchTask(_mcc() / "Dekker-PT-010", "StateSpace"), TaskLimits(60))
     assert outcome.status == "ok"
     assert [r["agrees"] for r in outcome.rows()] == [True] * 4
-    assert outcome.rows()[0]["line"] == "STATE_SPACE STATES 6144 TECHNIQUES EXPLICIT"
+    # The child's default engine is auto: Dekker-PT-010's set is symbolic (its structural
+    # bounds allow 2^50 markings, the probe finds 6144).
+    assert outcome.rows()[0]["line"] == "STATE_SPACE STATES 6144 TECHNIQUES DECISION_DIAGRAMS"
 
 
 @pytest.mark.slow
@@ -115,7 +117,7 @@ def test_the_command_on_a_local_cluster(tmp_path):
     with out_csv.open() as handle:
         rows = list(csv.DictReader(handle))
     assert len(rows) == 10 and {r["agrees"] for r in rows} == {"True"}
-    assert rows[0]["line"] == "FORMULA ReachabilityDeadlock FALSE TECHNIQUES EXPLICIT"
+    assert rows[0]["line"].startswith("FORMULA ReachabilityDeadlock FALSE TECHNIQUES ")
     assert "10 of 10 oracle answers agree" in result.stderr
 
 

@@ -43,7 +43,7 @@ def test_swimming_pool_03_is_explored_exactly_in_under_4_gb():
         "import re, sys\n"
         "from petrikit.cli import main\n"
         "try:\n"
-        f"    main(['mcc', {str(model)!r}, '-e', 'StateSpace'])\n"
+        f"    main(['mcc', {str(model)!r}, '-e', 'StateSpace', '--engine', 'explicit'])\n"
         "except SystemExit:\n"
         "    pass\n"
         "status = open('/proc/self/status').read()\n"
