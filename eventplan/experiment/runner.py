@@ -46,12 +46,21 @@ from eventplan.experiment.block_metrics import (
     stop_time,
 )
 from eventplan.experiment.blocks import BLOCK_LINKS, Block
+from eventplan.experiment.stick_aim import (
+    MARGIN_S,
+    OVERREACH_M,
+    StickAim,
+    aim_across_motion,
+    aim_at_planned_link,
+    coast_event_s,
+    coast_group_c,
+)
 from eventplan.experiment.world_setup import as_point, world_config
 from eventplan.task.certify import certify
 from eventplan.task.model import EventRow, Gains, Limits, Motion, MotionStep, TaskModel
 from petrikit.supervisor import SupervisorState, complete, initial_state, start, startable
 from trajgen.paths import rotation_vector
-from trajgen.profile import Profile, plan_profile
+from trajgen.profile import Profile, plan_profile, s_at_time
 from trajgen.regularisation import StartSpeed
 from trajgen.serialise import json_number
 from verification.robot import Payload, Puma560
@@ -762,23 +771,17 @@ class _Run:
             if w.push is not None or self.world.t_s < w.start_s - lead:
                 continue
             velocity = (point - previous) / self.dt
-            speed = float(np.linalg.norm(velocity))
             link_radius = COLLISION_RADII["upper_arm" if b.link == "upper_arm" else "forearm"]
             stick_radius = self.world_config.stick.radius_m
-            lead_s = w.start_s - self.world.t_s
-            if speed > 0.01:
-                # In the way: the stick comes in across the link's motion and stops with its
-                # side just ahead of the link, which then runs into it (a block, not a push).
-                n = velocity / speed
-                across = np.cross(n, [0.0, 0.0, 1.0])
-                if np.linalg.norm(across) < 0.3:
-                    across = np.cross(n, [1.0, 0.0, 0.0])
-                direction = across / np.linalg.norm(across)
-                if direction @ (self.task.arms[arm].base_m - point) < 0:
-                    direction = -direction  # from outside the arm's reach inwards
-                settle_s = lead_s + (link_radius + 0.03) / self.world_config.stick.speed_m_s
-                ahead = point + velocity * settle_s + n * (link_radius + stick_radius + 0.005)
-                target, depth = ahead, link_radius + 0.03
+            settle_s = (w.start_s - self.world.t_s
+                        + (link_radius + OVERREACH_M) / self.world_config.stick.speed_m_s)
+            aim = self._planned_aim(arm, link, fraction, point, settle_s, link_radius)
+            if aim is None and float(np.linalg.norm(velocity)) > 0.01:
+                # moving without a plan (braking after its event): extrapolated
+                aim = aim_across_motion(point + velocity * settle_s, velocity,
+                                        self.task.arms[arm].base_m, link_radius, stick_radius)
+            if aim is not None:
+                target, direction, depth = aim.target_m, aim.direction, aim.depth_m
             else:
                 # A still link: the stick is put against it, towards the arm's base axis.
                 radial = point - self.task.arms[arm].base_m
@@ -791,6 +794,36 @@ class _Run:
             travel_s = (STICK_APPROACH_M + depth) / self.world_config.stick.speed_m_s
             w.stick_back_s = w.push.t_start_s + w.push.hold_s + 2.0 * travel_s
             self.world.push_stick(w.push)
+
+    def _planned_aim(self, arm: int, link: int, fraction: float, point: np.ndarray,
+                     settle_s: float, link_radius: float) -> StickAim | None:
+        """The stick's aim from the arm's current step (:mod:`.stick_aim`), or None."""
+        name = self.arm_names[arm]
+        transition = self.busy[name]
+        event = self.running.get(transition) if transition is not None else None
+        if event is None or event.step is None or name not in event.step.paths:
+            return None
+        step, path, row = event.step, event.step.paths[name], event.row
+        state = self.states[arm]
+        s_now = path.measure(state.position_m, state.rotation)
+        t_step = self.world.t_s - step.t_start_s
+
+        def coasted(horizon: float) -> float:
+            if step.group is not None:
+                k = step.group.action.ratios[step.group.action.robots.index(name)]
+                if step.group_time_profile is not None:
+                    return k * float(s_at_time(step.group_time_profile, t_step + horizon))
+                return s_now + k * (coast_group_c(step.group, row.gains, row.bias, horizon,
+                                                  self.dt) - step.group.c)
+            if name in step.time_profiles:
+                return float(s_at_time(step.time_profiles[name], t_step + horizon))
+            return coast_event_s(path, s_now, path.rate(state.velocity_m_s, state.omega_rad_s),
+                                 row.gains, row.bias, horizon, self.dt)
+
+        return aim_at_planned_link(self.models[arm], self.task.arms[arm].ik_config, path,
+                                   s_now, coasted(settle_s), coasted(settle_s + MARGIN_S), link,
+                                   fraction, point, self.task.arms[arm].base_m, link_radius,
+                                   self.world_config.stick)
 
     def _watch_blocks(self, saturated: bool) -> None:
         t = self.world.t_s

@@ -151,6 +151,22 @@ def test_a_synchronised_block_stops_both_arms_and_both_resume():
 
 @pytest.mark.sim
 @pytest.mark.slow
+def test_a_block_as_the_synchronised_group_sets_off_keeps_the_gap_and_saturates_nothing():
+    """1 s into t3, arm 1 barely moving: the stick is put in its way, not into it."""
+    r = run_task(load_task("carry"), RunConfig(workpieces=1, blocks=(
+        Block(1, "forearm", 1.0, 1.0, during="t3"),)))
+    assert r.success
+    (block,) = r.blocks
+    assert block["touched"] and block["synchronised"] and block["resumed"]
+    # measured 1.56 mm and no saturation (19 mm and 255 N shoves with the stick aimed at
+    # where the link's velocity pointed)
+    assert block["tool_gap_drift_m"] < 2e-3
+    assert r.saturated_fraction == 0.0
+    assert block["contact_s"] >= block["at_s"] - 0.05  # it ran into a stick already in place
+
+
+@pytest.mark.sim
+@pytest.mark.slow
 @settings(max_examples=2, deadline=None, derandomize=True,
           phases=[Phase.explicit, Phase.generate])
 @given(arm=st.sampled_from([1, 2]), link=st.sampled_from(["upper_arm", "forearm", "wrist"]),
@@ -180,14 +196,12 @@ def test_any_block_is_ridden_out_by_the_event_based_law(arm, link, start, durati
         # the middle of arm 2's upper arm in t3, at least 5 N per newton at the tool, and a
         # steady 215 N against the 149 N tool bound).
         assert block["force_steady_n"] <= max(block["force_bound_n"], STICK_FORCE_N)
+    # Found by this test before the stick was aimed from the arm's plan (arm 1's forearm at
+    # 7.66 s for 1.93 s, in t3): the stick shoved the pacer back at up to 0.22 m/s with 255 N,
+    # at the torque limit for 0.44 % of the run (eventplan/experiment/stick_aim.py).
+    assert r.saturated_fraction == 0.0
     if block["synchronised"]:
-        # Found by this test (arm 1's forearm at 7.66 s for 1.93 s, in t3): the stick shoves
-        # the pacer back at up to 0.22 m/s with 255 N and eq. 6's k_v = 50 resists it at the
-        # torque limit for 0.44 % of the run (the design before the pacer was driven by the
-        # field: 0.27 % on the same block). Not met; bounded here so it cannot grow unseen.
-        assert r.saturated_fraction < 0.01
-    else:
-        assert r.saturated_fraction == 0.0
+        assert block["tool_gap_drift_m"] < 2e-3
     net = load_task("carry", check_reach=False, certify_gains=False).net
     graph = explore(net)
     state = graph.index_of(net.initial_marking)

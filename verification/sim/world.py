@@ -129,6 +129,36 @@ class StickPush:
 GRIPPER_LINKS = (4, 5, 6, LINKS.tool_index)
 
 
+def link_axis_point(frames: np.ndarray, link: int, fraction: float = 0.5) -> np.ndarray:
+    """A world point on the axis of a link's main segment, from the arm's frames.
+
+    Link 2: the upper arm (o1 to o2); link 3: the forearm (o3 to the wrist centre); others:
+    the link's frame origin.
+
+    Parameters
+    ----------
+    frames : np.ndarray, shape (7, 4, 4)
+        The base and link frames (:meth:`verification.robot.Puma560.fkine_all`), m.
+    link : int
+        1..6.
+    fraction : float
+        From the proximal end (0) to the distal end (1).
+
+    Returns
+    -------
+    np.ndarray, shape (3,), m
+    """
+    if link == 2:
+        a, b = frames[1][:3, 3], frames[2][:3, 3]
+    elif link == 3:
+        a, b = frames[3][:3, 3], frames[4][:3, 3]
+    elif 1 <= link <= 6:
+        return frames[link][:3, 3].copy()
+    else:
+        raise SimConfigError(f"link {link} should be between 1 and 6")
+    return a + fraction * (b - a)
+
+
 def _rotation_z_to(direction: np.ndarray) -> np.ndarray:
     z = direction / np.linalg.norm(direction)
     helper = np.array([0.0, 0.0, 1.0]) if abs(z[2]) < 0.9 else np.array([1.0, 0.0, 0.0])
@@ -553,16 +583,7 @@ class TwoArmWorld:
         """
         self._check_arm(arm)
         q, _ = self.arms[arm].state()
-        frames = self._plant_models[arm].fkine_all(q)
-        if link == 2:
-            a, b = frames[1][:3, 3], frames[2][:3, 3]
-        elif link == 3:
-            a, b = frames[3][:3, 3], frames[4][:3, 3]
-        elif 1 <= link <= 6:
-            return frames[link][:3, 3].copy()
-        else:
-            raise SimConfigError(f"link {link} should be between 1 and 6")
-        return a + fraction * (b - a)
+        return link_axis_point(self._plant_models[arm].fkine_all(q), link, fraction)
 
     # ------------------------------------------------------------------ stepping
     def step(self, tau_cmd: tuple[np.ndarray, np.ndarray] | list[np.ndarray]) -> None:
