@@ -128,41 +128,38 @@ def test_a_free_block_stops_one_arm_and_the_other_goes_on():
 
 @pytest.mark.sim
 @pytest.mark.slow
-def test_a_synchronised_block_stops_both_arms_and_both_resume():
-    r = run_task(load_task("carry"), RunConfig(workpieces=1, blocks=(
-        Block(2, "forearm", 2.0, 1.0, during="t3"),)))
-    assert r.success
-    (block,) = r.blocks
-    assert block["touched"] and block["event"] == "t3" and block["synchronised"]
-    assert block["resumed"]
-    assert block["stop_latency_s"] is not None and block["partner_stop_latency_s"] is not None
-    # the blocked pacer presses with eq. 6-7's bounded stall force (measured 98 N of 149 N)
-    assert 20.0 < block["force_steady_n"] < block["force_bound_n"]
-    # issue 9 §2: within 2 mm of the nominal gap (measured 1.94 mm, the blocked arm's own
-    # deflection under the stick; 3.5 mm before the pacer was driven by the field)
-    assert block["tool_gap_drift_m"] < 2e-3
-    t = r.trace["t_s"]
-    resting = (t > block["at_s"] + block["duration_s"] + 0.1) & \
-        (t < block["at_s"] + block["duration_s"] + 0.3)  # against the stick, before it leaves
-    assert resting.sum() >= 15
-    assert np.max(r.trace["speed2"][resting]) < 5e-3  # the blocked arm stands
-    assert np.max(r.trace["speed1"][resting]) < 5e-3  # and so does its free partner
+@pytest.mark.parametrize("block", [
+    Block(2, "forearm", 2.0, 1.0, during="t3"),   # block-sync
+    Block(1, "forearm", 1.0, 1.0, during="t3"),   # as the group sets off, arm 1 barely moving
+], ids=["block-sync", "setting-off"])
+def test_a_synchronised_block_stops_both_arms_and_both_resume(block):
+    """Both arms stop, the tools keep their gap within 2 mm (issue 9 §2), nothing saturates.
 
-
-@pytest.mark.sim
-@pytest.mark.slow
-def test_a_block_as_the_synchronised_group_sets_off_keeps_the_gap_and_saturates_nothing():
-    """1 s into t3, arm 1 barely moving: the stick is put in its way, not into it."""
-    r = run_task(load_task("carry"), RunConfig(workpieces=1, blocks=(
-        Block(1, "forearm", 1.0, 1.0, during="t3"),)))
+    Measured: drift 1.13 and 1.56 mm, no torque saturated. With the stick aimed where the
+    link's velocity pointed, the second block shoved arm 1 back and aside: 19 mm of drift,
+    255 N at the torque limit (docs/experiment.md); here it runs into a stick at rest.
+    """
+    r = run_task(load_task("carry"), RunConfig(workpieces=1, blocks=(block,)))
     assert r.success
-    (block,) = r.blocks
-    assert block["touched"] and block["synchronised"] and block["resumed"]
-    # measured 1.56 mm and no saturation (19 mm and 255 N shoves with the stick aimed at
-    # where the link's velocity pointed)
-    assert block["tool_gap_drift_m"] < 2e-3
+    (measured,) = r.blocks
+    assert measured["touched"] and measured["event"] == "t3" and measured["synchronised"]
+    assert measured["resumed"]
+    assert measured["contact_s"] >= measured["at_s"]  # the stick was in place first
+    assert measured["stop_latency_s"] is not None
+    assert measured["partner_stop_latency_s"] is not None
+    assert measured["force_steady_n"] > 20.0
+    if block.link == "forearm" and block.arm == 2:
+        # the blocked pacer presses with eq. 6-7's bounded stall force (74 N of 149 N)
+        assert measured["force_steady_n"] < measured["force_bound_n"]
+    assert measured["tool_gap_drift_m"] < 2e-3
     assert r.saturated_fraction == 0.0
-    assert block["contact_s"] >= block["at_s"] - 0.05  # it ran into a stick already in place
+    t = r.trace["t_s"]
+    end = measured["at_s"] + measured["duration_s"]
+    resting = (t > end + 0.1) & (t < end + 0.3)  # against the stick, before it leaves
+    assert resting.sum() >= 15
+    blocked, free = ("speed2", "speed1") if block.arm == 2 else ("speed1", "speed2")
+    assert np.max(r.trace[blocked][resting]) < 5e-3  # the blocked arm stands
+    assert np.max(r.trace[free][resting]) < 5e-3  # and so does its free partner
 
 
 @pytest.mark.sim

@@ -563,19 +563,14 @@ class TwoArmWorld:
         self._pushes.sort(key=lambda s: s.t_start_s)
 
     def link_point(self, arm: int, link: int, fraction: float = 0.5) -> np.ndarray:
-        """A world point on the axis of a link's main segment at the current pose.
-
-        Link 2: the upper arm (o1 to o2); link 3: the forearm (o3 to the wrist centre);
-        others: the link's frame origin.
+        """:func:`link_axis_point` of one arm at its current pose.
 
         Parameters
         ----------
         arm : int
             0 (arm 1) or 1 (arm 2).
-        link : int
-            1..6.
-        fraction : float
-            From the proximal end (0) to the distal end (1).
+        link, fraction
+            As for :func:`link_axis_point`.
 
         Returns
         -------
