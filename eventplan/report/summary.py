@@ -37,6 +37,9 @@ OCP_W_TOLERANCE = 1e-2
 #: The generated C controller's tool points against the reference code's [m].
 TOOL_TOLERANCE_M = 1e-9
 
+#: While one arm of a synchronised event is blocked, the two tools keep their distance
+#: within this of its nominal value (issue 9 §2) [m].
+TOOL_GAP_TOLERANCE_M = 2e-3
 SECTIONS = ("nets", "profiles", "gains", "code", "runs", "time")
 _ERROR_SECTIONS = {"certificates": "gains"}
 SECTION_TITLES = {"nets": "1. The net", "profiles": "2. The profiles",
@@ -300,10 +303,14 @@ def _run_checks(runs: Iterable[Mapping[str, Any]]) -> Iterable[Check]:
                         f"{format_value(block['speed_after_release_max'])} m/s",
                         f"shown against v_max = {format_value(block['v_max'])} m/s", None,
                         how + "; largest tool speed in the 2.7 s after the stick leaves")
-            if block.get("tool_gap_drift_m") is not None:
+            drift = block.get("tool_gap_drift_m")
+            if drift is not None:
                 yield Check("runs", f"{label}: tool gap drift",
-                            f"{format_value(block['tool_gap_drift_m'] * 1e3, '.3g')} mm",
-                            "shown (issue 9 asks 2 mm)", None, how)
+                            f"{format_value(drift * 1e3, '.3g')} mm",
+                            f"≤ {TOOL_GAP_TOLERANCE_M * 1e3:g} mm (issue 9 §2)",
+                            verdict(drift <= TOOL_GAP_TOLERANCE_M),
+                            how + "; largest deviation of the tools' distance from its value "
+                            "at the same common reference")
         versus = run.get("versus_reference")
         if versus is not None:
             diff = versus["max_tool_difference_m"]

@@ -229,6 +229,23 @@ def test_the_event_based_law_is_held_to_its_bounds_and_the_baseline_is_shown():
     assert checks["block-free / event-based: speed after release"].passed is None
 
 
+def test_the_tool_gap_of_a_synchronised_block_is_held_to_2_mm_for_the_method_only():
+    job = synthetic_job()
+    for run in job["runs"]:
+        if run["scenario"] == "block-free":
+            run["result"]["blocks"][0].update(synchronised=True, tool_gap_drift_m=1.9e-3)
+    checks = _checks(job)
+    assert checks["block-free / event-based: tool gap drift"].passed is True
+    assert checks["block-free / time-based: tool gap drift"].passed is None
+    for run in job["runs"]:
+        if run["scenario"] == "block-free":
+            run["result"]["blocks"][0]["tool_gap_drift_m"] = 2.1e-3
+    checks = _checks(job)
+    assert checks["block-free / event-based: tool gap drift"].passed is False
+    assert checks["block-free / generated C: tool gap drift"].passed is False
+    assert checks["block-free / time-based: tool gap drift"].passed is None
+
+
 @pytest.mark.parametrize("breakage", ["undelivered", "no overlap", "not resumed",
                                       "events differ", "tools apart", "run raised"])
 def test_a_broken_run_fails_its_check(breakage):
