@@ -25,7 +25,6 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from eventplan.controller.law import event_reference
 from eventplan.controller.paths import ArmPath
 from eventplan.controller.sync import GroupReference, advance
 from eventplan.task.model import Bias, Gains
@@ -33,6 +32,7 @@ from verification.robot import IKStatus, Puma560, ikine_a
 from verification.robot.urdf import COLLISION_RADII
 from verification.sim.config import StickConfig
 from verification.sim.world import link_axis_point
+from verification.stability.simulate import simulate_along_path
 
 __all__ = ["CLEARANCE_M", "MARGIN_S", "MAX_CLEARING_MOVES", "MIN_TRAVEL_M", "OVERREACH_M",
            "STEEP", "WAY_SAMPLES", "StickAim", "aim_across_motion", "aim_at_planned_link",
@@ -157,7 +157,8 @@ def coast_event_s(path: ArmPath, s: float, rate: float, gains: Gains, bias_gains
 
     The along-path position error is zero by construction (the reference is read at the
     measured s), so the path coordinate obeys this one-dimensional equation while the arm
-    tracks its task-space command.
+    tracks its task-space command: :func:`verification.stability.simulate.simulate_along_path`
+    without delay.
 
     Parameters
     ----------
@@ -170,18 +171,16 @@ def coast_event_s(path: ArmPath, s: float, rate: float, gains: Gains, bias_gains
     bias_gains : Bias
         The event's bias (eq. 7).
     horizon_s, dt_s : float, s
-        How far ahead, and the control period.
+        How far ahead (> 0), and the control period.
 
     Returns
     -------
     float
         s after ``horizon_s`` [m], at most ``path.s_f``.
     """
-    for _ in range(max(0, round(horizon_s / dt_s))):
-        ref = event_reference(path, s, bias_gains)
-        rate += (ref.a + gains.k_v * (ref.v - rate)) * dt_s
-        s += rate * dt_s
-    return min(s, path.s_f)
+    run = simulate_along_path(path.profile, gains.k_v, bias_gains.k0, bias_gains.k1,
+                              bias_gains.k2, dt_s, 0, s, rate, horizon_s)
+    return min(float(run.position_m[-1]), path.s_f)
 
 
 def coast_group_c(group: GroupReference, gains: Gains, bias_gains: Bias, horizon_s: float,

@@ -47,10 +47,10 @@ def test_coasting_eq_6_7_is_the_law_s_path_equation():
     assert limits_path is not None
     gains, bias = load_task("carry").events["t1"].gains, load_task("carry").events["t1"].bias
     s, rate, dt = 0.05, 0.2, 1e-3
-    ref = event_reference(limits_path, s, bias)
-    rate1 = rate + (ref.a + gains.k_v * (ref.v - rate)) * dt
+    ref = event_reference(limits_path, s, bias)  # the controller's own reference
+    u = ref.a + gains.k_v * (ref.v - rate)
     assert coast_event_s(limits_path, s, rate, gains, bias, dt, dt) == \
-        pytest.approx(s + rate1 * dt, rel=1e-15)
+        pytest.approx(s + rate * dt + 0.5 * u * dt**2, rel=1e-12)
     ahead = [coast_event_s(limits_path, 0.0, 0.0, gains, bias, h, dt) for h in (0.2, 0.5, 1.0)]
     assert 0.0 < ahead[0] < ahead[1] < ahead[2] < limits_path.s_f  # the bias starts it
     assert coast_event_s(limits_path, 0.0, 0.0, gains, bias, 30.0, dt) == \
