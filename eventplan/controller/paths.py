@@ -142,6 +142,24 @@ class ArmPath:
         return position, rotation_about(self.turn.axis, np.array([s * self.angle_per_length]))[0] \
             @ self.r0
 
+    def transform_at(self, s: float) -> np.ndarray:
+        """:meth:`pose_at` as a homogeneous transform, world from tool.
+
+        Parameters
+        ----------
+        s : float
+            Action reference [m] (or [rad]).
+
+        Returns
+        -------
+        np.ndarray, shape (4, 4), m
+        """
+        position, rotation = self.pose_at(s)
+        T = np.eye(4)
+        T[:3, :3] = rotation
+        T[:3, 3] = position
+        return T
+
     def directions(self) -> tuple[np.ndarray, np.ndarray]:
         """Unit linear and angular directions of motion per unit of s.
 

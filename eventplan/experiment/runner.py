@@ -598,8 +598,8 @@ class _Run:
         if self.status is not None:
             return
         if done:
-            for arm in step.paths:
-                self.hold_pose[arm] = _pose(*step.goals[arm])
+            for arm, path in step.paths.items():
+                self.hold_pose[arm] = path.transform_at(path.s_f)
             for arm, goal in step.hold.items():
                 self.hold_pose[arm] = goal
             event.index += 1
@@ -931,13 +931,6 @@ def _gap_drift(step: _Step, states: list[ArmState], names: list[str]) -> float:
     actual = [states[names.index(a)].position_m for a in arms]
     return abs(float(np.linalg.norm(actual[0] - actual[1]))
                - float(np.linalg.norm(nominal[0] - nominal[1])))
-
-
-def _pose(position: np.ndarray, rotation: np.ndarray) -> np.ndarray:
-    T = np.eye(4)
-    T[:3, :3] = rotation
-    T[:3, 3] = position
-    return T
 
 
 def _time_profile(length: float, limits: Limits) -> Profile:

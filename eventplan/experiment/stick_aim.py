@@ -70,14 +70,11 @@ class StickAim:
         arm's reach inwards).
     depth_m : float, m
         How far past ``target_m`` the tip goes.
-    contact_point_m : np.ndarray, shape (3,), m
-        The link's axis point expected to meet the stick.
     """
 
     target_m: np.ndarray
     direction: np.ndarray
     depth_m: float
-    contact_point_m: np.ndarray
 
 
 def aim_across_motion(point_m: np.ndarray, motion: np.ndarray, base_m: np.ndarray,
@@ -124,31 +121,21 @@ def aim_across_motion(point_m: np.ndarray, motion: np.ndarray, base_m: np.ndarra
     elif direction @ (np.asarray(base_m, dtype=float) - point_m) < 0:
         direction = -direction
     target = point_m + n * (link_radius_m + stick_radius_m + CLEARANCE_M)
-    return StickAim(target_m=target, direction=direction, depth_m=link_radius_m + OVERREACH_M,
-                    contact_point_m=np.array(point_m, dtype=float))
+    return StickAim(target_m=target, direction=direction, depth_m=link_radius_m + OVERREACH_M)
 
 
 def _frames_at(model: Puma560, ik_config: str, path: ArmPath, s: float) -> np.ndarray | None:
     """The arm's frames with the tool on the path at s (None out of the IK's reach)."""
-    position, rotation = path.pose_at(s)
-    pose = np.eye(4)
-    pose[:3, :3] = rotation
-    pose[:3, 3] = position
-    solution = ikine_a(model, pose, ik_config)
+    solution = ikine_a(model, path.transform_at(s), ik_config)
     if solution.status is not IKStatus.OK:
         return None
     return model.fkine_all(solution.q)
 
 
-def _link_point_at(model: Puma560, ik_config: str, path: ArmPath, s: float, link: int,
-                   fraction: float) -> tuple[np.ndarray, np.ndarray] | None:
-    """The link's axis point and axis direction with the tool on the path at s."""
-    frames = _frames_at(model, ik_config, path, s)
-    if frames is None:
-        return None
-    along = link if link in (2, 3) else 3  # the wrist: across the forearm's axis
-    axis = link_axis_point(frames, along, 1.0) - link_axis_point(frames, along, 0.0)
-    return link_axis_point(frames, link, fraction), axis
+def _link_axis(frames: np.ndarray, link: int) -> np.ndarray:
+    """The link's axis direction (the wrist's: the forearm's), any length."""
+    along = link if link in (2, 3) else 3
+    return link_axis_point(frames, along, 1.0) - link_axis_point(frames, along, 0.0)
 
 
 def coast_event_s(path: ArmPath, s: float, rate: float, gains: Gains, bias_gains: Bias,
@@ -243,7 +230,7 @@ def _cleared(aim: StickAim, motion: np.ndarray, frames: np.ndarray,
         if deficit <= 0.0:
             break
         aim = StickAim(target_m=aim.target_m + n * (deficit + 1e-3), direction=aim.direction,
-                       depth_m=aim.depth_m, contact_point_m=aim.contact_point_m)
+                       depth_m=aim.depth_m)
     return aim
 
 
@@ -290,21 +277,26 @@ def aim_at_planned_link(model: Puma560, ik_config: str, path: ArmPath, s_now: fl
         reach.
     """
     s_meet = min(max(s_meet, 0.0), path.s_f)
-    meet = _link_point_at(model, ik_config, path, s_meet, link, fraction)
-    if meet is None or float(np.linalg.norm(meet[0] - link_now_m)) < MIN_TRAVEL_M:
+    at_meet = _frames_at(model, ik_config, path, s_meet)
+    if at_meet is None:
         return None
-    before = _link_point_at(model, ik_config, path, max(s_meet - DIRECTION_STEP, s_now), link,
-                            fraction)
+    meet = link_axis_point(at_meet, link, fraction)
+    if float(np.linalg.norm(meet - link_now_m)) < MIN_TRAVEL_M:
+        return None
+    before = _frames_at(model, ik_config, path, max(s_meet - DIRECTION_STEP, s_now))
     settled = _frames_at(model, ik_config, path, min(max(s_settled, 0.0), s_meet))
-    if before is None or settled is None or float(np.linalg.norm(meet[0] - before[0])) < 1e-6:
+    if before is None or settled is None:
         return None
-    motion = meet[0] - before[0]
-    aim = _cleared(aim_across_motion(meet[0], motion, base_m, link_radius_m, stick.radius_m,
-                                     link_axis=meet[1]), motion, settled, stick)
+    motion = meet - link_axis_point(before, link, fraction)
+    if float(np.linalg.norm(motion)) < 1e-6:
+        return None
+    aim = _cleared(aim_across_motion(meet, motion, base_m, link_radius_m, stick.radius_m,
+                                     link_axis=_link_axis(at_meet, link)),
+                   motion, settled, stick)
     # in the way: the rest of the path runs the arm into it (else the link is as good as
     # still, and the caller puts the stick against it)
     for s in np.linspace(s_meet, path.s_f, WAY_SAMPLES):
-        frames = _frames_at(model, ik_config, path, float(s))
+        frames = at_meet if s == s_meet else _frames_at(model, ik_config, path, float(s))
         if frames is not None and _least_gap(aim, frames, stick) < 0.0:
             return aim
     return None

@@ -52,6 +52,9 @@ def test_the_action_reference_is_measured_from_the_tool():
     np.testing.assert_allclose(x, [0.15, 0.2, 0.0])
     np.testing.assert_allclose(r, rotation_about(np.array([0.0, 0, 1]), np.array([0.3]))[0])
     np.testing.assert_allclose(path.pose_at(9.0)[0], [0.3, 0.4, 0.0])  # clipped to the goal
+    np.testing.assert_array_equal(path.transform_at(0.25), _pose(x, r))
+    np.testing.assert_allclose(path.transform_at(path.s_f), _pose([0.3, 0.4, 0], R1),
+                               atol=1e-15)
     # pushed back behind the start: the reference stays at P0 (not extended backwards)
     x, r = path.pose_at(-0.05)
     np.testing.assert_allclose(x, [0.0, 0.0, 0.0])
