@@ -145,8 +145,15 @@ def test_held_payload_follows_grasp_and_release(world, models):
     assert world.held_payload(0) is None
 
 
-def test_stick_stops_moving_arm_and_force_balances_torque():
-    cfg = WorldConfig(stick=StickConfig(max_force_n=2000.0))
+@pytest.mark.parametrize(("friction", "waist_rad", "tolerance"), [
+    (0.0, 0.0, 1e-6),
+    # the waist turns the forearm along the stick's tip, so friction carries part of the
+    # load; the normal force alone leaves about half of the contact torque unaccounted for
+    # (measured 0.48), and the last 0.5 s still creeps at 5e-4 rad/s (residual 2e-5)
+    (1.0, 0.05, 1e-4),
+])
+def test_stick_stops_moving_arm_and_force_balances_torque(friction, waist_rad, tolerance):
+    cfg = WorldConfig(stick=StickConfig(max_force_n=2000.0, friction=friction))
     with TwoArmWorld(cfg, log_steps=2500) as world:
         models = _models(cfg)
         model = models[0]
@@ -158,7 +165,7 @@ def test_stick_stops_moving_arm_and_force_balances_torque():
         d = -v / np.linalg.norm(v)
         target = axis_point - (COLLISION_RADII["forearm"] + 0.05) * d
         world.push_stick(StickPush(tuple(target), tuple(d), 0.0, 10.0, depth_m=0.0))
-        q1 = q0 + [0, 0, 0.4, 0, 0, 0]
+        q1 = q0 + [waist_rad, 0, 0.4, 0, 0, 0]
         for k in range(2500):
             t = k * cfg.dt_s
             q_ref, qd_ref, qdd_ref = _min_jerk(q0, q1, t, 0.4, 1.2)
@@ -172,6 +179,8 @@ def test_stick_stops_moving_arm_and_force_balances_torque():
     moved = data["q"][-1, 0, 2] - q0[2]
     # blocked: the elbow stopped well short of the reference's +0.4 rad
     assert 0.05 < moved < 0.3
+    if waist_rad:  # friction held the waist short of its reference
+        assert 0.0 < data["q"][-1, 0, 0] - q0[0] < 0.8 * waist_rad
     assert data["stick_force"][-1, 0] > 50.0
     assert np.abs(data["stick_tip"][-1] - target).max() < 0.01  # the stick held its ground
     # quasi-static balance M qdd + C qd + g = tau + J^T F over the last 0.5 s
@@ -182,7 +191,7 @@ def test_stick_stops_moving_arm_and_force_balances_torque():
         needed = model.rne(q, qd, qdd) - data["tau_applied"][k + 1, 0]
         contact = data["contact_torque_filtered"][k, 0]
         assert np.linalg.norm(contact) > 10.0
-        assert np.linalg.norm(contact - needed) < 1e-6 * np.linalg.norm(contact), k
+        assert np.linalg.norm(contact - needed) < tolerance * np.linalg.norm(contact), k
 
 
 def test_grasp_handover_release(world, models):

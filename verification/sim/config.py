@@ -70,9 +70,9 @@ class StickConfig:
     parked : tuple of float, m
         Where the stick waits when not in use (out of every arm's reach).
     friction : float
-        Coulomb friction coefficient of the stick surface (default 0: PyBullet's
-        friction directions are ambiguous in ``getContactPoints``, so only a frictionless
-        stick's force is logged completely; docs/plant.md).
+        Coulomb friction coefficient of the stick surface; PyBullet combines it with the
+        link's (0.5) as their product. Friction forces are part of the logged contact force
+        (docs/plant.md).
     """
 
     radius_m: float = 0.015

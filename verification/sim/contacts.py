@@ -4,10 +4,12 @@ PyBullet's first contact between two bodies resolves the penetration with an imp
 shows up as a one-step spike in ``normalForce``; a sliding median over an odd number of
 steps removes such spikes without delaying a sustained force by more than half its width.
 
-Only the normal part of each contact force is used: PyBullet reports the lateral-friction
-directions in the solver's internal body order, which ``getContactPoints`` does not
-expose, so their sign on a given body is ambiguous. The stick is frictionless by default
-(docs/plant.md) so that the logged force is the whole contact force.
+The whole contact force is used, normal and lateral friction. PyBullet reports every
+contact point in its solver's body order (body A, body B) with the normal force and both
+friction forces acting on A. A query filtered by ``bodyA`` swaps points where the filter
+body is the solver's B and flips the normal, but not the friction directions (checked on a
+box held by friction on a slope, docs/plant.md), so the forces here are read from the
+unfiltered query, in the solver's order, and negated where the arm is body B.
 """
 
 from __future__ import annotations
@@ -31,7 +33,8 @@ class ContactSample:
     Attributes
     ----------
     force_n : np.ndarray, shape (7, 3), N
-        Net normal contact force on the base and on links 1..6 (world frame).
+        Net contact force (normal and friction) on the base and on links 1..6 (world
+        frame).
     torque_n_m : np.ndarray, shape (6,), N m
         Joint torques those forces exert, ``sum J_c(q, point)^T F``.
     n_points : int
@@ -47,7 +50,8 @@ NO_CONTACT = ContactSample(np.zeros((N_LINK_SLOTS, 3)), np.zeros(6), 0)
 
 def contact_on_arm(arm: PyBulletArm, q: np.ndarray, other: int | None = None,
                    points: tuple | None = None) -> ContactSample:
-    """Normal contact forces on ``arm`` from ``other`` (a body id) or from every body.
+    """Contact forces (normal and friction) on ``arm`` from ``other`` (a body id) or from
+    every other body.
 
     Parameters
     ----------
@@ -57,7 +61,9 @@ def contact_on_arm(arm: PyBulletArm, q: np.ndarray, other: int | None = None,
     other : int, optional
         Restrict to contacts with this body.
     points : tuple, optional
-        ``getContactPoints(bodyA=arm.body)`` of this step, if already queried.
+        This step's unfiltered ``getContactPoints()`` (the solver's body order), if
+        already queried. A query filtered by body gives wrong friction signs (module
+        docstring).
 
     Returns
     -------
@@ -65,22 +71,30 @@ def contact_on_arm(arm: PyBulletArm, q: np.ndarray, other: int | None = None,
         :data:`NO_CONTACT` when nothing touches the arm.
     """
     if points is None:
-        points = p.getContactPoints(bodyA=arm.body, physicsClientId=arm.client)
+        points = p.getContactPoints(physicsClientId=arm.client)
     if not points:
         return NO_CONTACT
+    body = arm.body
     force = np.zeros((N_LINK_SLOTS, 3))
     torque = np.zeros(6)
     count = 0
     for pt in points:
-        if pt[2] == arm.body or (other is not None and pt[2] != other):
+        if pt[1] == body:
+            sign, partner, link, where = 1.0, pt[2], pt[3], pt[5]
+        elif pt[2] == body:
+            sign, partner, link, where = -1.0, pt[1], pt[4], pt[6]
+        else:
             continue
-        link = pt[3]
+        if partner == body or (other is not None and partner != other):
+            continue
         if link > 5:  # the massless frame links carry no geometry
             link = 5
-        f = pt[9] * np.asarray(pt[7])  # force on A (the arm): normalForce * normal on B
+        # on body A: normalForce along the normal on B, plus the two friction forces
+        f = sign * (pt[9] * np.asarray(pt[7]) + pt[10] * np.asarray(pt[11])
+                    + pt[12] * np.asarray(pt[13]))
         force[link + 1] += f
         if link >= 0:
-            J = point_jacobian(arm.model, q, np.asarray(pt[5]), link + 1)
+            J = point_jacobian(arm.model, q, np.asarray(where), link + 1)
             torque += J[:3].T @ f
         count += 1
     return ContactSample(force, torque, count)

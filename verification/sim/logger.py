@@ -25,10 +25,10 @@ FIELDS: dict[str, tuple[tuple[int, ...], str, str]] = {
     "tool_pos": ((2, 3), "m", "tool-frame origin, world"),
     "tool_quat": ((2, 4), "1", "tool-frame orientation, quaternion [x, y, z, w]"),
     "tool_vel": ((2, 6), "m/s, rad/s", "tool twist [v; omega], world"),
-    "contact_force": ((2, N_LINK_SLOTS, 3), "N", "normal contact force per link (raw)"),
+    "contact_force": ((2, N_LINK_SLOTS, 3), "N", "contact force per link, normal + friction (raw)"),
     "contact_force_filtered": ((2, N_LINK_SLOTS, 3), "N", "sliding median of contact_force"),
     "contact_torque_filtered": ((2, 6), "N m", "J^T F of the filtered contact forces"),
-    "stick_force": ((2,), "N", "magnitude of the stick's normal force on each arm (raw)"),
+    "stick_force": ((2,), "N", "magnitude of the stick's contact force on each arm (raw)"),
     "grasp": ((2,), "1", "1 while the arm holds the workpiece"),
     "workpiece_pos": ((3,), "m", "workpiece centre, world"),
     "stick_tip": ((3,), "m", "tip of the stick (actual, not the hand's target; its parked "

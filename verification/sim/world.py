@@ -625,6 +625,7 @@ class TwoArmWorld:
 
     def _after_step(self, tau_cmd, applied, links) -> None:
         log = self.log
+        every: tuple = ()  # the unfiltered query, made once when an arm is touched
         for i, arm in enumerate(self.arms):
             points = p.getContactPoints(bodyA=arm.body, physicsClientId=self.client)
             if not points and log is None:
@@ -637,12 +638,16 @@ class TwoArmWorld:
                     0.0 if force is None else float(np.linalg.norm(force.sum(axis=0))))
                 self.last_contacts[i] = NO_CONTACT
                 continue
-            self._record_contacts(i, arm, points)
+            if points and not every:
+                every = p.getContactPoints(physicsClientId=self.client)
+            self._record_contacts(i, arm, every if points else ())
         if log is not None:
             self._log_step(tau_cmd, applied, links)
 
     def _record_contacts(self, i: int, arm: PyBulletArm, points: tuple) -> None:
-        """Arm i's contact sample of this step, its filters and its contact torque."""
+        """Arm i's contact sample of this step, its filters and its contact torque
+        (``points``: the unfiltered contact query of this step, empty when nothing touches
+        the arm)."""
         state = arm.state()
         self._states_after[i] = state
         if points:
