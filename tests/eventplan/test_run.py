@@ -200,12 +200,11 @@ def test_any_block_is_ridden_out_by_the_event_based_law(arm, link, start, durati
     assert r.saturated_fraction == 0.0
     if block["synchronised"]:
         # Issue 9's 2 mm holds for block-sync and for blocks as the group sets off (the test
-        # above), not for every block. Random blocks later in t3, 2026-12-17: 0.47-2.28 mm
-        # where the blocked arm stops (the free partner, stopping from 0.1 m/s, overruns by
-        # about v_m / k_v = 2 mm); 4.51 mm for the example above and 5.09 mm for arm 1's
-        # upper arm 5 s into t3 for 1.7 s, which slide along the frictionless stick and
-        # never stop (docs/experiment.md). This bound is a regression guard on these
-        # examples, not a property of the method: it is open.
+        # above), not for every block. Random blocks later in t3, 2026-12-17: 0.47-2.28 mm,
+        # 4.51 mm for the example above and 5.09 mm for arm 1's upper arm 5 s into t3 for
+        # 1.7 s. The free partner is on its reference within 0.02 mm; the drift is the
+        # blocked arm pushed off its own path (docs/experiment.md). This bound is a
+        # regression guard on these examples, not a property of the method: it is open.
         assert block["tool_gap_drift_m"] < 5e-3
     net = load_task("carry", check_reach=False, certify_gains=False).net
     graph = explore(net)
