@@ -33,6 +33,7 @@ from __future__ import annotations
 
 import hashlib
 import importlib.util
+import math
 import sys
 import tempfile
 from collections.abc import Sequence
@@ -718,6 +719,7 @@ class GeneratedPipeline:
         self._origin: dict[int, tuple[Reference, str, Any, Any]] = {}
         self._loaded: list[Puma560 | None] = [None] * len(models)
         self._groups: dict[tuple[int, int, float, Bias, float], tuple[Any, Any, Any]] = {}
+        self._arm_by_model: dict[int, tuple[Puma560, int]] = {}
         self.last_group_flags = 0
 
     arm_state = staticmethod(_law.arm_state)
@@ -728,7 +730,12 @@ class GeneratedPipeline:
         return self.controller.last_flags
 
     def event_reference(self, path: ArmPath, s: float, bias_gains: Bias) -> Reference:
-        """:func:`eventplan.controller.law.event_reference`, remembered as eq. 6–7.
+        """A token for eq. 6–7 at the measured s, remembered as such.
+
+        The generated step's event mode measures s and evaluates the profile and the bias
+        itself from q and qd, so the reference is not evaluated here: its rate and
+        acceleration are NaN, which any use outside the generated step would carry into
+        its result.
 
         Parameters
         ----------
@@ -740,8 +747,10 @@ class GeneratedPipeline:
         Returns
         -------
         Reference
+            ``s`` and NaN rate and acceleration.
         """
-        ref = _law.event_reference(path, s, bias_gains)
+        del path
+        ref = Reference(s=float(s), v=math.nan, a=math.nan)
         self._remember(ref, "event", bias_gains, None)
         return ref
 
@@ -901,6 +910,17 @@ class GeneratedPipeline:
         return Command("hold", gains, pose=np.asarray(pose, dtype=float),
                        target_m=self._target_of(target))
 
+    def _arm_of(self, model: Puma560) -> int:
+        """The arm whose base ``model`` has (a payload gives a new model, same base)."""
+        known = self._arm_by_model.get(id(model))
+        if known is not None and known[0] is model:
+            return known[1]
+        arm = next(i for i, base in enumerate(self.bases) if np.array_equal(base, model.base))
+        if len(self._arm_by_model) > 16:
+            self._arm_by_model.clear()
+        self._arm_by_model[id(model)] = (model, arm)
+        return arm
+
     def arm_torque(self, model: Puma560, state: _law.ArmState, command: Command
                    ) -> tuple[np.ndarray, bool]:
         """The generated step: torques for a command, saturated.
@@ -918,7 +938,7 @@ class GeneratedPipeline:
         tau_n_m : np.ndarray, shape (6,), N m
         saturated : bool
         """
-        arm = next(i for i, base in enumerate(self.bases) if np.array_equal(base, model.base))
+        arm = self._arm_of(model)
         if self._loaded[arm] is not model:
             self.controller.set_payload(arm, model)
             self._loaded[arm] = model

@@ -401,7 +401,11 @@ def test_the_pipeline_answers_the_reference_pipelines_calls(carry, tmp_path, tar
         free = dataclasses.replace(step.path, speed_limit_m_s=None)
         for (mine, theirs, event_based), path in zip(calls, (step.path, step.path, free),
                                                      strict=True):
-            assert mine == theirs
+            if mine is calls[0][0]:
+                # eq. 6-7's token: the generated step evaluates v and a from q and qd
+                assert mine.s == theirs.s and math.isnan(mine.v) and math.isnan(mine.a)
+            else:
+                assert mine == theirs
             command = pipe.task_acceleration(path, mine, state, step.gains,
                                              event_based=event_based)
             tau, _ = pipe.arm_torque(model, state, command)

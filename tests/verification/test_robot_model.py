@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -26,6 +27,7 @@ from verification.robot import (
     singularity_measures,
 )
 from verification.robot.ik import CONFIGS, pose_error
+from verification.robot.kinematics import fkine_jacob0
 
 SHARED_PARAMS = Path(__file__).resolve().parents[2].parent / "shared" / "puma560" / "params.json"
 
@@ -85,6 +87,15 @@ def test_shape_errors():
 
 
 # ---------------------------------------------------------------- kinematics
+@given(angles)
+def test_pose_and_jacobian_in_one_pass_are_fkine_and_jacob0(q):
+    tool = replace(ROBOT, tool=ROBOT.fkine(np.array([0.3, -0.2, 0.1, 0.4, 0.5, -0.6])))
+    for model in (ROBOT, tool):
+        T, J = fkine_jacob0(model, q)
+        np.testing.assert_array_equal(T, model.fkine(q))
+        np.testing.assert_array_equal(J, model.jacob0(q))
+
+
 @given(angles)
 def test_jacobian_matches_finite_differences(q):
     J = ROBOT.jacob0(q)

@@ -98,6 +98,26 @@ def jacob0(model: Puma560, q: np.ndarray) -> np.ndarray:
     return k.jacobian(frames, point)
 
 
+def fkine_jacob0(model: Puma560, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`fkine` and :func:`jacob0` from one pass of the link frames.
+
+    Parameters
+    ----------
+    model : Puma560
+    q : np.ndarray, shape (6,), rad
+
+    Returns
+    -------
+    T : np.ndarray, shape (4, 4)
+        The tool pose, translation in m.
+    J : np.ndarray, shape (6, 6)
+        The tool's geometric Jacobian in world coordinates.
+    """
+    frames = link_frames(model, q)
+    T = frames[-1] @ model.tool
+    return T, k.jacobian(frames, T[:3, 3].copy())
+
+
 def point_jacobian(model: Puma560, q: np.ndarray, point: np.ndarray, link: int) -> np.ndarray:
     """Geometric Jacobian (6, 6) of a world point attached to DH link ``link`` (1..6).
 
