@@ -80,7 +80,8 @@ def block_metrics(record: dict[str, Any]) -> list[dict[str, float | None]]:
     Returns
     -------
     list of dict
-        Per touched block: ``force_ratio`` (force_steady_n / force_bound_n),
+        Per touched block: ``force_ratio`` (force_tool_steady_n / force_bound_n: both
+        forces at the tool along the path, whichever link the stick touched),
         ``stop_latency_s`` [s], ``speed_after_release_m_s`` [m/s] and ``speed_ratio``
         (over the event's v_max); None where the run did not measure it.
     """
@@ -88,7 +89,7 @@ def block_metrics(record: dict[str, Any]) -> list[dict[str, float | None]]:
     for block in record["blocks"]:
         if not block.get("touched"):
             continue
-        steady, bound = block.get("force_steady_n"), block.get("force_bound_n")
+        steady, bound = block.get("force_tool_steady_n"), block.get("force_bound_n")
         speed, v_max = block.get("speed_after_release_max"), block.get("v_max")
         out.append({
             "force_ratio": steady / bound if steady is not None and bound else None,
@@ -120,7 +121,7 @@ def summarise(records: Sequence[dict[str, Any]], runs: int, campaign_seed: int,
     dict
         ``runs``, ``campaign_seed``, ``ranges``, ``laws`` (per law: ``runs``,
         ``succeeded``, ``failed`` (no result after the retries), ``success_rate``,
-        ``blocks_touched``, ``force_ratio`` (force_steady_n / force_bound_n:
+        ``blocks_touched``, ``force_ratio`` (force_tool_steady_n / force_bound_n:
         ``n``/``median``/``p90``/``max`` and ``over_bound``), ``stop_latency_s``,
         ``never_stopped`` (touched, but not slower than 1 mm/s before the stick left),
         ``speed_after_release_m_s``, ``over_v_max``), ``worst`` (per metric, the runs

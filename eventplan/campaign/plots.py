@@ -1,7 +1,7 @@
 """The aggregate's figures (matplotlib PNGs): per law, the steady contact force against its
 bound, the stop latency, the speed after release, and the success rate.
 
-- ``force_ratio.png``: histogram of force_steady_n / force_bound_n (1 is the bound);
+- ``force_ratio.png``: histogram of force_tool_steady_n / force_bound_n (1 is the bound);
 - ``stop_latency.png``: histogram of the time from contact to standing still;
 - ``speed_after_release.png``: the largest tool speed after the stick left, per run,
   against the event's v_max;

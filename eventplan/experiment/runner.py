@@ -64,6 +64,7 @@ from trajgen.profile import Profile, plan_profile, s_at_time
 from trajgen.regularisation import StartSpeed
 from trajgen.serialise import json_number
 from verification.robot import Payload, Puma560
+from verification.robot.kinematics import tool_wrench
 from verification.robot.urdf import COLLISION_RADII
 from verification.sim.scenarios import controller_model
 from verification.sim.world import StickPush, TwoArmWorld
@@ -206,6 +207,8 @@ class _BlockWatch:
     event: str | None = None
     synchronised: bool = False
     forces: list[float] = field(default_factory=list)
+    # the same cycles' contact as a force at the tool against the path (NaN off a path)
+    tool_forces: list[float] = field(default_factory=list)
     saturated_steps: int = 0
     block_steps: int = 0
     # per cycle from contact on: t, speed, ds/dt, force, in the event, stick out, partner speed
@@ -839,6 +842,7 @@ class _Run:
                 w.block_steps += 1
                 w.saturated_steps += saturated
                 w.forces.append(force)
+                w.tool_forces.append(self._tool_force(arm) if force > 0.0 else 0.0)
                 if w.contact_s is None and force > CONTACT_FORCE_N:
                     w.contact_s = t
                     transition = self.busy[self.arm_names[arm]]
@@ -857,6 +861,25 @@ class _Run:
                     w.gap_drift_m = max(w.gap_drift_m, _gap_drift(step, self.states,
                                                                   self.arm_names))
 
+    def _tool_force(self, arm: int) -> float:
+        """The contact's joint torques as a force at the tool, against the arm's path [N].
+
+        The stall bound of the stability analysis is such a force, so this compares with it
+        wherever the stick touches the arm (NaN while the arm is on no Cartesian path).
+        """
+        name = self.arm_names[arm]
+        event = self.running.get(self.busy.get(name) or "")
+        path = (event.step.paths.get(name) if event is not None and event.step is not None
+                else None)
+        state = self.states[arm]
+        if path is None or state.jacobian is None:
+            return math.nan
+        direction = path.directions()[0]
+        if not np.any(direction):
+            return math.nan
+        wrench = tool_wrench(state.jacobian, self.world.last_filtered_torque_n_m[arm])
+        return -float(direction @ wrench[:3])
+
     def _block_sample(self, w: _BlockWatch, arm: int, force: float
                       ) -> tuple[float, float, float, float, bool, bool, float]:
         """The blocked arm's sample of this cycle for :mod:`block_metrics`."""
@@ -872,6 +895,10 @@ class _Run:
     def _block_record(self, w: _BlockWatch) -> dict[str, Any]:
         forces = np.array(w.forces) if w.forces else np.zeros(1)
         steady = forces[len(forces) // 2:] if len(forces) > 10 else forces
+        tool = np.array(w.tool_forces) if w.tool_forces else np.zeros(1)
+        tool = tool[len(tool) // 2:] if len(tool) > 10 else tool
+        tool_steady = float(np.median(tool[np.isfinite(tool)])) if np.isfinite(tool).any() \
+            else None
         contact = w.contact_s
         stopped = partner_stopped = release = speed_after = path_after = slowest = None
         if contact is not None and w.samples:
@@ -900,6 +927,8 @@ class _Run:
             "slowest_touching_m_s": json_number(slowest) if slowest is not None else None,
             "force_peak_n": json_number(float(forces.max())),
             "force_steady_n": json_number(float(np.median(steady))),
+            "force_tool_steady_n": json_number(tool_steady) if tool_steady is not None
+            else None,
             "force_bound_n": json_number(bound) if bound is not None else None,
             "saturated_fraction": json_number(w.saturated_steps / max(w.block_steps, 1)),
             "speed_after_release_max": json_number(speed_after)

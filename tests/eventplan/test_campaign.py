@@ -22,7 +22,7 @@ def _record(index, seed=5, ranges=None, *, success=True, status="completed", ste
             bound=100.0, latency=0.2, speed=0.1, v_max=0.4, touched=True):
     spec = draw_run(seed, index, ranges)
     block = {**spec.config.blocks[0].to_dict(), "touched": touched,
-             "force_steady_n": steady, "force_bound_n": bound, "stop_latency_s": latency,
+             "force_tool_steady_n": steady, "force_bound_n": bound, "stop_latency_s": latency,
              "speed_after_release_max": speed, "v_max": v_max}
     return {"index": index, "law": str(spec.law), "params": spec.to_dict(), "status": status,
             "success": success, "delivered": int(success), "reason": None, "error": None,

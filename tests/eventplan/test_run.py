@@ -17,7 +17,6 @@ from eventplan.experiment.runner import RunConfig, run_task
 from eventplan.experiment.scenarios import SCENARIOS
 from eventplan.task import load_task
 from petrikit.analysis.reachability import explore
-from verification.sim.config import StickConfig
 
 
 @pytest.fixture(scope="module")
@@ -64,8 +63,6 @@ def test_a_block_is_parsed():
     assert parse_block("2:wrist:3.5:60") == Block(2, "wrist", 3.5, 60.0)
 
 
-STICK_FORCE_N = StickConfig().max_force_n
-
 
 @pytest.fixture(scope="module")
 def nominal():
@@ -104,6 +101,8 @@ def test_a_free_block_stops_one_arm_and_the_other_goes_on():
     assert block["touched"] and block["event"] == "t1" and not block["synchronised"]
     assert block["resumed"]
     assert block["force_steady_n"] <= block["force_bound_n"]
+    # the same contact as a force at the tool, against the path (measured 57.1 N of 129.6)
+    assert 20.0 < block["force_tool_steady_n"] <= block["force_bound_n"]
     start, end = block["contact_s"], block["at_s"] + block["duration_s"]
     # arm 2 went on with its own events (the delivery) while arm 1 was blocked
     arm2 = [i for i in r.intervals if i["arms"] == ["arm2"] and i["start_s"] < end
@@ -151,6 +150,9 @@ def test_a_synchronised_block_stops_both_arms_and_both_resume(block):
     if block.link == "forearm" and block.arm == 2:
         # the blocked pacer presses with eq. 6-7's bounded stall force (74 N of 149 N)
         assert measured["force_steady_n"] < measured["force_bound_n"]
+    # at the tool, against the path, under the bound for either arm (arm 1's forearm: 108 N
+    # at the contact against a 97 N tool bound, 62.3 N at the tool)
+    assert 0.0 < measured["force_tool_steady_n"] <= measured["force_bound_n"]
     assert measured["tool_gap_drift_m"] < 2e-3
     assert r.saturated_fraction == 0.0
     t = r.trace["t_s"]
@@ -184,16 +186,14 @@ def test_any_block_is_ridden_out_by_the_event_based_law(arm, link, start, durati
         Block(arm, link, start, duration),), max_time_s=120.0))
     assert r.success, r.reason
     (block,) = r.blocks
-    if block["touched"] and block["force_bound_n"] is not None and link == "wrist":
-        # The measured contact force also holds the stick hand's own push (at most
-        # StickConfig.max_force_n), when the stick comes in where the link already is; the
-        # analysis' bound is for the arm's push against a still obstacle (the named
-        # scenarios check it alone: test_a_free_block_stops_one_arm_and_the_other_goes_on).
-        # It is a force at the tool: only at the wrist is the contact near enough to compare.
-        # Nearer the shoulder the same joint torques balance a larger force (measured: at
-        # the middle of arm 2's upper arm in t3, at least 5 N per newton at the tool, and a
-        # steady 215 N against the 149 N tool bound).
-        assert block["force_steady_n"] <= max(block["force_bound_n"], STICK_FORCE_N)
+    if block["touched"] and block["force_bound_n"] is not None:
+        # The analysis' bound is a force at the tool along the path; the contact force on a
+        # link nearer the shoulder is larger for the same joint torques (arm 2's upper arm
+        # in t3: 218 N against the 149 N bound), so the contact's joint torques are compared
+        # as a force at the tool, on every link (measured 1 s into t3: 37.5-91.5 N against
+        # bounds of 97-149 N). The stick's planned aim puts it in place before the link
+        # arrives, so the stick hand does not push on the arm.
+        assert 0.0 < block["force_tool_steady_n"] <= block["force_bound_n"]
     # Found by this test before the stick was aimed from the arm's plan (arm 1's forearm at
     # 7.66 s for 1.93 s, in t3): the stick shoved the pacer back at up to 0.22 m/s with 255 N,
     # at the torque limit for 0.44 % of the run (eventplan/experiment/stick_aim.py).

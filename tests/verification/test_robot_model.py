@@ -27,7 +27,7 @@ from verification.robot import (
     singularity_measures,
 )
 from verification.robot.ik import CONFIGS, pose_error
-from verification.robot.kinematics import fkine_jacob0
+from verification.robot.kinematics import fkine_jacob0, tool_wrench
 
 SHARED_PARAMS = Path(__file__).resolve().parents[2].parent / "shared" / "puma560" / "params.json"
 
@@ -94,6 +94,15 @@ def test_pose_and_jacobian_in_one_pass_are_fkine_and_jacob0(q):
         T, J = fkine_jacob0(model, q)
         np.testing.assert_array_equal(T, model.fkine(q))
         np.testing.assert_array_equal(J, model.jacob0(q))
+
+
+@given(angles)
+def test_tool_wrench_gives_back_the_wrench_behind_the_joint_torques(q):
+    J = ROBOT.jacob0(q)
+    wrench = np.array([30.0, -12.0, 55.0, 1.5, -0.7, 2.0])
+    if np.linalg.cond(J) < 1e6:
+        np.testing.assert_allclose(tool_wrench(J, J.T @ wrench), wrench, rtol=1e-6, atol=1e-6)
+    assert np.isnan(tool_wrench(np.zeros((6, 6)), np.ones(6))).all()
 
 
 @given(angles)

@@ -118,6 +118,31 @@ def fkine_jacob0(model: Puma560, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]
     return T, k.jacobian(frames, T[:3, 3].copy())
 
 
+def tool_wrench(jacobian: np.ndarray, tau_n_m: np.ndarray) -> np.ndarray:
+    """The wrench at the tool whose joint torques ``J^T w`` are ``tau`` (statics).
+
+    A contact anywhere on the arm that exerts joint torques ``tau`` is, for the joints, the
+    same as this wrench at the tool: what a tool-space force bound can be compared with.
+
+    Parameters
+    ----------
+    jacobian : np.ndarray, shape (6, 6)
+        The tool's geometric Jacobian (:func:`jacob0`).
+    tau_n_m : np.ndarray, shape (6,), N m
+        Joint torques.
+
+    Returns
+    -------
+    np.ndarray, shape (6,)
+        ``[force (N); moment (N m)]`` in world coordinates; NaN where J is singular.
+    """
+    try:
+        return np.linalg.solve(np.asarray(jacobian, dtype=float).T,
+                               np.asarray(tau_n_m, dtype=float))
+    except np.linalg.LinAlgError:
+        return np.full(6, np.nan)
+
+
 def point_jacobian(model: Puma560, q: np.ndarray, point: np.ndarray, link: int) -> np.ndarray:
     """Geometric Jacobian (6, 6) of a world point attached to DH link ``link`` (1..6).
 

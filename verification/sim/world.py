@@ -341,6 +341,12 @@ class TwoArmWorld:
         self._stick_pose = (np.asarray(s.parked, dtype=float), np.eye(3))
 
     # ------------------------------------------------------------------ queries
+    @property
+    def last_filtered_torque_n_m(self) -> tuple[np.ndarray, np.ndarray]:
+        """Per arm, the joint torques of the contact forces (``sum J_c^T F``) after the
+        sliding median of the last step [N m], shape (6,) each."""
+        return (self._filtered_torque[0], self._filtered_torque[1])
+
     def state(self, arm: int, noisy: bool = True) -> tuple[np.ndarray, np.ndarray]:
         """Measured joint angles (rad) and rates (rad/s) of an arm.
 
@@ -633,7 +639,8 @@ class TwoArmWorld:
                 # filtered force is zero once the window holds only zeros
                 self._contact_torque[i] = NO_CONTACT.torque_n_m
                 force = self._filters[i].push_zero()
-                self._torque_filters[i].push_zero()
+                torque = self._torque_filters[i].push_zero()
+                self._filtered_torque[i] = NO_CONTACT.torque_n_m if torque is None else torque
                 self.last_filtered_force_n[i] = (
                     0.0 if force is None else float(np.linalg.norm(force.sum(axis=0))))
                 self.last_contacts[i] = NO_CONTACT
