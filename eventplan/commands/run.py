@@ -58,7 +58,9 @@ def format_run(data: dict) -> str:
             + ("never touched the arm" if not b["touched"] else
                f"in {b['event']}, stopped after {num(b['stop_latency_s'], ' s')}, "
                f"force peak {num(b['force_peak_n'], ' N')} steady {num(b['force_steady_n'], ' N')}"
-               f", speed after release {num(b['speed_after_release_max'], ' m/s')} "
+               f" ({num(b.get('force_tool_steady_n'), ' N')} at the tool, bound "
+               f"{num(b['force_bound_n'], ' N')}), speed after release "
+               f"{num(b['speed_after_release_max'], ' m/s')} "
                f"(v_max {num(b['v_max'], ' m/s')}), resumed {b['resumed']}"
                + (f", tool gap drift {num(b['tool_gap_drift_m'] * 1000, ' mm')}"
                   if b["tool_gap_drift_m"] is not None else "")))
