@@ -894,9 +894,8 @@ class _Run:
 
     def _block_record(self, w: _BlockWatch) -> dict[str, Any]:
         forces = np.array(w.forces) if w.forces else np.zeros(1)
-        steady = forces[len(forces) // 2:] if len(forces) > 10 else forces
-        tool = np.array(w.tool_forces) if w.tool_forces else np.zeros(1)
-        tool = tool[len(tool) // 2:] if len(tool) > 10 else tool
+        steady = _steady_part(forces)
+        tool = _steady_part(np.array(w.tool_forces) if w.tool_forces else np.zeros(1))
         tool_steady = float(np.median(tool[np.isfinite(tool)])) if np.isfinite(tool).any() \
             else None
         contact = w.contact_s
@@ -939,6 +938,11 @@ class _Run:
             "tool_gap_drift_m": json_number(w.gap_drift_m) if w.synchronised else None,
             "resumed": w.resumed,
         }
+
+
+def _steady_part(samples: np.ndarray) -> np.ndarray:
+    """The second half of a block's samples (all of them when there are 10 or fewer)."""
+    return samples[len(samples) // 2:] if len(samples) > 10 else samples
 
 
 def _believed_payload(payload: Payload | None, config: RunConfig) -> Payload | None:

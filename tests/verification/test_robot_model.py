@@ -27,7 +27,7 @@ from verification.robot import (
     singularity_measures,
 )
 from verification.robot.ik import CONFIGS, pose_error
-from verification.robot.kinematics import fkine_jacob0, tool_wrench
+from verification.robot.kinematics import fkine_jacob0, point_jacobian, tool_wrench
 
 SHARED_PARAMS = Path(__file__).resolve().parents[2].parent / "shared" / "puma560" / "params.json"
 
@@ -93,7 +93,9 @@ def test_pose_and_jacobian_in_one_pass_are_fkine_and_jacob0(q):
     for model in (ROBOT, tool):
         T, J = fkine_jacob0(model, q)
         np.testing.assert_array_equal(T, model.fkine(q))
-        np.testing.assert_array_equal(J, model.jacob0(q))
+        np.testing.assert_array_equal(J, model.jacob0(q))  # jacob0 is now this J
+        # so J is also checked through another path: the point Jacobian of link 6 at the tool
+        np.testing.assert_allclose(J, point_jacobian(model, q, T[:3, 3], 6), atol=1e-12)
 
 
 @given(angles)

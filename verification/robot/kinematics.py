@@ -93,9 +93,7 @@ def jacob0(model: Puma560, q: np.ndarray) -> np.ndarray:
     np.ndarray, shape (6, 6)
         Rows ``[v (m/s); omega (rad/s)]`` per unit joint rate (rad/s).
     """
-    frames = link_frames(model, q)
-    point = (frames[-1] @ model.tool)[:3, 3].copy()
-    return k.jacobian(frames, point)
+    return fkine_jacob0(model, q)[1]
 
 
 def fkine_jacob0(model: Puma560, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
