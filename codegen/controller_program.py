@@ -779,6 +779,7 @@ def _step(model: ControllerModel) -> Function:
             Assign("lin[i]", "0.0"), Assign("ang[i]", "0.0"), Assign("xd[i]", "p->p0[i]"),
             If("p->has_segment", (Assign("lin[i]", "p->direction[i]"),
                                   Assign("xd[i]", "p->p0[i] + sp * p->direction[i]"))),
+            If(f"inp->mode == {MODE_REFERENCE}", (Assign("xd[i]", "xd[i] + inp->follow[i]"),)),
             If("p->has_turn", (Assign("ang[i]", "p->axis[i] * p->turn_rad_per_m"),)),
             Assign("axis[i]", "p->axis[i]"),
             For("k", 0, 3, (Assign("r0[i][k]", "p->r0[i][k]"), Assign("rd[i][k]", "p->r0[i][k]"))),
@@ -882,7 +883,9 @@ def _step(model: ControllerModel) -> Function:
         )),
         If(f"inp->mode == {MODE_REFERENCE}", (
             If("isfinite(inp->ref_s) && isfinite(inp->ref_v) && isfinite(inp->ref_a)", (),
-               (SetFlag("flags", FLAG_BAD_INPUT),)),)),
+               (SetFlag("flags", FLAG_BAD_INPUT),)),
+            For("i", 0, 3, (If("isfinite(inp->follow[i])", (),
+                               (SetFlag("flags", FLAG_BAD_INPUT),)),)),)),
         If(f"inp->mode == {MODE_HOLD}", (For("i", 0, 3, (
             If("isfinite(inp->hold_p[i])", (), (SetFlag("flags", FLAG_BAD_INPUT),)),
             For("k", 0, 3, (If("isfinite(inp->hold_r[i][k])", (),
@@ -1084,6 +1087,70 @@ def _group_reference(model: ControllerModel) -> Function:
         "pacer's own while capped; 0, or FLAG_BAD_INPUT for a bad arm.", exported=True)
 
 
+def _follow(model: ControllerModel) -> Function:
+    """The follow rule's leader and offset (eventplan.controller.sync.follow), exported.
+
+    Validate (n, the previous leader, the thresholds, the errors: a bad one returns a flag
+    with no leader and a zero offset), each arm's squared error, then the rule: without a
+    leader the arm pushed furthest (the first maximum) past ``engage``; with one, a
+    follower whose error from its shifted point exceeds the leader's takes over, else the
+    leader is let go under ``release``.
+    """
+    n_max = model.n_arms
+
+    def sq(row: str) -> str:
+        return " + ".join(f"errors[3 * {row} + {k}] * errors[3 * {row} + {k}]" for k in range(3))
+
+    body: tuple[Stmt, ...] = (
+        Decl("double", "sq", (n_max,)), Decl("int", "i", init="0"), Decl("int", "k", init="0"),
+        Decl("int", "leader", init="0"), Decl("int", "pushed", init="0"),
+        Decl("int", "flags", init="0"),
+        Assign("out->leader", "(-1)"),
+        For("k", 0, 3, (Assign("out->offset[k]", "0.0"),)),
+        Comment("validate before computing: a bad count, leader, threshold or error: no leader"),
+        If(f"n < 1 || n > {n_max}", (Return(str(FLAG_BAD_INPUT)),)),
+        If("previous < -1 || previous >= n", (Return(str(FLAG_BAD_INPUT)),)),
+        If("isfinite(engage) && isfinite(release) && engage >= 0.0 && release >= 0.0", (),
+           (SetFlag("flags", FLAG_BAD_INPUT),)),
+        For("i", 0, "n", (For("k", 0, 3, (If("isfinite(errors[3 * i + k])", (),
+                                             (SetFlag("flags", FLAG_NONFINITE),)),)),)),
+        If("flags != 0", (Return("flags"),)),
+        For("i", 0, n_max, (Assign("sq[i]", "0.0"),)),
+        For("i", 0, "n", (Assign("sq[i]", sq("i")),)),
+        Assign("leader", "previous"),
+        If("leader < 0", (
+            Comment("no leader: the arm pushed furthest (the first maximum), past engage"),
+            Assign("pushed", "0"),
+            For("i", 1, "n", (If("sq[i] > sq[pushed]", (Assign("pushed", "i"),)),)),
+            If("sq[pushed] > engage * engage", (Assign("leader", "pushed"),)),
+        ), (
+            Comment("a follower's error from its shifted point, |e_i - e_leader|^2"),
+            Decl("double", "best", init="0.0"),
+            Assign("pushed", "(-1)"),
+            For("i", 0, "n", (If("i != leader", (
+                Decl("double", "own", init="0.0"),
+                For("k", 0, 3, (
+                    Decl("double", "d", init="errors[3 * i + k] - errors[3 * leader + k]"),
+                    Assign("own", "own + d * d"))),
+                If("pushed < 0 || own > best", (Assign("pushed", "i"), Assign("best", "own"))),
+            )),)),
+            If("pushed >= 0 && best > sq[leader]", (Assign("leader", "pushed"),), (
+                If("sq[leader] < release * release", (Assign("leader", "(-1)"),)),)),
+        )),
+        Assign("out->leader", "leader"),
+        If("leader >= 0", (For("k", 0, 3, (
+            Assign("out->offset[k]", "errors[3 * leader + k]"),)),)),
+        Return("0"),
+    )
+    return Function("follow", "int", (
+        _p("errors", (3 * n_max,), const=True), _p("n", ctype="int"),
+        _p("previous", ctype="int"), _p("engage"), _p("release"),
+        Param("follow_state", "out", struct=True)), body,
+        "The follow rule of a synchronised step: the leader (-1: none) and the offset its "
+        "followers add to their desired points [m, world], from each arm's error X - X_d "
+        "(errors[3 i + k], [m]) and the last cycle's leader; 0, or the flags.", exported=True)
+
+
 def _tables(model: ControllerModel) -> tuple[Table, ...]:
     arms = model.arms
 
@@ -1165,11 +1232,13 @@ STRUCTS = (
                       ("double", "t_s", ()),
                       ("double", "ref_s", ()), ("double", "ref_v", ()), ("double", "ref_a", ()),
                       ("double", "hold_p", (3,)), ("double", "hold_r", (3, 3)),
-                      ("int", "has_target", ()), ("double", "target", (3,))),
+                      ("int", "has_target", ()), ("double", "target", (3,)),
+                      ("double", "follow", (3,))),
            "the measurements [rad, rad/s], the mode, the time since the step began [s] "
            "(MODE_TIME), a given reference [m, m/s, m/s^2] (MODE_REFERENCE) or a pose to hold "
-           "(MODE_HOLD), and whether the step's path was planned from a located vision "
-           "target, with that target [m, world] (checked against T_TARGET_MIN/MAX)"),
+           "(MODE_HOLD), whether the step's path was planned from a located vision "
+           "target, with that target [m, world] (checked against T_TARGET_MIN/MAX), and "
+           "what MODE_REFERENCE adds to the desired point [m, world] (a follower's offset)"),
     Struct("outputs", (("double", "tau", (6,)), ("double", "u", (6,)), ("double", "twist", (6,)),
                        ("double", "position", (3,)), ("double", "s", ()), ("double", "ref_s", ()),
                        ("double", "ref_v", ()), ("double", "ref_a", ()), ("int", "saturated", ()),
@@ -1193,6 +1262,9 @@ def _group_structs(n_arms: int) -> tuple[Struct, ...]:
                                ("double", "pacer_v", ()), ("double", "pacer_a", ())),
                "the common reference between two cycles: c [m], c' [m/s], c'' [m/s^2], whether "
                "capped, the pacer (-1 when not capped) and its own reference [m, m/s, m/s^2]"),
+        Struct("follow_state", (("int", "leader", ()), ("double", "offset", (3,))),
+               "the follow rule's leader (-1: none) and the offset its followers add to their "
+               "desired points [m, world]"),
     )
 
 
@@ -1203,7 +1275,7 @@ _READ_BEFORE_SET = {
     "profile_state": {"k"}, "time_profile_state": {"k"}, "time_reference": {"second"},
     "solve6": {"singular"}, "finite_params": {"ok"},
     "step": {"s", "ref_s", "ref_v", "ref_a", "flags", "brake"},
-    "advance": {"flags", "pacer"},
+    "advance": {"flags", "pacer"}, "follow": {"flags"},
 }
 
 
@@ -1240,7 +1312,7 @@ def step_program(model: ControllerModel) -> Program:
         _mul_ab(), _mul_abt(), _rotation_vector(), _rotation_about(), _profile_state(),
         _profile_state("time_profile_state", "time_"), _time_reference(), _kinematics(),
         _jdot_qd(), _rne(), _solve6(model.pivot_min), _finite_params(), _step(model),
-        _advance(model), _group_reference(model))
+        _advance(model), _group_reference(model), _follow(model))
     functions = tuple(_without_dead_inits(f) for f in functions)
     return Program(constants=constants, structs=STRUCTS + _group_structs(model.n_arms),
                    tables=_tables(model),

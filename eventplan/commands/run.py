@@ -63,6 +63,7 @@ def format_run(data: dict) -> str:
                f"{num(b['speed_after_release_max'], ' m/s')} "
                f"(v_max {num(b['v_max'], ' m/s')}), resumed {b['resumed']}"
                + (f", tool gap drift {num(b['tool_gap_drift_m'] * 1000, ' mm')}"
+                  f" ({num(b['tool_gap_drift_held_m'] * 1000, ' mm')} after the impact)"
                   if b["tool_gap_drift_m"] is not None else "")))
     return "\n".join(lines)
 

@@ -42,11 +42,16 @@ the same way; ``1e-12`` leaves room for a reassociation of a few roundings (a fe
 quantities of order ``l_max``, ``v_max``, ``a_max``: ~1e-15 relative) and is still nine
 orders below any visible difference in a reference (a micrometre on a metre-long step).
 A different cap decision or pacer is a failure whatever the numbers.
+
+So is the follow rule (:func:`follow_cases`, :func:`compare_follow`): ``<prefix>_follow`` of
+the C and the Python must give :func:`eventplan.controller.sync.follow`'s leader and the
+bits of its offset (the rule compares squared norms summed in the same order: no tolerance).
 """
 
 from __future__ import annotations
 
 import dataclasses
+import struct
 from dataclasses import dataclass
 from enum import StrEnum
 from typing import Any
@@ -69,7 +74,15 @@ from eventplan.controller.law import (
     time_reference,
 )
 from eventplan.controller.paths import ArmPath, plan_arm_path
-from eventplan.controller.sync import SYNC_LEAD_M, GroupReference, advance, start_group
+from eventplan.controller.sync import (
+    FOLLOW_ENGAGE_M,
+    FOLLOW_RELEASE_M,
+    SYNC_LEAD_M,
+    GroupReference,
+    advance,
+    follow,
+    start_group,
+)
 from eventplan.task.model import Bias, Gains, Motion, TaskModel
 from trajgen.profile import Profile
 from trajgen.serialise import json_number
@@ -78,7 +91,8 @@ from verification.robot import IKStatus, Puma560, ikine_a
 __all__ = ["OFF_PATH_M", "RELATIVE_TOLERANCE", "AdvanceCase", "AdvanceComparison",
            "BackToBackResult", "CarryStep", "Comparison", "Status", "advance_cases",
            "back_to_back", "bound_is_active", "carry_steps", "compare", "compare_advance",
-           "path_configurations", "reference_step", "target_cases"]
+           "compare_follow", "follow_cases", "path_configurations", "reference_step",
+           "target_cases"]
 
 #: Agreement required between a generated controller and the reference (relative, max norm).
 RELATIVE_TOLERANCE = 1e-12
@@ -197,8 +211,8 @@ def path_configurations(model: Puma560, path: ArmPath, ik_config: str, n: int = 
 def reference_step(model: Puma560, step: CarryStep, q_rad: np.ndarray, qd_rad_s: np.ndarray,
                    mode: str = "event", ref: Reference | None = None,
                    hold_pose: np.ndarray | None = None, time_profile: Profile | None = None,
-                   t_s: float = 0.0, target: LocatedTarget | None = None
-                   ) -> tuple[np.ndarray, bool, np.ndarray]:
+                   t_s: float = 0.0, target: LocatedTarget | None = None,
+                   follow_m: np.ndarray | None = None) -> tuple[np.ndarray, bool, np.ndarray]:
     """The reference pipeline of :mod:`eventplan.controller.law` for one input.
 
     Parameters
@@ -221,6 +235,8 @@ def reference_step(model: Puma560, step: CarryStep, q_rad: np.ndarray, qd_rad_s:
         Time since the step started [s] (mode "time").
     target : LocatedTarget, optional
         The located target the step was planned from (refused: the safe stop's brake).
+    follow_m : np.ndarray, shape (3,), optional
+        Mode "reference": a follower's offset of the desired point [m, world].
 
     Returns
     -------
@@ -246,7 +262,7 @@ def reference_step(model: Puma560, step: CarryStep, q_rad: np.ndarray, qd_rad_s:
         # event_reference's; a given reference (a synchronised step's, or eq. 5's) keeps the
         # law as printed (the same formula), as the generated MODE_REFERENCE does
         u = task_acceleration(step.path, ref, state, step.gains, event_based=mode == "event",
-                              target=target)
+                              target=target, follow_m=follow_m if mode == "reference" else None)
     tau, saturated = arm_torque(model, state, u)
     return tau, saturated, u
 
@@ -284,7 +300,8 @@ def compare(c: GeneratedController, py: GeneratedController, model: Puma560, ste
             q_rad: np.ndarray, qd_rad_s: np.ndarray, mode: str = "event",
             ref: Reference | None = None, hold_pose: np.ndarray | None = None,
             time_profile: Profile | None = None, t_s: float = 0.0,
-            target: LocatedTarget | None = None) -> Comparison:
+            target: LocatedTarget | None = None, follow_m: np.ndarray | None = None
+            ) -> Comparison:
     """Run one input through both generated controllers and the reference.
 
     Parameters
@@ -310,6 +327,8 @@ def compare(c: GeneratedController, py: GeneratedController, model: Puma560, ste
     target : LocatedTarget, optional
         The located target the step was planned from: its position goes to the generated
         steps (whose region is the one printed into them), the whole to the reference.
+    follow_m : np.ndarray, shape (3,), optional
+        Mode "reference": a follower's offset of the desired point [m, world].
 
     Returns
     -------
@@ -324,7 +343,7 @@ def compare(c: GeneratedController, py: GeneratedController, model: Puma560, ste
         elif mode == "reference":
             assert ref is not None
             ctl.reference_torque(step.arm, step.path, ref, step.gains, q_rad, qd_rad_s,
-                                 target_m)
+                                 target_m, follow_m)
         elif mode == "time":
             assert time_profile is not None
             ctl.time_torque(step.arm, step.path, time_profile, t_s, step.gains, q_rad, qd_rad_s,
@@ -334,7 +353,7 @@ def compare(c: GeneratedController, py: GeneratedController, model: Puma560, ste
             ctl.hold_torque(step.arm, hold_pose, step.gains, q_rad, qd_rad_s, target_m)
         outputs.append(ctl.output())
     tau_ref, _, u_ref = reference_step(model, step, q_rad, qd_rad_s, mode, ref, hold_pose,
-                                       time_profile, t_s, target)
+                                       time_profile, t_s, target, follow_m)
     errors = [(_relative(np.array(o["tau"]), tau_ref), _relative(np.array(o["u"]), u_ref))
               for o in outputs]
     refused = target is not None and not target.accepted
@@ -436,6 +455,13 @@ class BackToBackResult:
     max_advance_error : float
         Largest relative error of the generated state and the arms' references against
         eventplan's advance (inf: another cap decision, pacer, or a flag).
+    follow_examples : int
+        Cycles of the follow rule compared (:func:`follow_cases`).
+    follow_mismatches : int
+        Of those, the ones where the C's or the Python's leader or offset is not the
+        reference's, bit for bit.
+    follow_leaders : int
+        Of those, the ones with a leader (the offset given to the followers).
     """
 
     status: Status
@@ -454,6 +480,9 @@ class BackToBackResult:
     bound_examples: int = 0
     bound_active: int = 0
     off_path_examples: int = 0
+    follow_examples: int = 0
+    follow_mismatches: int = 0
+    follow_leaders: int = 0
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready data.
@@ -475,7 +504,10 @@ class BackToBackResult:
                 "advance": {"examples": self.advance_examples,
                             "mismatches": self.advance_mismatches,
                             "capped": self.advance_capped,
-                            "max_error": json_number(self.max_advance_error)}}
+                            "max_error": json_number(self.max_advance_error)},
+                "follow": {"examples": self.follow_examples,
+                           "mismatches": self.follow_mismatches,
+                           "leaders": self.follow_leaders}}
 
 
 @dataclass(frozen=True)
@@ -685,6 +717,66 @@ def compare_advance(c: GeneratedController, py: GeneratedController, case: Advan
     return AdvanceComparison(mismatches, error, capped)
 
 
+def follow_cases(rng: np.random.Generator, examples: int
+                 ) -> list[tuple[int | None, np.ndarray]]:
+    """Inputs of the follow rule: the last leader and each arm's error.
+
+    One or two arms; each error at the thresholds' scale (0.1 mm), past them (1 mm) or far
+    past (10 mm) in a random direction; in half of the two-arm cases the second arm on the
+    first's shifted point give or take 0.1 mm (a follower following); the last leader none
+    or any arm.
+
+    Parameters
+    ----------
+    rng : np.random.Generator
+    examples : int
+
+    Returns
+    -------
+    list of (int or None, np.ndarray of shape (n, 3))
+        [m].
+    """
+    out = []
+    for _ in range(examples):
+        n = int(rng.integers(1, 3))
+        errors = rng.normal(size=(n, 3)) * rng.choice([1e-4, 1e-3, 1e-2], size=(n, 1))
+        if n == 2 and rng.random() < 0.5:
+            errors[1] = errors[0] + rng.normal(0.0, 1e-4, 3)
+        previous = None if rng.random() < 0.5 else int(rng.integers(n))
+        out.append((previous, errors))
+    return out
+
+
+def compare_follow(c: GeneratedController, py: GeneratedController, previous: int | None,
+                   errors: np.ndarray) -> tuple[bool, bool]:
+    """One cycle of the follow rule through the C, the Python and the reference.
+
+    Parameters
+    ----------
+    c, py : GeneratedController
+    previous : int or None
+        The last cycle's leader.
+    errors : np.ndarray, shape (n, 3)
+        Each arm's ``X - X_d`` [m].
+
+    Returns
+    -------
+    agree : bool
+        Both generated give the reference's leader and the bits of its offset.
+    led : bool
+        The reference has a leader.
+    """
+    expected = follow(previous, errors)
+    want = (-1 if expected.leader is None else expected.leader,
+            struct.pack("<3d", *expected.offset_m), 0)
+    agree = True
+    for ctl in (c, py):
+        leader, offset, flags = ctl.follow(-1 if previous is None else previous, errors,
+                                           FOLLOW_ENGAGE_M, FOLLOW_RELEASE_M)
+        agree &= (leader, struct.pack("<3d", *offset), flags) == want
+    return agree, expected.leader is not None
+
+
 def bound_is_active(model: Puma560, step: CarryStep, q_rad: np.ndarray,
                     qd_rad_s: np.ndarray) -> bool:
     """Whether the reference bounds the event-based law's velocity reference for one input.
@@ -809,10 +901,17 @@ def back_to_back(task: TaskModel, models: list[Puma560], c: GeneratedController,
         sync_mismatches += got.mismatches
         sync_error = max(sync_error, got.error)
         capped += got.capped
+    follows = follow_cases(rng, len(cases))
+    follow_mismatches, leaders = 0, 0
+    for previous, errors in follows:
+        agree, led = compare_follow(c, py, previous, errors)
+        follow_mismatches += not agree
+        leaders += led
     ok = (mismatches == 0 and max(tau_error, u_error) <= RELATIVE_TOLERANCE
           and flag_mismatches == 0
-          and sync_mismatches == 0 and sync_error <= RELATIVE_TOLERANCE)
+          and sync_mismatches == 0 and sync_error <= RELATIVE_TOLERANCE
+          and follow_mismatches == 0)
     return BackToBackResult(Status.PASS if ok else Status.FAIL, examples, mismatches, tau_error,
                             u_error, RELATIVE_TOLERANCE, len(cases), sync_mismatches, capped,
                             sync_error, targets, refused, flag_mismatches, bound_examples,
-                            bound_active, off_path)
+                            bound_active, off_path, len(follows), follow_mismatches, leaders)

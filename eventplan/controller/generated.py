@@ -22,11 +22,11 @@ run-time). ``last_flags`` holds each arm's flags of the last call
 step planned from a located vision target, that target (``target_m``): the generated step
 checks it against the region printed from the task (``FLAG_TARGET_RANGE``, a brake).
 
-:class:`GeneratedPipeline` is the drop-in for the runner: the five calls of the reference
+:class:`GeneratedPipeline` is the drop-in for the runner: the eight calls of the reference
 pipeline with their signatures (``arm_state``, ``event_reference``, ``time_reference``,
-``task_acceleration``, ``hold_acceleration``, ``arm_torque``), where ``task_acceleration``
-and ``hold_acceleration`` return a :class:`Command` and ``arm_torque`` runs the generated
-step on it.
+``task_acceleration``, ``hold_acceleration``, ``arm_torque``, and a synchronised step's
+``advance`` and ``follow``), where ``task_acceleration`` and ``hold_acceleration`` return a
+:class:`Command` and ``arm_torque`` runs the generated step on it.
 """
 
 from __future__ import annotations
@@ -63,7 +63,13 @@ from codegen.controller_py import print_controller_python
 from eventplan.controller import law as _law
 from eventplan.controller.law import LocatedTarget, Reference
 from eventplan.controller.paths import ArmPath
-from eventplan.controller.sync import SYNC_LEAD_M, GroupReference
+from eventplan.controller.sync import (
+    FOLLOW_ENGAGE_M,
+    FOLLOW_RELEASE_M,
+    SYNC_LEAD_M,
+    Follow,
+    GroupReference,
+)
 from eventplan.task.model import Bias, Gains
 from trajgen.profile import Profile
 from verification.robot import Puma560
@@ -249,6 +255,7 @@ class _CBackend:
         self.step = getattr(self.lib, f"{self.prefix}_step")
         self.advance = getattr(self.lib, f"{self.prefix}_advance")
         self.group_reference = getattr(self.lib, f"{self.prefix}_group_reference")
+        self.follow = getattr(self.lib, f"{self.prefix}_follow")
 
     def new(self, struct: str) -> Any:
         return self.ffi.new(f"{self.prefix}_{struct} *")
@@ -276,6 +283,7 @@ class _PyBackend:
         self.step = self.module.step
         self.advance = self.module.advance
         self.group_reference = self.module.group_reference
+        self.follow = self.module.follow
 
     def new(self, struct: str) -> Any:
         return getattr(self.module, struct)()
@@ -376,6 +384,8 @@ class GeneratedController:
         self.progress = self.backend.doubles(self.n_max)
         self.rates = self.backend.doubles(self.n_max)
         self.ref_out = self.backend.doubles(3)
+        self.errors = self.backend.doubles(3 * self.n_max)
+        self.follow_out = self.backend.new("follow_state")
 
     def set_payload(self, arm: int, model: Puma560) -> None:
         """Set an arm's link 6 from its model (with the held payload, or without one).
@@ -410,7 +420,8 @@ class GeneratedController:
         return struct
 
     def _run(self, arm: int, p: Any, mode: int, q_rad: np.ndarray, qd_rad_s: np.ndarray,
-             target_m: np.ndarray | None = None) -> tuple[np.ndarray, bool]:
+             target_m: np.ndarray | None = None, follow_m: np.ndarray | None = None
+             ) -> tuple[np.ndarray, bool]:
         inp, out = self.inputs, self.outputs
         inp.mode = mode
         for i in range(6):
@@ -419,6 +430,7 @@ class GeneratedController:
         inp.has_target = int(target_m is not None)
         for i in range(3):
             inp.target[i] = 0.0 if target_m is None else float(target_m[i])
+            inp.follow[i] = 0.0 if follow_m is None else float(follow_m[i])
         flags = int(self.backend.step(arm, self.loads[arm], p, inp, out))
         if 0 <= arm < len(self.last_flags):
             self.last_flags[arm] = flags
@@ -458,7 +470,8 @@ class GeneratedController:
 
     def reference_torque(self, arm: int, path: ArmPath, ref: Reference, gains: Gains,
                          q_rad: np.ndarray, qd_rad_s: np.ndarray,
-                         target_m: np.ndarray | None = None) -> tuple[np.ndarray, bool]:
+                         target_m: np.ndarray | None = None,
+                         follow_m: np.ndarray | None = None) -> tuple[np.ndarray, bool]:
         """A given reference on a path (the common reference, or the time-based one).
 
         Parameters
@@ -475,6 +488,8 @@ class GeneratedController:
         qd_rad_s : np.ndarray, shape (6,), rad/s
         target_m : np.ndarray, shape (3,), m, optional
             The located vision target the path was planned from (checked by the step).
+        follow_m : np.ndarray, shape (3,), m, optional
+            Added to the desired point (a follower's offset, the step's ``follow``).
 
         Returns
         -------
@@ -483,7 +498,7 @@ class GeneratedController:
         """
         self.inputs.ref_s, self.inputs.ref_v, self.inputs.ref_a = ref.s, ref.v, ref.a
         return self._run(arm, self._step_struct(path, gains, _NO_BIAS), MODE_REFERENCE, q_rad,
-                         qd_rad_s, target_m)
+                         qd_rad_s, target_m, follow_m)
 
     def time_torque(self, arm: int, path: ArmPath, time_profile: Profile, t_s: float,
                     gains: Gains, q_rad: np.ndarray, qd_rad_s: np.ndarray,
@@ -629,6 +644,38 @@ class GeneratedController:
         flags = int(self.backend.group_reference(group, self.group_prev, arm, self.ref_out))
         return (self.ref_out[0], self.ref_out[1], self.ref_out[2]), flags
 
+    def follow(self, previous: int, errors: np.ndarray, engage_m: float, release_m: float,
+               n: int | None = None) -> tuple[int, tuple[float, float, float], int]:
+        """The generated follow rule (``<prefix>_follow``).
+
+        Parameters
+        ----------
+        previous : int
+            The last cycle's leader (-1: none).
+        errors : np.ndarray, shape (n, 3), m
+            Each arm's ``X - X_d`` (at most ``N_ARMS`` rows are passed).
+        engage_m, release_m : float
+            The rule's thresholds [m].
+        n : int, optional
+            The count passed (default ``len(errors)``; a test passes a wrong one).
+
+        Returns
+        -------
+        leader : int
+            -1: none.
+        offset : tuple of 3 float
+            What the followers add to their desired points [m].
+        flags : int
+        """
+        e = np.asarray(errors, dtype=float)
+        count = len(e) if n is None else n
+        for i in range(min(len(e), self.n_max)):
+            for k in range(3):
+                self.errors[3 * i + k] = float(e[i, k])
+        out = self.follow_out
+        flags = int(self.backend.follow(self.errors, count, previous, engage_m, release_m, out))
+        return int(out.leader), (out.offset[0], out.offset[1], out.offset[2]), flags
+
     def output(self) -> dict[str, Any]:
         """The last call's outputs (torques, task acceleration, twist, s, reference, flags).
 
@@ -668,6 +715,8 @@ class Command:
         Kind "hold".
     target_m : np.ndarray, shape (3,), m, or None
         The located vision target the step was planned from (any kind), for the step's check.
+    follow_m : np.ndarray, shape (3,), m, or None
+        Kind "reference": a follower's offset of the desired point.
     """
 
     kind: str
@@ -679,13 +728,15 @@ class Command:
     t_s: float = 0.0
     pose: np.ndarray | None = None
     target_m: np.ndarray | None = None
+    follow_m: np.ndarray | None = None
 
 
 class GeneratedPipeline:
-    """The reference pipeline's five calls, answered by the generated controller.
+    """The reference pipeline's eight calls, answered by the generated controller.
 
     The runner calls ``arm_state``, then ``event_reference`` or ``time_reference`` (or
-    builds a :class:`Reference` from the common reference), ``task_acceleration`` or
+    ``advance`` and ``follow`` for a synchronised step, and builds a :class:`Reference`
+    from the common reference), ``task_acceleration`` or
     ``hold_acceleration``, and ``arm_torque``, with the signatures of
     :mod:`eventplan.controller.law`. Here the two reference calls return the same
     :class:`Reference` (computed by the reference code: the runner reads it) and remember
@@ -721,6 +772,7 @@ class GeneratedPipeline:
         self._groups: dict[tuple[int, int, float, Bias, float], tuple[Any, Any, Any]] = {}
         self._arm_by_model: dict[int, tuple[Puma560, int]] = {}
         self.last_group_flags = 0
+        self.last_follow_flags = 0
 
     arm_state = staticmethod(_law.arm_state)
 
@@ -823,6 +875,26 @@ class GeneratedPipeline:
                               c_dot=out.c_dot, c_ddot=out.c_ddot, capped=True, pacer=out.pacer,
                               pacer_reference=Reference(s=s, v=v, a=a))
 
+    def follow(self, previous: int | None, errors: np.ndarray) -> Follow:
+        """:func:`eventplan.controller.sync.follow`, computed by the generated code.
+
+        Parameters
+        ----------
+        previous : int or None
+            The last cycle's leader.
+        errors : np.ndarray, shape (n_arms, 3)
+            Each arm's ``X - X_d`` [m, world].
+
+        Returns
+        -------
+        Follow
+            No leader on a flag (``last_follow_flags``).
+        """
+        leader, offset, flags = self.controller.follow(
+            -1 if previous is None else previous, errors, FOLLOW_ENGAGE_M, FOLLOW_RELEASE_M)
+        self.last_follow_flags = flags
+        return Follow(leader=None if leader < 0 else leader, offset_m=np.array(offset))
+
     def _remember(self, ref: Reference, kind: str, a: Any, b: Any) -> None:
         if len(self._origin) > 64:
             self._origin.clear()
@@ -830,7 +902,8 @@ class GeneratedPipeline:
 
     def task_acceleration(self, path: ArmPath, ref: Reference, state: _law.ArmState,
                           gains: Gains, *, event_based: bool = True,
-                          target: LocatedTarget | None = None) -> Command:
+                          target: LocatedTarget | None = None,
+                          follow_m: np.ndarray | None = None) -> Command:
         """The command for a path step (in place of ``task_acceleration``'s u).
 
         Parameters
@@ -850,6 +923,8 @@ class GeneratedPipeline:
         target : LocatedTarget, optional
             The located target the path was planned from: its position goes to the
             generated step, which checks it against the region printed into it.
+        follow_m : np.ndarray, shape (3,), optional
+            A follower's offset of the desired point [m]: the step's reference mode takes it.
 
         Returns
         -------
@@ -858,12 +933,16 @@ class GeneratedPipeline:
         Raises
         ------
         ValueError
-            A given reference, ``event_based``, on a path with ``speed_limit_m_s``.
+            A given reference, ``event_based``, on a path with ``speed_limit_m_s``; an
+            offset with a reference that is not given (eq. 6–7 at the measured s, or eq. 5).
         """
         del state
         target_m = self._target_of(target)
         origin = self._origin.get(id(ref))
         if origin is not None and origin[0] is ref:
+            if follow_m is not None:
+                raise ValueError("a follower's offset with a reference the generated step "
+                                 "computes itself: only a given reference takes one")
             _, kind, a, b = origin
             if kind == "event":
                 return Command("event", gains, path, ref, bias=a, target_m=target_m)
@@ -875,7 +954,8 @@ class GeneratedPipeline:
                              "speed_limit_m_s: the generated step bounds the velocity "
                              "reference in its event mode only (the runner plans a "
                              "synchronised step's paths without a limit)")
-        return Command("reference", gains, path, ref, target_m=target_m)
+        return Command("reference", gains, path, ref, target_m=target_m,
+                       follow_m=None if follow_m is None else np.asarray(follow_m, dtype=float))
 
     def _target_of(self, target: LocatedTarget | None) -> np.ndarray | None:
         if target is None:
@@ -956,7 +1036,7 @@ class GeneratedPipeline:
             return ctl.time_torque(arm, command.path, command.time_profile, command.t_s,
                                    command.gains, q, qd, target_m)
         return ctl.reference_torque(arm, command.path, command.ref, command.gains, q, qd,
-                                    target_m)
+                                    target_m, command.follow_m)
 
 
 class GeneratedSupervisor:

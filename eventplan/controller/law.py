@@ -215,8 +215,8 @@ def time_reference(t_s: float, time_profile: Profile) -> Reference:
 
 
 def task_acceleration(path: ArmPath, ref: Reference, state: ArmState, gains: Gains,
-                      *, event_based: bool = True, target: LocatedTarget | None = None
-                      ) -> np.ndarray:
+                      *, event_based: bool = True, target: LocatedTarget | None = None,
+                      follow_m: np.ndarray | None = None) -> np.ndarray:
     """The commanded task-space acceleration ``[u_lin; u_ang]`` for a reference.
 
     Position: ``u = A_d + k_v (V_d - V) + k_p (X_d - X)`` with ``X_d = X_d(ref.s)``,
@@ -241,6 +241,9 @@ def task_acceleration(path: ArmPath, ref: Reference, state: ArmState, gains: Gai
         Eq. 6 (True) or eq. 5 (False); the formula is the same, the source of ``ref`` differs.
     target : LocatedTarget, optional
         The located target the path was planned from; not accepted: the safe stop.
+    follow_m : np.ndarray, shape (3,), optional
+        Added to the desired point ``X_d`` [m, world]: a follower's offset in a synchronised
+        step (:func:`eventplan.controller.sync.follow`).
 
     Returns
     -------
@@ -252,6 +255,8 @@ def task_acceleration(path: ArmPath, ref: Reference, state: ArmState, gains: Gai
     law = event_based_law if event_based else time_based_law
     linear, angular = path.directions()
     x_d, r_d = path.pose_at(ref.s)
+    if follow_m is not None:
+        x_d = x_d + follow_m
     bounded = None
     if event_based and path.speed_limit_m_s is not None:
         bounded = bounded_velocity_reference(ref.v * linear, x_d, state.position_m, gains,

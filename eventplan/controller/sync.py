@@ -17,14 +17,19 @@ and a pacer knocked back is pulled forward again by ``k_v (v_d - v)``; the follo
 ``X_d(k_j c)`` at the pacer's measured rate and feed no acceleration forward. Without the
 field the pacer's reference would be its own state (position, rate) and nothing would damp
 a knock: measured with the stick on arm 2's forearm during t3, the group coasted 27 mm
-backwards and the tool gap deviated 3.5 mm; with it, see docs/controller.md.
+backwards and the tool gap deviated 3.5 mm; with it, see docs/experiment.md.
 
 Why not each arm on its own s with s_c = min (the printed method taken literally): an arm
 driven by the velocity field at its own s, held back only by ``k_p (X_d(k_i s_c) - X)``,
 parks ``(a + k_v v_d + b) / k_p`` ahead of its reference when its partner is blocked —
 about 54 mm with the carry gains, a squeeze on a workpiece that both hold (issue 9 §2).
 Here the free arm's reference and its velocity and acceleration feed-forward all stop, so it
-holds within the lead of its partner's scaled position (docs/controller.md).
+holds within the lead of its partner's scaled position (docs/experiment.md).
+
+Across the path the cap does nothing: a stick pushes the blocked arm off its path, and a
+partner on its own path would change the distance between the tools by as much. The follow
+rule (:func:`follow`) makes the arm pushed furthest the leader and shifts every other arm's
+desired point by the leader's error, so the tools keep their distance.
 """
 
 from __future__ import annotations
@@ -40,10 +45,18 @@ from trajgen.control import bias
 from trajgen.profile import Profile, plan_profile
 from trajgen.sync import ActionSet, action_set, normalised_progress
 
-__all__ = ["SYNC_LEAD_M", "GroupReference", "advance", "start_group"]
+__all__ = ["FOLLOW_ENGAGE_M", "FOLLOW_RELEASE_M", "SYNC_LEAD_M", "Follow", "GroupReference",
+           "advance", "follow", "start_group"]
 
 #: How far (on the common scale) the common reference may lead the slowest arm [m].
 SYNC_LEAD_M = 1e-4
+
+#: A tool this far from its reference point makes its arm the leader of the follow rule [m]
+#: (a tracking arm is at most 4 µm from it in the nominal run; docs/experiment.md).
+FOLLOW_ENGAGE_M = 5e-4
+
+#: The leader is let go when its tool is back within this of its reference point [m].
+FOLLOW_RELEASE_M = 2.5e-4
 
 
 @dataclass(frozen=True)
@@ -172,6 +185,103 @@ def advance(group: GroupReference, progress: np.ndarray, rates: np.ndarray, gain
                                                         a=k * (a_own + b_own)))
     return GroupReference(action=group.action, profile=profile, c=c_next, c_dot=c_dot,
                           c_ddot=c_ddot, capped=False)
+
+
+@dataclass(frozen=True)
+class Follow:
+    """The follow rule's decision in one cycle of a synchronised step.
+
+    Attributes
+    ----------
+    leader : int or None
+        The leading arm's position in ``action.robots``; None while no arm is pushed off
+        its reference.
+    offset_m : np.ndarray, shape (3,)
+        The leader's position error ``X - X_d`` [m, world]; zeros without a leader.
+    """
+
+    leader: int | None
+    offset_m: np.ndarray
+
+    def offset(self, arm_index: int) -> np.ndarray | None:
+        """What arm i adds to its desired point: the leader's error for a follower.
+
+        Parameters
+        ----------
+        arm_index : int
+            The arm's position in ``action.robots``.
+
+        Returns
+        -------
+        np.ndarray, shape (3,), m, or None
+            None for the leader and while there is none.
+        """
+        if self.leader is None or arm_index == self.leader:
+            return None
+        return self.offset_m
+
+
+def follow(previous: int | None, errors: np.ndarray) -> Follow:
+    """The follow rule: the other arms keep their distance to an arm pushed off its path.
+
+    The common reference stops every arm where a blocked one is along the path; across it
+    the blocked arm is pushed off its reference point, and a free partner that stayed on
+    its own would change the distance between the tools (the workpiece both hold). So
+    the arm pushed furthest (``|e| > FOLLOW_ENGAGE_M``) leads, and every other arm adds
+    the leader's error to its desired point. The leader keeps the lead until a follower's
+    own error (``|e_j - e_leader|``, from its shifted point) exceeds the leader's (the
+    follower is the one pushed now), or until its error is back under
+    ``FOLLOW_RELEASE_M``. Norms are compared squared, summed in index order (as the
+    generated ``follow`` prints them).
+
+    Parameters
+    ----------
+    previous : int or None
+        The leader of the last cycle.
+    errors : np.ndarray, shape (n_arms, 3)
+        Each arm's ``X - X_d(s_ref)`` this cycle, in ``action.robots`` order [m, world].
+
+    Returns
+    -------
+    Follow
+
+    Examples
+    --------
+    >>> e = np.array([[0.0, 0.0, 0.0], [0.0, 2e-3, 0.0]])
+    >>> f = follow(None, e)
+    >>> f.leader, f.offset(0).tolist(), f.offset(1)
+    (1, [0.0, 0.002, 0.0], None)
+    >>> follow(1, np.array([[0.0, 2e-3, 0.0], [0.0, 2e-3, 0.0]])).leader
+    1
+    >>> follow(1, np.zeros((2, 3))).leader is None
+    True
+    """
+    e = np.asarray(errors, dtype=float)
+    squared = [_squared(e[i]) for i in range(len(e))]
+    leader = previous
+    if leader is None:
+        best = 0
+        for i in range(1, len(e)):
+            if squared[i] > squared[best]:
+                best = i
+        if squared[best] > FOLLOW_ENGAGE_M * FOLLOW_ENGAGE_M:
+            leader = best
+    else:
+        pushed, own = None, 0.0
+        for i in range(len(e)):
+            if i != leader:
+                d = _squared(e[i] - e[leader])
+                if pushed is None or d > own:
+                    pushed, own = i, d
+        if pushed is not None and own > squared[leader]:
+            leader = pushed
+        elif squared[leader] < FOLLOW_RELEASE_M * FOLLOW_RELEASE_M:
+            leader = None
+    return Follow(leader=leader, offset_m=np.zeros(3) if leader is None else e[leader].copy())
+
+
+def _squared(v: np.ndarray) -> float:
+    return float(v[0] * v[0] + v[1] * v[1] + v[2] * v[2])
 
 
 def _field(profile: Profile, c: float, bias_gains: Bias) -> tuple[float, float, float]:

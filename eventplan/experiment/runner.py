@@ -35,7 +35,7 @@ from eventplan.controller import law as reference_law
 from eventplan.controller import sync as reference_sync
 from eventplan.controller.law import ArmState, LocatedTarget, Reference
 from eventplan.controller.paths import ArmPath, plan_arm_path
-from eventplan.controller.sync import GroupReference, start_group
+from eventplan.controller.sync import Follow, GroupReference, start_group
 from eventplan.experiment.block_metrics import (
     AFTER_RELEASE_S,
     CONTACT_FORCE_N,
@@ -93,6 +93,10 @@ TRACE_KEYS = ("t_s", "s1", "s2", "speed1", "speed2", "force1", "force2",
               "tool1_x", "tool1_y", "tool1_z", "tool2_x", "tool2_y", "tool2_z")
 #: A tool slower than this has stopped (stop latency) [m/s].
 STOPPED_SPEED_M_S = 1e-3
+#: ``tool_gap_drift_held_m`` leaves out this much of a synchronised block after contact: the
+#: impact, which moves the struck arm faster than a follower's k_p, k_v close on it (about
+#: 0.15 s from 5 mm to 2 mm with the carry gains, docs/experiment.md) [s].
+IMPACT_S = 0.25
 #: An arm in the safe stop of a refused vision target is held there this long before the
 #: run ends with status ``safe_stop`` (so that the stop itself is in the run's record) [s].
 SAFE_STOP_HOLD_S = 0.5
@@ -180,6 +184,7 @@ class _Step:
     paths: dict[str, ArmPath] = field(default_factory=dict)
     time_profiles: dict[str, Profile] = field(default_factory=dict)
     group: GroupReference | None = None
+    follow: Follow | None = None
     group_time_profile: Profile | None = None
     dwell_s: float = 0.0
     hold: dict[str, np.ndarray] = field(default_factory=dict)
@@ -215,6 +220,7 @@ class _BlockWatch:
     samples: list[tuple[float, float, float, float, bool, bool, float]] = \
         field(default_factory=list)
     gap_drift_m: float = 0.0
+    gap_drift_held_m: float = 0.0  # from IMPACT_S after contact on
     v_max: float | None = None
     resumed: bool = False
 
@@ -317,7 +323,7 @@ class RunResult:
 
 
 class _ReferenceLaw:
-    """The seven calls of the continuous law from the reference modules (the generated
+    """The eight calls of the continuous law from the reference modules (the generated
     code's are :class:`eventplan.controller.generated.GeneratedPipeline`'s)."""
 
     arm_state = staticmethod(reference_law.arm_state)
@@ -327,6 +333,7 @@ class _ReferenceLaw:
     hold_acceleration = staticmethod(reference_law.hold_acceleration)
     arm_torque = staticmethod(reference_law.arm_torque)
     advance = staticmethod(reference_sync.advance)
+    follow = staticmethod(reference_sync.follow)
 
 
 class _ReferenceSupervisor:
@@ -354,7 +361,7 @@ class _Run:
         self.arm_index = {name: i for i, name in enumerate(self.arm_names)}
         self.base_models = [controller_model(self.world_config, i) for i in range(2)]
         self.models: list[Puma560] = list(self.base_models)
-        # the seven calls of the continuous law: the reference modules, or the generated code
+        # the eight calls of the continuous law: the reference modules, or the generated code
         # behind the same signatures (eventplan.controller.generated.GeneratedPipeline)
         self.law: Any = _ReferenceLaw()
         # and the supervisor: petrikit's, or the generated one deciding the events
@@ -619,6 +626,7 @@ class _Run:
                                       self.states[index[arm]].rotation)
                     for arm, path in step.paths.items()}
         refs: dict[str, Reference] = {}
+        offsets: dict[str, np.ndarray | None] = {}
         if step.group is not None:
             arms = step.group.action.robots
             if self.config.controller is ControllerKind.EVENT:
@@ -628,6 +636,11 @@ class _Run:
                 step.group = self.law.advance(step.group, np.array([measured[a] for a in arms]),
                                               rates, row.gains, row.bias, self.dt)
                 refs = {a: step.group.reference(k) for k, a in enumerate(arms)}
+                errors = np.array([self.states[index[a]].position_m
+                                   - step.paths[a].pose_at(refs[a].s)[0] for a in arms])
+                step.follow = self.law.follow(
+                    None if step.follow is None else step.follow.leader, errors)
+                offsets = {a: step.follow.offset(k) for k, a in enumerate(arms)}
             else:
                 assert step.group_time_profile is not None
                 common = self.law.time_reference(t, step.group_time_profile)
@@ -643,7 +656,7 @@ class _Run:
             u[arm] = self.law.task_acceleration(
                 path, refs[arm], self.states[index[arm]], row.gains,
                 event_based=self.config.controller is ControllerKind.EVENT,
-                target=step.targets.get(arm))
+                target=step.targets.get(arm), follow_m=offsets.get(arm))
             moving[arm] = event.transition
         for arm, goal in step.hold.items():
             u[arm] = self.law.hold_acceleration(goal, self.states[index[arm]], row.gains,
@@ -858,8 +871,10 @@ class _Run:
             if w.synchronised and in_block and w.event in self.running:
                 step = self.running[w.event].step
                 if step is not None and step.group is not None and len(step.paths) == 2:
-                    w.gap_drift_m = max(w.gap_drift_m, _gap_drift(step, self.states,
-                                                                  self.arm_names))
+                    drift = _gap_drift(step, self.states, self.arm_names)
+                    w.gap_drift_m = max(w.gap_drift_m, drift)
+                    if t >= w.contact_s + IMPACT_S:
+                        w.gap_drift_held_m = max(w.gap_drift_held_m, drift)
 
     def _tool_force(self, arm: int) -> float:
         """The contact's joint torques as a force at the tool, against the arm's path [N].
@@ -936,6 +951,8 @@ class _Run:
             if path_after is not None else None,
             "v_max": json_number(w.v_max) if w.v_max is not None else None,
             "tool_gap_drift_m": json_number(w.gap_drift_m) if w.synchronised else None,
+            "tool_gap_drift_held_m": json_number(w.gap_drift_held_m) if w.synchronised
+            else None,
             "resumed": w.resumed,
         }
 

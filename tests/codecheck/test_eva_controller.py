@@ -62,7 +62,7 @@ def test_the_carry_controller_has_no_alarm_and_every_precondition_is_valid(carry
     # these inputs never need: clamps of the steps' constant data (w < 0 of the profiles'
     # end states and of the clock, u_max < 1e-300), t < 0 (t_s >= 0 is declared), rows 2-4
     # of the Jacobian's first column (identically 0) as its pivot, 6 multiplier bounds
-    assert result.functions_analyzed == result.functions_total == 16
+    assert result.functions_analyzed == result.functions_total == 17
     assert result.seconds < EVA_SECONDS_MAX, result.seconds
     # each libm call's preconditions, at each call site, reached and valid: the harness
     # reaches the event law (expm1), both profiles' and the clock's sqrt, and the log map

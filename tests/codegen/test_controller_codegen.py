@@ -130,7 +130,8 @@ def test_the_c_text_has_the_header_const_tables_and_no_heap_recursion_or_globals
     for line in file_scope:
         assert line.startswith(("static const double ", "static void ", "static int ",
                                 "int ep_carry_step(", "int ep_carry_advance(",
-                                "int ep_carry_group_reference(", "extern double expm1(double x);",
+                                "int ep_carry_group_reference(", "int ep_carry_follow(",
+                                "extern double expm1(double x);",
                                 "*/")), line
     # no recursion: each function calls only functions defined before it
     defined: list[str] = []
@@ -141,8 +142,9 @@ def test_the_c_text_has_the_header_const_tables_and_no_heap_recursion_or_globals
         assert name not in called, f"{name} calls itself"
         assert called <= set(defined), (name, called - set(defined))
         defined.append(name)
-    assert defined[-3:] == ["ep_carry_step", "ep_carry_advance", "ep_carry_group_reference"]
-    assert len(defined) == 15
+    assert defined[-4:] == ["ep_carry_step", "ep_carry_advance", "ep_carry_group_reference",
+                            "ep_carry_follow"]
+    assert len(defined) == 16
     # every division has a clamped or constant denominator, every acos/sqrt a clamped argument
     code = re.sub(r"/\*.*?\*/", "", c.source, flags=re.S)
     # den, nrm, piv and the ratio k are clamped away from zero where they are set;
@@ -214,6 +216,26 @@ def test_a_given_reference_c_python_and_reference_agree(carry, controllers, data
                     v=data.draw(st.floats(0.0, limits.v_max)),
                     a=data.draw(st.floats(-limits.a_max, limits.a_max)))
     _agrees(compare(*controllers, models[step.arm], step, q, qd, "reference", ref=ref))
+
+
+@given(data=st.data())
+def test_a_followers_offset_c_python_and_reference_agree(carry, controllers, data):
+    """A given reference with a follower's offset of the desired point (the follow rule of a
+    synchronised step): the same torques, and not those without the offset."""
+    _, models, _, _, _ = carry
+    step, q, qd = _near(carry, data)
+    ref = Reference(s=data.draw(st.floats(0.0, step.path.s_f)), v=0.1, a=0.0)
+    offset = np.array([data.draw(st.floats(-0.02, 0.02)) for _ in range(3)])
+    with_offset = compare(*controllers, models[step.arm], step, q, qd, "reference", ref=ref,
+                          follow_m=offset)
+    _agrees(with_offset)
+    c, _ = controllers
+    c.reference_torque(step.arm, step.path, ref, step.gains, q, qd, None, offset)
+    shifted = np.array(c.output()["u"][:3])
+    c.reference_torque(step.arm, step.path, ref, step.gains, q, qd)
+    # the offset enters as k_p times itself (eq. 6's position term)
+    np.testing.assert_allclose(shifted - np.array(c.output()["u"][:3]), step.gains.k_p * offset,
+                               atol=1e-9)
 
 
 @given(data=st.data())
@@ -313,7 +335,8 @@ def test_out_of_range_inputs_brake_with_finite_clipped_torques(carry, controller
 
 
 @given(data=st.data(), bad=_BAD, field=st.sampled_from(["ref_s", "ref_v", "ref_a", "hold",
-                                                        "mode", "arm", "t_s", "no_time"]))
+                                                        "mode", "arm", "t_s", "no_time",
+                                                        "follow"]))
 def test_a_bad_reference_pose_mode_or_arm_is_flagged(carry, controllers, data, bad, field):
     step, q, qd = _near(carry, data)
     for ctl in controllers:
@@ -335,6 +358,9 @@ def test_a_bad_reference_pose_mode_or_arm_is_flagged(carry, controllers, data, b
         elif field == "arm":  # the generated step itself: the adapter has no load for arm 2
             ctl.backend.step(2, ctl.loads[0], ctl.hold_data, ctl.inputs, ctl.outputs)
             tau = np.array(ctl.output()["tau"])
+        elif field == "follow":
+            tau, _ = ctl.reference_torque(step.arm, step.path, Reference(0.0, 0.0, 0.0),
+                                          step.gains, q, qd, None, np.array([0.0, bad, 0.0]))
         else:
             ref = {"ref_s": Reference(bad, 0.0, 0.0), "ref_v": Reference(0.0, bad, 0.0),
                    "ref_a": Reference(0.0, 0.0, bad)}[field]

@@ -166,6 +166,30 @@ def test_a_synchronised_block_stops_both_arms_and_both_resume(block):
 
 @pytest.mark.sim
 @pytest.mark.slow
+@pytest.mark.parametrize("block", [
+    Block(1, "upper_arm", 5.0, 1.7, during="t3"),
+    Block(2, "forearm", 12.457, 2.447),
+], ids=["arm1-upper-late", "arm2-forearm-late"])
+def test_late_in_t3_the_follower_keeps_the_tools_gap(block):
+    """Blocks late in t3, which pushed the blocked arm off its path with the free partner
+    on its own (5.09 and 2.08 mm before the follow rule, 2026-12-17): the partner follows
+    the leader's error and the gap stays within 2 mm (issue 9 §2), impact included.
+
+    Measured with the rule: 0.33 and 0.40 mm.
+    """
+    r = run_task(load_task("carry"), RunConfig(workpieces=1, blocks=(block,),
+                                               max_time_s=120.0))
+    assert r.success, r.reason
+    (measured,) = r.blocks
+    assert measured["touched"] and measured["event"] == "t3" and measured["synchronised"]
+    assert measured["resumed"]
+    assert measured["tool_gap_drift_m"] < 2e-3
+    assert 0.0 < measured["force_tool_steady_n"] <= measured["force_bound_n"]
+    assert r.saturated_fraction == 0.0
+
+
+@pytest.mark.sim
+@pytest.mark.slow
 @settings(max_examples=2, deadline=None, derandomize=True,
           phases=[Phase.explicit, Phase.generate])
 @given(arm=st.sampled_from([1, 2]), link=st.sampled_from(["upper_arm", "forearm", "wrist"]),
@@ -199,13 +223,12 @@ def test_any_block_is_ridden_out_by_the_event_based_law(arm, link, start, durati
     # at the torque limit for 0.44 % of the run (eventplan/experiment/stick_aim.py).
     assert r.saturated_fraction == 0.0
     if block["synchronised"]:
-        # Issue 9's 2 mm holds for block-sync and for blocks as the group sets off (the test
-        # above), not for every block. Random blocks later in t3, 2026-12-17: 0.47-2.28 mm,
-        # 4.51 mm for the example above and 5.09 mm for arm 1's upper arm 5 s into t3 for
-        # 1.7 s. The free partner is on its reference within 0.02 mm; the drift is the
-        # blocked arm pushed off its own path (docs/experiment.md). This bound is a
-        # regression guard on these examples, not a property of the method: it is open.
-        assert block["tool_gap_drift_m"] < 5e-3
+        # Issue 9's 2 mm, while the arm is held (the follow rule, eventplan.controller.sync).
+        # The impact itself is not followed: the example above strikes arm 1's upper arm as
+        # it moves and knocks the tool 5 mm in 40 ms, faster than the follower closes on it
+        # (5.08 mm at the impact, under 2 mm 0.14 s after it; docs/experiment.md).
+        assert block["tool_gap_drift_held_m"] < 2e-3
+        assert block["tool_gap_drift_m"] < 6e-3
     net = load_task("carry", check_reach=False, certify_gains=False).net
     graph = explore(net)
     state = graph.index_of(net.initial_marking)

@@ -94,9 +94,9 @@ def test_the_generated_supervisor_decides_which_events_start(monkeypatch):
 @pytest.mark.cc
 @pytest.mark.slow
 def test_a_synchronised_block_and_the_time_law_too(monkeypatch):
-    """The common reference under a block (computed by the generated ``<prefix>_advance``,
-    then a given reference for the generated step), and eq. 5, each against the reference
-    code over the first 12 s."""
+    """The common reference under a block (computed by the generated ``<prefix>_advance``
+    and ``<prefix>_follow``, then a given reference and the follower's offset for the
+    generated step), and eq. 5, each against the reference code over the first 12 s."""
     calls = {"advance": 0}
     generated_advance = GeneratedPipeline.advance
 
@@ -105,6 +105,15 @@ def test_a_synchronised_block_and_the_time_law_too(monkeypatch):
         return generated_advance(self, *args)
 
     monkeypatch.setattr(GeneratedPipeline, "advance", counted)
+    led = {"cycles": 0}
+    generated_follow = GeneratedPipeline.follow
+
+    def following(self, *args):
+        out = generated_follow(self, *args)
+        led["cycles"] += out.leader is not None
+        return out
+
+    monkeypatch.setattr(GeneratedPipeline, "follow", following)
     block = (Block(2, "forearm", 2.0, 1.0, during="t3"),)
     for controller, blocks in ((ControllerKind.EVENT, block), (ControllerKind.TIME, ())):
         ref = _run(CodeKind.REFERENCE, controller, blocks, max_time_s=12.0)
@@ -114,6 +123,8 @@ def test_a_synchronised_block_and_the_time_law_too(monkeypatch):
         if controller is ControllerKind.EVENT:
             # every cycle of the synchronised t3 (from about 6 s on) ran the generated advance
             assert calls["advance"] > 1000
+            # and under the block the generated follow rule led (the offset in the steps)
+            assert led["cycles"] > 100
 
 
 @pytest.mark.sim

@@ -144,6 +144,9 @@ def test_the_whole_gate_on_the_shipped_task(generated):
     advance = data["back_to_back"]["advance"]
     assert advance["examples"] == 200 and advance["mismatches"] == 0
     assert advance["max_error"] <= 1e-12 and advance["capped"] > 0
+    follow_rule = data["back_to_back"]["follow"]
+    assert follow_rule["examples"] == 200 and follow_rule["mismatches"] == 0
+    assert follow_rule["leaders"] > 0
     mutants = data["mutants"]
     assert mutants["timed_out"] == 0 and mutants["mutants"] >= 12
     # killed at the first failing check, cheapest first; a survivor ran every check
@@ -163,11 +166,9 @@ def test_the_whole_gate_on_the_shipped_task(generated):
     assert len(mutants["survivors"]) == mutants["mutants"] - mutants["killed"]
 
 
-@pytest.mark.cc
-def test_back_to_back_compares_the_common_reference(tmp_path):
-    """The synchronised step's advance of the generated C and Python against eventplan's
-    (trajgen's action set and common profile): exact here, capped and free cycles both;
-    a C advance with the lead subtracted fails, its event-based steps still agree."""
+def _back_to_back_against_a_mutant(tmp_path, line: str, old: str, new: str):
+    """back_to_back on the carry task's generated C and Python, then on a C with ``old``
+    replaced by ``new`` in its one ``line``: (good, bad) results, 150 sync cases each."""
     task = load_task("carry")
     models, names = arm_models(task)
     region = task.workpiece.region
@@ -175,20 +176,44 @@ def test_back_to_back_compares_the_common_reference(tmp_path):
     good = back_to_back(task, models, GeneratedController(models, names, "c", tmp_path / "c",
                                                           target_region=region),
                         py, examples=7, advance_examples=150)
+    sources = print_controller_c(describe(models, names, target_region=region))
+    assert sources.source.count(line) == 1
+    mutant = dataclasses.replace(sources, source=sources.source.replace(
+        line, line.replace(old, new)))
+    bad = back_to_back(task, models, GeneratedController(models, names, "c", tmp_path / "m",
+                                                         code=mutant, target_region=region),
+                       py, examples=7, advance_examples=150)
+    return good, bad
+
+
+@pytest.mark.cc
+def test_back_to_back_compares_the_common_reference(tmp_path):
+    """The synchronised step's advance of the generated C and Python against eventplan's
+    (trajgen's action set and common profile): exact here, capped and free cycles both;
+    a C advance with the lead subtracted fails, its event-based steps still agree."""
+    good, bad = _back_to_back_against_a_mutant(tmp_path, "    lead = scaled[pacer] + g->lead;",
+                                               "+ g->lead", "- g->lead")
     assert good.status is Status.PASS and good.advance_examples == 150
     assert good.advance_mismatches == 0 and good.max_advance_error <= RELATIVE_TOLERANCE
     assert 0 < good.advance_capped < 300  # of 2 x 150 cycles: both branches ran
     assert good.to_dict()["advance"]["examples"] == 150
-    sources = print_controller_c(describe(models, names, target_region=region))
-    line = "    lead = scaled[pacer] + g->lead;"
-    assert sources.source.count(line) == 1
-    mutant = dataclasses.replace(sources, source=sources.source.replace(
-        line, line.replace("+ g->lead", "- g->lead")))
-    bad = back_to_back(task, models, GeneratedController(models, names, "c", tmp_path / "m",
-                                                         code=mutant, target_region=region),
-                       py, examples=7, advance_examples=150)
     assert bad.status is Status.FAIL and bad.mismatches == 0
     assert bad.advance_mismatches > 0 and bad.max_advance_error > RELATIVE_TOLERANCE
+
+
+@pytest.mark.cc
+def test_back_to_back_compares_the_follow_rule(tmp_path):
+    """The follow rule of the generated C and Python against eventplan's, bit for bit, with
+    and without a leader; a C follow that takes a follower's error for the offset fails,
+    while the steps and the advance still agree."""
+    good, bad = _back_to_back_against_a_mutant(
+        tmp_path, "            out->offset[k] = errors[3 * leader + k];", "leader", "pushed")
+    assert good.status is Status.PASS and good.follow_examples == 150
+    assert good.follow_mismatches == 0 and 0 < good.follow_leaders < 150
+    assert good.to_dict()["follow"] == {"examples": 150, "mismatches": 0,
+                                        "leaders": good.follow_leaders}
+    assert bad.status is Status.FAIL and bad.mismatches == 0 and bad.advance_mismatches == 0
+    assert bad.follow_mismatches > 0
 
 
 @pytest.mark.cc

@@ -559,7 +559,11 @@ def print_controller_harness(sources: ControllerCSources, model: ControllerModel
     period in ``[0, 0.01]`` s, the state's c and the pacer's s like ``ref_s``, its rates
     like ``ref_v``, its accelerations like ``ref_a``, capped in ``{0, 1}``, the pacer in
     ``[-1, n_arms]``, each measured s_i like ``ref_s`` and each rate like ``ref_v``; then
-    ``<prefix>_group_reference`` on the result for an arm index in ``[-1, n_arms]``.
+    ``<prefix>_group_reference`` on the result for an arm index in ``[-1, n_arms]``. On a
+    third branch it calls ``<prefix>_follow`` with each arm's error in ``+-`` the reach
+    cube's side, the count in ``[-1, n_arms + 1]``, the last leader in ``[-2, n_arms]`` and
+    the thresholds in ``[-1e-3, 1e-2]`` m (the negative ones refused). The step's
+    ``follow[i]`` (the reference mode's offset of the desired point) ranges like the errors.
     NaN and infinity are left out: Eva reads a non-finite float as an alarm, and the safe
     stop on them is a run-time test's (``tests/codegen/test_controller_codegen.py``,
     ``tests/codegen/test_sync_codegen.py``).
@@ -661,6 +665,7 @@ def print_controller_harness(sources: ControllerCSources, model: ControllerModel
     v_peak = max(_peak_speed(s) for s in steps)
     a_peak = max(_peak_acceleration(s) for s in steps)
     box_lo, box_hi = _workspace_box(model)
+    reach = box_hi - box_lo
     region = model.target_region
     target_lo = ([box_lo] * 3 if region is None else [float(x) for x in region.min_m])
     target_hi = ([box_hi] * 3 if region is None else [float(x) for x in region.max_m])
@@ -707,9 +712,20 @@ int main(void)
     {prefix}_group_data g;
     {prefix}_group_state prev, next;
     {prefix}_step_data sd;
-    double progress[{model.n_arms}], rates[{model.n_arms}], ref[3];
+    {prefix}_follow_state lead;
+    double progress[{model.n_arms}], rates[{model.n_arms}], ref[3], errors[{3 * model.n_arms}];
     int arm, k, l, i, j, n;
     while (Frama_C_nondet(0, 1)) {{
+        if (Frama_C_nondet(0, 1)) {{
+            for (i = 0; i < {3 * model.n_arms}; ++i) {{
+                errors[i] = Frama_C_double_interval({c(-reach)}, {c(reach)});
+            }}
+            n = Frama_C_interval(-1, {model.n_arms + 1});
+            (void){prefix}_follow(errors, n, Frama_C_interval(-2, {model.n_arms}),
+                                  Frama_C_double_interval(-0.001, 0.01),
+                                  Frama_C_double_interval(-0.001, 0.01), &lead);
+            continue;
+        }}
         k = Frama_C_interval(0, {len(steps) - 1});
         if (Frama_C_nondet(0, 1)) {{
             g = GROUPS[k];
@@ -754,6 +770,9 @@ int main(void)
         }}
         in.has_target = Frama_C_interval(0, 1);
         {target_lines}
+        for (i = 0; i < 3; ++i) {{
+            in.follow[i] = Frama_C_double_interval({c(-reach)}, {c(reach)});
+        }}
         sd = STEPS[k];
         {speed_lines}
     }}
