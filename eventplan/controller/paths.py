@@ -134,13 +134,28 @@ class ArmPath:
         position_m : np.ndarray, shape (3,), m
         rotation : np.ndarray, shape (3, 3)
         """
-        s = min(max(s, 0.0), self.s_f)
-        position = self.p0_m if self.segment is None else \
-            self.p0_m + s * self.segment.direction_cosines
+        position = self.point_at(s)
         if self.turn is None:
             return position, self.r0
+        s = min(max(s, 0.0), self.s_f)
         return position, rotation_about(self.turn.axis, np.array([s * self.angle_per_length]))[0] \
             @ self.r0
+
+    def point_at(self, s: float) -> np.ndarray:
+        """:meth:`pose_at`'s tool point alone (without the turn's rotation, which costs more).
+
+        Parameters
+        ----------
+        s : float
+            Action reference [m] (or [rad]), clipped to [0, L].
+
+        Returns
+        -------
+        np.ndarray, shape (3,), m
+        """
+        if self.segment is None:
+            return self.p0_m
+        return self.p0_m + min(max(s, 0.0), self.s_f) * self.segment.direction_cosines
 
     def transform_at(self, s: float) -> np.ndarray:
         """:meth:`pose_at` as a homogeneous transform, world from tool.

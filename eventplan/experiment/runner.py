@@ -637,7 +637,7 @@ class _Run:
                                               rates, row.gains, row.bias, self.dt)
                 refs = {a: step.group.reference(k) for k, a in enumerate(arms)}
                 errors = np.array([self.states[index[a]].position_m
-                                   - step.paths[a].pose_at(refs[a].s)[0] for a in arms])
+                                   - step.paths[a].point_at(refs[a].s) for a in arms])
                 step.follow = self.law.follow(
                     None if step.follow is None else step.follow.leader, errors)
                 offsets = {a: step.follow.offset(k) for k, a in enumerate(arms)}
@@ -976,7 +976,7 @@ def _gap_drift(step: _Step, states: list[ArmState], names: list[str]) -> float:
     """|distance between the tools - its nominal value at the same common reference|."""
     assert step.group is not None
     arms = step.group.action.robots
-    nominal = [step.paths[a].pose_at(k * step.group.c)[0]
+    nominal = [step.paths[a].point_at(k * step.group.c)
                for a, k in zip(arms, step.group.action.ratios, strict=True)]
     actual = [states[names.index(a)].position_m for a in arms]
     return abs(float(np.linalg.norm(actual[0] - actual[1]))

@@ -60,6 +60,9 @@ def test_the_action_reference_is_measured_from_the_tool():
     np.testing.assert_allclose(x, [0.0, 0.0, 0.0])
     np.testing.assert_allclose(r, np.eye(3))
     assert path.rate(np.array([0.3, 0.4, 0.0]), np.zeros(3)) == pytest.approx(0.5)
+    # the point alone is pose_at's point, bit for bit, inside and clipped at both ends
+    for s in (-0.05, 0.0, 0.25, 0.1234567, path.s_f, 9.0):
+        np.testing.assert_array_equal(path.point_at(s), path.pose_at(s)[0])
 
 
 def test_a_reached_goal_plans_nothing_and_a_turn_alone_uses_the_angle():
@@ -67,6 +70,7 @@ def test_a_reached_goal_plans_nothing_and_a_turn_alone_uses_the_angle():
     R1 = rotation_about(np.array([1.0, 0.0, 0.0]), np.array([0.5]))[0]
     turn = plan_arm_path("arm1", _pose([0.1, 0, 0]), _pose([0.1, 0, 0], R1), LIMITS)
     assert turn.segment is None and turn.s_f == pytest.approx(0.5)
+    np.testing.assert_array_equal(turn.point_at(0.3), [0.1, 0.0, 0.0])
     assert turn.measure(np.array([0.1, 0, 0]),
                         rotation_about(np.array([1.0, 0, 0]), np.array([0.2]))[0]) \
         == pytest.approx(0.2)
