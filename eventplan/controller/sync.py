@@ -52,7 +52,7 @@ __all__ = ["FOLLOW_ENGAGE_M", "FOLLOW_RELEASE_M", "SYNC_LEAD_M", "Follow", "Grou
 SYNC_LEAD_M = 1e-4
 
 #: A tool this far from its reference point makes its arm the leader of the follow rule [m]
-#: (a tracking arm is at most 4 µm from it in the nominal run; docs/experiment.md).
+#: (a tracking arm's error is at most 4.1 µm in each axis in the nominal run; docs/experiment.md).
 FOLLOW_ENGAGE_M = 5e-4
 
 #: The leader is let go when its tool is back within this of its reference point [m].
