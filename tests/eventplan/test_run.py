@@ -134,7 +134,8 @@ def test_a_free_block_stops_one_arm_and_the_other_goes_on():
 def test_a_synchronised_block_stops_both_arms_and_both_resume(block):
     """Both arms stop, the tools keep their gap within 2 mm (issue 9 §2), nothing saturates.
 
-    Measured: drift 1.13 and 1.56 mm, no torque saturated. With the stick aimed where the
+    Measured: drift 0.87 and 0.21 mm with the follow rule (1.13 and 1.56 mm without), no
+    torque saturated. With the stick aimed where the
     link's velocity pointed, the second block shoved arm 1 back and aside: 19 mm of drift,
     255 N at the torque limit (docs/experiment.md); here it runs into a stick at rest.
     """
