@@ -420,8 +420,7 @@ class GeneratedController:
         return struct
 
     def _run(self, arm: int, p: Any, mode: int, q_rad: np.ndarray, qd_rad_s: np.ndarray,
-             target_m: np.ndarray | None = None, follow_m: np.ndarray | None = None
-             ) -> tuple[np.ndarray, bool]:
+             target_m: np.ndarray | None = None) -> tuple[np.ndarray, bool]:
         inp, out = self.inputs, self.outputs
         inp.mode = mode
         for i in range(6):
@@ -430,7 +429,6 @@ class GeneratedController:
         inp.has_target = int(target_m is not None)
         for i in range(3):
             inp.target[i] = 0.0 if target_m is None else float(target_m[i])
-            inp.follow[i] = 0.0 if follow_m is None else float(follow_m[i])
         flags = int(self.backend.step(arm, self.loads[arm], p, inp, out))
         if 0 <= arm < len(self.last_flags):
             self.last_flags[arm] = flags
@@ -497,8 +495,11 @@ class GeneratedController:
         saturated : bool
         """
         self.inputs.ref_s, self.inputs.ref_v, self.inputs.ref_a = ref.s, ref.v, ref.a
+        # only the reference mode reads the offset: the other modes' calls do not set it
+        for i in range(3):
+            self.inputs.follow[i] = 0.0 if follow_m is None else float(follow_m[i])
         return self._run(arm, self._step_struct(path, gains, _NO_BIAS), MODE_REFERENCE, q_rad,
-                         qd_rad_s, target_m, follow_m)
+                         qd_rad_s, target_m)
 
     def time_torque(self, arm: int, path: ArmPath, time_profile: Profile, t_s: float,
                     gains: Gains, q_rad: np.ndarray, qd_rad_s: np.ndarray,

@@ -257,23 +257,17 @@ def follow(previous: int | None, errors: np.ndarray) -> Follow:
     True
     """
     e = np.asarray(errors, dtype=float)
-    squared = [_squared(e[i]) for i in range(len(e))]
+    squared = [_squared(row) for row in e]
     leader = previous
+    # max() keeps the first of equal maxima, as the generated loops do
     if leader is None:
-        best = 0
-        for i in range(1, len(e)):
-            if squared[i] > squared[best]:
-                best = i
+        best = max(range(len(e)), key=squared.__getitem__)
         if squared[best] > FOLLOW_ENGAGE_M * FOLLOW_ENGAGE_M:
             leader = best
     else:
-        pushed, own = None, 0.0
-        for i in range(len(e)):
-            if i != leader:
-                d = _squared(e[i] - e[leader])
-                if pushed is None or d > own:
-                    pushed, own = i, d
-        if pushed is not None and own > squared[leader]:
+        own = {i: _squared(e[i] - e[leader]) for i in range(len(e)) if i != leader}
+        pushed = max(own, key=own.__getitem__) if own else None
+        if pushed is not None and own[pushed] > squared[leader]:
             leader = pushed
         elif squared[leader] < FOLLOW_RELEASE_M * FOLLOW_RELEASE_M:
             leader = None
