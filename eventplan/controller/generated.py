@@ -79,6 +79,8 @@ __all__ = ["TARGETS", "Command", "GeneratedController", "GeneratedPipeline", "Gr
 
 TARGETS = ("c", "python")
 _NO_BIAS = Bias(k0=0.0, k1=0.0, k2=0.0)
+_NO_TARGET = np.zeros(3)  # the step's target field when the step has none
+_NO_TARGET.flags.writeable = False
 
 
 def describe(models: Sequence[Puma560], names: Sequence[str], name: str = "carry",
@@ -263,6 +265,16 @@ class _CBackend:
     def doubles(self, n: int) -> Any:
         return self.ffi.new(f"double[{n}]")
 
+    def put(self, field: Any, values: np.ndarray, n: int) -> None:
+        # one copy of the n doubles: the step's inputs are written every cycle
+        src = np.ascontiguousarray(values, dtype=np.float64)
+        if src.shape != (n,):
+            raise ValueError(f"{src.shape} values for a field of {n} doubles")
+        self.ffi.memmove(field, src, 8 * n)
+
+    def take(self, field: Any, n: int) -> np.ndarray:
+        return np.array(self.ffi.unpack(field, n))
+
 
 class _PyBackend:
     def __init__(self, model: ControllerModel, folder: Path, text: str | None = None) -> None:
@@ -290,6 +302,16 @@ class _PyBackend:
 
     def doubles(self, n: int) -> Any:
         return [0.0] * n
+
+    def put(self, field: Any, values: np.ndarray, n: int) -> None:
+        src = np.asarray(values, dtype=np.float64)
+        if src.shape != (n,):
+            raise ValueError(f"{src.shape} values for a field of {n} doubles")
+        for i in range(n):
+            field[i] = float(src[i])
+
+    def take(self, field: Any, n: int) -> np.ndarray:
+        return np.array([field[i] for i in range(n)])
 
 
 @dataclass(frozen=True)
@@ -422,17 +444,16 @@ class GeneratedController:
     def _run(self, arm: int, p: Any, mode: int, q_rad: np.ndarray, qd_rad_s: np.ndarray,
              target_m: np.ndarray | None = None) -> tuple[np.ndarray, bool]:
         inp, out = self.inputs, self.outputs
+        backend = self.backend
         inp.mode = mode
-        for i in range(6):
-            inp.q[i] = float(q_rad[i])
-            inp.qd[i] = float(qd_rad_s[i])
+        backend.put(inp.q, q_rad, 6)
+        backend.put(inp.qd, qd_rad_s, 6)
         inp.has_target = int(target_m is not None)
-        for i in range(3):
-            inp.target[i] = 0.0 if target_m is None else float(target_m[i])
-        flags = int(self.backend.step(arm, self.loads[arm], p, inp, out))
+        backend.put(inp.target, _NO_TARGET if target_m is None else target_m, 3)
+        flags = int(backend.step(arm, self.loads[arm], p, inp, out))
         if 0 <= arm < len(self.last_flags):
             self.last_flags[arm] = flags
-        return np.array([out.tau[i] for i in range(6)]), bool(out.saturated)
+        return backend.take(out.tau, 6), bool(out.saturated)
 
     def event_torque(self, arm: int, path: ArmPath, gains: Gains, bias: Bias,
                      q_rad: np.ndarray, qd_rad_s: np.ndarray,

@@ -291,6 +291,21 @@ def test_anywhere_in_range_c_and_python_are_bit_exact_and_finite(carry, controll
     assert sat_c == sat_py
 
 
+@pytest.mark.parametrize("shape", [(5,), (7,), (6, 1)])
+def test_a_state_of_the_wrong_shape_is_refused_before_the_step(carry, controllers, shape):
+    """The inputs are copied into the step's fields whole (one copy each), so a state that
+    is not 6 numbers is refused with its shape, by both backends, before the step runs."""
+    _, _, _, steps, _ = carry
+    step = steps[0]
+    for ctl in controllers:
+        ctl.event_torque(step.arm, step.path, step.gains, step.bias, np.zeros(6), np.zeros(6))
+        before = ctl.output()
+        with pytest.raises(ValueError, match=rf"{re.escape(str(shape))} values for a field of 6"):
+            ctl.event_torque(step.arm, step.path, step.gains, step.bias, np.zeros(shape),
+                             np.zeros(6))
+        assert ctl.output() == before
+
+
 # --------------------------------------------------------------------------- safe stop
 
 _BAD = st.sampled_from([math.nan, math.inf, -math.inf])

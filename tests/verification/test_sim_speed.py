@@ -67,3 +67,33 @@ def test_singularity_test_answers_as_the_condition_number():
     answers = [_is_singular(J) for J in cases]
     assert answers == [bool(np.linalg.cond(J) > JACOBIAN_CONDITION_LIMIT) for J in cases]
     assert answers[:3] == [False, True, True] and answers[3:7] == [True, True, False, False]
+
+
+@pytest.mark.sim
+def test_a_step_reads_each_arms_joints_once_and_every_step_anew(monkeypatch):
+    """The world reads an arm's joints from PyBullet once per step (the controller's read,
+    the rotor torques and the contact sample share it), read-only, and a step reads again:
+    the state after a step is PyBullet's, not the cached one."""
+    with TwoArmWorld() as world:
+        reads = [0, 0]
+        arm_type = type(world.arms[0])
+        original = arm_type.state
+
+        def counted(arm):
+            reads[world.arms.index(arm)] += 1
+            return original(arm)
+
+        monkeypatch.setattr(arm_type, "state", counted)
+        tau = [np.array([0.0, 30.0, 10.0, 0.0, 0.0, 0.0]), np.zeros(6)]
+        for _ in range(5):
+            q, qd = world.state(0, noisy=False)
+            world.state(1, noisy=False)
+            assert not q.flags.writeable and not qd.flags.writeable
+            world.step(tau)
+            after, after_rate = world.state(0, noisy=False)
+            true_q, true_qd = original(world.arms[0])
+            np.testing.assert_array_equal(after, true_q)
+            np.testing.assert_array_equal(after_rate, true_qd)
+            assert not np.array_equal(after_rate, qd)
+        # one read per arm and step it was asked at: arm 1 at steps 0..5, arm 2 at 0..4
+        assert reads == [6, 5]

@@ -265,6 +265,9 @@ class TwoArmWorld:
         self._filtered_force = [NO_CONTACT.force_n, NO_CONTACT.force_n]
         self._filtered_torque = [NO_CONTACT.torque_n_m, NO_CONTACT.torque_n_m]
         self._stick_force = [0.0, 0.0]
+        # per arm (step_count, q, qd) of the last read: PyBullet moves joints only in
+        # stepSimulation, so a step needs one read per arm, not one per caller (four)
+        self._true_states: list[tuple[int, np.ndarray, np.ndarray] | None] = [None, None]
 
     # ------------------------------------------------------------------ building
     def _box(self, size, centre, mass: float, rgba) -> int:
@@ -365,7 +368,7 @@ class TwoArmWorld:
         q : np.ndarray, shape (6,), rad
         qd : np.ndarray, shape (6,), rad/s
         """
-        q, qd = self.arms[arm].state()
+        q, qd = self._true_state(arm)
         if noisy and self.config.joint_noise_rad > 0:
             q = q + self.rng.normal(0.0, self.config.joint_noise_rad, 6)
         return q, qd
@@ -583,7 +586,7 @@ class TwoArmWorld:
         np.ndarray, shape (3,), m
         """
         self._check_arm(arm)
-        q, _ = self.arms[arm].state()
+        q, _ = self._true_state(arm)
         return link_axis_point(self._plant_models[arm].fkine_all(q), link, fraction)
 
     # ------------------------------------------------------------------ stepping
@@ -613,6 +616,26 @@ class TwoArmWorld:
         self.step_count += 1
         self._after_step(tau_cmd, applied, links)
 
+    def _true_state(self, i: int) -> tuple[np.ndarray, np.ndarray]:
+        """Arm i's true joint state at this step, read from PyBullet once per step.
+
+        The arrays are read-only: every caller of the step gets the same pair. The arms are
+        moved only through this world (its steps; ``arm.reset`` only before the first).
+
+        Returns
+        -------
+        q : np.ndarray, shape (6,), rad
+        qd : np.ndarray, shape (6,), rad/s
+        """
+        cached = self._true_states[i]
+        if cached is None or cached[0] != self.step_count:
+            q, qd = self.arms[i].state()
+            q.flags.writeable = False
+            qd.flags.writeable = False
+            cached = (self.step_count, q, qd)
+            self._true_states[i] = cached
+        return cached[1], cached[2]
+
     def _rotor_compensated(self, i: int, tau: np.ndarray) -> np.ndarray:
         """Torque for PyBullet's rigid links so that the arm moves as if it had rotors.
 
@@ -625,7 +648,7 @@ class TwoArmWorld:
         """
         if self.config.rotor_inertia == "none":
             return tau
-        q, qd = self.arms[i].state()
+        q, qd = self._true_state(i)
         return rigid_link_torque(self._plant_models[i], q, qd, tau, self._jm_g2[i],
                                  self._contact_torque[i])
 
@@ -655,7 +678,7 @@ class TwoArmWorld:
         """Arm i's contact sample of this step, its filters and its contact torque
         (``points``: the unfiltered contact query of this step, empty when nothing touches
         the arm)."""
-        state = arm.state()
+        state = self._true_state(i)
         self._states_after[i] = state
         if points:
             sample = contact_on_arm(arm, state[0], points=points)
