@@ -197,7 +197,7 @@ class Follow:
         The leading arm's position in ``action.robots``; None while no arm is pushed off
         its reference.
     offset_m : np.ndarray, shape (3,)
-        The leader's position error ``X - X_d`` [m, world]; zeros without a leader.
+        The leader's position error (across its path) [m, world]; zeros without a leader.
     """
 
     leader: int | None
@@ -239,7 +239,9 @@ def follow(previous: int | None, errors: np.ndarray) -> Follow:
     previous : int or None
         The leader of the last cycle.
     errors : np.ndarray, shape (n_arms, 3)
-        Each arm's ``X - X_d(s_ref)`` this cycle, in ``action.robots`` order [m, world].
+        Each arm's position error this cycle, in ``action.robots`` order [m, world]: the
+        runner passes ``ArmPath.error_across`` (``X - X_d(s_ref)`` without its part along
+        the path, which the common reference handles).
 
     Returns
     -------

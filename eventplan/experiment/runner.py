@@ -636,8 +636,8 @@ class _Run:
                 step.group = self.law.advance(step.group, np.array([measured[a] for a in arms]),
                                               rates, row.gains, row.bias, self.dt)
                 refs = {a: step.group.reference(k) for k, a in enumerate(arms)}
-                errors = np.array([self.states[index[a]].position_m
-                                   - step.paths[a].point_at(refs[a].s) for a in arms])
+                errors = np.array([step.paths[a].error_across(self.states[index[a]].position_m,
+                                                              refs[a].s) for a in arms])
                 step.follow = self.law.follow(
                     None if step.follow is None else step.follow.leader, errors)
                 offsets = {a: step.follow.offset(k) for k, a in enumerate(arms)}

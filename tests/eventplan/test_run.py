@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -10,6 +11,7 @@ from click.testing import CliRunner
 from hypothesis import Phase, example, given, settings
 from hypothesis import strategies as st
 
+from eventplan.campaign.draw import CampaignRanges, draw_run
 from eventplan.cli import main
 from eventplan.controller.law import speed_bound
 from eventplan.experiment.blocks import Block, parse_block
@@ -134,7 +136,7 @@ def test_a_free_block_stops_one_arm_and_the_other_goes_on():
 def test_a_synchronised_block_stops_both_arms_and_both_resume(block):
     """Both arms stop, the tools keep their gap within 2 mm (issue 9 §2), nothing saturates.
 
-    Measured: drift 0.87 and 0.21 mm with the follow rule (1.13 and 1.56 mm without), no
+    Measured: drift 0.88 and 0.21 mm with the follow rule (1.13 and 1.56 mm without), no
     torque saturated. With the stick aimed where the
     link's velocity pointed, the second block shoved arm 1 back and aside: 19 mm of drift,
     255 N at the torque limit (docs/experiment.md); here it runs into a stick at rest.
@@ -191,6 +193,23 @@ def test_late_in_t3_the_follower_keeps_the_tools_gap(block):
 
 @pytest.mark.sim
 @pytest.mark.slow
+def test_a_leader_ahead_along_its_path_does_not_stall_the_synchronised_move():
+    """Campaign seed 1, run 2 (its payload 4.5 % heavier in the controller's model, joint and
+    camera noise, arm 2's upper arm blocked at 12.4 s for 5.3 s): after the block arm 1 ran
+    1.9 mm ahead of the common reference along its path; when the followers copied that lead
+    (the whole error, before 2026-12-17 late), arm 2 was drawn back along its own path, held
+    the common reference, and t3 stalled with both tools 5 mm short until the time limit.
+    The rule follows the error across the path only: t3 completes and the workpiece is
+    delivered, at 29.1 s, as with no follow rule at all."""
+    spec = draw_run(1, 2, CampaignRanges(max_time_s=90.0, block_duration_s=(0.5, 20.0)))
+    assert spec.config.payload_mass_error == pytest.approx(0.0451, abs=1e-4)
+    r = run_task(load_task("carry"), replace(spec.config, max_time_s=40.0))
+    assert r.success, r.reason
+    assert r.sim_time_s < 30.0
+
+
+@pytest.mark.sim
+@pytest.mark.slow
 @settings(max_examples=2, deadline=None, derandomize=True,
           phases=[Phase.explicit, Phase.generate])
 @given(arm=st.sampled_from([1, 2]), link=st.sampled_from(["upper_arm", "forearm", "wrist"]),
@@ -227,7 +246,7 @@ def test_any_block_is_ridden_out_by_the_event_based_law(arm, link, start, durati
         # Issue 9's 2 mm, while the arm is held (the follow rule, eventplan.controller.sync).
         # The impact itself is not followed: the example above strikes arm 1's upper arm as
         # it moves and knocks the tool 5 mm in 40 ms, faster than the follower closes on it
-        # (5.08 mm at the impact, under 2 mm 0.14 s after it; docs/experiment.md).
+        # (4.59 mm at the impact, under 2 mm 0.14 s after it; docs/experiment.md).
         assert block["tool_gap_drift_held_m"] < 2e-3
         assert block["tool_gap_drift_m"] < 6e-3
     net = load_task("carry", check_reach=False, certify_gains=False).net
