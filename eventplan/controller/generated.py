@@ -244,6 +244,14 @@ def _fill_gains(target: Any, gains: Gains) -> None:
 _BUILT: dict[tuple[str, str], Any] = {}
 
 
+def _field_values(values: np.ndarray, n: int) -> np.ndarray:
+    """``values`` as n contiguous doubles for an input field of the step (else ValueError)."""
+    src = np.ascontiguousarray(values, dtype=np.float64)
+    if src.shape != (n,):
+        raise ValueError(f"{src.shape} values for a field of {n} doubles")
+    return src
+
+
 class _CBackend:
     def __init__(self, model: ControllerModel, folder: Path,
                  sources: ControllerCSources | None = None) -> None:
@@ -267,10 +275,7 @@ class _CBackend:
 
     def put(self, field: Any, values: np.ndarray, n: int) -> None:
         # one copy of the n doubles: the step's inputs are written every cycle
-        src = np.ascontiguousarray(values, dtype=np.float64)
-        if src.shape != (n,):
-            raise ValueError(f"{src.shape} values for a field of {n} doubles")
-        self.ffi.memmove(field, src, 8 * n)
+        self.ffi.memmove(field, _field_values(values, n), 8 * n)
 
     def take(self, field: Any, n: int) -> np.ndarray:
         return np.array(self.ffi.unpack(field, n))
@@ -304,9 +309,7 @@ class _PyBackend:
         return [0.0] * n
 
     def put(self, field: Any, values: np.ndarray, n: int) -> None:
-        src = np.asarray(values, dtype=np.float64)
-        if src.shape != (n,):
-            raise ValueError(f"{src.shape} values for a field of {n} doubles")
+        src = _field_values(values, n)
         for i in range(n):
             field[i] = float(src[i])
 
