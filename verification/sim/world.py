@@ -260,13 +260,12 @@ class TwoArmWorld:
         # |net contact force| on each arm after the sliding median of the last step [N]
         self.last_filtered_force_n = [0.0, 0.0]
         # the last step's per-arm samples, for the step log
-        self._states_after: list[Any] = [None, None]
         self._raw_force = [NO_CONTACT.force_n, NO_CONTACT.force_n]
         self._filtered_force = [NO_CONTACT.force_n, NO_CONTACT.force_n]
         self._filtered_torque = [NO_CONTACT.torque_n_m, NO_CONTACT.torque_n_m]
         self._stick_force = [0.0, 0.0]
         # per arm (step_count, q, qd) of the last read: PyBullet moves joints only in
-        # stepSimulation, so a step needs one read per arm, not one per caller (four)
+        # stepSimulation, so a step needs one read per arm, not one per caller
         self._true_states: list[tuple[int, np.ndarray, np.ndarray] | None] = [None, None]
 
     # ------------------------------------------------------------------ building
@@ -679,7 +678,6 @@ class TwoArmWorld:
         (``points``: the unfiltered contact query of this step, empty when nothing touches
         the arm)."""
         state = self._true_state(i)
-        self._states_after[i] = state
         if points:
             sample = contact_on_arm(arm, state[0], points=points)
             stick = (contact_on_arm(arm, state[0], other=self.stick, points=points)
@@ -700,7 +698,7 @@ class TwoArmWorld:
     def _log_step(self, tau_cmd, applied, links) -> None:
         """One row of the step log (every arm's sample was recorded this step)."""
         assert self.log is not None
-        states = self._states_after
+        states = [self._true_state(i) for i in range(len(self.arms))]
         # the massless tool link's centre-of-mass frame is the tool frame (exact, see arm.py)
         tool = [p.getLinkState(arm.body, LINKS.tool_index, computeLinkVelocity=1,
                                computeForwardKinematics=1, physicsClientId=self.client)
