@@ -5,6 +5,7 @@ from __future__ import annotations
 import doctest
 import importlib
 import json
+import warnings
 
 import pytest
 from click.testing import CliRunner
@@ -134,6 +135,9 @@ def test_every_verification_error_shares_one_root():
         (["--kp", "25", "--kv", "1e300"], "k_v = 1e+300 [1/s] should be at most 1e+12"),
         ([*BASE, "--period", "1e300"], "period = 1e+300 [s] should be at most 1000"),
         ([*BASE, "--length", "1e300"], "path length L = 1e+300 [m] should be between"),
+        ([*BASE, "--delay", "101"], "delay 101 samples should be at most 100"),
+        ([*BASE, "--delay", "99999999999"], "delay 99999999999 samples should be at most 100"),
+        ([*BASE, "--mass", "1e308"], "mass = 1e+308 [kg] should be at most 1e+12"),
     ],
 )  # fmt: skip
 def test_huge_values_are_one_line_not_an_overflow(args, line):
@@ -155,3 +159,28 @@ def test_a_large_delay_answers_with_the_numeric_schur_cohn_test():
     data = json.loads(_run([*GAINS, "--delay", "100", "--json"]).stdout)
     assert data["discrete"]["stable"] is True and data["discrete"]["stable_jury"] is True
     assert data["inputs"]["delay"] == 100
+
+
+def test_the_largest_values_analysed_overflow_nowhere():
+    from verification.stability.inputs import GAIN_MAX, MASS_MAX_KG
+
+    big = [*(x for name in ("--kp", "--kv", "--k0", "--k1", "--k2") for x in (name, str(GAIN_MAX))),
+           "--mass", str(MASS_MAX_KG), "--json"]
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        result = _run(big)
+    assert result.exit_code == 0, result.output
+    assert [str(w.message) for w in caught if issubclass(w.category, RuntimeWarning)] == []
+
+
+def test_a_plot_at_a_large_delay_shades_by_schur_cohn_not_by_eigenvalues(tmp_path, monkeypatch):
+    from verification.stability import sampled
+
+    def no_eigenvalues(*args):
+        raise AssertionError("an eigenvalue problem per grid point (O(d^3) each)")
+
+    monkeypatch.setattr(sampled, "is_stable_eigen", no_eigenvalues)
+    path = tmp_path / "d100.png"
+    result = _run([*GAINS, "--delay", "100", "--plot", str(path)])
+    assert result.exit_code == 0, result.output
+    assert path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"

@@ -16,7 +16,8 @@ from verification.stability.errors import (
     check_positive,
 )
 
-__all__ = ["GAIN_MAX", "PERIOD_MAX_S", "BiasGains", "Gains", "Sampling"]
+__all__ = ["DELAY_MAX", "GAIN_MAX", "MASS_MAX_KG", "PERIOD_MAX_S", "BiasGains", "Gains",
+           "Sampling", "check_mass"]
 
 GAIN_MAX = 1e12
 """Largest k_p [1/s²], k_v [1/s] and bias gain (k0 [m/s²], k1, k2 [1/m]) analysed: far
@@ -26,12 +27,47 @@ k0 k1 k2) stay finite in floating point."""
 PERIOD_MAX_S = 1e3
 """Largest control period analysed [s] (with :data:`GAIN_MAX`, ``k_p T**2`` stays finite)."""
 
+DELAY_MAX = 100
+"""Largest computation delay analysed [samples]: the sampled loop has ``d + 2`` states, and
+the eigenvalues and the Schur-Cohn test of a larger one take minutes (d = 1000: 32 s for one
+report on the development VM; d = 10 000 did not finish in 120 s, at 1.7 GB); 100 samples is
+0.1 s at 1 kHz, far beyond a controller's computation delay."""
+
+MASS_MAX_KG = 1e12
+"""Largest task-space inertia of the stall forces [kg]: with :data:`GAIN_MAX`, the forces
+(mass times accelerations up to ``k_v v_max + k0``) stay finite in floating point."""
+
 
 def _at_most(name: str, value: float, bound: float, unit: str) -> float:
     if value > bound:
         raise InvalidParameterError(f"{name} = {value!r} [{unit}] should be at most {bound:g} "
                                     "(the range the analysis computes in floating point)")
     return value
+
+
+def check_mass(value: float) -> float:
+    """The task-space inertia of the stall forces, finite, >= 0 and at most :data:`MASS_MAX_KG`.
+
+    Parameters
+    ----------
+    value : float
+        Inertia along the path [kg].
+
+    Returns
+    -------
+    float
+
+    Raises
+    ------
+    InvalidParameterError
+        A negative, non-finite or too large mass.
+
+    Examples
+    --------
+    >>> check_mass(12.5)
+    12.5
+    """
+    return _at_most("mass", check_nonnegative("mass", value, "kg"), MASS_MAX_KG, "kg")
 
 
 @dataclass(frozen=True)
@@ -110,12 +146,13 @@ class Sampling:
     period_s : float
         Control period T [s], > 0 and at most :data:`PERIOD_MAX_S`.
     delay : int
-        Computation delay d [samples], an integer >= 0.
+        Computation delay d [samples], an integer >= 0 and at most :data:`DELAY_MAX`.
 
     Raises
     ------
     InvalidParameterError
-        A non-positive period or a delay that is not a non-negative integer.
+        A non-positive period, or a delay that is not a non-negative integer or is above
+        :data:`DELAY_MAX`.
 
     Examples
     --------
@@ -129,4 +166,9 @@ class Sampling:
     def __post_init__(self) -> None:
         period = _at_most("period", check_positive("period", self.period_s, "s"), PERIOD_MAX_S, "s")
         object.__setattr__(self, "period_s", period)
-        object.__setattr__(self, "delay", check_delay(self.delay))
+        delay = check_delay(self.delay)
+        if delay > DELAY_MAX:
+            raise InvalidParameterError(
+                f"delay {delay} samples should be at most {DELAY_MAX} (the sampled loop has "
+                "d + 2 states; a larger one is not analysed)")
+        object.__setattr__(self, "delay", delay)

@@ -13,10 +13,9 @@ from verification.stability.continuous import ContinuousAnalysis, _analyse_conti
 from verification.stability.errors import (
     GainSelectionError,
     InvalidParameterError,
-    check_nonnegative,
     check_positive,
 )
-from verification.stability.inputs import BiasGains, Gains, Sampling
+from verification.stability.inputs import BiasGains, Gains, Sampling, check_mass
 from verification.stability.path_tracking import EventBasedAnalysis, _analyse_event_based
 from verification.stability.sampled import SampledAnalysis, _analyse_sampled, analyse_sampled
 from verification.stability.stall import (
@@ -168,7 +167,9 @@ def analyse(
     Raises
     ------
     InvalidParameterError
-        On a negative gain or period, a non-integer delay or a non-positive limit.
+        On a negative gain or period, a non-integer delay or one above
+        :data:`~verification.stability.inputs.DELAY_MAX`, a mass outside
+        [0, :data:`~verification.stability.inputs.MASS_MAX_KG`] or a non-positive limit.
 
     Examples
     --------
@@ -176,7 +177,7 @@ def analyse(
     'stable'
     """
     # The edge: every input validated once, into frozen values; what follows trusts them.
-    mass = check_nonnegative("mass", mass_kg, "kg")
+    mass = check_mass(mass_kg)
     limit = check_positive("force_limit", force_limit_n, "N") if force_limit_n != math.inf \
         else math.inf
     gains = Gains(k_p, k_v)
