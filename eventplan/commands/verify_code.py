@@ -35,7 +35,8 @@ def _figures(name: str, result: dict) -> str:
     if name == "spin":
         states = result.get("states", {})
         return (f"{states.get('spin')} states (petrikit {states.get('petrikit')}), "
-                f"{result.get('assertion_violations')} assertion violations")
+                f"{result.get('assertion_violations')} assertion violations"
+                + "".join(f"; {failure}" for failure in result.get("failures", ())))
     if isinstance(units, dict):
         return ", ".join(f"{unit}: {'pass' if r['passed'] else 'FAIL'}"
                          for unit, r in units.items())

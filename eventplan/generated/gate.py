@@ -361,7 +361,11 @@ def _spin(ctx: _Context) -> dict[str, Any]:
     on_disk = ctx.generated.text(unit.files[0])
     result = check_spin(ctx.net, ctx.model, workdir=ctx.folder("spin")).to_dict()
     same = on_disk == printed.text
-    return {**result, "passed": bool(result["passed"]) and same, "file_is_the_models": same}
+    # SPIN searched the model's own print: a file edited after codegen is not what it checked
+    failures = [*result["failures"], *([] if same else [
+        f"{unit.files[0]} is not the model's print (edited after `eventplan codegen`)"])]
+    return {**result, "passed": bool(result["passed"]) and same, "failures": failures,
+            "file_is_the_models": same}
 
 
 def _bisimulation(ctx: _Context) -> dict[str, Any]:

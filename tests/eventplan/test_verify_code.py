@@ -90,6 +90,11 @@ def test_an_edited_promela_file_fails_spin(generated, tmp_path):
     pml.write_text(pml.read_text() + "\n/* edited */\n")
     data = json.loads(_verify(folder, "spin").stdout)
     assert not data["spin"]["passed"] and not data["spin"]["file_is_the_models"]
+    why = "ep_carry_feedback.pml is not the model's print (edited after `eventplan codegen`)"
+    assert data["spin"]["failures"] == [why]
+    text = CliRunner().invoke(main, ["verify-code", str(folder), "--check", "spin"])
+    assert text.exit_code == 1
+    assert text.stdout.splitlines()[0].endswith(f"assertion violations; {why}")
 
 
 @pytest.mark.parametrize("damage, message", [
