@@ -120,7 +120,8 @@ def summarise(records: Sequence[dict[str, Any]], runs: int, campaign_seed: int,
     -------
     dict
         ``runs``, ``campaign_seed``, ``ranges``, ``laws`` (per law: ``runs``,
-        ``succeeded``, ``failed`` (no result after the retries), ``success_rate``,
+        ``succeeded``, ``settled`` (runs with a path step that ended settled, at rest off
+        the completion tolerance), ``failed`` (no result after the retries), ``success_rate``,
         ``blocks_touched``, ``force_ratio`` (force_tool_steady_n / force_bound_n:
         ``n``/``median``/``p90``/``max`` and ``over_bound``), ``stop_latency_s``,
         ``never_stopped`` (touched, but not slower than 1 mm/s before the stick left),
@@ -149,6 +150,7 @@ def summarise(records: Sequence[dict[str, Any]], runs: int, campaign_seed: int,
         speed_ratios = [m["speed_ratio"] for _, m in metrics if m["speed_ratio"] is not None]
         laws[law] = {
             "runs": len(mine), "succeeded": succeeded,
+            "settled": sum(bool(r["settled"]) for r in mine),
             "failed": sum(r["status"] == "failed" for r in mine),
             "success_rate": json_number(succeeded / len(mine)),
             "blocks_touched": len(metrics),
@@ -194,7 +196,7 @@ def format_summary(summary: dict[str, Any]) -> str:
     def num(x: Any, fmt: str = ".3g") -> str:
         return "-" if x is None else f"{x:{fmt}}"
 
-    header = (f"{'law':6s} {'runs':>4s} {'ok':>4s} {'failed':>6s} {'success':>7s} "
+    header = (f"{'law':6s} {'runs':>4s} {'ok':>4s} {'settled':>7s} {'failed':>6s} {'success':>7s} "
               f"{'touched':>7s} {'F/Fbound med':>12s} {'p90':>6s} {'max':>6s} {'>1':>3s} "
               f"{'stop med [s]':>12s} {'max':>6s} {'v_after max':>11s} {'>vmax':>5s}")
     lines = [f"campaign seed {summary['campaign_seed']}, {summary['runs']} runs, task "
@@ -202,7 +204,7 @@ def format_summary(summary: dict[str, Any]) -> str:
     for law, s in summary["laws"].items():
         f, stop, speed = s["force_ratio"], s["stop_latency_s"], s["speed_after_release_m_s"]
         lines.append(
-            f"{law:6s} {s['runs']:4d} {s['succeeded']:4d} {s['failed']:6d} "
+            f"{law:6s} {s['runs']:4d} {s['succeeded']:4d} {s['settled']:7d} {s['failed']:6d} "
             f"{100 * s['success_rate']:6.0f}% {s['blocks_touched']:7d} "
             f"{num(f['median']):>12s} {num(f['p90']):>6s} {num(f['max']):>6s} "
             f"{f['over_bound']:3d} {num(stop['median']):>12s} {num(stop['max']):>6s} "

@@ -51,8 +51,8 @@ def execute_run(spec: RunSpec, task_file: str = "carry") -> dict[str, Any]:
     dict
         The run's record: ``index``, ``law``, ``params`` (:meth:`RunSpec.to_dict`),
         ``status``, ``success``, ``delivered``, ``reason``, ``error`` (None),
-        ``blocks`` (each block's metrics, as ``RunResult.to_dict``), ``sim_time_s``,
-        ``wall_time_s``.
+        ``blocks`` (each block's metrics, as ``RunResult.to_dict``), ``settled`` (the path
+        steps that ended settled, as ``RunResult.to_dict``), ``sim_time_s``, ``wall_time_s``.
     """
     from eventplan.experiment.runner import run_task
 
@@ -60,8 +60,8 @@ def execute_run(spec: RunSpec, task_file: str = "carry") -> dict[str, Any]:
     return {"index": spec.index, "law": str(spec.law), "params": spec.to_dict(),
             "status": result["status"], "success": result["success"],
             "delivered": result["delivered"], "reason": result["reason"], "error": None,
-            "blocks": result["blocks"], "sim_time_s": result["sim_time_s"],
-            "wall_time_s": result["wall_time_s"]}
+            "blocks": result["blocks"], "settled": result["settled"],
+            "sim_time_s": result["sim_time_s"], "wall_time_s": result["wall_time_s"]}
 
 
 def failed_record(spec: RunSpec, error: str) -> dict[str, Any]:
@@ -80,7 +80,8 @@ def failed_record(spec: RunSpec, error: str) -> dict[str, Any]:
     """
     return {"index": spec.index, "law": str(spec.law), "params": spec.to_dict(),
             "status": FAILED, "success": False, "delivered": 0, "reason": None,
-            "error": error, "blocks": [], "sim_time_s": None, "wall_time_s": None}
+            "error": error, "blocks": [], "settled": [], "sim_time_s": None,
+            "wall_time_s": None}
 
 
 def run_campaign(specs: Sequence[RunSpec], *, task_file: str = "carry",

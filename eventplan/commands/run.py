@@ -51,6 +51,12 @@ def format_run(data: dict) -> str:
         f"{num(data['sim_time_s'], ' s', '.4g')} simulated at "
         f"{num(data['real_time_factor'], 'x', '.3g')} real time",
     ]
+    for x in data.get("settled", ()):
+        lines.append(f"  {x['transition']} step {x['step']} ended settled at "
+                     f"{num(x['t_s'], ' s', '.4g')}, at rest off the completion tolerance: "
+                     # finite: a settled arm is within DELIVERY_TOL_M of its goal
+                     + ", ".join(f"{arm} {num(e * 1000, ' mm', '.2g')} from its goal"
+                                 for arm, e in x["errors_m"].items()))
     for b in data["blocks"]:
         lines.append(
             f"  block arm {b['arm']} {b['link']} at {num(b['at_s'], ' s', '.4g')} for "

@@ -17,7 +17,9 @@ Online event planning: the vision event (t0 of the carry net) completes when the
 locates a workpiece that no event has claimed yet; the located position fills every
 ``from_vision`` pose of the pick that follows (the next t1 takes it). A path step ends by the
 completion rule: the tool within ``COMPLETION_TOL_M`` of the goal, slower than
-``COMPLETION_SPEED_M_S``, turned to within ``COMPLETION_ANGLE_RAD``, for ``DWELL_S``.
+``COMPLETION_SPEED_M_S``, turned to within ``COMPLETION_ANGLE_RAD``, for ``DWELL_S``; or, settled,
+at rest at the end of its path within ``DELIVERY_TOL_M`` of the goal for ``SETTLE_S`` (a steady
+error across the path that the law leaves under a model error; the run's ``settled`` lists it).
 """
 
 from __future__ import annotations
@@ -91,8 +93,17 @@ TIME_START_SPEED_FRACTION = 0.02
 TRACE_EVERY = 10
 TRACE_KEYS = ("t_s", "s1", "s2", "speed1", "speed2", "force1", "force2",
               "tool1_x", "tool1_y", "tool1_z", "tool2_x", "tool2_y", "tool2_z")
-#: A tool slower than this has stopped (stop latency) [m/s].
+#: A tool slower than this has stopped (stop latency, a settled step) [m/s].
 STOPPED_SPEED_M_S = 1e-3
+#: A path step also ends when each of its arms has been at rest (slower than
+#: STOPPED_SPEED_M_S), at the end of its path (s at least s_f - COMPLETION_TOL_M, or
+#: COMPLETION_ANGLE_RAD for a turn alone), turned to within COMPLETION_ANGLE_RAD and within
+#: DELIVERY_TOL_M of its goal, for this long [s]. Up to s_f eq. 6-7 drives s on; across the
+#: path and past its end only k_p acts, and a model error (a held payload's mass a few percent
+#: off) leaves a steady error of the mismatch over k_p there (1.1-3.0 mm measured in
+#: campaigns), which no dwell removes: without this the task waited for ever
+#: (docs/experiment.md).
+SETTLE_S = 1.0
 #: ``tool_gap_drift_held_m`` leaves out this much of a synchronised block after contact: the
 #: impact, which moves the struck arm faster than a follower's k_p, k_v close on it (about
 #: 0.15 s from 5 mm to 2 mm with the carry gains, docs/experiment.md) [s].
@@ -191,6 +202,7 @@ class _Step:
     targets: dict[str, LocatedTarget] = field(default_factory=dict)
     stopped_s: float = 0.0
     goals: dict[str, tuple[np.ndarray, np.ndarray]] = field(default_factory=dict)
+    settle_s: float = 0.0
 
 
 @dataclass
@@ -252,6 +264,10 @@ class RunResult:
         Time during which both arms were in path motions of different events at once.
     events : tuple of dict
         Every firing: ``t_s``, ``transition``, ``arms``, ``marking`` (place → tokens).
+    settled : tuple of dict
+        Every path step that ended settled (at rest off the completion tolerance,
+        ``SETTLE_S``): ``t_s``, ``transition``, ``step`` (its index in the event's row) and
+        ``errors_m`` (arm → the tool's distance from its goal [m]).
     blocks : tuple of dict
         Per block, its metrics (see docs/experiment.md).
     intervals : tuple of dict
@@ -288,6 +304,7 @@ class RunResult:
     wall_time_s: float
     controller: ControllerKind
     code: CodeKind = CodeKind.REFERENCE
+    settled: tuple[dict[str, Any], ...] = ()
 
     @property
     def real_time_factor(self) -> float:
@@ -311,6 +328,8 @@ class RunResult:
             "workpiece_errors_m": [json_number(x) for x in self.workpiece_errors_m],
             "cycle_time_s": [json_number(x) for x in self.cycle_time_s],
             "overlap_s": json_number(self.overlap_s), "events": list(self.events),
+            "settled": [{**x, "errors_m": {a: json_number(e) for a, e in x["errors_m"].items()}}
+                        for x in self.settled],
             "blocks": list(self.blocks),
             "intervals": [{**i, "start_s": json_number(i["start_s"]),
                            "end_s": json_number(i["end_s"]) if i["end_s"] is not None else None}
@@ -394,6 +413,7 @@ class _Run:
         self.last_delivery: str | None = None  # the event that delivers the last workpiece
         self.next_vision_s = 0.0
         self.events: list[dict[str, Any]] = []
+        self.settled: list[dict[str, Any]] = []
         self.delivery_errors: list[float] = []
         self.workpiece_errors: list[float] = []
         self.delivery_times: list[float] = []
@@ -446,7 +466,7 @@ class _Run:
             trace={k: np.asarray(v) for k, v in self.trace.items()},
             saturated_fraction=self.saturated_steps / max(self.steps, 1),
             sim_time_s=self.world.t_s, wall_time_s=wall, controller=self.config.controller,
-            code=self.config.code)
+            code=self.config.code, settled=tuple(self.settled))
 
     def cycle(self) -> None:
         world = self.world
@@ -667,14 +687,28 @@ class _Run:
             if step.stopped_s >= SAFE_STOP_HOLD_S:
                 self._safe_stop(event, *refused[0])
             return False
-        arrived = all(self._at_goal(step.goals[arm], self.states[index[arm]])
-                      for arm in step.paths)
+        planned_out = True
         if self.config.controller is ControllerKind.TIME:
             profiles = ([step.group_time_profile] if step.group_time_profile is not None
                         else list(step.time_profiles.values()))
-            arrived &= all(t >= p.duration_s for p in profiles if p is not None)
+            planned_out = all(t >= p.duration_s for p in profiles if p is not None)
+        arrived = planned_out and all(self._at_goal(step.goals[arm], self.states[index[arm]])
+                                      for arm in step.paths)
         step.dwell_s = step.dwell_s + self.dt if arrived else 0.0
-        return step.dwell_s >= DWELL_S
+        if step.dwell_s >= DWELL_S:
+            return True
+        settled = planned_out and all(
+            self._settled(path, step.goals[arm], self.states[index[arm]], measured[arm])
+            for arm, path in step.paths.items())
+        step.settle_s = step.settle_s + self.dt if settled else 0.0
+        if step.settle_s < SETTLE_S:
+            return False
+        self.settled.append({
+            "t_s": round(self.world.t_s, 6), "transition": event.transition, "step": event.index,
+            "errors_m": {arm: float(np.linalg.norm(step.goals[arm][0]
+                                                   - self.states[index[arm]].position_m))
+                         for arm in step.paths}})
+        return True
 
     def _safe_stop(self, event: _Event, arm: str, target: LocatedTarget) -> None:
         region = target.region
@@ -699,6 +733,25 @@ class _Run:
         if not float(np.linalg.norm(position - state.position_m)) <= COMPLETION_TOL_M:
             return False
         if not float(np.linalg.norm(state.velocity_m_s)) <= COMPLETION_SPEED_M_S:
+            return False
+        angle = float(np.linalg.norm(rotation_vector(rotation @ state.rotation.T)))
+        return angle <= COMPLETION_ANGLE_RAD
+
+    @staticmethod
+    def _settled(path: ArmPath, goal: tuple[np.ndarray, np.ndarray], state: ArmState,
+                 s: float) -> bool:
+        """At rest at the end of its path, within ``DELIVERY_TOL_M`` of the goal and turned
+        to within ``COMPLETION_ANGLE_RAD`` (the ``SETTLE_S`` clause; ``s`` measured)."""
+        # the cheap test first: during the motion s is far from s_f. One-sided: short of s_f
+        # the velocity field and the bias still drive the arm on; past it only k_p pulls back
+        # (X_d stays at the goal), as across the path
+        along = COMPLETION_TOL_M if path.segment is not None else COMPLETION_ANGLE_RAD
+        if not path.s_f - s <= along:
+            return False
+        if not float(np.linalg.norm(state.velocity_m_s)) <= STOPPED_SPEED_M_S:
+            return False
+        position, rotation = goal
+        if not float(np.linalg.norm(position - state.position_m)) <= DELIVERY_TOL_M:
             return False
         angle = float(np.linalg.norm(rotation_vector(rotation @ state.rotation.T)))
         return angle <= COMPLETION_ANGLE_RAD

@@ -19,14 +19,15 @@ from eventplan.experiment.runner import ControllerKind
 
 
 def _record(index, seed=5, ranges=None, *, success=True, status="completed", steady=50.0,
-            bound=100.0, latency=0.2, speed=0.1, v_max=0.4, touched=True):
+            bound=100.0, latency=0.2, speed=0.1, v_max=0.4, touched=True, settled=()):
     spec = draw_run(seed, index, ranges)
     block = {**spec.config.blocks[0].to_dict(), "touched": touched,
              "force_tool_steady_n": steady, "force_bound_n": bound, "stop_latency_s": latency,
              "speed_after_release_max": speed, "v_max": v_max}
     return {"index": index, "law": str(spec.law), "params": spec.to_dict(), "status": status,
             "success": success, "delivered": int(success), "reason": None, "error": None,
-            "blocks": [block], "sim_time_s": 10.0, "wall_time_s": 20.0}
+            "blocks": [block], "settled": list(settled), "sim_time_s": 10.0,
+            "wall_time_s": 20.0}
 
 
 # ---------------------------------------------------------------- the draw
@@ -95,7 +96,8 @@ def test_aggregate_per_law_on_synthetic_records():
     records = [
         _record(0, steady=50.0, latency=0.1),                       # event
         _record(1, steady=90.0, latency=0.5, success=False, status="time_limit"),  # time
-        _record(2, steady=120.0, latency=0.3, speed=0.5),           # event: over bound, v_max
+        _record(2, steady=120.0, latency=0.3, speed=0.5,            # event: over bound, v_max
+                settled=[{"t_s": 9.0, "transition": "t5", "step": 0, "errors_m": {"arm2": 2e-3}}]),
         failed_record(draw_run(5, 3), "KilledWorker: worker died"),  # time, no result
         _record(4, touched=False),                                   # event, never touched
     ]
@@ -103,6 +105,7 @@ def test_aggregate_per_law_on_synthetic_records():
     event, time = s["laws"]["event"], s["laws"]["time"]
     assert (event["runs"], event["succeeded"], event["failed"]) == (3, 3, 0)
     assert (time["runs"], time["succeeded"], time["failed"]) == (2, 0, 1)
+    assert (event["settled"], time["settled"]) == (1, 0)
     assert time["success_rate"] == 0.0 and event["success_rate"] == 1.0
     assert event["blocks_touched"] == 2
     assert event["force_ratio"]["median"] == pytest.approx(0.85)
@@ -118,6 +121,9 @@ def test_aggregate_per_law_on_synthetic_records():
     assert failures[3]["status"] == "failed" and "KilledWorker" in failures[3]["why"]
     json.dumps(s, allow_nan=False)
     table = format_summary(s)
+    header, event_row = table.splitlines()[1], table.splitlines()[2]
+    assert header.split()[:4] == ["law", "runs", "ok", "settled"]
+    assert event_row.split()[:4] == ["event", "3", "3", "1"]
     assert "run 3 (time): failed, KilledWorker" in table
     assert "eventplan run --campaign-seed 5 --campaign-index 2" in table
 
