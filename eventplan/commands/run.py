@@ -62,12 +62,15 @@ def format_run(data: dict) -> str:
             f"  block arm {b['arm']} {b['link']} at {num(b['at_s'], ' s', '.4g')} for "
             f"{num(b['duration_s'], ' s', '.3g')}: "
             + ("never touched the arm" if not b["touched"] else
-               f"in {b['event']}, stopped after {num(b['stop_latency_s'], ' s')}, "
+               (f"in {b['event']}" if b["event"] is not None
+                else "while the arm held its pose (no event running)")
+               + f", stopped after {num(b['stop_latency_s'], ' s')}, "
                f"force peak {num(b['force_peak_n'], ' N')} steady {num(b['force_steady_n'], ' N')}"
                f" ({num(b.get('force_tool_steady_n'), ' N')} at the tool, bound "
                f"{num(b['force_bound_n'], ' N')}), speed after release "
                f"{num(b['speed_after_release_max'], ' m/s')} "
-               f"(v_max {num(b['v_max'], ' m/s')}), resumed {b['resumed']}"
+               f"(v_max {num(b['v_max'], ' m/s')}), resumed "
+               f"{'-' if b['resumed'] is None else b['resumed']}"
                + (f", tool gap drift {num(b['tool_gap_drift_m'] * 1000, ' mm')}"
                   f" ({num(b['tool_gap_drift_held_m'] * 1000, ' mm')} after the impact)"
                   if b["tool_gap_drift_m"] is not None else "")))

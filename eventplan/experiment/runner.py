@@ -1006,7 +1006,8 @@ class _Run:
             "tool_gap_drift_m": json_number(w.gap_drift_m) if w.synchronised else None,
             "tool_gap_drift_held_m": json_number(w.gap_drift_held_m) if w.synchronised
             else None,
-            "resumed": w.resumed,
+            # no event to resume: untouched, or touched while the arm held its pose
+            "resumed": w.resumed if w.event is not None else None,
         }
 
 

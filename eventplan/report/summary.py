@@ -287,7 +287,9 @@ def _run_checks(runs: Iterable[Mapping[str, Any]]) -> Iterable[Check]:
                     f"{format_value(100 * data['saturated_fraction'], '.3g')} % of cycles", "0 %",
                     verdict(data["saturated_fraction"] == 0), how)
         for block in data["blocks"]:
-            where = f"arm {block['arm']} {block['link']} in {block['event']}"
+            where = (f"arm {block['arm']} {block['link']} "
+                     + (f"in {block['event']}" if block["event"] is not None
+                        else "between events"))
             yield Check("runs", f"{label}: blocked arm resumed ({where})",
                         format_value(block["resumed"]) + ("" if block["touched"] else
                                                 " (the stick never touched it)"),

@@ -275,3 +275,21 @@ def test_bad_input_writes_nothing(runner, tmp_path, args):
     result = runner.invoke(main, ["run", *args, "--report", str(tmp_path / "rep")])
     assert result.exit_code == 1
     assert not (tmp_path / "rep").exists()
+
+
+@pytest.mark.sim
+@pytest.mark.slow
+def test_a_block_on_an_arm_between_events_has_no_event_to_resume():
+    """Arm 2 holds its idle pose until t3: a stick pressed on it then blocks no event, so the
+    record says so (``event`` and ``resumed`` null), not that a blocked event failed to
+    resume."""
+    from eventplan.commands.run import format_run
+
+    r = run_task(load_task("carry"), RunConfig(workpieces=1, max_time_s=5.0,
+                                               blocks=(Block(2, "forearm", 2.0, 1.5),)))
+    (block,) = r.blocks
+    assert block["touched"] and block["event"] is None and block["resumed"] is None
+    assert block["force_peak_n"] > 1.0
+    line = format_run(r.to_dict()).splitlines()[-1]
+    assert "while the arm held its pose (no event running)" in line
+    assert line.endswith("resumed -")
