@@ -46,10 +46,11 @@ def _state(position, velocity=(0.0, 0.0, 0.0), rotation=None) -> ArmState:
                     np.zeros(3))
 
 
-def _settled(state: ArmState) -> bool:
+def _settled(state: ArmState, event_based: bool = True) -> bool:
     assert PATH is not None
     goal = PATH.pose_at(PATH.s_f)
-    return _Run._settled(PATH, goal, state, PATH.measure(state.position_m, state.rotation))
+    return _Run._settled(PATH, goal, state, PATH.measure(state.position_m, state.rotation),
+                         event_based)
 
 
 def test_an_arm_at_rest_beside_its_goal_has_settled():
@@ -75,6 +76,17 @@ def test_an_arm_at_rest_beside_its_goal_has_settled():
 ])  # fmt: skip
 def test_an_arm_not_at_rest_at_the_end_of_its_path_has_not_settled(state, why):
     assert not _settled(state), why
+    if why != "short of the goal along the path":
+        assert not _settled(state, event_based=False), why
+
+
+def test_the_time_based_arm_short_along_its_run_out_plan_has_settled():
+    """Eq. 5's reference is at the goal once its plan has run out (the runner's test): short of
+    it along the path k_p alone holds the arm back, as across it (the +17 % payload run: 1.4 mm
+    short along, 2.6 mm across). Eq. 6-7 would still drive it on there."""
+    state = _state(GOAL - 0.0014 * TANGENT + 0.0026 * ACROSS)
+    assert _settled(state, event_based=False)
+    assert not _settled(state, event_based=True)
 
 
 @pytest.mark.sim
@@ -98,3 +110,18 @@ def test_a_payload_mass_error_no_longer_stalls_the_delivery():
     line = (f"  t5 step 0 ended settled at {settled['t_s']:.4g} s, at rest off the completion "
             f"tolerance: arm2 {1000 * settled['errors_m']['arm2']:.2g} mm from its goal")
     assert line in format_run(data).splitlines()
+
+
+@pytest.mark.sim
+@pytest.mark.slow
+def test_the_time_based_arm_short_along_its_path_settles_once_its_plan_has_run_out():
+    """Campaign seed 1, run 7 (time-based, payload 16.6 % heavy): eq. 5 carries arm 2 to the
+    release pose, where it comes to rest 1.4 mm short along the path and 2.6 mm across it.
+    Its event-based twin (run 6) cannot start t5 at all (the disturbance is over k0)."""
+    spec = draw_run(1, 7, CampaignRanges(max_time_s=90.0, block_duration_s=(0.5, 20.0)))
+    assert str(spec.law) == "time"
+    r = run_task(load_task("carry"), replace(spec.config, max_time_s=35.0))
+    assert r.success, r.reason
+    (settled,) = r.settled
+    assert settled["transition"] == "t5"
+    assert COMPLETION_TOL_M < settled["errors_m"]["arm2"] < DELIVERY_TOL_M
