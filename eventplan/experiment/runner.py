@@ -728,13 +728,17 @@ class _Run:
                         f"{point.tolist()} m is {what}")
 
     @staticmethod
-    def _at_goal(goal: tuple[np.ndarray, np.ndarray], state: ArmState) -> bool:
+    def _at_goal(goal: tuple[np.ndarray, np.ndarray], state: ArmState,
+                 tol_m: float = COMPLETION_TOL_M, speed_m_s: float = COMPLETION_SPEED_M_S
+                 ) -> bool:
+        """The tool within ``tol_m`` of the goal, slower than ``speed_m_s`` and turned to
+        within ``COMPLETION_ANGLE_RAD`` (by default the completion rule's tolerances)."""
         position, rotation = goal
         # the rotation error only once position and speed pass (the same answer, and a NaN
         # fails every test as before)
-        if not float(np.linalg.norm(position - state.position_m)) <= COMPLETION_TOL_M:
+        if not float(np.linalg.norm(position - state.position_m)) <= tol_m:
             return False
-        if not float(np.linalg.norm(state.velocity_m_s)) <= COMPLETION_SPEED_M_S:
+        if not float(np.linalg.norm(state.velocity_m_s)) <= speed_m_s:
             return False
         angle = float(np.linalg.norm(rotation_vector(rotation @ state.rotation.T)))
         return angle <= COMPLETION_ANGLE_RAD
@@ -755,13 +759,7 @@ class _Run:
         along = COMPLETION_TOL_M if path.segment is not None else COMPLETION_ANGLE_RAD
         if event_based and not path.s_f - s <= along:
             return False
-        if not float(np.linalg.norm(state.velocity_m_s)) <= STOPPED_SPEED_M_S:
-            return False
-        position, rotation = goal
-        if not float(np.linalg.norm(position - state.position_m)) <= DELIVERY_TOL_M:
-            return False
-        angle = float(np.linalg.norm(rotation_vector(rotation @ state.rotation.T)))
-        return angle <= COMPLETION_ANGLE_RAD
+        return _Run._at_goal(goal, state, DELIVERY_TOL_M, STOPPED_SPEED_M_S)
 
     def _vision(self) -> bool:
         if self.world.t_s < self.next_vision_s:
