@@ -18,8 +18,8 @@ locates a workpiece that no event has claimed yet; the located position fills ev
 ``from_vision`` pose of the pick that follows (the next t1 takes it). A path step ends by the
 completion rule: the tool within ``COMPLETION_TOL_M`` of the goal, slower than
 ``COMPLETION_SPEED_M_S``, turned to within ``COMPLETION_ANGLE_RAD``, for ``DWELL_S``; or, settled,
-at rest at the end of its path within ``DELIVERY_TOL_M`` of the goal for ``SETTLE_S`` (a steady
-error across the path that the law leaves under a model error; the run's ``settled`` lists it).
+at rest within ``DELIVERY_TOL_M`` of the goal for ``SETTLE_S`` (the steady error that the law
+leaves under a model error; the run's ``settled`` lists it).
 """
 
 from __future__ import annotations
@@ -96,13 +96,13 @@ TRACE_KEYS = ("t_s", "s1", "s2", "speed1", "speed2", "force1", "force2",
 #: A tool slower than this has stopped (stop latency, a settled step) [m/s].
 STOPPED_SPEED_M_S = 1e-3
 #: A path step also ends when each of its arms has been at rest (slower than
-#: STOPPED_SPEED_M_S), at the end of its path (eq. 6-7: s at least s_f - COMPLETION_TOL_M, or
-#: COMPLETION_ANGLE_RAD for a turn alone; eq. 5: its plan run out), turned to within
-#: COMPLETION_ANGLE_RAD and within DELIVERY_TOL_M of its goal, for this long [s]. Up to s_f
-#: eq. 6-7 drives s on; across the path and past its end (and all along it for eq. 5) only k_p
-#: acts, and a model error (a held payload's mass a few percent off) leaves a steady error of
-#: the mismatch over k_p there (1.1-3.0 mm measured in campaigns), which no dwell removes:
-#: without this the task waited for ever (docs/experiment.md).
+#: STOPPED_SPEED_M_S), turned to within COMPLETION_ANGLE_RAD and within DELIVERY_TOL_M of its
+#: goal, for this long [s] (for eq. 5, once its plan has run out). A model error (a held
+#: payload's mass a few percent off) is a steady force that the law balances at rest short of
+#: its goal: across the path and past its end k_p, short of the end along it eq. 6-7's
+#: vanishing velocity field and bias (1.1-3.0 mm measured in campaigns, up to 1.4 mm of it
+#: along the path), which no dwell removes: without this the task waited for ever
+#: (docs/experiment.md).
 SETTLE_S = 1.0
 #: ``tool_gap_drift_held_m`` leaves out this much of a synchronised block after contact: the
 #: impact, which moves the struck arm faster than a follower's k_p, k_v close on it (about
@@ -697,11 +697,10 @@ class _Run:
         step.dwell_s = step.dwell_s + self.dt if arrived else 0.0
         if step.dwell_s >= DWELL_S:
             return True
-        event_based = self.config.controller is ControllerKind.EVENT
         settled = planned_out and all(
-            self._settled(path, step.goals[arm], self.states[index[arm]], measured[arm],
-                          event_based)
-            for arm, path in step.paths.items())
+            self._at_goal(step.goals[arm], self.states[index[arm]], DELIVERY_TOL_M,
+                          STOPPED_SPEED_M_S)
+            for arm in step.paths)
         step.settle_s = step.settle_s + self.dt if settled else 0.0
         if step.settle_s < SETTLE_S:
             return False
@@ -742,24 +741,6 @@ class _Run:
             return False
         angle = float(np.linalg.norm(rotation_vector(rotation @ state.rotation.T)))
         return angle <= COMPLETION_ANGLE_RAD
-
-    @staticmethod
-    def _settled(path: ArmPath, goal: tuple[np.ndarray, np.ndarray], state: ArmState,
-                 s: float, event_based: bool) -> bool:
-        """At rest at the end of its path, within ``DELIVERY_TOL_M`` of the goal and turned
-        to within ``COMPLETION_ANGLE_RAD`` (the ``SETTLE_S`` clause; ``s`` measured).
-
-        The end of the path: for eq. 6-7 the measured s at least s_f less the tolerance
-        (short of it the velocity field and the bias still drive the arm on; past it only k_p
-        pulls back, X_d staying at the goal, as across the path); for eq. 5 its reference
-        reached the goal when the plan ran out (the caller's test), and k_p alone holds the
-        arm along the path as across it.
-        """
-        # the cheap test first: during an event-based motion s is far from s_f
-        along = COMPLETION_TOL_M if path.segment is not None else COMPLETION_ANGLE_RAD
-        if event_based and not path.s_f - s <= along:
-            return False
-        return _Run._at_goal(goal, state, DELIVERY_TOL_M, STOPPED_SPEED_M_S)
 
     def _vision(self) -> bool:
         if self.world.t_s < self.next_vision_s:

@@ -1,6 +1,6 @@
-"""The settle clause of the completion rule: a path step also ends when its arm has come to rest
-at the end of its path within the delivery tolerance (a steady error across the path that the
-law leaves under a model error), and only then."""
+"""The settle clause of the completion rule: a path step also ends when its arms have come to
+rest within the delivery tolerance of their goals for SETTLE_S (the steady error that the law
+leaves under a model error), and only then."""
 
 from __future__ import annotations
 
@@ -46,47 +46,33 @@ def _state(position, velocity=(0.0, 0.0, 0.0), rotation=None) -> ArmState:
                     np.zeros(3))
 
 
-def _settled(state: ArmState, event_based: bool = True) -> bool:
+def _settled(state: ArmState) -> bool:
+    """The settle clause's test, as the runner calls it."""
     assert PATH is not None
-    goal = PATH.pose_at(PATH.s_f)
-    return _Run._settled(PATH, goal, state, PATH.measure(state.position_m, state.rotation),
-                         event_based)
+    return _Run._at_goal(PATH.pose_at(PATH.s_f), state, DELIVERY_TOL_M, STOPPED_SPEED_M_S)
 
 
-def test_an_arm_at_rest_beside_its_goal_has_settled():
+def test_an_arm_at_rest_near_its_goal_has_settled():
     assert PATH is not None and np.allclose(PATH.pose_at(PATH.s_f)[0], GOAL)
     assert _settled(_state(GOAL + 0.002 * ACROSS))
     assert _settled(_state(GOAL + 0.9 * DELIVERY_TOL_M * ACROSS))
-    # past the end of the path k_p alone pulls back, as across it: the end is reached
-    assert _settled(_state(GOAL + 0.5 * COMPLETION_TOL_M * TANGENT + 0.002 * ACROSS))
+    # short of the end along the path and past it, as the campaigns' runs came to rest
+    assert _settled(_state(GOAL - 0.00103 * TANGENT + 0.0019 * ACROSS))
     assert _settled(_state(GOAL + 0.0013 * TANGENT + 0.0027 * ACROSS))
-    # short of it within the tolerance
-    assert _settled(_state(GOAL - 0.8 * COMPLETION_TOL_M * TANGENT + 0.0015 * ACROSS))
 
 
 @pytest.mark.parametrize("state, why", [
     (_state(GOAL + 0.002 * ACROSS, 2 * STOPPED_SPEED_M_S * ACROSS), "still moving"),
-    (_state(GOAL - 2 * COMPLETION_TOL_M * TANGENT), "short of the goal along the path"),
     (_state(GOAL + 1.1 * DELIVERY_TOL_M * ACROSS), "beyond the delivery tolerance"),
+    (_state(GOAL - 1.1 * DELIVERY_TOL_M * TANGENT), "short along the path beyond it"),
     (_state(GOAL + 0.002 * ACROSS,
             rotation=rotation_about(ACROSS, np.array([2 * COMPLETION_ANGLE_RAD]))[0]),
      "turned off its goal"),
     (_state(np.full(3, math.nan)), "not finite"),
     (_state(GOAL, np.full(3, math.nan)), "speed not finite"),
 ])  # fmt: skip
-def test_an_arm_not_at_rest_at_the_end_of_its_path_has_not_settled(state, why):
+def test_an_arm_moving_or_off_its_goal_has_not_settled(state, why):
     assert not _settled(state), why
-    if why != "short of the goal along the path":
-        assert not _settled(state, event_based=False), why
-
-
-def test_the_time_based_arm_short_along_its_run_out_plan_has_settled():
-    """Eq. 5's reference is at the goal once its plan has run out (the runner's test): short of
-    it along the path k_p alone holds the arm back, as across it (the +17 % payload run: 1.4 mm
-    short along, 2.6 mm across). Eq. 6-7 would still drive it on there."""
-    state = _state(GOAL - 0.0014 * TANGENT + 0.0026 * ACROSS)
-    assert _settled(state, event_based=False)
-    assert not _settled(state, event_based=True)
 
 
 @pytest.mark.sim
@@ -116,11 +102,29 @@ def test_a_payload_mass_error_no_longer_stalls_the_delivery():
 @pytest.mark.slow
 def test_the_time_based_arm_short_along_its_path_settles_once_its_plan_has_run_out():
     """Campaign seed 1, run 7 (time-based, payload 16.6 % heavy): eq. 5 carries arm 2 to the
-    release pose, where it comes to rest 1.4 mm short along the path and 2.6 mm across it.
+    release pose, where it comes to rest 1.4 mm short along the path and 2.6 mm across it
+    (the clause as first written asked eq. 5 for the end of the path along it, 1 mm, too).
     Its event-based twin (run 6) cannot start t5 at all (the disturbance is over k0)."""
     spec = draw_run(1, 7, CampaignRanges(max_time_s=90.0, block_duration_s=(0.5, 20.0)))
     assert str(spec.law) == "time"
     r = run_task(load_task("carry"), replace(spec.config, max_time_s=35.0))
+    assert r.success, r.reason
+    (settled,) = r.settled
+    assert settled["transition"] == "t5"
+    assert COMPLETION_TOL_M < settled["errors_m"]["arm2"] < DELIVERY_TOL_M
+
+
+@pytest.mark.sim
+@pytest.mark.slow
+def test_an_event_based_arm_balanced_short_of_its_goal_settles():
+    """Campaign seed 3, run 2 (event-based, payload 11.5 % heavy): arm 2 comes to rest in t5
+    1.03 mm short of the end along the path and 1.9 mm across it, where the vanishing velocity
+    field and bias of eq. 6-7 balance the disturbance (the clause as first written asked for
+    the end of the path within 1 mm and waited for ever)."""
+    spec = draw_run(3, 2, CampaignRanges(max_time_s=90.0, block_duration_s=(0.5, 20.0)))
+    assert str(spec.law) == "event"
+    assert spec.config.payload_mass_error == pytest.approx(0.1152, abs=1e-4)
+    r = run_task(load_task("carry"), replace(spec.config, max_time_s=45.0))
     assert r.success, r.reason
     (settled,) = r.settled
     assert settled["transition"] == "t5"
