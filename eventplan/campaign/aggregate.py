@@ -150,7 +150,8 @@ def summarise(records: Sequence[dict[str, Any]], runs: int, campaign_seed: int,
         speed_ratios = [m["speed_ratio"] for _, m in metrics if m["speed_ratio"] is not None]
         laws[law] = {
             "runs": len(mine), "succeeded": succeeded,
-            "settled": sum(bool(r["settled"]) for r in mine),
+            # records written before this field existed count as none
+            "settled": sum(bool(r.get("settled")) for r in mine),
             "failed": sum(r["status"] == "failed" for r in mine),
             "success_rate": json_number(succeeded / len(mine)),
             "blocks_touched": len(metrics),

@@ -267,3 +267,10 @@ def test_the_command_prints_everything_then_fails_on_a_failed_run(monkeypatch, t
     assert data["records"][1]["error"] == "KilledWorker: died 3 times"
     assert data["laws"]["time"]["failed"] == 1
     assert json.loads((tmp_path / "campaign.json").read_text())["records"] == data["records"]
+
+
+def test_records_written_before_the_settled_field_count_as_none_settled():
+    old = {k: v for k, v in _record(0).items() if k != "settled"}
+    s = summarise([old, _record(1, settled=[{"t_s": 9.0, "transition": "t5", "step": 0,
+                                             "errors_m": {"arm2": 2e-3}}])], 2, 5)
+    assert (s["laws"]["event"]["settled"], s["laws"]["time"]["settled"]) == (0, 1)

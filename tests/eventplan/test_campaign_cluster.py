@@ -33,7 +33,8 @@ def _killing_runner(marker_dir: str):
             raise RuntimeError("this run always fails")
         return {"index": spec.index, "law": str(spec.law), "params": spec.to_dict(),
                 "status": "completed", "success": True, "delivered": 1, "reason": None,
-                "error": None, "blocks": [], "sim_time_s": 1.0, "wall_time_s": 0.0}
+                "error": None, "blocks": [], "settled": [], "sim_time_s": 1.0,
+                "wall_time_s": 0.0}
 
     return runner
 
