@@ -71,10 +71,23 @@ def format_run(data: dict) -> str:
                f"{num(b['speed_after_release_max'], ' m/s')} "
                f"(v_max {num(b['v_max'], ' m/s')}), resumed "
                f"{'-' if b['resumed'] is None else b['resumed']}"
+               + _stick_text(b, num)
                + (f", tool gap drift {num(b['tool_gap_drift_m'] * 1000, ' mm')}"
                   f" ({num(b['tool_gap_drift_held_m'] * 1000, ' mm')} after the impact)"
                   if b["tool_gap_drift_m"] is not None else "")))
     return "\n".join(lines)
+
+
+def _stick_text(block: dict[str, Any], num: Any) -> str:
+    """``, the stick held`` or ``, the stick gave way (... off its hand)``; nothing for a
+    record written before the field, or when the hold never began."""
+    steady = block.get("stick_yield_steady_m")
+    if steady is None:
+        return ""
+    if block["stick_held"]:
+        return f", the stick held ({num(steady * 1000, ' mm', '.2g')} off its hand)"
+    return (f", the stick gave way: the arm pushed it {num(steady * 1000, ' mm', '.2g')} off "
+            f"its hand (steady; peak {num(block['stick_yield_peak_m'] * 1000, ' mm', '.2g')})")
 
 
 def _campaign_config(campaign_seed: int | None, campaign_index: int | None,

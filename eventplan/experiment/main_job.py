@@ -610,6 +610,10 @@ def comparison_table(results: Sequence[tuple[DemoRun, RunResult]]) -> str:
     return format_runs([(run.label, result.to_dict()) for run, result in results])
 
 
+def _millimetres(metres: float | None) -> str:
+    return format_value(None if metres is None else 1e3 * metres, '.2g')
+
+
 def format_runs(rows: Sequence[tuple[str, dict[str, Any]]]) -> str:
     """The runs' table from ``RunResult.to_dict()`` data.
 
@@ -624,7 +628,7 @@ def format_runs(rows: Sequence[tuple[str, dict[str, Any]]]) -> str:
     """
     head = (f"{'run':30} {'success':>7} {'deliv':>5} {'cycle s':>8} {'overlap s':>9} "
             f"{'stop s':>7} {'F peak N':>8} {'F steady N':>10} {'bound N':>7} {'sat %':>6} "
-            f"{'v after':>7} {'resumed':>7}")
+            f"{'v after':>7} {'resumed':>7} {'stick mm':>8}")
     lines = [head, "-" * len(head)]
     for label, data in rows:
         cycles = data["cycle_time_s"]
@@ -639,5 +643,6 @@ def format_runs(rows: Sequence[tuple[str, dict[str, Any]]]) -> str:
             f"{format_value(block.get('force_bound_n'), '.4g'):>7} "
             f"{format_value(100 * data['saturated_fraction'], '.2g'):>6} "
             f"{format_value(block.get('speed_after_release_max'), '.3g'):>7} "
-            f"{format_value(block.get('resumed'), '.3g') if block else '-':>7}")
+            f"{format_value(block.get('resumed'), '.3g') if block else '-':>7} "
+            f"{_millimetres(block.get('stick_yield_steady_m')):>8}")
     return "\n".join(lines)

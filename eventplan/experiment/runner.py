@@ -108,6 +108,12 @@ SETTLE_S = 1.0
 #: impact, which moves the struck arm faster than a follower's k_p, k_v close on it (about
 #: 0.15 s from 5 mm to 2 mm with the carry gains, docs/experiment.md) [s].
 IMPACT_S = 0.25
+#: A block's stick held (``stick_held``) when in the second half of the hold its tip stayed
+#: within this of the hand's point [m]: held, 0.02-0.20 mm at 53-218 N steady (an impact
+#: shoves it 4-7 mm for 0.2 s); an arm that pushes harder than the hand's StickConfig.max_force_n
+#: moves it on by millimetres and is slowed, not stopped (arm 2's upper arm in t3: up to 27 mm
+#: at 200-240 N, the tool at 0.03-0.10 m/s; docs/experiment.md).
+STICK_HELD_M = 1e-3
 #: An arm in the safe stop of a refused vision target is held there this long before the
 #: run ends with status ``safe_stop`` (so that the stop itself is in the run's record) [s].
 SAFE_STOP_HOLD_S = 0.5
@@ -235,6 +241,8 @@ class _BlockWatch:
     gap_drift_held_m: float = 0.0  # from IMPACT_S after contact on
     v_max: float | None = None
     resumed: bool = False
+    # per cycle of the hold: how far the stick's tip is off the hand's point [m]
+    stick_yields: list[float] = field(default_factory=list)
 
 
 @dataclass(frozen=True)
@@ -889,6 +897,9 @@ class _Run:
                 continue
             end = w.start_s + b.duration_s
             force = self.world.last_filtered_force_n[arm]
+            moved = self.world.stick_yield_m(w.push)
+            if moved is not None:
+                w.stick_yields.append(moved)
             in_block = w.start_s - 0.3 <= t <= end + 0.3
             if in_block:
                 w.block_steps += 1
@@ -994,12 +1005,24 @@ class _Run:
             else None,
             # no event to resume: untouched, or touched while the arm held its pose
             "resumed": w.resumed if w.event is not None else None,
+            **_stick_yield(w.stick_yields),
         }
 
 
 def _steady_part(samples: np.ndarray) -> np.ndarray:
     """The second half of a block's samples (all of them when there are 10 or fewer)."""
     return samples[len(samples) // 2:] if len(samples) > 10 else samples
+
+
+def _stick_yield(yields: list[float]) -> dict[str, Any]:
+    """A block's ``stick_yield_peak_m``, ``stick_yield_steady_m`` (the median of the hold's
+    second half, as the steady force) and ``stick_held`` (steady yield at most STICK_HELD_M);
+    None, None and False when the hold never began (the run ended first)."""
+    if not yields:
+        return {"stick_yield_peak_m": None, "stick_yield_steady_m": None, "stick_held": False}
+    steady = float(np.median(_steady_part(np.array(yields))))
+    return {"stick_yield_peak_m": json_number(max(yields)),
+            "stick_yield_steady_m": json_number(steady), "stick_held": steady <= STICK_HELD_M}
 
 
 def _believed_payload(payload: Payload | None, config: RunConfig) -> Payload | None:

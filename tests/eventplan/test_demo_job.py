@@ -137,3 +137,18 @@ def test_the_series_keep_every_fifth_sample_and_each_window_s_largest_force():
     assert series["s2"] == [None] * 5  # NaN (no path) is null in JSON
     assert series["force2"] == pytest.approx([0.04, 0.09, 0.14, 0.19, 0.22])  # |min| kept
     assert series["force1"][2] == 5.0  # window 10..14 holds t = 0.11 s > 0.1 s
+
+
+def test_the_table_shows_how_far_the_stick_was_pushed_out_of_its_hand():
+    block = {"stop_latency_s": None, "force_peak_n": 223.8, "force_steady_n": 220.4,
+             "force_bound_n": 129.6, "speed_after_release_max": 0.824, "resumed": True,
+             "stick_yield_steady_m": 0.045227}
+    run = {"success": True, "delivered": 2, "cycle_time_s": [20.8], "overlap_s": 11.3,
+           "saturated_fraction": 0.0, "blocks": [block]}
+    header, _, blocked, nominal = main_job.format_runs(
+        [("block-free / time-based", run), ("nominal / time-based", run | {"blocks": []})]
+    ).splitlines()
+    assert header.split()[-3:] == ["resumed", "stick", "mm"]
+    assert blocked.split()[-2:] == ["yes", "45"]
+    assert nominal.split()[-2:] == ["-", "-"]
+    assert len({len(header), len(blocked), len(nominal)}) == 1  # fixed width

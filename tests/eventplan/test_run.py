@@ -102,6 +102,9 @@ def test_a_free_block_stops_one_arm_and_the_other_goes_on():
     (block,) = r.blocks
     assert block["touched"] and block["event"] == "t1" and not block["synchronised"]
     assert block["resumed"]
+    # it leaned on the stick without moving it: 0.11 mm steady, after an impact that shoved
+    # the stick 7 mm out of its hand for 0.2 s (the time-based arm: 45 mm steady)
+    assert block["stick_held"] and block["stick_yield_peak_m"] > 1e-3
     assert block["force_steady_n"] <= block["force_bound_n"]
     # the same contact as a force at the tool, against the path (measured 57.1 N of 129.6)
     assert 20.0 < block["force_tool_steady_n"] <= block["force_bound_n"]
@@ -147,6 +150,7 @@ def test_a_synchronised_block_stops_both_arms_and_both_resume(block):
     assert measured["touched"] and measured["event"] == "t3" and measured["synchronised"]
     assert measured["resumed"]
     assert measured["contact_s"] >= measured["at_s"]  # the stick was in place first
+    assert measured["stick_held"]  # 0.07 and 0.10 mm steady off the hand's point
     assert measured["stop_latency_s"] is not None
     assert measured["partner_stop_latency_s"] is not None
     assert measured["force_steady_n"] > 20.0
@@ -208,28 +212,22 @@ def test_a_leader_ahead_along_its_path_does_not_stall_the_synchronised_move():
     assert r.sim_time_s < 30.0
 
 
-@pytest.mark.sim
-@pytest.mark.slow
-@settings(max_examples=2, deadline=None, derandomize=True,
-          phases=[Phase.explicit, Phase.generate])
-@given(arm=st.sampled_from([1, 2]), link=st.sampled_from(["upper_arm", "forearm", "wrist"]),
-       start=st.floats(3.0, 14.0), duration=st.floats(0.2, 3.0))
-@example(arm=1, link="forearm", start=7.65721977623024, duration=1.930605065528153)
-@example(arm=2, link="upper_arm", start=11.771961092880158, duration=2.764174245470706)
-@example(arm=1, link="upper_arm", start=12.711, duration=1.692)
-def test_any_block_is_ridden_out_by_the_event_based_law(arm, link, start, duration):
-    """Random blocks (issue 9 §6): the run resumes and completes, the steady force stays
-    under the analysis' bound, no torque saturates, every firing is a graph edge.
+def _assert_ridden_out(arm: int, link: str, start: float, duration: float) -> dict:
+    """One random block's run (issue 9 §6): it completes and the blocked event resumes, the
+    steady force stays under the analysis' bound, no torque saturates, every firing is a
+    graph edge, and where the stick held a synchronised pair the tools kept their gap.
 
-    Two drawn examples of about 30 s each, without shrinking (a failing run is reported as
-    drawn, not minimised for minutes), derandomised: the same two on every machine, so
-    that CI's verdict is this code's, not the draw's (random draws found the three cases
-    above, which stay as explicit examples).
+    Returns
+    -------
+    dict
+        The block's record.
     """
     r = run_task(load_task("carry"), RunConfig(workpieces=1, blocks=(
-        Block(arm, link, start, duration),), max_time_s=120.0))
+        Block(arm, link, start, duration),), max_time_s=start + duration + 60.0))
     assert r.success, r.reason
     (block,) = r.blocks
+    if block["touched"] and block["event"] is not None:
+        assert block["resumed"]
     if block["touched"] and block["force_bound_n"] is not None:
         # The analysis' bound is a force at the tool along the path; the contact force on a
         # link nearer the shoulder is larger for the same joint torques (arm 2's upper arm
@@ -243,17 +241,66 @@ def test_any_block_is_ridden_out_by_the_event_based_law(arm, link, start, durati
     # at the torque limit for 0.44 % of the run (eventplan/experiment/stick_aim.py).
     assert r.saturated_fraction == 0.0
     if block["synchronised"]:
-        # Issue 9's 2 mm, while the arm is held (the follow rule, eventplan.controller.sync).
-        # The impact itself is not followed: the example above strikes arm 1's upper arm as
-        # it moves and knocks the tool 5 mm in 40 ms, faster than the follower closes on it
-        # (4.59 mm at the impact, under 2 mm 0.14 s after it; docs/experiment.md).
-        assert block["tool_gap_drift_held_m"] < 2e-3
+        # Issue 9's 2 mm while the arm is blocked (the follow rule, eventplan.controller.sync):
+        # from IMPACT_S after contact, wherever the stick held. Where it gave way (an upper
+        # arm pressing over the hand's 200 N pushed it back 5-27 mm) the arm was slowed, not
+        # blocked, and went on along its path ahead of its partner: 4.66 mm for the long
+        # example below (docs/experiment.md); the impact is not followed either (arm 1's
+        # upper arm at 12.711 s: 4.59 mm, 0.27 mm from IMPACT_S on).
+        if block["stick_held"]:
+            assert block["tool_gap_drift_held_m"] < 2e-3
         assert block["tool_gap_drift_m"] < 6e-3
     net = load_task("carry", check_reach=False, certify_gains=False).net
     graph = explore(net)
     state = graph.index_of(net.initial_marking)
     for event in r.events:
         state = dict(graph.successors(state))[event["transition"]]
+    return block
+
+
+@pytest.mark.sim
+@pytest.mark.slow
+@settings(max_examples=2, deadline=None, derandomize=True,
+          phases=[Phase.explicit, Phase.generate])
+@given(arm=st.sampled_from([1, 2]), link=st.sampled_from(["upper_arm", "forearm", "wrist"]),
+       start=st.floats(3.0, 14.0), duration=st.floats(0.2, 3.0))
+@example(arm=1, link="forearm", start=7.65721977623024, duration=1.930605065528153)
+@example(arm=2, link="upper_arm", start=11.771961092880158, duration=2.764174245470706)
+@example(arm=1, link="upper_arm", start=12.711, duration=1.692)
+def test_any_block_is_ridden_out_by_the_event_based_law(arm, link, start, duration):
+    """Random short blocks (issue 9 §6, :func:`_assert_ridden_out`).
+
+    Two drawn examples of about 30 s each, without shrinking (a failing run is reported as
+    drawn, not minimised for minutes), derandomised: the same two on every machine, so
+    that CI's verdict is this code's, not the draw's (random draws found the three cases
+    above, which stay as explicit examples).
+    """
+    _assert_ridden_out(arm, link, start, duration)
+
+
+@pytest.mark.sim
+@pytest.mark.slow
+@settings(max_examples=2, deadline=None, derandomize=True,
+          phases=[Phase.explicit, Phase.generate])
+@given(arm=st.sampled_from([1, 2]), link=st.sampled_from(["upper_arm", "forearm", "wrist"]),
+       start=st.floats(3.0, 14.0), duration=st.floats(3.0, 60.0))
+@example(arm=2, link="upper_arm", start=7.343, duration=5.752)
+@example(arm=1, link="forearm", start=9.411, duration=54.853)
+def test_any_long_block_is_ridden_out_by_the_event_based_law(arm, link, start, duration):
+    """Random blocks of up to 60 s (issue 9 §6's slow set, :func:`_assert_ridden_out`): two
+    drawn, derandomised (hypothesis seeds the draw from the test's source: the first is its
+    simplest example, a 3 s block at 3 s), 20-95 s of simulated time each.
+
+    The examples were drawn by a sweep (``random.Random(7)``, 6 long blocks). Arm 2's upper
+    arm in t3 presses the stick back out of its 200 N hand (23 mm steady, up to 27 mm) and
+    goes on at 0.03-0.10 m/s, ahead of its partner along its path by 4.6 mm: the record says
+    the stick gave way. Arm 1's forearm holds both arms still in t3 for 55 s (57 N at the
+    tool against the 97 N bound, gap drift 0.40 mm, 0.11 mm from the impact on).
+    """
+    block = _assert_ridden_out(arm, link, start, duration)
+    if (arm, link, start, duration) == (2, "upper_arm", 7.343, 5.752):
+        assert not block["stick_held"] and block["stick_yield_steady_m"] > 5e-3
+        assert block["stop_latency_s"] is None
 
 
 @pytest.mark.sim
@@ -290,6 +337,16 @@ def test_a_block_on_an_arm_between_events_has_no_event_to_resume():
     (block,) = r.blocks
     assert block["touched"] and block["event"] is None and block["resumed"] is None
     assert block["force_peak_n"] > 1.0
-    line = format_run(r.to_dict()).splitlines()[-1]
+    data = r.to_dict()
+    line = format_run(data).splitlines()[-1]
     assert "while the arm held its pose (no event running)" in line
-    assert line.endswith("resumed -")
+    assert ", resumed -, the stick held (" in line and line.endswith(" mm off its hand)")
+    # the text of a stick pushed out of its hand (as arm 2's upper arm in t3 does)
+    data["blocks"][0] |= {"stick_held": False, "stick_yield_steady_m": 0.0234,
+                          "stick_yield_peak_m": 0.0275}
+    assert format_run(data).splitlines()[-1].endswith(
+        ", the stick gave way: the arm pushed it 23 mm off its hand (steady; peak 28 mm)")
+    # a record written before the stick's fields: no stick clause
+    for key in ("stick_held", "stick_yield_steady_m", "stick_yield_peak_m"):
+        del data["blocks"][0][key]
+    assert format_run(data).splitlines()[-1].endswith("resumed -")

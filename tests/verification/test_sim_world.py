@@ -17,7 +17,7 @@ from verification.sim.config import StickConfig, WorldConfig
 from verification.sim.errors import SimConfigError
 from verification.sim.logger import FIELDS, load_log
 from verification.sim.scenarios import HoldStatus, controller_model, run_hold
-from verification.sim.world import StickPush, TwoArmWorld
+from verification.sim.world import STICK_SETTLE_S, StickPush, TwoArmWorld
 
 pytestmark = pytest.mark.sim
 
@@ -192,6 +192,38 @@ def test_stick_stops_moving_arm_and_force_balances_torque(friction, waist_rad, t
         contact = data["contact_torque_filtered"][k, 0]
         assert np.linalg.norm(contact) > 10.0
         assert np.linalg.norm(contact - needed) < tolerance * np.linalg.norm(contact), k
+
+
+def test_the_stick_yield_is_how_far_the_hand_lost_the_tip(world, models):
+    """Pressed into free air the tip stays on the hand's point; pressed 50 mm into the table
+    (which no 200 N hand moves) it stays on the table top, 50 mm off; None outside a hold."""
+    cfg = world.config
+    top = np.asarray(cfg.table_centre, dtype=float) + [0.0, -0.2, 0.5 * cfg.table_size[2]]
+    down = (0.0, 0.0, -1.0)
+    air = StickPush(tuple(top + [0.0, 0.0, 0.3]), down, 0.0, 0.4, depth_m=0.0)
+    table = StickPush(tuple(top), down, 1.0, 0.4, depth_m=0.05)
+    for push in (air, table):
+        world.push_stick(push)
+    seen: dict[str, list] = {"air": [], "table": [], "neither": []}
+    for _ in range(2000):
+        taus = [joint_pd_torque(models[i], *world.state(i), cfg.idle_poses[i], ZERO, ZERO,
+                                400.0, 40.0) for i in range(2)]
+        world.step(taus)
+        in_air, on_table = world.stick_yield_m(air), world.stick_yield_m(table)
+        assert in_air is None or on_table is None
+        key = "air" if in_air is not None else "table" if on_table is not None else "neither"
+        seen[key].append((world.t_s, in_air if key == "air" else on_table))
+    for key, push, depth in (("air", air, 0.0), ("table", table, 0.05)):
+        times, yields = np.array(seen[key]).T
+        start = push.t_start_s + (push.approach_m + depth) / cfg.stick.speed_m_s
+        # from STICK_SETTLE_S after the hand stops to the end of the hold, every step
+        assert times[0] == pytest.approx(start + STICK_SETTLE_S, abs=2.5 * cfg.dt_s)
+        assert times[-1] == pytest.approx(start + push.hold_s, abs=2.5 * cfg.dt_s)
+        if depth == 0.0:
+            assert yields.max() < 1e-4
+        else:
+            assert np.all(np.abs(yields - depth) < 3e-3)
+    assert seen["neither"]
 
 
 def test_grasp_handover_release(world, models):

@@ -124,6 +124,11 @@ class StickPush:
                 "should be >= 0 (approach_m > 0)")
 
 
+#: After the stick's hand stops, its constraint takes this long to catch up with it (from
+#: the 2 mm it lags at 0.5 m/s to 1 um in 35 ms, probed): the stick's yield is measured from
+#: then on (:meth:`TwoArmWorld.stick_yield_m`) [s].
+STICK_SETTLE_S = 0.05
+
 #: PyBullet link indices of the wrist and the gripper (links 5 and 6, frame 6, tool): they
 #: collide neither with a workpiece (the gripper holds it) nor with the other arm's.
 GRIPPER_LINKS = (4, 5, 6, LINKS.tool_index)
@@ -242,6 +247,8 @@ class TwoArmWorld:
         self.stick: int | None = None  # built by the first push_stick
         self._stick_active: StickPush | None = None
         self._stick_parked = True
+        # the push whose hand holds the stick still this step, and where it holds the tip
+        self._stick_holding: tuple[StickPush, np.ndarray] | None = None
         # the saturation bounds, once (step reads them every period)
         self._tau_high = [np.array(arm.model.tau_max, dtype=float) for arm in self.arms]
         self._tau_low = [-high for high in self._tau_high]
@@ -704,13 +711,7 @@ class TwoArmWorld:
                                computeForwardKinematics=1, physicsClientId=self.client)
                 for arm in self.arms]
         wp = self.workpiece_pose()[:3, 3]
-        s = self.config.stick
-        if self.stick is None:
-            pos, axis = np.asarray(s.parked, dtype=float), np.array([0.0, 0.0, 1.0])
-        else:
-            pos, quat = p.getBasePositionAndOrientation(self.stick, physicsClientId=self.client)
-            axis = np.array(p.getMatrixFromQuaternion(quat)).reshape(3, 3)[:, 2]
-        tip = np.asarray(pos) + axis * (0.5 * s.length_m + s.radius_m)
+        tip = self._stick_tip()
         self.log.record(
             t=self.t_s, q=np.array([st[0] for st in states]),
             qd=np.array([st[1] for st in states]),
@@ -724,6 +725,40 @@ class TwoArmWorld:
             stick_force=np.array(self._stick_force),
             grasp=np.array([float(self.holds(0)), float(self.holds(1))]),
             workpiece_pos=wp, stick_tip=tip)
+
+    def _stick_tip(self) -> np.ndarray:
+        """Where the stick's tip is (the capsule's end on its z axis) [m, world]."""
+        s = self.config.stick
+        if self.stick is None:
+            pos, axis = np.asarray(s.parked, dtype=float), np.array([0.0, 0.0, 1.0])
+        else:
+            pos, quat = p.getBasePositionAndOrientation(self.stick, physicsClientId=self.client)
+            axis = np.array(p.getMatrixFromQuaternion(quat)).reshape(3, 3)[:, 2]
+        return np.asarray(pos) + axis * (0.5 * s.length_m + s.radius_m)
+
+    def stick_yield_m(self, push: StickPush) -> float | None:
+        """How far the stick's tip is from where the hand holds it [m], while it holds it still.
+
+        The hand is a constraint of limited force (``StickConfig.max_force_n``): an arm that
+        pushes harder moves the stick, and is then not blocked but slowed. Held, the tip
+        stays within about 0.2 mm of the hand's point (0.02-0.20 mm at 53-218 N, probed).
+
+        Parameters
+        ----------
+        push : StickPush
+            The push asked about.
+
+        Returns
+        -------
+        float or None
+            None unless ``push`` is in its hold phase this step, from STICK_SETTLE_S after
+            the hand stopped (moving, the tip lags the hand by the constraint's error,
+            2 mm at 0.5 m/s).
+        """
+        holding = self._stick_holding
+        if holding is None or holding[0] is not push:
+            return None
+        return float(np.linalg.norm(self._stick_tip() - holding[1]))
 
     def _move_stick(self) -> None:
         if not self._pushes and self._stick_active is None and self._stick_parked:
@@ -743,6 +778,7 @@ class TwoArmWorld:
             p.resetBaseVelocity(self.stick, [0, 0, 0], [0, 0, 0], physicsClientId=self.client)
             self._event("stick_in", target_m=list(starting.target_m), direction=d.tolist())
         push = self._stick_active
+        self._stick_holding = None
         if push is None:
             self._hold_stick(np.asarray(s.parked, float), np.eye(3))
             self._stick_parked = True
@@ -767,6 +803,8 @@ class TwoArmWorld:
             self._hold_stick(np.asarray(s.parked, float), np.eye(3))
             return
         tip = np.asarray(push.target_m, float) + (x - push.approach_m) * d
+        holding = t_in + STICK_SETTLE_S < tau <= t_in + push.hold_s
+        self._stick_holding = (push, tip) if holding else None
         R = _rotation_z_to(d)
         self._hold_stick(tip - R[:, 2] * (0.5 * s.length_m + s.radius_m), R)
 
