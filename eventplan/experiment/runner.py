@@ -277,7 +277,8 @@ class RunResult:
         ``SETTLE_S``): ``t_s``, ``transition``, ``step`` (its index in the event's row) and
         ``errors_m`` (arm → the tool's distance from its goal [m]).
     blocks : tuple of dict
-        Per block, its metrics (see docs/experiment.md).
+        Per block, its metrics (see docs/experiment.md), ``stick_held`` among them: whether
+        the stick's hand held it against the arm (``STICK_HELD_M``).
     intervals : tuple of dict
         Every event: ``transition``, ``arms``, ``start_s``, ``end_s`` (None if unfinished).
     trace : dict of str to np.ndarray
