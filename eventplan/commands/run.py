@@ -64,6 +64,8 @@ def format_run(data: dict) -> str:
             + ("never touched the arm" if not b["touched"] else
                (f"in {b['event']}" if b["event"] is not None
                 else "while the arm held its pose (no event running)")
+               + (" (struck by the stick as its hand moved it in)"
+                  if b.get("struck_moving_in") else "")
                + f", stopped after {num(b['stop_latency_s'], ' s')}, "
                f"force peak {num(b['force_peak_n'], ' N')} steady {num(b['force_steady_n'], ' N')}"
                f" ({num(b.get('force_tool_steady_n'), ' N')} at the tool, bound "

@@ -243,6 +243,8 @@ class _BlockWatch:
     resumed: bool = False
     # per cycle of the hold: how far the stick's tip is off the hand's point [m]
     stick_yields: list[float] = field(default_factory=list)
+    # the first contact came while the hand still moved the stick in
+    struck_moving_in: bool = False
 
 
 @dataclass(frozen=True)
@@ -909,6 +911,7 @@ class _Run:
                 w.tool_forces.append(self._tool_force(arm) if force > 0.0 else 0.0)
                 if w.contact_s is None and force > CONTACT_FORCE_N:
                     w.contact_s = t
+                    w.struck_moving_in = self.world.stick_moving_in(w.push)
                     transition = self.busy[self.arm_names[arm]]
                     w.event = transition
                     if transition is not None:
@@ -1007,6 +1010,7 @@ class _Run:
             # no event to resume: untouched, or touched while the arm held its pose
             "resumed": w.resumed if w.event is not None else None,
             **_stick_yield(w.stick_yields),
+            "struck_moving_in": w.struck_moving_in,
         }
 
 

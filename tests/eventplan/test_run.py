@@ -151,6 +151,7 @@ def test_a_synchronised_block_stops_both_arms_and_both_resume(block):
     assert measured["resumed"]
     assert measured["contact_s"] >= measured["at_s"]  # the stick was in place first
     assert measured["stick_held"]  # 0.07 and 0.10 mm steady off the hand's point
+    assert not measured["struck_moving_in"]
     assert measured["stop_latency_s"] is not None
     assert measured["partner_stop_latency_s"] is not None
     assert measured["force_steady_n"] > 20.0
@@ -228,7 +229,16 @@ def _assert_ridden_out(arm: int, link: str, start: float, duration: float) -> di
     (block,) = r.blocks
     if block["touched"] and block["event"] is not None:
         assert block["resumed"]
-    if block["touched"] and block["force_bound_n"] is not None:
+    # A stick swept into the arm as its hand moved it in (``struck_moving_in``: the aim
+    # checks where the stick stops, not its way in) is the hand's shove, not a block the arm
+    # ran into: the stall force and the tool gap, both premised on an arm held by a stick at
+    # rest, are not asked of it; the run must still complete and resume without saturating.
+    # Drawn so far: arm 1's upper arm at 12.711 s (it then leaned on the stick: 4.59 mm of
+    # gap, 0.27 mm from IMPACT_S on), arm 2's upper arm at 8.07 s for 39 s (knocked clear, it
+    # never touched the stick again: no steady force, 12.6 mm of gap drift); the aim's
+    # sweep check is to do (docs/experiment.md).
+    struck = block["struck_moving_in"]
+    if block["touched"] and block["force_bound_n"] is not None and not struck:
         # The analysis' bound is a force at the tool along the path; the contact force on a
         # link nearer the shoulder is larger for the same joint torques (arm 2's upper arm
         # in t3: 218 N against the 149 N bound), so the contact's joint torques are compared
@@ -246,10 +256,12 @@ def _assert_ridden_out(arm: int, link: str, start: float, duration: float) -> di
         # arm pressing over the hand's 200 N pushed it back 5-27 mm) the arm was slowed, not
         # blocked, and went on along its path ahead of its partner: 4.66 mm for the long
         # example below (docs/experiment.md); the impact is not followed either (arm 1's
-        # upper arm at 12.711 s: 4.59 mm, 0.27 mm from IMPACT_S on).
-        if block["stick_held"]:
+        # upper arm at 12.711 s, struck by the stick's side as its hand moved it in,
+        # ``struck_moving_in``: 4.59 mm, 0.27 mm from IMPACT_S on).
+        if block["stick_held"] and not struck:
             assert block["tool_gap_drift_held_m"] < 2e-3
-        assert block["tool_gap_drift_m"] < 6e-3
+        if not struck:
+            assert block["tool_gap_drift_m"] < 6e-3
     net = load_task("carry", check_reach=False, certify_gains=False).net
     graph = explore(net)
     state = graph.index_of(net.initial_marking)
@@ -301,6 +313,26 @@ def test_any_long_block_is_ridden_out_by_the_event_based_law(arm, link, start, d
     if (arm, link, start, duration) == (2, "upper_arm", 7.343, 5.752):
         assert not block["stick_held"] and block["stick_yield_steady_m"] > 5e-3
         assert block["stop_latency_s"] is None
+
+
+@pytest.mark.sim
+@pytest.mark.slow
+def test_a_stick_swept_into_a_link_is_reported_so():
+    """Found by a sweep (``random.Random(18)``, 2 workpieces): the stick aimed at arm 1's
+    forearm while the arm stood at the end of t1 came in as t2 set off, and its side struck
+    the forearm at 341 N, knocking the tool to 1.05 m/s (t2's v_max 0.1). That is the hand's
+    push, not the law's: the record says so, and the arm went on (the stick then held in
+    empty space)."""
+    from eventplan.commands.run import format_run
+
+    r = run_task(load_task("carry"), RunConfig(workpieces=2, max_time_s=24.0,
+                                               blocks=(Block(1, "forearm", 21.84, 15.296),)))
+    (block,) = r.blocks
+    assert block["touched"] and block["event"] == "t2" and block["struck_moving_in"]
+    assert block["force_peak_n"] > 300.0 and block["force_tool_steady_n"] == 0.0
+    assert block["speed_after_release_max"] > 5 * block["v_max"]
+    assert "in t2 (struck by the stick as its hand moved it in)" in format_run(
+        r.to_dict()).splitlines()[-1]
 
 
 @pytest.mark.sim

@@ -249,6 +249,8 @@ class TwoArmWorld:
         self._stick_parked = True
         # the push whose hand holds the stick still this step, and where it holds the tip
         self._stick_holding: tuple[StickPush, np.ndarray] | None = None
+        # the push whose hand moves the stick in this step
+        self._stick_moving_in: StickPush | None = None
         # the saturation bounds, once (step reads them every period)
         self._tau_high = [np.array(arm.model.tau_max, dtype=float) for arm in self.arms]
         self._tau_low = [-high for high in self._tau_high]
@@ -760,6 +762,22 @@ class TwoArmWorld:
             return None
         return float(np.linalg.norm(self._stick_tip() - holding[1]))
 
+    def stick_moving_in(self, push: StickPush) -> bool:
+        """Whether the hand is still moving the stick in for ``push`` (this step).
+
+        A contact then is the stick swept into the arm, not the arm run into a stick at
+        rest (the hand's push, up to ``StickConfig.max_force_n``, not the arm's).
+
+        Parameters
+        ----------
+        push : StickPush
+
+        Returns
+        -------
+        bool
+        """
+        return self._stick_moving_in is push
+
     def _move_stick(self) -> None:
         if not self._pushes and self._stick_active is None and self._stick_parked:
             return
@@ -778,7 +796,7 @@ class TwoArmWorld:
             p.resetBaseVelocity(self.stick, [0, 0, 0], [0, 0, 0], physicsClientId=self.client)
             self._event("stick_in", target_m=list(starting.target_m), direction=d.tolist())
         push = self._stick_active
-        self._stick_holding = None
+        self._stick_holding = self._stick_moving_in = None
         if push is None:
             self._hold_stick(np.asarray(s.parked, float), np.eye(3))
             self._stick_parked = True
@@ -805,6 +823,7 @@ class TwoArmWorld:
         tip = np.asarray(push.target_m, float) + (x - push.approach_m) * d
         holding = t_in + STICK_SETTLE_S < tau <= t_in + push.hold_s
         self._stick_holding = (push, tip) if holding else None
+        self._stick_moving_in = push if tau <= t_in else None
         R = _rotation_z_to(d)
         self._hold_stick(tip - R[:, 2] * (0.5 * s.length_m + s.radius_m), R)
 
