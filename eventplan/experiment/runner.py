@@ -108,6 +108,11 @@ SETTLE_S = 1.0
 #: impact, which moves the struck arm faster than a follower's k_p, k_v close on it (about
 #: 0.15 s from 5 mm to 2 mm with the carry gains, docs/experiment.md) [s].
 IMPACT_S = 0.25
+#: A stick whose hand stopped at a touch of the arm this far short of its place met the arm
+#: on its way in (``struck_moving_in``); nearer, it touched where it was put: against a still
+#: link the stick's tip is sent to the surface of the link's axis point, which the capsule's
+#: slope may bring a few mm nearer [m].
+STRUCK_SHORT_M = 0.01
 #: A block's stick held (``stick_held``) when in the second half of the hold its tip stayed
 #: within this of the hand's point [m]: held, 0.02-0.20 mm at 53-218 N steady (an impact
 #: shoves it 4-7 mm for 0.2 s); an arm that pushes harder than the hand's StickConfig.max_force_n
@@ -243,7 +248,7 @@ class _BlockWatch:
     resumed: bool = False
     # per cycle of the hold: how far the stick's tip is off the hand's point [m]
     stick_yields: list[float] = field(default_factory=list)
-    # the first contact came while the hand still moved the stick in
+    # the stick met the arm while its hand still moved it in (the hand then stopped it)
     struck_moving_in: bool = False
 
 
@@ -422,6 +427,7 @@ class _Run:
         self.pick_location: np.ndarray | None = None
         self.failure: str | None = None
         self.last_delivery: str | None = None  # the event that delivers the last workpiece
+        self.delivered_all = False  # that event has completed
         self.next_vision_s = 0.0
         self.events: list[dict[str, Any]] = []
         self.settled: list[dict[str, Any]] = []
@@ -564,7 +570,10 @@ class _Run:
                 w.resumed = True
         if event.transition == self._spawn_after():
             self._spawn_next()
-        if event.transition == self.last_delivery:
+        self.delivered_all = self.delivered_all or event.transition == self.last_delivery
+        if self.delivered_all and not any(self.busy.values()):
+            # and no arm's event still runs: a blocked event (an arm going back, blocked
+            # past the last delivery) resumes and completes before the run ends
             self.status = RunStatus.COMPLETED
 
     def _spawn_after(self) -> str:
@@ -856,7 +865,7 @@ class _Run:
                 target, depth = point - link_radius * direction, STICK_DEPTH_M
             w.push = StickPush(as_point(target), as_point(direction), t_start_s=self.world.t_s,
                                hold_s=b.duration_s + lead, depth_m=depth,
-                               approach_m=STICK_APPROACH_M)
+                               approach_m=STICK_APPROACH_M, stop_at_contact=True)
             travel_s = (STICK_APPROACH_M + depth) / self.world_config.stick.speed_m_s
             w.stick_back_s = w.push.t_start_s + w.push.hold_s + 2.0 * travel_s
             self.world.push_stick(w.push)
@@ -889,7 +898,7 @@ class _Run:
         return aim_at_planned_link(self.models[arm], self.task.arms[arm].ik_config, path,
                                    s_now, coasted(settle_s), coasted(settle_s + MARGIN_S), link,
                                    fraction, point, self.task.arms[arm].base_m, link_radius,
-                                   self.world_config.stick)
+                                   self.world_config.stick, STICK_APPROACH_M)
 
     def _watch_blocks(self, saturated: bool) -> None:
         t = self.world.t_s
@@ -911,7 +920,10 @@ class _Run:
                 w.tool_forces.append(self._tool_force(arm) if force > 0.0 else 0.0)
                 if w.contact_s is None and force > CONTACT_FORCE_N:
                     w.contact_s = t
-                    w.struck_moving_in = self.world.stick_moving_in(w.push)
+                    # the hand stops at a touch, so the filtered force comes after it
+                    stop = self.world.stick_stop(w.push)
+                    w.struck_moving_in = self.world.stick_moving_in(w.push) or (
+                        stop is not None and stop[0] == arm and stop[1] > STRUCK_SHORT_M)
                     transition = self.busy[self.arm_names[arm]]
                     w.event = transition
                     if transition is not None:

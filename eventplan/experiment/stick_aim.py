@@ -35,8 +35,8 @@ from verification.sim.world import link_axis_point
 from verification.stability.simulate import simulate_along_path
 
 __all__ = ["CLEARANCE_M", "MARGIN_S", "MAX_CLEARING_MOVES", "MIN_TRAVEL_M", "OVERREACH_M",
-           "STEEP", "WAY_SAMPLES", "StickAim", "aim_across_motion", "aim_at_planned_link",
-           "coast_event_s", "coast_group_c"]
+           "STEEP", "WAY_IN_SAMPLES", "WAY_SAMPLES", "StickAim", "aim_across_motion",
+           "aim_at_planned_link", "coast_event_s", "coast_group_c"]
 
 #: The stick is still this long before the link's nominal arrival [s]: the arm may run
 #: ahead of its nominal timing (the bias of eq. 7, a tracking error).
@@ -44,13 +44,15 @@ MARGIN_S = 0.1
 #: Left between the stick's side and the link's surface at the aimed instant [m].
 CLEARANCE_M = 0.005
 #: A link that the plan moves less than this by the aimed instant is treated as still [m].
-MIN_TRAVEL_M = 0.02
+MIN_TRAVEL_M = 0.005
 #: The stick reaches this far past the link's axis, so that it covers the link's section [m].
 OVERREACH_M = 0.03
 #: At most this many moves of the stick along the link's motion to clear the arm.
 MAX_CLEARING_MOVES = 8
 #: Poses of the path's rest at which the aimed stick is checked to be in the arm's way.
 WAY_SAMPLES = 24
+#: Instants of the stick's way in at which it is checked to miss the arm.
+WAY_IN_SAMPLES = 17
 #: A stick direction with a vertical component above this comes from above.
 STEEP = 0.5
 #: The s step with which the link's direction of motion is differenced [m or rad].
@@ -213,12 +215,18 @@ def _segment_gap(a0: np.ndarray, a1: np.ndarray, b0: np.ndarray, b1: np.ndarray)
     return float(np.min(np.linalg.norm(points - (b0 + t[:, None] * span), axis=1)))
 
 
-def _least_gap(aim: StickAim, frames: np.ndarray, stick: StickConfig) -> float:
-    """The least distance between the arm's surface at ``frames`` and the stick's [m]."""
-    tip = aim.target_m + aim.depth_m * aim.direction
-    back = tip - stick.length_m * aim.direction
+def _least_gap(tip: np.ndarray, direction: np.ndarray, frames: np.ndarray,
+               stick: StickConfig) -> float:
+    """The least distance between the arm's surface at ``frames`` and the stick's, the
+    stick's tip at ``tip`` and its body behind it, against ``direction`` [m]."""
+    back = tip - stick.length_m * direction
     return min(_segment_gap(a, b, back, tip) - radius - stick.radius_m
                for a, b, radius in _arm_segments(frames))
+
+
+def _tip(aim: StickAim) -> np.ndarray:
+    """Where the aimed stick's tip stops [m]."""
+    return aim.target_m + aim.depth_m * aim.direction
 
 
 def _cleared(aim: StickAim, motion: np.ndarray, frames: np.ndarray,
@@ -226,7 +234,7 @@ def _cleared(aim: StickAim, motion: np.ndarray, frames: np.ndarray,
     """The aim moved along the link's motion until the arm at ``frames`` clears the stick."""
     n = motion / float(np.linalg.norm(motion))
     for _ in range(MAX_CLEARING_MOVES):
-        deficit = CLEARANCE_M - _least_gap(aim, frames, stick)
+        deficit = CLEARANCE_M - _least_gap(_tip(aim), aim.direction, frames, stick)
         if deficit <= 0.0:
             break
         aim = StickAim(target_m=aim.target_m + n * (deficit + 1e-3), direction=aim.direction,
@@ -234,16 +242,50 @@ def _cleared(aim: StickAim, motion: np.ndarray, frames: np.ndarray,
     return aim
 
 
+def _way_in_is_clear(aim: StickAim, approach_m: float, way: list[np.ndarray | None],
+                     stick: StickConfig) -> bool:
+    """Whether the stick, coming in from ``approach_m`` before its target, misses the arm.
+
+    ``way`` holds the arm's frames at evenly spaced instants of the stick's way in, from
+    its start (the stick appears there) to its stop: the stick's tip is at the same fraction
+    of its travel at each (its hand moves at constant speed).
+    """
+    travel = approach_m + aim.depth_m
+    for k, frames in enumerate(way):
+        tip = aim.target_m + (k / (len(way) - 1) * travel - approach_m) * aim.direction
+        if frames is not None and _least_gap(tip, aim.direction, frames, stick) < 0.0:
+            return False
+    return True
+
+
+def _directions(first: np.ndarray, motion: np.ndarray) -> list[np.ndarray]:
+    """The stick's directions to try, across the link's motion: ``first``, from above,
+    and ``first`` reversed unless that comes from below (through the table)."""
+    n = motion / float(np.linalg.norm(motion))
+    down = np.array([0.0, 0.0, -1.0])
+    above = down - (down @ n) * n
+    tries = [first]
+    if np.linalg.norm(above) > 0.3:
+        tries.append(above / float(np.linalg.norm(above)))
+    if -first[2] <= STEEP:
+        tries.append(-first)
+    return tries
+
+
 def aim_at_planned_link(model: Puma560, ik_config: str, path: ArmPath, s_now: float,
                         s_settled: float, s_meet: float, link: int, fraction: float,
                         link_now_m: np.ndarray, base_m: np.ndarray, link_radius_m: float,
-                        stick: StickConfig) -> StickAim | None:
+                        stick: StickConfig, approach_m: float) -> StickAim | None:
     """Aim the stick at where the plan puts a link when the arm reaches ``s_meet``.
 
     The stick lies across the link's motion there (:func:`aim_across_motion`), then moves
     further along that motion until no part of the arm (upper arm, forearm, wrist) touches
     it where the plan has the arm when the stick comes to rest (``s_settled``): a link that
-    turns as it moves may bring another point of itself to the stick first.
+    turns as it moves may bring another point of itself to the stick first. On its way in
+    (it appears ``approach_m`` before its target) the stick must miss the arm as the plan
+    moves it from ``s_now`` to ``s_settled``: a bar across one link can lie through
+    another at its start, or sweep into the link from its side. Where it would not, the
+    stick comes from above instead, or from the other side.
 
     Parameters
     ----------
@@ -267,14 +309,16 @@ def aim_at_planned_link(model: Puma560, ik_config: str, path: ArmPath, s_now: fl
         The link's collision radius.
     stick : StickConfig
         The stick (radius, length).
+    approach_m : float, m
+        How far before its target the stick appears.
 
     Returns
     -------
     StickAim or None
-        None when the plan does not move the link by ``MIN_TRAVEL_M`` by then, or the rest
-        of the path would not run the arm into the stick (the caller puts the stick against
-        a still link instead), or a pose on the path is out of the inverse kinematics'
-        reach.
+        None when the plan does not move the link by ``MIN_TRAVEL_M`` by then, when from
+        no side the stick comes in clear of the arm and then lies in the rest of the path's
+        way (the caller puts the stick against a still link instead), or when a pose on the
+        path is out of the inverse kinematics' reach.
     """
     s_meet = min(max(s_meet, 0.0), path.s_f)
     at_meet = _frames_at(model, ik_config, path, s_meet)
@@ -283,20 +327,28 @@ def aim_at_planned_link(model: Puma560, ik_config: str, path: ArmPath, s_now: fl
     meet = link_axis_point(at_meet, link, fraction)
     if float(np.linalg.norm(meet - link_now_m)) < MIN_TRAVEL_M:
         return None
+    s_settled = min(max(s_settled, 0.0), s_meet)
     before = _frames_at(model, ik_config, path, max(s_meet - DIRECTION_STEP, s_now))
-    settled = _frames_at(model, ik_config, path, min(max(s_settled, 0.0), s_meet))
+    settled = _frames_at(model, ik_config, path, s_settled)
     if before is None or settled is None:
         return None
     motion = meet - link_axis_point(before, link, fraction)
     if float(np.linalg.norm(motion)) < 1e-6:
         return None
-    aim = _cleared(aim_across_motion(meet, motion, base_m, link_radius_m, stick.radius_m,
-                                     link_axis=_link_axis(at_meet, link)),
-                   motion, settled, stick)
-    # in the way: the rest of the path runs the arm into it (else the link is as good as
-    # still, and the caller puts the stick against it)
-    for s in np.linspace(s_meet, path.s_f, WAY_SAMPLES):
-        frames = at_meet if s == s_meet else _frames_at(model, ik_config, path, float(s))
-        if frames is not None and _least_gap(aim, frames, stick) < 0.0:
+    first = aim_across_motion(meet, motion, base_m, link_radius_m, stick.radius_m,
+                              link_axis=_link_axis(at_meet, link))
+    way = [_frames_at(model, ik_config, path, float(s))
+           for s in np.linspace(max(s_now, 0.0), s_settled, WAY_IN_SAMPLES)]
+    rest = [at_meet] + [_frames_at(model, ik_config, path, float(s))
+                        for s in np.linspace(s_meet, path.s_f, WAY_SAMPLES)[1:]]
+    for direction in _directions(first.direction, motion):
+        aim = _cleared(StickAim(first.target_m, direction, first.depth_m), motion, settled,
+                       stick)
+        if not _way_in_is_clear(aim, approach_m, way, stick):
+            continue
+        # in the way: the rest of the path runs the arm into it (else the link is as good
+        # as still, and the caller puts the stick against it)
+        if any(frames is not None and _least_gap(_tip(aim), aim.direction, frames, stick) < 0.0
+               for frames in rest):
             return aim
     return None

@@ -229,16 +229,12 @@ def _assert_ridden_out(arm: int, link: str, start: float, duration: float) -> di
     (block,) = r.blocks
     if block["touched"] and block["event"] is not None:
         assert block["resumed"]
-    # A stick swept into the arm as its hand moved it in (``struck_moving_in``: the aim
-    # checks where the stick stops, not its way in) is the hand's shove, not a block the arm
-    # ran into: the stall force and the tool gap, both premised on an arm held by a stick at
-    # rest, are not asked of it; the run must still complete and resume without saturating.
-    # Drawn so far: arm 1's upper arm at 12.711 s (it then leaned on the stick: 4.59 mm of
-    # gap, 0.27 mm from IMPACT_S on), arm 2's upper arm at 8.07 s for 39 s (knocked clear, it
-    # never touched the stick again: no steady force, 12.6 mm of gap drift); the aim's
-    # sweep check is to do (docs/experiment.md).
-    struck = block["struck_moving_in"]
-    if block["touched"] and block["force_bound_n"] is not None and not struck:
+    # Every block is asked the stall force and the gap, a stick that met the arm on its way
+    # in too: its hand stops it at the touch (and the aim checks its way in), so the arm then
+    # runs into a stick at rest. Before both, arm 1's upper arm at 12.711 s and arm 2's at
+    # 8.07 s for 39 s (this test's draws) were struck: 4.59 and 12.6 mm of gap drift, the
+    # second knocked clear with no steady force (docs/experiment.md, "The stick's way in").
+    if block["touched"] and block["force_bound_n"] is not None:
         # The analysis' bound is a force at the tool along the path; the contact force on a
         # link nearer the shoulder is larger for the same joint torques (arm 2's upper arm
         # in t3: 218 N against the 149 N bound), so the contact's joint torques are compared
@@ -255,13 +251,10 @@ def _assert_ridden_out(arm: int, link: str, start: float, duration: float) -> di
         # from IMPACT_S after contact, wherever the stick held. Where it gave way (an upper
         # arm pressing over the hand's 200 N pushed it back 5-27 mm) the arm was slowed, not
         # blocked, and went on along its path ahead of its partner: 4.66 mm for the long
-        # example below (docs/experiment.md); the impact is not followed either (arm 1's
-        # upper arm at 12.711 s, struck by the stick's side as its hand moved it in,
-        # ``struck_moving_in``: 4.59 mm, 0.27 mm from IMPACT_S on).
-        if block["stick_held"] and not struck:
+        # example below (docs/experiment.md).
+        if block["stick_held"]:
             assert block["tool_gap_drift_held_m"] < 2e-3
-        if not struck:
-            assert block["tool_gap_drift_m"] < 6e-3
+        assert block["tool_gap_drift_m"] < 6e-3
     net = load_task("carry", check_reach=False, certify_gains=False).net
     graph = explore(net)
     state = graph.index_of(net.initial_marking)
@@ -317,22 +310,42 @@ def test_any_long_block_is_ridden_out_by_the_event_based_law(arm, link, start, d
 
 @pytest.mark.sim
 @pytest.mark.slow
-def test_a_stick_swept_into_a_link_is_reported_so():
-    """Found by a sweep (``random.Random(18)``, 2 workpieces): the stick aimed at arm 1's
-    forearm while the arm stood at the end of t1 came in as t2 set off, and its side struck
-    the forearm at 341 N, knocking the tool to 1.05 m/s (t2's v_max 0.1). That is the hand's
-    push, not the law's: the record says so, and the arm went on (the stick then held in
-    empty space)."""
-    from eventplan.commands.run import format_run
-
-    r = run_task(load_task("carry"), RunConfig(workpieces=2, max_time_s=24.0,
-                                               blocks=(Block(1, "forearm", 21.84, 15.296),)))
+def test_a_block_past_the_last_delivery_keeps_the_run_until_its_event_completes():
+    """Found by a sweep (``random.Random(31)``): arm 1's forearm blocked in t6, its way back,
+    from 16.04 s for 11 s. The last delivery (t7) came at 22.16 s and the run ended there with
+    the arm still pinned, ``resumed`` false. The run now completes when no arm's event still
+    runs: t6 resumes once the stick is gone and completes, after the delivery."""
+    r = run_task(load_task("carry"), RunConfig(workpieces=1, max_time_s=60.0,
+                                               blocks=(Block(1, "forearm", 16.038, 11.038),)))
+    assert r.success, r.reason
     (block,) = r.blocks
-    assert block["touched"] and block["event"] == "t2" and block["struck_moving_in"]
-    assert block["force_peak_n"] > 300.0 and block["force_tool_steady_n"] == 0.0
-    assert block["speed_after_release_max"] > 5 * block["v_max"]
-    assert "in t2 (struck by the stick as its hand moved it in)" in format_run(
-        r.to_dict()).splitlines()[-1]
+    assert block["touched"] and block["event"] == "t6" and block["resumed"]
+    fired = [e["transition"] for e in r.events]
+    assert fired[-2:] == ["t7", "t6"]
+    assert r.events[-1]["t_s"] > block["release_s"] > 16.038 + 11.038
+    assert r.saturated_fraction == 0.0
+
+
+@pytest.mark.sim
+@pytest.mark.slow
+def test_the_stick_s_hand_stops_at_a_touch_instead_of_striking_the_link():
+    """Found by a sweep (``random.Random(18)``, 2 workpieces): the stick put against arm 1's
+    forearm while the arm stood at the end of t1 came in as t2 set off, and struck the
+    forearm at 341 N, knocking the tool to 1.05 m/s (t2's v_max 0.1 m/s). Its hand now stops
+    the stick at the first touch (``StickPush.stop_at_contact``): the arm goes on in t2, away
+    from it, no faster than the law's bound, with no torque saturated and no filtered
+    contact force over 1 N (``touched`` false)."""
+    block = Block(1, "forearm", 21.84, 15.296)
+    r = run_task(load_task("carry"), RunConfig(workpieces=2, max_time_s=24.0, blocks=(block,)))
+    (measured,) = r.blocks
+    assert not measured["touched"] and measured["force_peak_n"] < 1.0
+    t = r.trace["t_s"]
+    window = (t > block.start_s - 0.5) & (t < block.start_s + 2.0)  # the stick's way in
+    assert window.sum() > 200  # sampled every 10 ms
+    row = load_task("carry", check_reach=False, certify_gains=False).events["t2"]
+    bound = speed_bound(row.limits, row.gains, row.bias) + row.bias.k0 / row.gains.k_v
+    assert np.max(r.trace["speed1"][window]) <= bound + 2e-3
+    assert r.saturated_fraction == 0.0
 
 
 @pytest.mark.sim
@@ -359,13 +372,16 @@ def test_bad_input_writes_nothing(runner, tmp_path, args):
 @pytest.mark.sim
 @pytest.mark.slow
 def test_a_block_on_an_arm_between_events_has_no_event_to_resume():
-    """Arm 2 holds its idle pose until t3: a stick pressed on it then blocks no event, so the
-    record says so (``event`` and ``resumed`` null), not that a blocked event failed to
-    resume."""
+    """Arm 2 holds its idle pose until t3: a stick put against its upper arm then blocks no
+    event, so the record says so (``event`` and ``resumed`` null), not that a blocked event
+    failed to resume. (The stick's tip reaches the link's surface at its hand's 0.5 m/s:
+    225 N peak. The forearm at 2.0 s, used before 2026-12-18, gave no contact over 1 N once
+    the hand stopped at a touch: the stick's side met the forearm 60 mm before the point it
+    was aimed at, and had shoved it on.)"""
     from eventplan.commands.run import format_run
 
     r = run_task(load_task("carry"), RunConfig(workpieces=1, max_time_s=5.0,
-                                               blocks=(Block(2, "forearm", 2.0, 1.5),)))
+                                               blocks=(Block(2, "upper_arm", 4.067, 0.9),)))
     (block,) = r.blocks
     assert block["touched"] and block["event"] is None and block["resumed"] is None
     assert block["force_peak_n"] > 1.0

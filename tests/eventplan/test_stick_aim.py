@@ -13,9 +13,12 @@ from eventplan.experiment.stick_aim import (
     StickAim,
     _arm_segments,
     _cleared,
+    _directions,
     _frames_at,
     _least_gap,
     _segment_gap,
+    _tip,
+    _way_in_is_clear,
     aim_across_motion,
     aim_at_planned_link,
     coast_event_s,
@@ -97,9 +100,10 @@ def test_the_aimed_stick_is_clear_when_it_stops_and_in_the_way_after(link_name, 
     assert frames_now is not None
     stick = StickConfig()
     radius = COLLISION_RADII["upper_arm" if link_name == "upper_arm" else "forearm"]
+    approach = 0.15
     aim = aim_at_planned_link(model, arm.ik_config, path, 0.02, 0.15, 0.17, link, fraction,
                               link_axis_point(frames_now, link, fraction), arm.base_m, radius,
-                              stick)
+                              stick, approach)
     if offset[1] == 0.0 and link_name == "upper_arm":
         # a move in the plane of the arm's shoulder hardly swings the upper arm: no stick
         # ahead of it is in the way, and the caller puts it against the link instead
@@ -107,16 +111,22 @@ def test_the_aimed_stick_is_clear_when_it_stops_and_in_the_way_after(link_name, 
         return
     assert isinstance(aim, StickAim)
     tip = aim.target_m + aim.depth_m * aim.direction
-    back = tip - stick.length_m * aim.direction
 
-    def least_gap(s: float) -> float:
+    def least_gap(s: float, tip: np.ndarray = tip) -> float:
         frames = _frames_at(model, arm.ik_config, path, s)
         assert frames is not None
+        back = tip - stick.length_m * aim.direction
         return min(_segment_gap(a, b, back, tip) - r - stick.radius_m
                    for a, b, r in _arm_segments(frames))
 
     assert least_gap(0.15) >= CLEARANCE_M - 1e-9
     assert min(least_gap(s) for s in np.linspace(0.17, path.s_f, 30)) < 0.0
+    # on its way in (appearing ``approach`` before its target, its hand at constant speed)
+    # it misses the arm as the plan moves it from 0.02 to 0.15
+    travel = approach + aim.depth_m
+    for x in np.linspace(0.0, 1.0, 41):
+        assert least_gap(0.02 + x * 0.13,
+                         aim.target_m + (x * travel - approach) * aim.direction) >= -1e-3, x
 
 
 def test_a_stick_that_would_touch_the_arm_is_moved_on_along_the_motion():
@@ -132,9 +142,49 @@ def test_a_stick_that_would_touch_the_arm_is_moved_on_along_the_motion():
     axis = link_axis_point(frames, 3, 1.0) - link_axis_point(frames, 3, 0.0)
     motion = np.cross(axis, [0.0, 0.0, 1.0])
     touching = aim_across_motion(point, motion, arm.base_m, 0.0, 0.0, link_axis=axis)
-    assert _least_gap(touching, frames, stick) < 0.0  # through the forearm
+    assert _least_gap(_tip(touching), touching.direction, frames, stick) < 0.0  # through it
     cleared = _cleared(touching, motion, frames, stick)
-    assert _least_gap(cleared, frames, stick) >= CLEARANCE_M
+    assert _least_gap(_tip(cleared), cleared.direction, frames, stick) >= CLEARANCE_M
     moved = cleared.target_m - touching.target_m
     assert np.linalg.norm(np.cross(moved, motion)) < 1e-9 * np.linalg.norm(moved)
     assert moved @ motion > 0 and np.allclose(cleared.direction, touching.direction)
+
+
+def test_a_stick_whose_way_in_crosses_the_arm_is_not_clear():
+    """A stick that rests just past the forearm, clear of it, came in through it (its body
+    trails 0.6 m behind its tip): not clear. The same stick resting before the forearm, or
+    beside it, is; so is one against an arm out of the IK's reach (no frames to check)."""
+    task = load_task("carry")
+    arm = task.arms[0]
+    frames = _frames_at(arm_model(arm), arm.ik_config, plan_arm_path(
+        "arm1", np.eye(4), task.poses["handover_1"].transform(), task.events["t3"].limits),
+        1e9)
+    assert frames is not None
+    stick, approach = StickConfig(), 0.15
+    point = link_axis_point(frames, 3, 0.5)
+    axis = link_axis_point(frames, 3, 1.0) - link_axis_point(frames, 3, 0.0)
+    d = np.cross(axis, [0.0, 0.0, 1.0])
+    d /= np.linalg.norm(d)
+    way = [frames] * 17
+    off = COLLISION_RADII["forearm"] + stick.radius_m + 0.02
+    past = StickAim(point + (stick.length_m + off) * d, d, 0.0)
+    assert _least_gap(_tip(past), d, frames, stick) > 0.0  # clear where it stops
+    assert not _way_in_is_clear(past, approach, way, stick)  # not on its way there
+    before = StickAim(point - off * d, d, 0.0)
+    assert _least_gap(_tip(before), d, frames, stick) > 0.0
+    assert _way_in_is_clear(before, approach, way, stick)
+    beside = StickAim(past.target_m + 0.3 * np.array([0.0, 0.0, 1.0]), d, 0.0)
+    assert _way_in_is_clear(beside, approach, way, stick)
+    assert _way_in_is_clear(past, approach, [None] * 17, stick)
+
+
+def test_the_stick_s_other_ways_in_never_come_from_below():
+    motion = np.array([1.0, 0.0, 0.0])
+    flat = np.array([0.0, -1.0, 0.0])
+    tries = _directions(flat, motion)
+    assert np.allclose(tries[0], flat)
+    assert np.allclose(tries[1], [0.0, 0.0, -1.0])  # from above, across the motion
+    assert np.allclose(tries[2], -flat)
+    down = np.array([0.0, 0.0, -1.0])
+    assert not any(t[2] > 0.5 for t in _directions(down, motion))
+    assert all(abs(t @ motion) < 1e-12 for t in _directions(flat, motion))

@@ -17,7 +17,13 @@ from verification.sim.config import StickConfig, WorldConfig
 from verification.sim.errors import SimConfigError
 from verification.sim.logger import FIELDS, load_log
 from verification.sim.scenarios import HoldStatus, controller_model, run_hold
-from verification.sim.world import STICK_SETTLE_S, StickPush, TwoArmWorld
+from verification.sim.world import (
+    STICK_SETTLE_S,
+    StickPhase,
+    StickPush,
+    TwoArmWorld,
+    stick_travel_m,
+)
 
 pytestmark = pytest.mark.sim
 
@@ -204,6 +210,7 @@ def test_the_stick_yield_is_how_far_the_hand_lost_the_tip(world, models):
     table = StickPush(tuple(top), down, 1.0, 0.4, depth_m=0.05)
     for push in (air, table):
         world.push_stick(push)
+        assert world.stick_stop(push) is None
     seen: dict[str, list] = {"air": [], "table": [], "neither": []}
     for _ in range(2000):
         taus = [joint_pd_torque(models[i], *world.state(i), cfg.idle_poses[i], ZERO, ZERO,
@@ -224,6 +231,63 @@ def test_the_stick_yield_is_how_far_the_hand_lost_the_tip(world, models):
         else:
             assert np.all(np.abs(yields - depth) < 3e-3)
     assert seen["neither"]
+
+
+@pytest.mark.parametrize("tau, reach, phase, x", [
+    (0.1, 0.2, StickPhase.MOVING_IN, 0.05),
+    (0.39, 0.2, StickPhase.MOVING_IN, 0.195),
+    (0.42, 0.2, StickPhase.SETTLING, 0.2),
+    (0.46, 0.2, StickPhase.HOLDING, 0.2),
+    (1.4, 0.2, StickPhase.HOLDING, 0.2),
+    (1.5, 0.2, StickPhase.WITHDRAWING, 0.15),
+    (1.9, 0.2, StickPhase.PARKED, 0.0),
+    # stopped at a touch 0.1 in: held from then on, until the whole push's hold ends
+    (0.19, 0.1, StickPhase.MOVING_IN, 0.095),
+    (0.22, 0.1, StickPhase.SETTLING, 0.1),
+    (0.3, 0.1, StickPhase.HOLDING, 0.1),
+    (1.4, 0.1, StickPhase.HOLDING, 0.1),
+    (1.5, 0.1, StickPhase.WITHDRAWING, 0.05),
+    (1.7, 0.1, StickPhase.PARKED, 0.0),
+])
+def test_the_stick_s_hand_moves_in_holds_and_withdraws(tau, reach, phase, x):
+    """0.2 m in at 0.5 m/s (0.4 s), held to 0.4 + 1.0 s, then out at the same speed."""
+    got_phase, got_x = stick_travel_m(tau, reach, 0.4, 1.0, 0.5)
+    assert got_phase is phase and got_x == pytest.approx(x)
+
+
+def test_a_stick_that_stops_at_contact_rests_where_it_met_the_table(world, models):
+    """Sent 50 mm into the table with ``stop_at_contact``, the hand stops the stick on the
+    table top: no longer moving in from the touch on, held there (its yield from then on
+    under 1 mm) until the whole push's hold would end, then withdrawn and parked."""
+    cfg = world.config
+    top = np.asarray(cfg.table_centre, dtype=float) + [0.0, -0.2, 0.5 * cfg.table_size[2]]
+    push = StickPush(tuple(top), (0.0, 0.0, -1.0), 0.0, 0.4, depth_m=0.05,
+                     stop_at_contact=True)
+    world.push_stick(push)
+    t_in = (push.approach_m + push.depth_m) / cfg.stick.speed_m_s
+    rows = []
+    for _ in range(1400):
+        taus = [joint_pd_torque(models[i], *world.state(i), cfg.idle_poses[i], ZERO, ZERO,
+                                400.0, 40.0) for i in range(2)]
+        world.step(taus)
+        rows.append((world.t_s, world.stick_moving_in(push), world.stick_yield_m(push)))
+    tip = world.log.arrays()["stick_tip"]
+    tip_z = tip[:, 2]
+    times = np.array([r[0] for r in rows])
+    moving = np.array([r[1] for r in rows])
+    held = np.array([r[2] is not None for r in rows])
+    touch_s = push.approach_m / cfg.stick.speed_m_s  # the tip reaches the table top
+    assert times[moving].max() == pytest.approx(touch_s, abs=0.01)
+    assert tip_z.min() > top[2] - 2e-3  # not pressed 50 mm into the table
+    assert times[held].min() == pytest.approx(touch_s + STICK_SETTLE_S, abs=0.01)
+    assert times[held].max() == pytest.approx(t_in + push.hold_s, abs=2.5 * cfg.dt_s)
+    assert max(r[2] for r in rows if r[2] is not None) < 1e-3
+    arm, short = world.stick_stop(push)
+    assert arm is None and short == pytest.approx(push.depth_m, abs=3e-3)  # the table
+    back_s = t_in + push.hold_s + push.approach_m / cfg.stick.speed_m_s
+    parked = times > back_s + 0.01
+    assert parked.any()
+    assert np.all(np.linalg.norm(tip[parked] - cfg.stick.parked, axis=1) < cfg.stick.length_m)
 
 
 def test_grasp_handover_release(world, models):

@@ -95,7 +95,9 @@ class StickPush:
 
     The stick's tip approaches ``target_m`` along ``direction`` from ``approach_m`` away,
     moves ``depth_m`` beyond it (so it presses on whatever is there), stays for
-    ``hold_s``, then withdraws and is parked.
+    ``hold_s``, then withdraws and is parked. With ``stop_at_contact`` the hand stops
+    the stick where it first touches anything on its way in (an obstacle put in the way,
+    not a shove) and holds it there until the hold would have ended.
 
     Attributes
     ----------
@@ -105,6 +107,7 @@ class StickPush:
         Push direction (normalised here).
     t_start_s, hold_s : float, s
     depth_m, approach_m : float, m
+    stop_at_contact : bool
     """
 
     target_m: tuple[float, float, float]
@@ -113,6 +116,7 @@ class StickPush:
     hold_s: float
     depth_m: float = 0.03
     approach_m: float = 0.15
+    stop_at_contact: bool = False
 
     def __post_init__(self) -> None:
         if np.linalg.norm(self.direction) < 1e-9:
@@ -128,6 +132,54 @@ class StickPush:
 #: the 2 mm it lags at 0.5 m/s to 1 um in 35 ms, probed): the stick's yield is measured from
 #: then on (:meth:`TwoArmWorld.stick_yield_m`) [s].
 STICK_SETTLE_S = 0.05
+
+
+class StickPhase(StrEnum):
+    """What the stick's hand does in a step."""
+
+    PARKED = "parked"
+    MOVING_IN = "moving_in"
+    SETTLING = "settling"  # stopped, the constraint still catching up (STICK_SETTLE_S)
+    HOLDING = "holding"
+    WITHDRAWING = "withdrawing"
+
+
+def stick_travel_m(tau_s: float, reach_m: float, t_in_s: float, hold_s: float,
+                   speed_m_s: float) -> tuple[StickPhase, float]:
+    """The hand's phase and how far it has moved the stick in, ``tau_s`` into a push.
+
+    The hand moves in at ``speed_m_s`` until ``reach_m`` (the push's whole travel, or where
+    it stopped at a contact), holds until ``t_in_s + hold_s`` (the whole travel's time in
+    plus the hold: a stop at a contact does not lengthen the push), then withdraws at the
+    same speed.
+
+    Parameters
+    ----------
+    tau_s : float, s
+        Time since the push started.
+    reach_m : float, m
+        How far in the hand goes.
+    t_in_s, hold_s : float, s
+        The whole travel's time in, and the hold.
+    speed_m_s : float, m/s
+
+    Returns
+    -------
+    phase : StickPhase
+        PARKED once the stick is back.
+    x_m : float, m
+        The travel from the approach point.
+    """
+    if tau_s <= min(reach_m / speed_m_s, t_in_s):
+        return StickPhase.MOVING_IN, tau_s * speed_m_s
+    if tau_s <= t_in_s + hold_s:
+        settled = tau_s > min(reach_m / speed_m_s, t_in_s) + STICK_SETTLE_S
+        return (StickPhase.HOLDING if settled else StickPhase.SETTLING), reach_m
+    out = reach_m - (tau_s - t_in_s - hold_s) * speed_m_s
+    if out >= 0.0:
+        return StickPhase.WITHDRAWING, out
+    return StickPhase.PARKED, 0.0
+
 
 #: PyBullet link indices of the wrist and the gripper (links 5 and 6, frame 6, tool): they
 #: collide neither with a workpiece (the gripper holds it) nor with the other arm's.
@@ -247,10 +299,11 @@ class TwoArmWorld:
         self.stick: int | None = None  # built by the first push_stick
         self._stick_active: StickPush | None = None
         self._stick_parked = True
-        # the push whose hand holds the stick still this step, and where it holds the tip
-        self._stick_holding: tuple[StickPush, np.ndarray] | None = None
-        # the push whose hand moves the stick in this step
-        self._stick_moving_in: StickPush | None = None
+        # the active push's phase this step and where the hand holds the tip
+        self._stick_now: tuple[StickPush, StickPhase, np.ndarray] | None = None
+        # the push whose hand stopped at a touch, at which travel [m], and the arm (0, 1)
+        # it met there (None: another body)
+        self._stick_stop: tuple[StickPush, float, int | None] | None = None
         # the saturation bounds, once (step reads them every period)
         self._tau_high = [np.array(arm.model.tau_max, dtype=float) for arm in self.arms]
         self._tau_low = [-high for high in self._tau_high]
@@ -757,10 +810,10 @@ class TwoArmWorld:
             the hand stopped (moving, the tip lags the hand by the constraint's error,
             2 mm at 0.5 m/s).
         """
-        holding = self._stick_holding
-        if holding is None or holding[0] is not push:
+        now = self._stick_now
+        if now is None or now[0] is not push or now[1] is not StickPhase.HOLDING:
             return None
-        return float(np.linalg.norm(self._stick_tip() - holding[1]))
+        return float(np.linalg.norm(self._stick_tip() - now[2]))
 
     def stick_moving_in(self, push: StickPush) -> bool:
         """Whether the hand is still moving the stick in for ``push`` (this step).
@@ -776,7 +829,30 @@ class TwoArmWorld:
         -------
         bool
         """
-        return self._stick_moving_in is push
+        now = self._stick_now
+        return now is not None and now[0] is push and now[1] is StickPhase.MOVING_IN
+
+    def stick_stop(self, push: StickPush) -> tuple[int | None, float] | None:
+        """Where ``push``'s hand stopped the stick at a touch on its way in, if it did.
+
+        Only a push with ``stop_at_contact`` stops; the touch is the stick's (its tip or its
+        side) with whatever it met.
+
+        Parameters
+        ----------
+        push : StickPush
+
+        Returns
+        -------
+        tuple or None
+            None when the hand went its whole way in; else the arm the stick met (0 arm 1,
+            1 arm 2, None another body) and how far short of its whole travel it stopped
+            [m].
+        """
+        stop = self._stick_stop
+        if stop is None or stop[0] is not push:
+            return None
+        return stop[2], push.approach_m + push.depth_m - stop[1]
 
     def _move_stick(self) -> None:
         if not self._pushes and self._stick_active is None and self._stick_parked:
@@ -796,8 +872,8 @@ class TwoArmWorld:
             p.resetBaseVelocity(self.stick, [0, 0, 0], [0, 0, 0], physicsClientId=self.client)
             self._event("stick_in", target_m=list(starting.target_m), direction=d.tolist())
         push = self._stick_active
-        self._stick_holding = self._stick_moving_in = None
         if push is None:
+            self._stick_now = None
             self._hold_stick(np.asarray(s.parked, float), np.eye(3))
             self._stick_parked = True
             return
@@ -805,27 +881,42 @@ class TwoArmWorld:
         d = np.asarray(push.direction, float) / np.linalg.norm(push.direction)
         travel = push.approach_m + push.depth_m
         t_in = travel / s.speed_m_s
-        tau = t - push.t_start_s
-        if tau <= t_in:
-            x = tau * s.speed_m_s
-        elif tau <= t_in + push.hold_s:
-            x = travel
-        elif tau <= 2 * t_in + push.hold_s:
-            x = travel - (tau - t_in - push.hold_s) * s.speed_m_s
-        else:
-            self._stick_active = None
+        start = np.asarray(push.target_m, float) - push.approach_m * d
+        was = self._stick_now
+        stop = self._stick_stop
+        if (push.stop_at_contact and was is not None and was[0] is push
+                and was[1] is StickPhase.MOVING_IN and self._stick_touches()):
+            # met something on its way in: the hand stops where the stick is
+            stop = (push, max(float((self._stick_tip() - start) @ d), 0.0),
+                    self._stick_touched_arm())
+            self._stick_stop = stop
+        reach = stop[1] if stop is not None and stop[0] is push else travel
+        phase, x = stick_travel_m(t - push.t_start_s, reach, t_in, push.hold_s, s.speed_m_s)
+        if phase is StickPhase.PARKED:
+            self._stick_active = self._stick_now = None
             p.resetBasePositionAndOrientation(self.stick, [float(v) for v in s.parked],
                                               [0, 0, 0, 1], physicsClientId=self.client)
             p.resetBaseVelocity(self.stick, [0, 0, 0], [0, 0, 0], physicsClientId=self.client)
             self._event("stick_out")
             self._hold_stick(np.asarray(s.parked, float), np.eye(3))
             return
-        tip = np.asarray(push.target_m, float) + (x - push.approach_m) * d
-        holding = t_in + STICK_SETTLE_S < tau <= t_in + push.hold_s
-        self._stick_holding = (push, tip) if holding else None
-        self._stick_moving_in = push if tau <= t_in else None
+        tip = start + x * d
+        self._stick_now = (push, phase, tip)
         R = _rotation_z_to(d)
         self._hold_stick(tip - R[:, 2] * (0.5 * s.length_m + s.radius_m), R)
+
+    def _stick_touches(self) -> bool:
+        """Whether the stick pressed on any body in the last step (a normal force > 0)."""
+        return any(point[9] > 0.0 for point in
+                   p.getContactPoints(bodyA=self.stick, physicsClientId=self.client))
+
+    def _stick_touched_arm(self) -> int | None:
+        """The arm (0, 1) that the stick pressed on in the last step, None for none."""
+        for i, arm in enumerate(self.arms):
+            if any(point[9] > 0.0 for point in p.getContactPoints(
+                    bodyA=self.stick, bodyB=arm.body, physicsClientId=self.client)):
+                return i
+        return None
 
     def _hold_stick(self, centre: np.ndarray, R: np.ndarray) -> None:
         last_centre, last_R = self._stick_pose
