@@ -918,18 +918,14 @@ class _Run:
                 w.saturated_steps += saturated
                 w.forces.append(force)
                 w.tool_forces.append(self._tool_force(arm) if force > 0.0 else 0.0)
-                if w.contact_s is None and force > CONTACT_FORCE_N:
-                    w.contact_s = t
-                    # the hand stops at a touch, so the filtered force comes after it
-                    stop = self.world.stick_stop(w.push)
-                    w.struck_moving_in = self.world.stick_moving_in(w.push) or (
-                        stop is not None and stop[0] == arm and stop[1] > STRUCK_SHORT_M)
-                    transition = self.busy[self.arm_names[arm]]
-                    w.event = transition
-                    if transition is not None:
-                        row = self.task.events[transition]
-                        w.synchronised = row.synchronised
-                        w.v_max = row.limits.v_max
+                if force > CONTACT_FORCE_N and (w.contact_s is None or (
+                        w.event is None and t <= end
+                        and self.busy[self.arm_names[arm]] is not None)):
+                    # the first contact; or, first touched while the arm held its pose, an
+                    # event of the arm now runs into the same stick before the block ends:
+                    # the block is that event's, from here (else a synchronised one went
+                    # unmeasured)
+                    self._start_contact(w, arm, t)
             if w.contact_s is None:
                 continue
             if t <= w.stick_back_s + AFTER_RELEASE_S:
@@ -941,6 +937,20 @@ class _Run:
                     w.gap_drift_m = max(w.gap_drift_m, drift)
                     if t >= w.contact_s + IMPACT_S:
                         w.gap_drift_held_m = max(w.gap_drift_held_m, drift)
+
+    def _start_contact(self, w: _BlockWatch, arm: int, t: float) -> None:
+        """The block's contact starts at ``t``, in the event that ``arm`` runs (if any)."""
+        w.contact_s = t
+        # the hand stops at a touch, so the filtered force comes after it
+        stop = self.world.stick_stop(w.push) if w.push is not None else None
+        w.struck_moving_in = (w.push is not None and self.world.stick_moving_in(w.push)) or (
+            stop is not None and stop[0] == arm and stop[1] > STRUCK_SHORT_M)
+        transition = self.busy[self.arm_names[arm]]
+        w.event = transition
+        if transition is not None:
+            row = self.task.events[transition]
+            w.synchronised = row.synchronised
+            w.v_max = row.limits.v_max
 
     def _tool_force(self, arm: int) -> float:
         """The contact's joint torques as a force at the tool, against the arm's path [N].

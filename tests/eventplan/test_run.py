@@ -310,6 +310,27 @@ def test_any_long_block_is_ridden_out_by_the_event_based_law(arm, link, start, d
 
 @pytest.mark.sim
 @pytest.mark.slow
+def test_a_stick_first_touching_an_idle_arm_is_the_block_of_the_event_that_meets_it():
+    """Found by a sweep (``random.Random(31)``): the stick put against arm 2's upper arm at
+    4.07 s, while the arm held its idle pose; t3 starts at 5.94 s and the arm moves into it.
+    The record named no event (the first contact's), so this synchronised block's tool gap
+    went unmeasured. It is t3's block now, from the contact in t3 on: the arm pushes the
+    stick out of its 200 N hand (14.6 mm steady) and the gap drifts 11.6 mm, which the record
+    shows (docs/experiment.md, "The stick gives way")."""
+    r = run_task(load_task("carry"), RunConfig(workpieces=1, max_time_s=60.0,
+                                               blocks=(Block(2, "upper_arm", 4.067, 10.718),)))
+    assert r.success, r.reason
+    (block,) = r.blocks
+    # t3 starts as t2 (arm 1's fetch) completes
+    t3_start = next(e["t_s"] for e in r.events if e["transition"] == "t2")
+    assert block["event"] == "t3" and block["synchronised"] and block["resumed"]
+    assert block["contact_s"] >= t3_start
+    assert block["tool_gap_drift_m"] is not None and not block["stick_held"]
+    assert r.saturated_fraction == 0.0
+
+
+@pytest.mark.sim
+@pytest.mark.slow
 def test_a_block_past_the_last_delivery_keeps_the_run_until_its_event_completes():
     """Found by a sweep (``random.Random(31)``): arm 1's forearm blocked in t6, its way back,
     from 16.04 s for 11 s. The last delivery (t7) came at 22.16 s and the run ended there with
