@@ -427,7 +427,6 @@ class _Run:
         self.pick_location: np.ndarray | None = None
         self.failure: str | None = None
         self.last_delivery: str | None = None  # the event that delivers the last workpiece
-        self.delivered_all = False  # that event has completed
         self.next_vision_s = 0.0
         self.events: list[dict[str, Any]] = []
         self.settled: list[dict[str, Any]] = []
@@ -570,8 +569,8 @@ class _Run:
                 w.resumed = True
         if event.transition == self._spawn_after():
             self._spawn_next()
-        self.delivered_all = self.delivered_all or event.transition == self.last_delivery
-        if self.delivered_all and not any(self.busy.values()):
+        if (self.last_delivery is not None and self.last_delivery not in self.running
+                and not any(self.busy.values())):
             # and no arm's event still runs: a blocked event (an arm going back, blocked
             # past the last delivery) resumes and completes before the run ends
             self.status = RunStatus.COMPLETED
@@ -925,7 +924,7 @@ class _Run:
                     # event of the arm now runs into the same stick before the block ends:
                     # the block is that event's, from here (else a synchronised one went
                     # unmeasured)
-                    self._start_contact(w, arm, t)
+                    self._start_contact(w, w.push, arm, t)
             if w.contact_s is None:
                 continue
             if t <= w.stick_back_s + AFTER_RELEASE_S:
@@ -938,12 +937,12 @@ class _Run:
                     if t >= w.contact_s + IMPACT_S:
                         w.gap_drift_held_m = max(w.gap_drift_held_m, drift)
 
-    def _start_contact(self, w: _BlockWatch, arm: int, t: float) -> None:
+    def _start_contact(self, w: _BlockWatch, push: StickPush, arm: int, t: float) -> None:
         """The block's contact starts at ``t``, in the event that ``arm`` runs (if any)."""
         w.contact_s = t
         # the hand stops at a touch, so the filtered force comes after it
-        stop = self.world.stick_stop(w.push) if w.push is not None else None
-        w.struck_moving_in = (w.push is not None and self.world.stick_moving_in(w.push)) or (
+        stop = self.world.stick_stop(push)
+        w.struck_moving_in = self.world.stick_moving_in(push) or (
             stop is not None and stop[0] == arm and stop[1] > STRUCK_SHORT_M)
         transition = self.busy[self.arm_names[arm]]
         w.event = transition

@@ -233,6 +233,24 @@ def test_the_stick_yield_is_how_far_the_hand_lost_the_tip(world, models):
     assert seen["neither"]
 
 
+def test_a_stick_that_stops_at_contact_names_the_arm_it_met(world, models):
+    """Sent 50 mm past the surface of arm 1's idle forearm, the hand stops at the touch and
+    says so: arm 1 (index 0), short of its travel."""
+    cfg = world.config
+    point = world.link_point(0, 3, 0.5)
+    radial = point - np.asarray(cfg.bases[0], dtype=float)[:3, 3]
+    radial[2] = 0.0
+    d = -radial / np.linalg.norm(radial)
+    target = point - (COLLISION_RADII["forearm"] - 0.05) * d
+    push = StickPush(tuple(target), tuple(d), 0.0, 0.3, depth_m=0.0, stop_at_contact=True)
+    world.push_stick(push)
+    for _ in range(500):
+        world.step([joint_pd_torque(models[i], *world.state(i), cfg.idle_poses[i], ZERO, ZERO,
+                                    400.0, 40.0) for i in range(2)])
+    arm, short = world.stick_stop(push)
+    assert arm == 0 and 0.03 < short < push.approach_m
+
+
 @pytest.mark.parametrize("tau, reach, phase, x", [
     (0.1, 0.2, StickPhase.MOVING_IN, 0.05),
     (0.39, 0.2, StickPhase.MOVING_IN, 0.195),

@@ -170,10 +170,11 @@ def stick_travel_m(tau_s: float, reach_m: float, t_in_s: float, hold_s: float,
     x_m : float, m
         The travel from the approach point.
     """
-    if tau_s <= min(reach_m / speed_m_s, t_in_s):
+    arrived_s = min(reach_m / speed_m_s, t_in_s)
+    if tau_s <= arrived_s:
         return StickPhase.MOVING_IN, tau_s * speed_m_s
     if tau_s <= t_in_s + hold_s:
-        settled = tau_s > min(reach_m / speed_m_s, t_in_s) + STICK_SETTLE_S
+        settled = tau_s > arrived_s + STICK_SETTLE_S
         return (StickPhase.HOLDING if settled else StickPhase.SETTLING), reach_m
     out = reach_m - (tau_s - t_in_s - hold_s) * speed_m_s
     if out >= 0.0:
@@ -885,11 +886,13 @@ class TwoArmWorld:
         was = self._stick_now
         stop = self._stick_stop
         if (push.stop_at_contact and was is not None and was[0] is push
-                and was[1] is StickPhase.MOVING_IN and self._stick_touches()):
-            # met something on its way in: the hand stops where the stick is
-            stop = (push, max(float((self._stick_tip() - start) @ d), 0.0),
-                    self._stick_touched_arm())
-            self._stick_stop = stop
+                and was[1] is StickPhase.MOVING_IN):
+            pressed = self._stick_pressed_bodies()
+            if pressed:
+                # met something on its way in: the hand stops where the stick is
+                arm = next((i for i, a in enumerate(self.arms) if a.body in pressed), None)
+                stop = (push, max(float((self._stick_tip() - start) @ d), 0.0), arm)
+                self._stick_stop = stop
         reach = stop[1] if stop is not None and stop[0] is push else travel
         phase, x = stick_travel_m(t - push.t_start_s, reach, t_in, push.hold_s, s.speed_m_s)
         if phase is StickPhase.PARKED:
@@ -905,18 +908,11 @@ class TwoArmWorld:
         R = _rotation_z_to(d)
         self._hold_stick(tip - R[:, 2] * (0.5 * s.length_m + s.radius_m), R)
 
-    def _stick_touches(self) -> bool:
-        """Whether the stick pressed on any body in the last step (a normal force > 0)."""
-        return any(point[9] > 0.0 for point in
-                   p.getContactPoints(bodyA=self.stick, physicsClientId=self.client))
-
-    def _stick_touched_arm(self) -> int | None:
-        """The arm (0, 1) that the stick pressed on in the last step, None for none."""
-        for i, arm in enumerate(self.arms):
-            if any(point[9] > 0.0 for point in p.getContactPoints(
-                    bodyA=self.stick, bodyB=arm.body, physicsClientId=self.client)):
-                return i
-        return None
+    def _stick_pressed_bodies(self) -> set[int]:
+        """The bodies the stick pressed on in the last step (a normal force > 0)."""
+        return {point[2] for point in
+                p.getContactPoints(bodyA=self.stick, physicsClientId=self.client)
+                if point[9] > 0.0}
 
     def _hold_stick(self, centre: np.ndarray, R: np.ndarray) -> None:
         last_centre, last_R = self._stick_pose
