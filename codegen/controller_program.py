@@ -1090,52 +1090,69 @@ def _group_reference(model: ControllerModel) -> Function:
 def _follow(model: ControllerModel) -> Function:
     """The follow rule's leader and offset (eventplan.controller.sync.follow), exported.
 
-    Validate (n, the previous leader, the thresholds, the errors: a bad one returns a flag
-    with no leader and a zero offset), each arm's squared error, then the rule: without a
-    leader the arm pushed furthest (the first maximum) past ``engage``; with one, a
-    follower whose error from its shifted point exceeds the leader's takes over, else the
-    leader is let go under ``release``.
+    Validate (n, the previous leader, the thresholds, the errors and the directions: a bad
+    one returns a flag with no leader and a zero offset), then the rule: without a leader
+    the arm pushed furthest across its path (the first maximum of ``|e_⊥|``) past
+    ``engage``; with one, a follower whose push from its shifted point
+    (``|(e_i - e_leader)_⊥|``) exceeds the leader's whole error takes over, else the leader
+    is let go when its whole error is under ``release``. The offset is the leader's whole
+    error.
     """
     n_max = model.n_arms
 
-    def sq(row: str) -> str:
-        return " + ".join(f"errors[3 * {row} + {k}] * errors[3 * {row} + {k}]" for k in range(3))
+    def across(value: str, row: str, name: str) -> tuple[Stmt, ...]:
+        """``name = |value_⊥|^2`` for ``value(k)`` across arm ``row``'s direction, with
+        sync.follow's roundings: the dot product, each component less its part along, the
+        squares summed in order."""
+        t = [f"directions[3 * {row} + {k}]" for k in range(3)]
+        v = [value.format(k=k) for k in range(3)]
+        along = " + ".join(f"{v[k]} * {t[k]}" for k in range(3))
+        return (Decl("double", "along", init=along),
+                Decl("double", "a0", init=f"{v[0]} - along * {t[0]}"),
+                Decl("double", "a1", init=f"{v[1]} - along * {t[1]}"),
+                Decl("double", "a2", init=f"{v[2]} - along * {t[2]}"),
+                Assign(name, "a0 * a0 + a1 * a1 + a2 * a2"))
 
+    whole = " + ".join(f"errors[3 * leader + {k}] * errors[3 * leader + {k}]" for k in range(3))
     body: tuple[Stmt, ...] = (
-        Decl("double", "sq", (n_max,)), Decl("int", "i", init="0"), Decl("int", "k", init="0"),
+        Decl("int", "i", init="0"), Decl("int", "k", init="0"),
         Decl("int", "leader", init="0"), Decl("int", "pushed", init="0"),
         Decl("int", "flags", init="0"),
         Assign("out->leader", "(-1)"),
         For("k", 0, 3, (Assign("out->offset[k]", "0.0"),)),
-        Comment("validate before computing: a bad count, leader, threshold or error: no leader"),
+        Comment("validate before computing: a bad count, leader, threshold, error or "
+                "direction: no leader"),
         If(f"n < 1 || n > {n_max}", (Return(str(FLAG_BAD_INPUT)),)),
         If("previous < -1 || previous >= n", (Return(str(FLAG_BAD_INPUT)),)),
         If("isfinite(engage) && isfinite(release) && engage >= 0.0 && release >= 0.0", (),
            (SetFlag("flags", FLAG_BAD_INPUT),)),
-        For("i", 0, "n", (For("k", 0, 3, (If("isfinite(errors[3 * i + k])", (),
-                                             (SetFlag("flags", FLAG_NONFINITE),)),)),)),
+        For("i", 0, "n", (For("k", 0, 3, (
+            If("isfinite(errors[3 * i + k]) && isfinite(directions[3 * i + k])", (),
+               (SetFlag("flags", FLAG_NONFINITE),)),)),)),
         If("flags != 0", (Return("flags"),)),
-        For("i", 0, n_max, (Assign("sq[i]", "0.0"),)),
-        For("i", 0, "n", (Assign("sq[i]", sq("i")),)),
         Assign("leader", "previous"),
         If("leader < 0", (
-            Comment("no leader: the arm pushed furthest (the first maximum), past engage"),
+            Comment("no leader: the arm pushed furthest across its path (the first "
+                    "maximum), past engage"),
+            Decl("double", "sq", (n_max,)),
+            For("i", 0, n_max, (Assign("sq[i]", "0.0"),)),
+            For("i", 0, "n", across("errors[3 * i + {k}]", "i", "sq[i]")),
             Assign("pushed", "0"),
             For("i", 1, "n", (If("sq[i] > sq[pushed]", (Assign("pushed", "i"),)),)),
             If("sq[pushed] > engage * engage", (Assign("leader", "pushed"),)),
         ), (
-            Comment("a follower's error from its shifted point, |e_i - e_leader|^2"),
+            Comment("the error the leader holds its followers at, |e_leader|^2, and a "
+                    "follower's push from its shifted point, |(e_i - e_leader)_perp|^2"),
+            Decl("double", "held", init=whole),
             Decl("double", "best", init="0.0"),
             Assign("pushed", "(-1)"),
             For("i", 0, "n", (If("i != leader", (
                 Decl("double", "own", init="0.0"),
-                For("k", 0, 3, (
-                    Decl("double", "d", init="errors[3 * i + k] - errors[3 * leader + k]"),
-                    Assign("own", "own + d * d"))),
+                *across("(errors[3 * i + {k}] - errors[3 * leader + {k}])", "i", "own"),
                 If("pushed < 0 || own > best", (Assign("pushed", "i"), Assign("best", "own"))),
             )),)),
-            If("pushed >= 0 && best > sq[leader]", (Assign("leader", "pushed"),), (
-                If("sq[leader] < release * release", (Assign("leader", "(-1)"),)),)),
+            If("pushed >= 0 && best > held", (Assign("leader", "pushed"),), (
+                If("held < release * release", (Assign("leader", "(-1)"),)),)),
         )),
         Assign("out->leader", "leader"),
         If("leader >= 0", (For("k", 0, 3, (
@@ -1143,12 +1160,13 @@ def _follow(model: ControllerModel) -> Function:
         Return("0"),
     )
     return Function("follow", "int", (
-        _p("errors", (3 * n_max,), const=True), _p("n", ctype="int"),
-        _p("previous", ctype="int"), _p("engage"), _p("release"),
+        _p("errors", (3 * n_max,), const=True), _p("directions", (3 * n_max,), const=True),
+        _p("n", ctype="int"), _p("previous", ctype="int"), _p("engage"), _p("release"),
         Param("follow_state", "out", struct=True)), body,
         "The follow rule of a synchronised step: the leader (-1: none) and the offset its "
         "followers add to their desired points [m, world], from each arm's error X - X_d "
-        "(errors[3 i + k], [m]) and the last cycle's leader; 0, or the flags.", exported=True)
+        "(errors[3 i + k], [m]), its path direction (directions[3 i + k], unit or zero) and "
+        "the last cycle's leader; 0, or the flags.", exported=True)
 
 
 def _tables(model: ControllerModel) -> tuple[Table, ...]:

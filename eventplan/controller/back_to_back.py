@@ -718,13 +718,14 @@ def compare_advance(c: GeneratedController, py: GeneratedController, case: Advan
 
 
 def follow_cases(rng: np.random.Generator, examples: int
-                 ) -> list[tuple[int | None, np.ndarray]]:
-    """Inputs of the follow rule: the last leader and each arm's error.
+                 ) -> list[tuple[int | None, np.ndarray, np.ndarray]]:
+    """Inputs of the follow rule: the last leader, each arm's error and path direction.
 
     One or two arms; each error at the thresholds' scale (0.1 mm), past them (1 mm) or far
     past (10 mm) in a random direction; in half of the two-arm cases the second arm on the
-    first's shifted point give or take 0.1 mm (a follower following); the last leader none
-    or any arm.
+    first's shifted point give or take 0.1 mm (a follower following); each direction a
+    random unit vector, or zero (a step that only turns) one time in four; the last leader
+    none or any arm.
 
     Parameters
     ----------
@@ -733,8 +734,8 @@ def follow_cases(rng: np.random.Generator, examples: int
 
     Returns
     -------
-    list of (int or None, np.ndarray of shape (n, 3))
-        [m].
+    list of (int or None, np.ndarray of shape (n, 3), np.ndarray of shape (n, 3))
+        The errors [m] and the directions.
     """
     out = []
     for _ in range(examples):
@@ -742,13 +743,16 @@ def follow_cases(rng: np.random.Generator, examples: int
         errors = rng.normal(size=(n, 3)) * rng.choice([1e-4, 1e-3, 1e-2], size=(n, 1))
         if n == 2 and rng.random() < 0.5:
             errors[1] = errors[0] + rng.normal(0.0, 1e-4, 3)
+        directions = rng.normal(size=(n, 3))
+        directions /= np.linalg.norm(directions, axis=1, keepdims=True)
+        directions[rng.random(n) < 0.25] = 0.0
         previous = None if rng.random() < 0.5 else int(rng.integers(n))
-        out.append((previous, errors))
+        out.append((previous, errors, directions))
     return out
 
 
 def compare_follow(c: GeneratedController, py: GeneratedController, previous: int | None,
-                   errors: np.ndarray) -> tuple[bool, bool]:
+                   errors: np.ndarray, directions: np.ndarray) -> tuple[bool, bool]:
     """One cycle of the follow rule through the C, the Python and the reference.
 
     Parameters
@@ -758,6 +762,8 @@ def compare_follow(c: GeneratedController, py: GeneratedController, previous: in
         The last cycle's leader.
     errors : np.ndarray, shape (n, 3)
         Each arm's ``X - X_d`` [m].
+    directions : np.ndarray, shape (n, 3)
+        Each arm's path direction (unit or zero).
 
     Returns
     -------
@@ -766,13 +772,13 @@ def compare_follow(c: GeneratedController, py: GeneratedController, previous: in
     led : bool
         The reference has a leader.
     """
-    expected = follow(previous, errors)
+    expected = follow(previous, errors, directions)
     want = (-1 if expected.leader is None else expected.leader,
             struct.pack("<3d", *expected.offset_m), 0)
     agree = True
     for ctl in (c, py):
         leader, offset, flags = ctl.follow(-1 if previous is None else previous, errors,
-                                           FOLLOW_ENGAGE_M, FOLLOW_RELEASE_M)
+                                           directions, FOLLOW_ENGAGE_M, FOLLOW_RELEASE_M)
         agree &= (leader, struct.pack("<3d", *offset), flags) == want
     return agree, expected.leader is not None
 
@@ -903,8 +909,8 @@ def back_to_back(task: TaskModel, models: list[Puma560], c: GeneratedController,
         capped += got.capped
     follows = follow_cases(rng, len(cases))
     follow_mismatches, leaders = 0, 0
-    for previous, errors in follows:
-        agree, led = compare_follow(c, py, previous, errors)
+    for previous, errors, directions in follows:
+        agree, led = compare_follow(c, py, previous, errors, directions)
         follow_mismatches += not agree
         leaders += led
     ok = (mismatches == 0 and max(tau_error, u_error) <= RELATIVE_TOLERANCE

@@ -410,6 +410,7 @@ class GeneratedController:
         self.rates = self.backend.doubles(self.n_max)
         self.ref_out = self.backend.doubles(3)
         self.errors = self.backend.doubles(3 * self.n_max)
+        self.directions = self.backend.doubles(3 * self.n_max)
         self.follow_out = self.backend.new("follow_state")
 
     def set_payload(self, arm: int, model: Puma560) -> None:
@@ -669,8 +670,9 @@ class GeneratedController:
         flags = int(self.backend.group_reference(group, self.group_prev, arm, self.ref_out))
         return (self.ref_out[0], self.ref_out[1], self.ref_out[2]), flags
 
-    def follow(self, previous: int, errors: np.ndarray, engage_m: float, release_m: float,
-               n: int | None = None) -> tuple[int, tuple[float, float, float], int]:
+    def follow(self, previous: int, errors: np.ndarray, directions: np.ndarray,
+               engage_m: float, release_m: float, n: int | None = None
+               ) -> tuple[int, tuple[float, float, float], int]:
         """The generated follow rule (``<prefix>_follow``).
 
         Parameters
@@ -679,6 +681,8 @@ class GeneratedController:
             The last cycle's leader (-1: none).
         errors : np.ndarray, shape (n, 3), m
             Each arm's ``X - X_d`` (at most ``N_ARMS`` rows are passed).
+        directions : np.ndarray, shape (n, 3)
+            Each arm's path direction (unit, or zeros for a turn alone).
         engage_m, release_m : float
             The rule's thresholds [m].
         n : int, optional
@@ -693,12 +697,15 @@ class GeneratedController:
         flags : int
         """
         e = np.asarray(errors, dtype=float)
+        t = np.asarray(directions, dtype=float)
         count = len(e) if n is None else n
         for i in range(min(len(e), self.n_max)):
             for k in range(3):
                 self.errors[3 * i + k] = float(e[i, k])
+                self.directions[3 * i + k] = float(t[i, k])
         out = self.follow_out
-        flags = int(self.backend.follow(self.errors, count, previous, engage_m, release_m, out))
+        flags = int(self.backend.follow(self.errors, self.directions, count, previous,
+                                        engage_m, release_m, out))
         return int(out.leader), (out.offset[0], out.offset[1], out.offset[2]), flags
 
     def output(self) -> dict[str, Any]:
@@ -900,7 +907,8 @@ class GeneratedPipeline:
                               c_dot=out.c_dot, c_ddot=out.c_ddot, capped=True, pacer=out.pacer,
                               pacer_reference=Reference(s=s, v=v, a=a))
 
-    def follow(self, previous: int | None, errors: np.ndarray) -> Follow:
+    def follow(self, previous: int | None, errors: np.ndarray, directions: np.ndarray
+               ) -> Follow:
         """:func:`eventplan.controller.sync.follow`, computed by the generated code.
 
         Parameters
@@ -909,6 +917,8 @@ class GeneratedPipeline:
             The last cycle's leader.
         errors : np.ndarray, shape (n_arms, 3)
             Each arm's ``X - X_d`` [m, world].
+        directions : np.ndarray, shape (n_arms, 3)
+            Each arm's path direction (unit, or zeros for a turn alone) [world].
 
         Returns
         -------
@@ -916,7 +926,8 @@ class GeneratedPipeline:
             No leader on a flag (``last_follow_flags``).
         """
         leader, offset, flags = self.controller.follow(
-            -1 if previous is None else previous, errors, FOLLOW_ENGAGE_M, FOLLOW_RELEASE_M)
+            -1 if previous is None else previous, errors, directions, FOLLOW_ENGAGE_M,
+            FOLLOW_RELEASE_M)
         self.last_follow_flags = flags
         return Follow(leader=None if leader < 0 else leader, offset_m=np.array(offset))
 

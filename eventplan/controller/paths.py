@@ -157,32 +157,18 @@ class ArmPath:
             return self.p0_m
         return self.p0_m + min(max(s, 0.0), self.s_f) * self.segment.direction_cosines
 
-    def error_across(self, position_m: np.ndarray, s: float) -> np.ndarray:
-        """The tool's offset from the path's point at ``s``, across the path.
-
-        The part along the segment is removed: along the path an arm's lead or lag on its
-        reference is the common reference's to handle (SPEC §2.4), and a follower that copied
-        it would move its own progress and with it the common reference (docs/experiment.md,
-        "The follow rule").
-
-        Parameters
-        ----------
-        position_m : np.ndarray, shape (3,), m
-            The measured tool point (world).
-        s : float
-            Action reference [m] (or [rad] for a turn alone: the whole offset is across).
+    @property
+    def direction(self) -> np.ndarray:
+        """The segment's unit direction, or zeros for a step that only turns [world].
 
         Returns
         -------
-        np.ndarray, shape (3,), m
-            ``e - (e . t) t`` with ``e = position_m - point_at(s)`` and ``t`` the segment's
-            direction cosines.
+        np.ndarray, shape (3,)
+            What :func:`eventplan.controller.sync.follow` projects an error across.
         """
-        error = np.asarray(position_m, dtype=float) - self.point_at(s)
         if self.segment is None:
-            return error
-        along = self.segment.direction_cosines
-        return error - float(error @ along) * along
+            return np.zeros(3)
+        return self.segment.direction_cosines
 
     def transform_at(self, s: float) -> np.ndarray:
         """:meth:`pose_at` as a homogeneous transform, world from tool.

@@ -26,10 +26,14 @@ about 54 mm with the carry gains, a squeeze on a workpiece that both hold (issue
 Here the free arm's reference and its velocity and acceleration feed-forward all stop, so it
 holds within the lead of its partner's scaled position (docs/experiment.md).
 
-Across the path the cap does nothing: a stick pushes the blocked arm off its path, and a
-partner on its own path would change the distance between the tools by as much. The follow
-rule (:func:`follow`) makes the arm pushed furthest the leader and shifts every other arm's
-desired point by the leader's error, so the tools keep their distance.
+The cap waits for an arm that lags, not for one pushed off its reference point: across the
+path, or ahead along it (a stick pressing the arm forward), and a partner on its own path
+would change the distance between the tools by as much. The follow rule (:func:`follow`)
+makes the arm pushed furthest across its path the leader and shifts every other arm's
+desired point by the leader's whole error, so the tools keep their distance. A follower's
+progress for the cap is measured at its tool less that shift (the runner's
+``_group_progress``): measured at the tool, the shift would move the min, and with it the
+leader's error, in a loop.
 """
 
 from __future__ import annotations
@@ -197,7 +201,7 @@ class Follow:
         The leading arm's position in ``action.robots``; None while no arm is pushed off
         its reference.
     offset_m : np.ndarray, shape (3,)
-        The leader's position error (across its path) [m, world]; zeros without a leader.
+        The leader's position error ``X - X_d`` [m, world]; zeros without a leader.
     """
 
     leader: int | None
@@ -221,27 +225,37 @@ class Follow:
         return self.offset_m
 
 
-def follow(previous: int | None, errors: np.ndarray) -> Follow:
+def follow(previous: int | None, errors: np.ndarray, directions: np.ndarray) -> Follow:
     """The follow rule: the other arms keep their distance to an arm pushed off its path.
 
-    The common reference stops every arm where a blocked one is along the path; across it
-    the blocked arm is pushed off its reference point, and a free partner that stayed on
-    its own would change the distance between the tools (the workpiece both hold). So
-    the arm pushed furthest (``|e| > FOLLOW_ENGAGE_M``) leads, and every other arm adds
-    the leader's error to its desired point. The leader keeps the lead until a follower's
-    own error (``|e_j - e_leader|``, from its shifted point) exceeds the leader's (the
-    follower is the one pushed now), or until its error is back under
-    ``FOLLOW_RELEASE_M``. Norms are compared squared, summed in index order (as the
-    generated ``follow`` prints them).
+    The common reference stops every arm where a blocked one lags along the path; but a
+    stick pushes the blocked arm off its reference point, across its path and, where it
+    presses the arm forward, ahead along it (which the min does not see), and a free
+    partner that stayed on its own reference point would change the distance between the
+    tools (the workpiece both hold) by as much. So the arm pushed furthest *across* its
+    path (``|e_⊥| > FOLLOW_ENGAGE_M``, ``e_⊥ = e - (e·t) t``) leads, and every other arm
+    adds the leader's whole error ``e`` to its desired point. Across, because only a push
+    moves an arm off its straight path: a tracking lag or lead along it (the reference
+    stopping under a moving arm, a payload the model misjudges) is no push, and a free arm
+    that led on it would drag the blocked one. The leader keeps the lead until a
+    follower's own push, ``|(e_j - e_leader)_⊥|`` (from its shifted point, across its
+    path), exceeds the error the leader holds its followers at, ``|e_leader|`` (the
+    follower is the one pushed now), and is let go when ``|e_leader|`` is back under
+    ``FOLLOW_RELEASE_M`` (the whole error: a leader let go while still ahead along its path
+    would snap its followers back, docs/experiment.md). Norms are compared squared, summed
+    in index order, and the projections computed component by component (as the generated
+    ``follow`` prints them).
 
     Parameters
     ----------
     previous : int or None
         The leader of the last cycle.
     errors : np.ndarray, shape (n_arms, 3)
-        Each arm's position error this cycle, in ``action.robots`` order [m, world]: the
-        runner passes ``ArmPath.error_across`` (``X - X_d(s_ref)`` without its part along
-        the path, which the common reference handles).
+        Each arm's position error this cycle, ``X - X_d(s_ref)``, in ``action.robots`` order
+        [m, world].
+    directions : np.ndarray, shape (n_arms, 3)
+        Each arm's path direction (``ArmPath.direction``: unit, or zeros for a step that
+        only turns, whose whole error is across) [world].
 
     Returns
     -------
@@ -249,31 +263,43 @@ def follow(previous: int | None, errors: np.ndarray) -> Follow:
 
     Examples
     --------
-    >>> e = np.array([[0.0, 0.0, 0.0], [0.0, 2e-3, 0.0]])
-    >>> f = follow(None, e)
+    >>> along_x = np.array([[1.0, 0.0, 0.0], [1.0, 0.0, 0.0]])
+    >>> e = np.array([[0.0, 0.0, 0.0], [1e-3, 2e-3, 0.0]])
+    >>> f = follow(None, e, along_x)
     >>> f.leader, f.offset(0).tolist(), f.offset(1)
-    (1, [0.0, 0.002, 0.0], None)
-    >>> follow(1, np.array([[0.0, 2e-3, 0.0], [0.0, 2e-3, 0.0]])).leader
+    (1, [0.001, 0.002, 0.0], None)
+    >>> follow(None, np.array([[3e-3, 0.0, 0.0], [0.0, 0.0, 0.0]]), along_x).leader is None
+    True
+    >>> follow(1, np.array([[1e-3, 2e-3, 0.0], [1e-3, 2e-3, 0.0]]), along_x).leader
     1
-    >>> follow(1, np.zeros((2, 3))).leader is None
+    >>> follow(1, np.zeros((2, 3)), along_x).leader is None
     True
     """
     e = np.asarray(errors, dtype=float)
-    squared = [_squared(row) for row in e]
+    t = np.asarray(directions, dtype=float)
     leader = previous
     # max() keeps the first of equal maxima, as the generated loops do
     if leader is None:
-        best = max(range(len(e)), key=squared.__getitem__)
-        if squared[best] > FOLLOW_ENGAGE_M * FOLLOW_ENGAGE_M:
+        pushed = [_squared(_across(e[i], t[i])) for i in range(len(e))]
+        best = max(range(len(e)), key=pushed.__getitem__)
+        if pushed[best] > FOLLOW_ENGAGE_M * FOLLOW_ENGAGE_M:
             leader = best
     else:
-        own = {i: _squared(e[i] - e[leader]) for i in range(len(e)) if i != leader}
-        pushed = max(own, key=own.__getitem__) if own else None
-        if pushed is not None and own[pushed] > squared[leader]:
-            leader = pushed
-        elif squared[leader] < FOLLOW_RELEASE_M * FOLLOW_RELEASE_M:
+        held = _squared(e[leader])
+        own = {i: _squared(_across(e[i] - e[leader], t[i])) for i in range(len(e))
+               if i != leader}
+        pushed_now = max(own, key=own.__getitem__) if own else None
+        if pushed_now is not None and own[pushed_now] > held:
+            leader = pushed_now
+        elif held < FOLLOW_RELEASE_M * FOLLOW_RELEASE_M:
             leader = None
     return Follow(leader=leader, offset_m=np.zeros(3) if leader is None else e[leader].copy())
+
+
+def _across(v: np.ndarray, t: np.ndarray) -> np.ndarray:
+    """``v - (v·t) t``: v without its part along the unit direction t (t zero: v)."""
+    along = v[0] * t[0] + v[1] * t[1] + v[2] * t[2]
+    return np.array([v[0] - along * t[0], v[1] - along * t[1], v[2] - along * t[2]])
 
 
 def _squared(v: np.ndarray) -> float:

@@ -672,13 +672,14 @@ class _Run:
                 rates = np.array([step.paths[a].rate(self.states[index[a]].velocity_m_s,
                                                      self.states[index[a]].omega_rad_s)
                                   for a in arms])
-                step.group = self.law.advance(step.group, np.array([measured[a] for a in arms]),
+                step.group = self.law.advance(step.group, self._group_progress(step, measured),
                                               rates, row.gains, row.bias, self.dt)
                 refs = {a: step.group.reference(k) for k, a in enumerate(arms)}
-                errors = np.array([step.paths[a].error_across(self.states[index[a]].position_m,
-                                                              refs[a].s) for a in arms])
+                errors = np.array([self.states[index[a]].position_m
+                                   - step.paths[a].point_at(refs[a].s) for a in arms])
                 step.follow = self.law.follow(
-                    None if step.follow is None else step.follow.leader, errors)
+                    None if step.follow is None else step.follow.leader, errors,
+                    np.array([step.paths[a].direction for a in arms]))
                 offsets = {a: step.follow.offset(k) for k, a in enumerate(arms)}
             else:
                 assert step.group_time_profile is not None
@@ -729,6 +730,27 @@ class _Run:
                                                    - self.states[index[arm]].position_m))
                          for arm in step.paths}})
         return True
+
+    def _group_progress(self, step: _Step, measured: dict[str, float]) -> np.ndarray:
+        """Each arm's s_i for the common reference, a follower's at its shifted point.
+
+        A follower's desired point is its path's plus the leader's error (the last cycle's
+        follow rule); measured at its tool, the shift would move its progress and with it
+        the common reference (the min), which moves the leader's error: a loop that stalled
+        a move (docs/experiment.md, "The follow rule"). Measured at the tool less the shift,
+        the follower's progress is where it is on its own path.
+        """
+        assert step.group is not None
+        progress = []
+        for k, arm in enumerate(step.group.action.robots):
+            shift = None if step.follow is None else step.follow.offset(k)
+            if shift is None:
+                progress.append(measured[arm])
+            else:
+                state = self.states[self.arm_index[arm]]
+                progress.append(step.paths[arm].measure(state.position_m - shift,
+                                                        state.rotation))
+        return np.array(progress)
 
     def _safe_stop(self, event: _Event, arm: str, target: LocatedTarget) -> None:
         region = target.region

@@ -65,22 +65,15 @@ def test_the_action_reference_is_measured_from_the_tool():
         np.testing.assert_array_equal(path.point_at(s), path.pose_at(s)[0])
 
 
-def test_the_error_across_the_path_drops_the_part_along_it():
-    """A lead or lag along the segment is not across it; a sideways push is, whole; a turn
-    alone has no along (the follow rule's input, docs/experiment.md)."""
+def test_a_path_direction_is_its_segment_and_a_turn_alone_has_none():
+    """What the follow rule projects an error across (docs/experiment.md): the segment's
+    unit direction; a step that only turns has none (its whole error is across)."""
     path = plan_arm_path("arm1", _pose([0, 0, 0]), _pose([0.3, 0.4, 0]), LIMITS)
-    ahead = np.array([0.15, 0.2, 0.0]) + 0.002 * np.array([0.6, 0.8, 0.0])
-    np.testing.assert_allclose(path.error_across(ahead, 0.25), np.zeros(3), atol=1e-15)
-    side = np.array([0.8, -0.6, 0.0]) * 0.003 + [0, 0, 0.001]
-    np.testing.assert_allclose(path.error_across(ahead + side, 0.25), side, atol=1e-15)
-    # the reference point is clipped as point_at clips it
-    np.testing.assert_allclose(path.error_across(np.array([0.3, 0.4, 0.002]), 9.0),
-                               [0.0, 0.0, 0.002], atol=1e-15)
+    np.testing.assert_allclose(path.direction, [0.6, 0.8, 0.0], atol=1e-15)
     turn = plan_arm_path("arm1", _pose([0.1, 0, 0]),
                          _pose([0.1, 0, 0], rotation_about(np.array([1.0, 0, 0]),
                                                            np.array([0.5]))[0]), LIMITS)
-    np.testing.assert_array_equal(turn.error_across(np.array([0.1, 0.002, 0.0]), 0.3),
-                                  [0.0, 0.002, 0.0])
+    np.testing.assert_array_equal(turn.direction, np.zeros(3))
 
 
 def test_a_reached_goal_plans_nothing_and_a_turn_alone_uses_the_angle():

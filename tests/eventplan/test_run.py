@@ -204,8 +204,9 @@ def test_a_leader_ahead_along_its_path_does_not_stall_the_synchronised_move():
     1.9 mm ahead of the common reference along its path; when the followers copied that lead
     (the whole error, before 2026-12-17 late), arm 2 was drawn back along its own path, held
     the common reference, and t3 stalled with both tools 5 mm short until the time limit.
-    The rule follows the error across the path only: t3 completes and the workpiece is
-    delivered, at 29.1 s, as with no follow rule at all."""
+    Since then a lead along the path makes no arm the leader (only a push across it does),
+    and a follower's progress is measured at its shifted point: t3 completes and the
+    workpiece is delivered, at 29.1 s, as with no follow rule at all."""
     spec = draw_run(1, 2, CampaignRanges(max_time_s=90.0, block_duration_s=(0.5, 20.0)))
     assert spec.config.payload_mass_error == pytest.approx(0.0451, abs=1e-4)
     r = run_task(load_task("carry"), replace(spec.config, max_time_s=40.0))
@@ -247,13 +248,12 @@ def _assert_ridden_out(arm: int, link: str, start: float, duration: float) -> di
     # at the torque limit for 0.44 % of the run (eventplan/experiment/stick_aim.py).
     assert r.saturated_fraction == 0.0
     if block["synchronised"]:
-        # Issue 9's 2 mm while the arm is blocked (the follow rule, eventplan.controller.sync):
-        # from IMPACT_S after contact, wherever the stick held. Where it gave way (an upper
-        # arm pressing over the hand's 200 N pushed it back 5-27 mm) the arm was slowed, not
-        # blocked, and went on along its path ahead of its partner: 4.66 mm for the long
-        # example below (docs/experiment.md).
-        if block["stick_held"]:
-            assert block["tool_gap_drift_held_m"] < 2e-3
+        # Issue 9's 2 mm while the arm is blocked (the follow rule, eventplan.controller.sync),
+        # from IMPACT_S after contact, whether the stick held or gave way. Where an upper arm
+        # pressed over the hand's 200 N it pushed the stick back 5-50 mm and ran ahead of
+        # its partner along its path: 4.69 mm of drift for the long example below while the
+        # rule followed the error across the path only (docs/experiment.md).
+        assert block["tool_gap_drift_held_m"] < 2e-3
         assert block["tool_gap_drift_m"] < 6e-3
     net = load_task("carry", check_reach=False, certify_gains=False).net
     graph = explore(net)
@@ -304,8 +304,11 @@ def test_any_long_block_is_ridden_out_by_the_event_based_law(arm, link, start, d
     """
     block = _assert_ridden_out(arm, link, start, duration)
     if (arm, link, start, duration) == (2, "upper_arm", 7.343, 5.752):
+        # the stick gave way, and the gap held (1.02 mm; 4.69 mm before the followers took
+        # the part of the leader's error along its path)
         assert not block["stick_held"] and block["stick_yield_steady_m"] > 5e-3
         assert block["stop_latency_s"] is None
+        assert block["tool_gap_drift_m"] < 2e-3
 
 
 @pytest.mark.sim
@@ -315,8 +318,10 @@ def test_a_stick_first_touching_an_idle_arm_is_the_block_of_the_event_that_meets
     4.07 s, while the arm held its idle pose; t3 starts at 5.94 s and the arm moves into it.
     The record named no event (the first contact's), so this synchronised block's tool gap
     went unmeasured. It is t3's block now, from the contact in t3 on: the arm pushes the
-    stick out of its 200 N hand (14.6 mm steady) and the gap drifts 11.6 mm, which the record
-    shows (docs/experiment.md, "The stick gives way")."""
+    stick out of its 200 N hand (14.5 mm steady) and runs up to 9.8 mm ahead of its
+    reference along its path. The gap drifted 11.6 mm while the follow rule took the error
+    across the path only; with the whole error, 1.35 mm (docs/experiment.md, "The follow
+    rule")."""
     r = run_task(load_task("carry"), RunConfig(workpieces=1, max_time_s=60.0,
                                                blocks=(Block(2, "upper_arm", 4.067, 10.718),)))
     assert r.success, r.reason
@@ -325,7 +330,8 @@ def test_a_stick_first_touching_an_idle_arm_is_the_block_of_the_event_that_meets
     t3_start = next(e["t_s"] for e in r.events if e["transition"] == "t2")
     assert block["event"] == "t3" and block["synchronised"] and block["resumed"]
     assert block["contact_s"] >= t3_start
-    assert block["tool_gap_drift_m"] is not None and not block["stick_held"]
+    assert not block["stick_held"]
+    assert block["tool_gap_drift_m"] < 2e-3
     assert r.saturated_fraction == 0.0
 
 

@@ -561,9 +561,10 @@ def print_controller_harness(sources: ControllerCSources, model: ControllerModel
     ``[-1, n_arms]``, each measured s_i like ``ref_s`` and each rate like ``ref_v``; then
     ``<prefix>_group_reference`` on the result for an arm index in ``[-1, n_arms]``. On a
     third branch it calls ``<prefix>_follow`` with each arm's error in ``+-`` the reach
-    cube's side, the count in ``[-1, n_arms + 1]``, the last leader in ``[-2, n_arms]`` and
-    the thresholds in ``[-1e-3, 1e-2]`` m (the negative ones refused). The step's
-    ``follow[i]`` (the reference mode's offset of the desired point) ranges like the errors.
+    cube's side, each component of its path direction in ``[-1, 1]``, the count in
+    ``[-1, n_arms + 1]``, the last leader in ``[-2, n_arms]`` and the thresholds in
+    ``[-1e-3, 1e-2]`` m (the negative ones refused). The step's ``follow[i]`` (the
+    reference mode's offset of the desired point) ranges like the errors.
     NaN and infinity are left out: Eva reads a non-finite float as an alarm, and the safe
     stop on them is a run-time test's (``tests/codegen/test_controller_codegen.py``,
     ``tests/codegen/test_sync_codegen.py``).
@@ -714,14 +715,16 @@ int main(void)
     {prefix}_step_data sd;
     {prefix}_follow_state lead;
     double progress[{model.n_arms}], rates[{model.n_arms}], ref[3], errors[{3 * model.n_arms}];
+    double directions[{3 * model.n_arms}];
     int arm, k, l, i, j, n;
     while (Frama_C_nondet(0, 1)) {{
         if (Frama_C_nondet(0, 1)) {{
             for (i = 0; i < {3 * model.n_arms}; ++i) {{
                 errors[i] = Frama_C_double_interval({c(-reach)}, {c(reach)});
+                directions[i] = Frama_C_double_interval(-1.0, 1.0);
             }}
             n = Frama_C_interval(-1, {model.n_arms + 1});
-            (void){prefix}_follow(errors, n, Frama_C_interval(-2, {model.n_arms}),
+            (void){prefix}_follow(errors, directions, n, Frama_C_interval(-2, {model.n_arms}),
                                   Frama_C_double_interval(-0.001, 0.01),
                                   Frama_C_double_interval(-0.001, 0.01), &lead);
             continue;
