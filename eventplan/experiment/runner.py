@@ -206,6 +206,8 @@ class _Step:
     paths: dict[str, ArmPath] = field(default_factory=dict)
     time_profiles: dict[str, Profile] = field(default_factory=dict)
     group: GroupReference | None = None
+    # the group's path directions, in ``group.action.robots`` order (constant for a step)
+    directions: np.ndarray | None = None
     follow: Follow | None = None
     group_time_profile: Profile | None = None
     dwell_s: float = 0.0
@@ -622,6 +624,9 @@ class _Run:
             if event.row.synchronised and len(state.paths) > 1:
                 state.group = start_group(event.transition, list(state.paths.values()),
                                           event.row.limits)
+                state.directions = np.array([state.paths[a].direction
+                                             for a in state.group.action.robots])
+                state.directions.flags.writeable = False
                 if self.config.controller is ControllerKind.TIME:
                     state.group_time_profile = _time_profile(state.group.action.l_max,
                                                              event.row.limits)
@@ -677,9 +682,10 @@ class _Run:
                 refs = {a: step.group.reference(k) for k, a in enumerate(arms)}
                 errors = np.array([self.states[index[a]].position_m
                                    - step.paths[a].point_at(refs[a].s) for a in arms])
+                assert step.directions is not None
                 step.follow = self.law.follow(
                     None if step.follow is None else step.follow.leader, errors,
-                    np.array([step.paths[a].direction for a in arms]))
+                    step.directions)
                 offsets = {a: step.follow.offset(k) for k, a in enumerate(arms)}
             else:
                 assert step.group_time_profile is not None
