@@ -34,6 +34,13 @@ desired point by the leader's whole error, so the tools keep their distance. A f
 progress for the cap is measured at its tool less that shift (the runner's
 ``_group_progress``): measured at the tool, the shift would move the min, and with it the
 leader's error, in a loop.
+
+The progress the cap is given is an estimate (:func:`estimate_progress` of the s at each
+tool, a follower's shift added after), not the raw projection: a blocked pacer's measured s
+jitters with the joint angles' noise (about 0.1 mm at 1e-4 rad) by more than the common
+reference moves in a cycle, so the raw min let the cap go and come back from cycle to
+cycle, and every free cycle fed the field's acceleration forward to the followers (6.7 mm
+of tool gap drift, docs/experiment.md).
 """
 
 from __future__ import annotations
@@ -49,8 +56,9 @@ from trajgen.control import bias
 from trajgen.profile import Profile, plan_profile
 from trajgen.sync import ActionSet, action_set, normalised_progress
 
-__all__ = ["FOLLOW_ENGAGE_M", "FOLLOW_RELEASE_M", "SYNC_LEAD_M", "Follow", "GroupReference",
-           "advance", "follow", "start_group"]
+__all__ = ["FOLLOW_ENGAGE_M", "FOLLOW_RELEASE_M", "PROGRESS_GAIN", "SYNC_LEAD_M", "Follow",
+           "GroupReference", "ProgressEstimate", "advance", "estimate_progress", "follow",
+           "start_group"]
 
 #: How far (on the common scale) the common reference may lead the slowest arm [m].
 SYNC_LEAD_M = 1e-4
@@ -61,6 +69,74 @@ FOLLOW_ENGAGE_M = 5e-4
 
 #: The leader is let go when its tool is back within this of its reference point [m].
 FOLLOW_RELEASE_M = 2.5e-4
+
+
+#: Weight of the measured s in the progress estimate, per control cycle (the rest is the last
+#: estimate moved by the measured rate; a time constant of 1 / PROGRESS_GAIN cycles) [-].
+PROGRESS_GAIN = 0.02
+
+
+@dataclass(frozen=True)
+class ProgressEstimate:
+    """Each arm's progress for the cap of a synchronised step, between two cycles.
+
+    Attributes
+    ----------
+    s : np.ndarray, shape (n_arms,)
+        The estimated s_i, in ``action.robots`` order [m].
+    rate : np.ndarray, shape (n_arms,)
+        The measured ds_i/dt of the cycle that made it [m/s].
+    """
+
+    s: np.ndarray
+    rate: np.ndarray
+
+
+def estimate_progress(previous: ProgressEstimate | None, measured: np.ndarray,
+                      rates: np.ndarray, dt_s: float) -> ProgressEstimate:
+    """Each arm's s for the cap: the measured s, smoothed along the measured rate.
+
+    A complementary filter: the last estimate is moved by the measured rate over the cycle
+    (the trapezoid of the last and this cycle's rate, exact for a constant acceleration),
+    and then drawn ``PROGRESS_GAIN`` of the way to the measured s. The rate comes from the
+    joint velocities, the s from the joint angles: angle noise reaches the estimate reduced
+    to ``sqrt(g / (2 - g))`` of itself (g the gain: 0.10 at 0.02), while a motion the rates
+    describe, a stop included, is followed without lag; what they miss (a rate that is off)
+    is taken up in about ``1 / g`` cycles. So it is given what the rates describe, the s at
+    each tool: the runner adds a follower's shift after (the shift has no rate, and
+    smoothed it would lag the leader: 2.67 mm of gap drift instead of 1.35 mm for arm 2's
+    upper arm touched idle at 4.067 s, docs/experiment.md).
+
+    Parameters
+    ----------
+    previous : ProgressEstimate or None
+        The estimate of the last cycle; None at the step's first cycle (the measured s).
+    measured : np.ndarray, shape (n_arms,)
+        Each arm's measured s_i this cycle [m].
+    rates : np.ndarray, shape (n_arms,)
+        Each arm's measured ds_i/dt this cycle [m/s].
+    dt_s : float
+        The control period [s].
+
+    Returns
+    -------
+    ProgressEstimate
+
+    Examples
+    --------
+    >>> first = estimate_progress(None, np.array([0.1]), np.array([0.2]), 1e-3)
+    >>> first.s.tolist()
+    [0.1]
+    >>> moved = estimate_progress(first, np.array([0.1002]), np.array([0.2]), 1e-3)
+    >>> round(float(moved.s[0]), 12)
+    0.1002
+    """
+    s = np.asarray(measured, dtype=float)
+    rate = np.asarray(rates, dtype=float)
+    if previous is None:
+        return ProgressEstimate(s=s.copy(), rate=rate.copy())
+    predicted = previous.s + 0.5 * (previous.rate + rate) * dt_s
+    return ProgressEstimate(s=predicted + PROGRESS_GAIN * (s - predicted), rate=rate.copy())
 
 
 @dataclass(frozen=True)

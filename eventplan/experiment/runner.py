@@ -37,7 +37,7 @@ from eventplan.controller import law as reference_law
 from eventplan.controller import sync as reference_sync
 from eventplan.controller.law import ArmState, LocatedTarget, Reference
 from eventplan.controller.paths import ArmPath, plan_arm_path
-from eventplan.controller.sync import Follow, GroupReference, start_group
+from eventplan.controller.sync import Follow, GroupReference, ProgressEstimate, start_group
 from eventplan.experiment.block_metrics import (
     AFTER_RELEASE_S,
     CONTACT_FORCE_N,
@@ -209,6 +209,7 @@ class _Step:
     # the group's path directions, in ``group.action.robots`` order (constant for a step)
     directions: np.ndarray | None = None
     follow: Follow | None = None
+    progress: ProgressEstimate | None = None
     group_time_profile: Profile | None = None
     dwell_s: float = 0.0
     hold: dict[str, np.ndarray] = field(default_factory=dict)
@@ -677,8 +678,14 @@ class _Run:
                 rates = np.array([step.paths[a].rate(self.states[index[a]].velocity_m_s,
                                                      self.states[index[a]].omega_rad_s)
                                   for a in arms])
-                step.group = self.law.advance(step.group, self._group_progress(step, measured),
-                                              rates, row.gains, row.bias, self.dt)
+                at_tool = np.array([measured[a] for a in arms])
+                step.progress = reference_sync.estimate_progress(step.progress, at_tool, rates,
+                                                                 self.dt)
+                # a follower's at its shifted point: the shift, which no rate describes, is
+                # taken as it is (smoothed, it would lag the leader)
+                progress = step.progress.s + (self._group_progress(step, measured) - at_tool)
+                step.group = self.law.advance(step.group, progress, rates, row.gains, row.bias,
+                                              self.dt)
                 refs = {a: step.group.reference(k) for k, a in enumerate(arms)}
                 errors = np.array([self.states[index[a]].position_m
                                    - step.paths[a].point_at(refs[a].s) for a in arms])

@@ -2,11 +2,13 @@
 
 from __future__ import annotations
 
+import doctest
 import math
 
 import numpy as np
 import pytest
 
+from eventplan.controller import sync
 from eventplan.controller.law import (
     ArmState,
     Reference,
@@ -15,7 +17,13 @@ from eventplan.controller.law import (
     time_reference,
 )
 from eventplan.controller.paths import plan_arm_path
-from eventplan.controller.sync import SYNC_LEAD_M, advance, start_group
+from eventplan.controller.sync import (
+    PROGRESS_GAIN,
+    SYNC_LEAD_M,
+    advance,
+    estimate_progress,
+    start_group,
+)
 from eventplan.task.model import Bias, Gains, Limits
 from trajgen.control import default_bias_shape
 from trajgen.paths import rotation_about
@@ -157,3 +165,56 @@ def test_a_blocked_arm_holds_the_common_reference_and_its_partner():
     # the blocked pacer itself is driven by eq. 6-7 at its own s (presses, does not coast)
     pacer = group.reference(1)
     assert pacer.s == blocked_at and pacer.v > 0.0
+
+
+def test_the_progress_estimate_follows_a_motion_its_rates_describe_without_lag():
+    """Speeding up, cruising and stopping (each a constant acceleration between cycles):
+    the trapezoid of the rates is exact, so the estimate is the measured s."""
+    dt, a = 1e-3, 2.0
+    accel = [a] * 300 + [0.0] * 300 + [-a] * 300 + [0.0] * 100
+    s, v, est = 0.05, 0.0, None
+    for acc in accel:
+        est = estimate_progress(est, np.array([s, 0.5 * s]), np.array([v, 0.5 * v]), dt)
+        assert est.s == pytest.approx([s, 0.5 * s], abs=1e-12)
+        s, v = s + v * dt + 0.5 * acc * dt * dt, v + acc * dt
+    assert v == pytest.approx(0.0, abs=1e-12)
+
+
+def test_the_progress_estimate_takes_up_what_the_rates_miss():
+    """A 1 mm step that no rate describes: (1 - g)^n of it left after n cycles."""
+    est = estimate_progress(None, np.array([0.0]), np.array([0.0]), 1e-3)
+    for n in range(1, 301):
+        est = estimate_progress(est, np.array([1e-3]), np.array([0.0]), 1e-3)
+        assert 1e-3 - est.s[0] == pytest.approx(1e-3 * (1 - PROGRESS_GAIN) ** n, rel=1e-9)
+    assert 1e-3 - est.s[0] < 3e-6
+
+
+def test_angle_noise_on_a_blocked_pacer_lets_the_cap_go_only_through_the_raw_progress():
+    """Arm 2 blocked, both measured s with 0.1 mm of noise (1e-4 rad of joint noise): given
+    the raw s the cap lets go in most cycles, each feeding the field's acceleration forward
+    to arm 1; given the estimate, in under 1 % of them (docs/experiment.md)."""
+    free, fed = {}, {}
+    for name in ("raw", "estimate"):
+        group = _group()
+        for _ in range(1500):
+            s = np.array([group.c, 0.5 * group.c])
+            group = advance(group, s, np.array([group.c_dot, 0.5 * group.c_dot]), GAINS, BIAS,
+                            1e-3)
+        still = np.array([group.c, 0.5 * group.c - 1e-5])
+        rng = np.random.default_rng(1)
+        est, free[name], fed[name] = None, 0, 0.0
+        for _ in range(3000):
+            measured = still + rng.normal(0.0, 1e-4, 2)
+            est = estimate_progress(est, measured, np.zeros(2), 1e-3)
+            group = advance(group, measured if name == "raw" else est.s, np.zeros(2), GAINS,
+                            BIAS, 1e-3)
+            free[name] += not group.capped
+            fed[name] += group.reference(0).a * 1e-3  # arm 1's fed-forward speed [m/s]
+        assert abs(group.c - still[1] / 0.5) < 5e-4
+    assert free["raw"] > 1500 and fed["raw"] > 10.0
+    assert free["estimate"] < 30 and fed["estimate"] < 1.0
+
+
+def test_the_examples_of_the_synchronised_step_run():
+    result = doctest.testmod(sync)
+    assert result.attempted >= 10 and result.failed == 0
