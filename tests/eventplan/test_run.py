@@ -206,12 +206,38 @@ def test_a_leader_ahead_along_its_path_does_not_stall_the_synchronised_move():
     the common reference, and t3 stalled with both tools 5 mm short until the time limit.
     Since then a lead along the path makes no arm the leader (only a push across it does),
     and a follower's progress is measured at its shifted point: t3 completes and the
-    workpiece is delivered, at 29.1 s, as with no follow rule at all."""
+    workpiece is delivered, at 29.1 s, as with no follow rule at all.
+
+    The same run kept the tools' gap only to 6.68 mm while the stick held: the blocked
+    pacer's measured s jittered with the joint noise, the cap let go in 72 % of the cycles
+    and each fed the field's acceleration forward to arm 1. Given the progress estimate
+    (``sync.estimate_progress``) the cap holds, and the gap stays within 2 mm."""
     spec = draw_run(1, 2, CampaignRanges(max_time_s=90.0, block_duration_s=(0.5, 20.0)))
     assert spec.config.payload_mass_error == pytest.approx(0.0451, abs=1e-4)
+    assert spec.config.joint_noise_rad == pytest.approx(9.8e-5, abs=1e-6)
     r = run_task(load_task("carry"), replace(spec.config, max_time_s=40.0))
     assert r.success, r.reason
     assert r.sim_time_s < 30.0
+    (block,) = r.blocks
+    assert block["event"] == "t3" and block["stick_held"]
+    assert block["tool_gap_drift_m"] < 2e-3
+
+
+@pytest.mark.sim
+@pytest.mark.slow
+@pytest.mark.parametrize("index", [10, 18])
+def test_joint_noise_does_not_let_the_cap_go_under_a_synchronised_block(index):
+    """Campaign seed 1, run 10 (arm 1's forearm blocked in t3, the stick held, 7.7e-5 rad of
+    joint noise) and run 18 (arm 2's upper arm, the stick gives way, 8.6e-6 rad): on the raw
+    measured s they drifted 4.52 and 2.81 mm, 0.56 and 0.35 mm given the progress estimate
+    (docs/experiment.md, "The progress estimate")."""
+    spec = draw_run(1, index, CampaignRanges(max_time_s=90.0, block_duration_s=(0.5, 20.0)))
+    assert spec.config.joint_noise_rad > 5e-6
+    r = run_task(load_task("carry"), replace(spec.config, max_time_s=45.0))
+    assert r.success, r.reason
+    (block,) = r.blocks
+    assert block["event"] == "t3" and block["resumed"]
+    assert block["tool_gap_drift_m"] < 2e-3
 
 
 def _assert_ridden_out(arm: int, link: str, start: float, duration: float) -> dict:
@@ -242,7 +268,14 @@ def _assert_ridden_out(arm: int, link: str, start: float, duration: float) -> di
         # as a force at the tool, on every link (measured 1 s into t3: 37.5-91.5 N against
         # bounds of 97-149 N). The stick's planned aim puts it in place before the link
         # arrives, so the stick hand does not push on the arm.
-        assert 0.0 < block["force_tool_steady_n"] <= block["force_bound_n"]
+        assert block["force_tool_steady_n"] <= block["force_bound_n"]
+        if block["stick_held"] and block["stop_latency_s"]:
+            # stopped by the stick after the contact: it presses against its path. Not so
+            # for an arm touched at rest (stop latency 0) that its event then drives along
+            # the stick: arm 2's upper arm touched idle at 5.0 s for 12.5 s presses the
+            # link with up to 200 N while t3 moves it on at 0.05-0.1 m/s, with no force at
+            # the tool against its path (a draw of the long test, the same at 2672fe5)
+            assert block["force_tool_steady_n"] > 0.0
     # Found by this test before the stick was aimed from the arm's plan (arm 1's forearm at
     # 7.66 s for 1.93 s, in t3): the stick shoved the pacer back at up to 0.22 m/s with 255 N,
     # at the torque limit for 0.44 % of the run (eventplan/experiment/stick_aim.py).
