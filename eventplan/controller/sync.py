@@ -32,7 +32,7 @@ would change the distance between the tools by as much. The follow rule (:func:`
 makes the arm pushed furthest across its path the leader and shifts every other arm's
 desired point by the leader's whole error, so the tools keep their distance. A follower's
 progress for the cap is measured at its tool less that shift (the runner's
-``_group_progress``): measured at the tool, the shift would move the min, and with it the
+``_shift_along``): measured at the tool, the shift would move the min, and with it the
 leader's error, in a loop.
 
 The progress the cap is given is an estimate (:func:`estimate_progress` of the s at each

@@ -683,7 +683,7 @@ class _Run:
                                                                  self.dt)
                 # a follower's at its shifted point: the shift, which no rate describes, is
                 # taken as it is (smoothed, it would lag the leader)
-                progress = step.progress.s + (self._group_progress(step, measured) - at_tool)
+                progress = step.progress.s + self._shift_along(step, measured)
                 step.group = self.law.advance(step.group, progress, rates, row.gains, row.bias,
                                               self.dt)
                 refs = {a: step.group.reference(k) for k, a in enumerate(arms)}
@@ -744,8 +744,9 @@ class _Run:
                          for arm in step.paths}})
         return True
 
-    def _group_progress(self, step: _Step, measured: dict[str, float]) -> np.ndarray:
-        """Each arm's s_i for the common reference, a follower's at its shifted point.
+    def _shift_along(self, step: _Step, measured: dict[str, float]) -> np.ndarray:
+        """What each arm's s_i for the common reference moves by at its shifted point [m]
+        (zero but for a follower).
 
         A follower's desired point is its path's plus the leader's error (the last cycle's
         follow rule); measured at its tool, the shift would move its progress and with it
@@ -754,16 +755,16 @@ class _Run:
         the follower's progress is where it is on its own path.
         """
         assert step.group is not None
-        progress = []
+        along = []
         for k, arm in enumerate(step.group.action.robots):
             shift = None if step.follow is None else step.follow.offset(k)
             if shift is None:
-                progress.append(measured[arm])
+                along.append(0.0)
             else:
                 state = self.states[self.arm_index[arm]]
-                progress.append(step.paths[arm].measure(state.position_m - shift,
-                                                        state.rotation))
-        return np.array(progress)
+                along.append(step.paths[arm].measure(state.position_m - shift, state.rotation)
+                             - measured[arm])
+        return np.array(along)
 
     def _safe_stop(self, event: _Event, arm: str, target: LocatedTarget) -> None:
         region = target.region

@@ -132,6 +132,14 @@ def _group(l1=0.5, l2=0.25):
     return start_group("t3", [p1, p2], LIMITS)
 
 
+def _tracked(group, cycles):
+    """The group after ``cycles`` cycles with both arms exactly on their references."""
+    for _ in range(cycles):
+        s = np.array([group.c, 0.5 * group.c])
+        group = advance(group, s, np.array([group.c_dot, 0.5 * group.c_dot]), GAINS, BIAS, 1e-3)
+    return group
+
+
 def test_the_common_reference_moves_both_arms_in_proportion():
     group = _group()
     assert group.action.ratios == (1.0, 0.5)
@@ -148,10 +156,7 @@ def test_the_common_reference_moves_both_arms_in_proportion():
 
 
 def test_a_blocked_arm_holds_the_common_reference_and_its_partner():
-    group = _group()
-    for _ in range(1500):
-        s = np.array([group.c, 0.5 * group.c])
-        group = advance(group, s, np.array([group.c_dot, 0.5 * group.c_dot]), GAINS, BIAS, 1e-3)
+    group = _tracked(_group(), 1500)
     blocked_at = 0.5 * group.c - 1e-5  # arm 2 is the slowest (the pacer)
     free_at = group.c
     for _ in range(3000):  # arm 2 stands still; arm 1 still at its last reference
@@ -195,11 +200,7 @@ def test_angle_noise_on_a_blocked_pacer_lets_the_cap_go_only_through_the_raw_pro
     to arm 1; given the estimate, in under 1 % of them (docs/experiment.md)."""
     free, fed = {}, {}
     for name in ("raw", "estimate"):
-        group = _group()
-        for _ in range(1500):
-            s = np.array([group.c, 0.5 * group.c])
-            group = advance(group, s, np.array([group.c_dot, 0.5 * group.c_dot]), GAINS, BIAS,
-                            1e-3)
+        group = _tracked(_group(), 1500)
         still = np.array([group.c, 0.5 * group.c - 1e-5])
         rng = np.random.default_rng(1)
         est, free[name], fed[name] = None, 0, 0.0
