@@ -139,8 +139,22 @@ def rne(a, d, alpha, offset, m, r, inertia, jm_g2, q, qd, qdd, grav, fext):
     rot = np.empty((n, 3, 3))
     pstar = np.empty((n, 3))
     _link_rotations(a, d, alpha, offset, q, rot, pstar)
-    F = np.empty((n, 3))
-    N = np.empty((n, 3))
+    tau = np.empty(n)
+    _rne_at(rot, pstar, m, r, inertia, jm_g2, qd, qdd, grav, fext, tau, np.empty((n, 6)))
+    return tau
+
+
+@_jit
+def _rne_at(rot, pstar, m, r, inertia, jm_g2, qd, qdd, grav, fext, tau, work):
+    """:func:`rne` at the link rotations of :func:`_link_rotations`, into ``tau`` (n,).
+
+    A configuration's rotations are the same for every RNE pass at it (the mass matrix's
+    columns, the bias torque): the callers compute them once. ``work`` (n, 6) is scratch
+    for the links' forces and moments.
+    """
+    n = qd.shape[0]
+    F = work[:, :3]
+    N = work[:, 3:]
     w = (0.0, 0.0, 0.0)
     wd = (0.0, 0.0, 0.0)
     vd = (-grav[0], -grav[1], -grav[2])
@@ -160,7 +174,6 @@ def rne(a, d, alpha, offset, m, r, inertia, jm_g2, q, qd, qdd, grav, fext):
             N[j, i] = Nj[i]
     f = (fext[0], fext[1], fext[2])
     nn = (fext[3], fext[4], fext[5])
-    tau = np.empty(n)
     for j in range(n - 1, -1, -1):
         ps = _row(pstar, j)
         Fj = _row(F, j)
@@ -175,21 +188,35 @@ def rne(a, d, alpha, offset, m, r, inertia, jm_g2, q, qd, qdd, grav, fext):
         # joint axis z_{j-1} expressed in frame {j} is the last row of R(j-1, j)
         Rj = rot[j]
         tau[j] = nn[0] * Rj[2, 0] + nn[1] * Rj[2, 1] + nn[2] * Rj[2, 2] + jm_g2[j] * qdd[j]
-    return tau
 
 
 @_jit
 def mass_matrix(a, d, alpha, offset, m, r, inertia, jm_g2, q):
     """Joint-space inertia matrix (n, n): column k is rne(q, 0, e_k) without gravity."""
     n = q.shape[0]
+    rot = np.empty((n, 3, 3))
+    pstar = np.empty((n, 3))
+    _link_rotations(a, d, alpha, offset, q, rot, pstar)
+    return _mass_matrix_at(rot, pstar, m, r, inertia, jm_g2)
+
+
+@_jit
+def _mass_matrix_at(rot, pstar, m, r, inertia, jm_g2):
+    """:func:`mass_matrix` at the link rotations of :func:`_link_rotations`."""
+    n = rot.shape[0]
     M = np.empty((n, n))
     zero = np.zeros(n)
     g0 = np.zeros(3)
     w0 = np.zeros(6)
+    e = np.zeros(n)
+    column = np.empty(n)
+    work = np.empty((n, 6))
     for k in range(n):
-        e = np.zeros(n)
         e[k] = 1.0
-        M[:, k] = rne(a, d, alpha, offset, m, r, inertia, jm_g2, q, zero, e, g0, w0)
+        _rne_at(rot, pstar, m, r, inertia, jm_g2, zero, e, g0, w0, column, work)
+        e[k] = 0.0
+        for i in range(n):
+            M[i, k] = column[i]
     # symmetric by construction up to rounding; make it exactly so
     for i in range(n):
         for k in range(i + 1, n):
@@ -271,11 +298,13 @@ def rigid_link_torque(a, d, alpha, offset, m, r, inertia, q, qd, tau, rotor, tau
     arguments must exclude the rotors).
     """
     n = q.shape[0]
+    rot = np.empty((n, 3, 3))
+    pstar = np.empty((n, 3))
+    _link_rotations(a, d, alpha, offset, q, rot, pstar)
     zero = np.zeros(n)
-    no_rotor = np.zeros(n)
-    w0 = np.zeros(6)
-    h = rne(a, d, alpha, offset, m, r, inertia, no_rotor, q, qd, zero, grav, w0)
-    M = mass_matrix(a, d, alpha, offset, m, r, inertia, no_rotor, q)
+    h = np.empty(n)
+    _rne_at(rot, pstar, m, r, inertia, zero, qd, zero, grav, np.zeros(6), h, np.empty((n, 6)))
+    M = _mass_matrix_at(rot, pstar, m, r, inertia, zero)
     rhs = np.empty(n)
     for i in range(n):
         M[i, i] += rotor[i]
