@@ -79,8 +79,8 @@ __all__ = ["TARGETS", "Command", "GeneratedController", "GeneratedPipeline", "Gr
 
 TARGETS = ("c", "python")
 _NO_BIAS = Bias(k0=0.0, k1=0.0, k2=0.0)
-_NO_TARGET = np.zeros(3)  # the step's target field when the step has none
-_NO_TARGET.flags.writeable = False
+_ZEROS3 = np.zeros(3)  # a field of three the call leaves unset (no target, no follow offset)
+_ZEROS3.flags.writeable = False
 
 
 def describe(models: Sequence[Puma560], names: Sequence[str], name: str = "carry",
@@ -401,6 +401,7 @@ class GeneratedController:
         self.inputs = self.backend.new("inputs")
         self.outputs = self.backend.new("outputs")
         self.hold_data = self.backend.new("step_data")
+        self._hold_gains: Gains | None = None  # what hold_data holds (Gains is frozen)
         self.last_flags = [0] * n
         self._steps: dict[tuple[int, int, Gains, Bias], tuple[ArmPath, Any, Any]] = {}
         self.n_max = self.model.n_arms
@@ -453,7 +454,7 @@ class GeneratedController:
         backend.put(inp.q, q_rad, 6)
         backend.put(inp.qd, qd_rad_s, 6)
         inp.has_target = int(target_m is not None)
-        backend.put(inp.target, _NO_TARGET if target_m is None else target_m, 3)
+        backend.put(inp.target, _ZEROS3 if target_m is None else target_m, 3)
         flags = int(backend.step(arm, self.loads[arm], p, inp, out))
         if 0 <= arm < len(self.last_flags):
             self.last_flags[arm] = flags
@@ -521,8 +522,7 @@ class GeneratedController:
         """
         self.inputs.ref_s, self.inputs.ref_v, self.inputs.ref_a = ref.s, ref.v, ref.a
         # only the reference mode reads the offset: the other modes' calls do not set it
-        for i in range(3):
-            self.inputs.follow[i] = 0.0 if follow_m is None else float(follow_m[i])
+        self.backend.put(self.inputs.follow, _ZEROS3 if follow_m is None else follow_m, 3)
         return self._run(arm, self._step_struct(path, gains, _NO_BIAS), MODE_REFERENCE, q_rad,
                          qd_rad_s, target_m)
 
@@ -583,11 +583,16 @@ class GeneratedController:
         tau_n_m : np.ndarray, shape (6,), N m
         saturated : bool
         """
+        pose = np.asarray(pose, dtype=float)
+        if pose.shape != (4, 4):
+            raise ValueError(f"a held pose of shape {pose.shape}, should be (4, 4)")
+        backend, inp = self.backend, self.inputs
+        backend.put(inp.hold_p, pose[:3, 3], 3)
         for i in range(3):
-            self.inputs.hold_p[i] = float(pose[i, 3])
-            for k in range(3):
-                self.inputs.hold_r[i][k] = float(pose[i, k])
-        _fill_gains(self.hold_data, gains)
+            backend.put(inp.hold_r[i], pose[i, :3], 3)
+        if gains is not self._hold_gains:
+            _fill_gains(self.hold_data, gains)
+            self._hold_gains = gains
         return self._run(arm, self.hold_data, MODE_HOLD, q_rad, qd_rad_s, target_m)
 
     def group_struct(self, data: GroupData) -> Any:
@@ -803,6 +808,7 @@ class GeneratedPipeline:
         self._loaded: list[Puma560 | None] = [None] * len(models)
         self._groups: dict[tuple[int, int, float, Bias, float], tuple[Any, Any, Any]] = {}
         self._arm_by_model: dict[int, tuple[Puma560, int]] = {}
+        self._region_checked: TargetRegion | None = None  # the last region found the same
         self.last_group_flags = 0
         self.last_follow_flags = 0
 
@@ -997,12 +1003,15 @@ class GeneratedPipeline:
         if target is None:
             return None
         mine, theirs = self.target_region, target.region
+        if theirs is not None and theirs is self._region_checked:
+            return np.asarray(target.position_m, dtype=float)
         if (mine is None) != (theirs is None) or (
                 mine is not None and theirs is not None
                 and not (np.array_equal(mine.min_m, theirs.min_m)
                          and np.array_equal(mine.max_m, theirs.max_m))):
             raise ValueError("the located target's region is not the one printed into the "
                              "generated controller (generated from another task?)")
+        self._region_checked = theirs  # a TargetRegion is frozen: checked once per object
         return np.asarray(target.position_m, dtype=float)
 
     def hold_acceleration(self, pose: np.ndarray, state: _law.ArmState, gains: Gains,

@@ -217,6 +217,8 @@ class _Step:
     stopped_s: float = 0.0
     goals: dict[str, tuple[np.ndarray, np.ndarray]] = field(default_factory=dict)
     settle_s: float = 0.0
+    # the targets the controller refused (outside the region), found at the first cycle
+    refused: tuple[tuple[str, LocatedTarget], ...] | None = None
 
 
 @dataclass
@@ -714,7 +716,9 @@ class _Run:
         for arm, goal in step.hold.items():
             u[arm] = self.law.hold_acceleration(goal, self.states[index[arm]], row.gains,
                                                 step.targets.get(arm))
-        refused = [(arm, t) for arm, t in step.targets.items() if not t.accepted]
+        if step.refused is None:  # the targets are the step's, fixed at its start
+            step.refused = tuple((arm, t) for arm, t in step.targets.items() if not t.accepted)
+        refused = step.refused
         if refused:
             step.stopped_s += self.dt
             if step.stopped_s >= SAFE_STOP_HOLD_S:
@@ -725,15 +729,15 @@ class _Run:
             profiles = ([step.group_time_profile] if step.group_time_profile is not None
                         else list(step.time_profiles.values()))
             planned_out = all(t >= p.duration_s for p in profiles if p is not None)
-        arrived = planned_out and all(self._at_goal(step.goals[arm], self.states[index[arm]])
-                                      for arm in step.paths)
+        arrived = settled = planned_out
+        for arm in step.paths:
+            if not (arrived or settled):
+                break
+            at_goal = self._goal_tests(step.goals[arm], self.states[index[arm]])
+            arrived, settled = arrived and at_goal[0], settled and at_goal[1]
         step.dwell_s = step.dwell_s + self.dt if arrived else 0.0
         if step.dwell_s >= DWELL_S:
             return True
-        settled = planned_out and all(
-            self._at_goal(step.goals[arm], self.states[index[arm]], DELIVERY_TOL_M,
-                          STOPPED_SPEED_M_S)
-            for arm in step.paths)
         step.settle_s = step.settle_s + self.dt if settled else 0.0
         if step.settle_s < SETTLE_S:
             return False
@@ -782,20 +786,26 @@ class _Run:
                         f"{point.tolist()} m is {what}")
 
     @staticmethod
-    def _at_goal(goal: tuple[np.ndarray, np.ndarray], state: ArmState,
-                 tol_m: float = COMPLETION_TOL_M, speed_m_s: float = COMPLETION_SPEED_M_S
-                 ) -> bool:
-        """The tool within ``tol_m`` of the goal, slower than ``speed_m_s`` and turned to
-        within ``COMPLETION_ANGLE_RAD`` (by default the completion rule's tolerances)."""
+    def _goal_tests(goal: tuple[np.ndarray, np.ndarray], state: ArmState) -> tuple[bool, bool]:
+        """Both clauses of the completion rule for one arm: whether it has arrived (within
+        ``COMPLETION_TOL_M`` of the goal, slower than ``COMPLETION_SPEED_M_S``) and whether
+        it has settled (within ``DELIVERY_TOL_M``, slower than ``STOPPED_SPEED_M_S``), each
+        turned to within ``COMPLETION_ANGLE_RAD``."""
         position, rotation = goal
-        # the rotation error only once position and speed pass (the same answer, and a NaN
-        # fails every test as before)
-        if not float(np.linalg.norm(position - state.position_m)) <= tol_m:
-            return False
-        if not float(np.linalg.norm(state.velocity_m_s)) <= speed_m_s:
-            return False
+        # one distance and one speed for both clauses, the rotation error only once one of
+        # them passes those (the same answers; a NaN fails every test)
+        distance = float(np.linalg.norm(position - state.position_m))
+        arrived, settled = distance <= COMPLETION_TOL_M, distance <= DELIVERY_TOL_M
+        if not (arrived or settled):
+            return False, False
+        speed = float(np.linalg.norm(state.velocity_m_s))
+        arrived, settled = arrived and speed <= COMPLETION_SPEED_M_S, \
+            settled and speed <= STOPPED_SPEED_M_S
+        if not (arrived or settled):
+            return False, False
         angle = float(np.linalg.norm(rotation_vector(rotation @ state.rotation.T)))
-        return angle <= COMPLETION_ANGLE_RAD
+        turned = angle <= COMPLETION_ANGLE_RAD
+        return arrived and turned, settled and turned
 
     def _vision(self) -> bool:
         if self.world.t_s < self.next_vision_s:

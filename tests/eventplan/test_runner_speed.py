@@ -1,5 +1,6 @@
 """The runner's per-cycle shortcuts answer as the computations they stand for: the completion
-rule with its cheap tests first, the startable set computed once per supervisor state."""
+rule's two clauses with their cheap tests first and shared, the startable set computed once
+per supervisor state."""
 
 from __future__ import annotations
 
@@ -13,6 +14,8 @@ from eventplan.experiment.runner import (
     COMPLETION_ANGLE_RAD,
     COMPLETION_SPEED_M_S,
     COMPLETION_TOL_M,
+    DELIVERY_TOL_M,
+    STOPPED_SPEED_M_S,
     RunConfig,
     _Run,
 )
@@ -24,15 +27,15 @@ def _turn(axis: np.ndarray, angle_rad: float) -> np.ndarray:
     return rotation_about(axis, np.array([angle_rad]))[0]
 
 
-def _rule(position, rotation, state: ArmState) -> bool:
-    """The completion rule as stated (all three tests, in any order)."""
+def _rule(position, rotation, state: ArmState, tol_m: float, speed_m_s: float) -> bool:
+    """A clause of the completion rule as stated (all three tests, in any order)."""
     angle = float(np.linalg.norm(rotation_vector(rotation @ state.rotation.T)))
-    return (float(np.linalg.norm(position - state.position_m)) <= COMPLETION_TOL_M
-            and float(np.linalg.norm(state.velocity_m_s)) <= COMPLETION_SPEED_M_S
+    return (float(np.linalg.norm(position - state.position_m)) <= tol_m
+            and float(np.linalg.norm(state.velocity_m_s)) <= speed_m_s
             and angle <= COMPLETION_ANGLE_RAD)
 
 
-def test_at_goal_is_the_completion_rule():
+def test_goal_tests_are_the_completion_rule_and_its_settle_clause():
     rng = np.random.default_rng(7)
     goal_p, goal_r = np.array([0.4, 0.45, 0.35]), _turn(np.array([0.0, 0.0, 1.0]), 0.3)
     answers = []
@@ -48,10 +51,13 @@ def test_at_goal_is_the_completion_rule():
                              state.rotation,
                              np.full(3, math.nan) if k % 150 == 50 else state.velocity_m_s,
                              state.omega_rad_s)
-        got = _Run._at_goal((goal_p, goal_r), state)
-        assert got == _rule(goal_p, goal_r, state)
+        got = _Run._goal_tests((goal_p, goal_r), state)
+        assert got == (_rule(goal_p, goal_r, state, COMPLETION_TOL_M, COMPLETION_SPEED_M_S),
+                       _rule(goal_p, goal_r, state, DELIVERY_TOL_M, STOPPED_SPEED_M_S))
         answers.append(got)
-    assert 0 < sum(answers) < len(answers)  # both answers were tried
+    for clause in range(2):  # both answers of each clause were tried
+        assert 0 < sum(a[clause] for a in answers) < len(answers)
+    assert any(a[0] != a[1] for a in answers)  # and the clauses apart
 
 
 @pytest.mark.sim

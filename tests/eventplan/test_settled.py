@@ -49,7 +49,7 @@ def _state(position, velocity=(0.0, 0.0, 0.0), rotation=None) -> ArmState:
 def _settled(state: ArmState) -> bool:
     """The settle clause's test, as the runner calls it."""
     assert PATH is not None
-    return _Run._at_goal(PATH.pose_at(PATH.s_f), state, DELIVERY_TOL_M, STOPPED_SPEED_M_S)
+    return _Run._goal_tests(PATH.pose_at(PATH.s_f), state)[1]
 
 
 def test_an_arm_at_rest_near_its_goal_has_settled():
