@@ -37,7 +37,7 @@ from trajgen.paths import rotation_vector
 from trajgen.profile import Profile
 from verification.robot import Puma560
 from verification.robot.control import task_space_computed_torque
-from verification.robot.kinematics import fkine_jacob0
+from verification.robot.kinematics import tool_state
 
 __all__ = ["ArmState", "LocatedTarget", "Reference", "arm_state", "arm_torque",
            "bounded_velocity_reference", "event_reference", "safe_stop_acceleration",
@@ -100,8 +100,7 @@ def arm_state(model: Puma560, q_rad: np.ndarray, qd_rad_s: np.ndarray) -> ArmSta
     ArmState
         The measured state.
     """
-    T, J = fkine_jacob0(model, q_rad)
-    twist = J @ qd_rad_s
+    T, J, twist = tool_state(model, q_rad, qd_rad_s)
     return ArmState(q_rad=np.asarray(q_rad, dtype=float), qd_rad_s=np.asarray(qd_rad_s, float),
                     position_m=T[:3, 3].copy(), rotation=T[:3, :3].copy(),
                     velocity_m_s=twist[:3], omega_rad_s=twist[3:], jacobian=J)

@@ -27,7 +27,12 @@ from verification.robot import (
     singularity_measures,
 )
 from verification.robot.ik import CONFIGS, pose_error
-from verification.robot.kinematics import fkine_jacob0, point_jacobian, tool_wrench
+from verification.robot.kinematics import (
+    fkine_jacob0,
+    point_jacobian,
+    tool_state,
+    tool_wrench,
+)
 
 SHARED_PARAMS = Path(__file__).resolve().parents[2].parent / "shared" / "puma560" / "params.json"
 
@@ -96,6 +101,21 @@ def test_pose_and_jacobian_in_one_pass_are_fkine_and_jacob0(q):
         np.testing.assert_array_equal(J, model.jacob0(q))  # jacob0 is now this J
         # so J is also checked through another path: the point Jacobian of link 6 at the tool
         np.testing.assert_allclose(J, point_jacobian(model, q, T[:3, 3], 6), atol=1e-12)
+
+
+@given(angles, angles)
+def test_tool_state_is_the_pose_the_jacobian_and_the_tools_velocity(q, qd):
+    tool = replace(ROBOT, tool=ROBOT.fkine(np.array([0.3, -0.2, 0.1, 0.4, 0.5, -0.6])))
+    for model in (ROBOT, tool):
+        T, J, twist = tool_state(model, q, qd)
+        T1, J1 = fkine_jacob0(model, q)
+        np.testing.assert_array_equal(T, T1)
+        np.testing.assert_array_equal(J, J1)
+        np.testing.assert_array_equal(twist, J1 @ qd)  # the loop's numbers, to the bit
+        # and the velocity of the tool point by central differences of fkine along qd
+        h = 1e-6
+        dp = (model.fkine(q + h * qd)[:3, 3] - model.fkine(q - h * qd)[:3, 3]) / (2 * h)
+        np.testing.assert_allclose(twist[:3], dp, atol=1e-6 * (1 + np.abs(qd).sum()))
 
 
 @given(angles)

@@ -128,6 +128,21 @@ def jacobian(frames, point):
 
 
 @_jit
+def tool_frame_jacobian(a, d, alpha, offset, base, tool, q):
+    """The tool pose ``base T0n tool`` (4, 4) and its geometric Jacobian (6, n), world frame."""
+    frames = fk_all(a, d, alpha, offset, base, q)
+    T = frames[-1] @ tool
+    return T, jacobian(frames, T[:3, 3].copy())
+
+
+@_jit
+def tool_state(a, d, alpha, offset, base, tool, q, qd):
+    """:func:`tool_frame_jacobian` and the tool's twist ``J qd`` (6,) [v; omega]."""
+    T, J = tool_frame_jacobian(a, d, alpha, offset, base, tool, q)
+    return T, J, J @ qd
+
+
+@_jit
 def rne(a, d, alpha, offset, m, r, inertia, jm_g2, q, qd, qdd, grav, fext):
     """Recursive Newton-Euler inverse dynamics, standard DH (Luh, Walker & Paul 1980).
 

@@ -111,9 +111,31 @@ def fkine_jacob0(model: Puma560, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]
     J : np.ndarray, shape (6, 6)
         The tool's geometric Jacobian in world coordinates.
     """
-    frames = link_frames(model, q)
-    T = frames[-1] @ model.tool
-    return T, k.jacobian(frames, T[:3, 3].copy())
+    return k.tool_frame_jacobian(model.a, model.d, model.alpha, model.offset, model.base,
+                                 model.tool, as_joint_vector(q))
+
+
+def tool_state(model: Puma560, q: np.ndarray, qd: np.ndarray
+               ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """:func:`fkine_jacob0` and the tool's twist, in one compiled call (the control loop's).
+
+    Parameters
+    ----------
+    model : Puma560
+    q : np.ndarray, shape (6,), rad
+    qd : np.ndarray, shape (6,), rad/s
+
+    Returns
+    -------
+    T : np.ndarray, shape (4, 4)
+        The tool pose, translation in m.
+    J : np.ndarray, shape (6, 6)
+        The tool's geometric Jacobian in world coordinates.
+    twist : np.ndarray, shape (6,)
+        ``J qd``: ``[v (m/s); omega (rad/s)]`` in world coordinates.
+    """
+    return k.tool_state(model.a, model.d, model.alpha, model.offset, model.base, model.tool,
+                        as_joint_vector(q), as_joint_vector(qd, "qd"))
 
 
 def tool_wrench(jacobian: np.ndarray, tau_n_m: np.ndarray) -> np.ndarray:
