@@ -332,6 +332,38 @@ def test_rigid_link_torque_reproduces_rotor_inertia(q, qd):
                                ROBOT.accel(q, qd, tau + tau_ext), rtol=1e-9, atol=1e-9)
 
 
+@given(angles, rates, arrays(np.float64, 6, elements=st.floats(-1e3, 1e3)))
+def test_rotor_compensation_is_the_saturation_then_rigid_link_torque(q, qd, tau_cmd):
+    from verification.robot.dynamics import RotorCompensation, rigid_link_torque
+
+    rigid = ROBOT.with_options(motor_inertia=False)
+    tau_ext = np.array([-5.0, 8.0, 1.0, 0.2, 0.1, -0.3])
+    applied, links = RotorCompensation(rigid, ROBOT.jm_g2, rigid.tau_max)(q, qd, tau_cmd,
+                                                                           tau_ext)
+    np.testing.assert_array_equal(applied, np.clip(tau_cmd, -rigid.tau_max, rigid.tau_max))
+    np.testing.assert_array_equal(links, rigid_link_torque(rigid, q, qd, applied, ROBOT.jm_g2,
+                                                           tau_ext))
+    # without rotors the links get the saturated torque as it is
+    applied, links = RotorCompensation(rigid, np.zeros(6), rigid.tau_max)(q, qd, tau_cmd,
+                                                                          tau_ext)
+    np.testing.assert_array_equal(links, applied)
+
+
+@pytest.mark.parametrize("bad", [np.nan, np.inf, -np.inf])
+def test_rotor_compensation_refuses_a_command_that_is_not_finite(bad):
+    from verification.robot.dynamics import RotorCompensation
+
+    rigid = ROBOT.with_options(motor_inertia=False)
+    compensate = RotorCompensation(rigid, ROBOT.jm_g2, rigid.tau_max)
+    tau = np.array([1.0, 2.0, bad, 0.0, 0.0, 0.0])
+    with pytest.raises(ParameterError, match=r"torque command .* should be 6 finite N m"):
+        compensate(ROBOT.qn, np.zeros(6), tau, np.zeros(6))
+    with pytest.raises(ParameterError, match="rotor_inertia"):
+        RotorCompensation(rigid, -ROBOT.jm_g2, rigid.tau_max)
+    with pytest.raises(ParameterError, match="tau_max_n_m"):
+        RotorCompensation(rigid, ROBOT.jm_g2, np.zeros(6))
+
+
 # ---------------------------------------------------------------- computed torque
 @given(angles, rates, rates)
 def test_computed_torque_is_mass_matrix_times_u_plus_bias(q, qd, u):

@@ -96,6 +96,11 @@ def test_torques_saturate_and_config_is_validated(world):
     np.testing.assert_array_equal(data["tau_cmd"][0, 0], np.full(6, 1e4))
     with pytest.raises(SimConfigError, match="torque command"):
         world.step([np.full(5, 1.0), ZERO])
+    steps = world.step_count
+    for bad in (np.nan, np.inf):
+        with pytest.raises(SimConfigError, match=r"torque command .* should be 6 finite N m"):
+            world.step([ZERO, np.array([0.0, bad, 0.0, 0.0, 0.0, 0.0])])
+    assert world.step_count == steps  # refused before the physics stepped
     with pytest.raises(SimConfigError, match=r"dt_s = 0.5 s should be between"):
         WorldConfig(dt_s=0.5)
     with pytest.raises(SimConfigError, match="contact_filter_steps = 4 should be odd"):

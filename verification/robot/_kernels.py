@@ -329,3 +329,24 @@ def rigid_link_torque(a, d, alpha, offset, m, r, inertia, q, qd, tau, rotor, tau
     for i in range(n):
         out[i] = tau[i] - rotor[i] * qdd[i]
     return out
+
+
+@_jit
+def saturated_rigid_link_torque(a, d, alpha, offset, m, r, inertia, grav, rotor, tau_max, q, qd,
+                                tau_cmd, tau_ext):
+    """``tau_cmd`` clipped to ``[-tau_max, tau_max]`` and :func:`rigid_link_torque` of it.
+
+    Returns ``(applied, links, finite)``; ``finite`` is False (and the arrays unset) when a
+    command is not finite. With every ``rotor`` zero the links' torque is the applied one.
+    """
+    n = q.shape[0]
+    applied = np.empty(n)
+    for i in range(n):
+        t = tau_cmd[i]
+        if not np.isfinite(t):
+            return applied, applied, False
+        applied[i] = min(max(t, -tau_max[i]), tau_max[i])
+    if not np.any(rotor):
+        return applied, applied.copy(), True
+    return applied, rigid_link_torque(a, d, alpha, offset, m, r, inertia, q, qd, applied, rotor,
+                                      tau_ext, grav), True

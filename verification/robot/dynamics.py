@@ -11,6 +11,7 @@ only when the model's ``friction`` option asks for it.
 
 from __future__ import annotations
 
+from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -235,3 +236,87 @@ def rigid_link_torque(model: Puma560, q: np.ndarray, qd: np.ndarray, tau: np.nda
         as_joint_vector(q), as_joint_vector(qd, "qd"), as_joint_vector(tau, "tau"),
         as_joint_vector(rotor_inertia, "rotor_inertia"), ext,
         np.ascontiguousarray(model.gravity_base))
+
+
+@dataclass(frozen=True, eq=False)
+class RotorCompensation:
+    """One arm's motor torques as a rigid-link simulator needs them, every step.
+
+    Saturation to the motor limits, then :func:`rigid_link_torque`, in one compiled call with
+    the model's arrays bound once (a plant calls it every period; build a new one when the
+    model changes, e.g. with a payload).
+
+    Parameters
+    ----------
+    model : Puma560
+        The rigid links as the simulator has them (``motor_inertia=False``; payload included
+        when one is held).
+    rotor_inertia : np.ndarray, shape (6,), kg m^2
+        D, e.g. ``Jm G^2``; all zeros: no compensation (the links get the saturated torque).
+    tau_max_n_m : np.ndarray, shape (6,), N m
+        The motor limits (positive).
+
+    Examples
+    --------
+    >>> from verification.robot import puma560
+    >>> rigid = puma560(motor_inertia=False)
+    >>> compensate = RotorCompensation(rigid, puma560().jm_g2, rigid.tau_max)
+    >>> q, qd = rigid.qn, np.zeros(6)
+    >>> applied, links = compensate(q, qd, rigid.gravload(q) + 1e3, np.zeros(6))
+    >>> bool(np.array_equal(applied, np.minimum(rigid.gravload(q) + 1e3, rigid.tau_max)))
+    True
+    >>> bool(np.allclose(links, rigid_link_torque(rigid, q, qd, applied, puma560().jm_g2)))
+    True
+    """
+
+    model: Puma560
+    rotor_inertia: np.ndarray
+    tau_max_n_m: np.ndarray
+    _args: tuple[np.ndarray, ...] = field(init=False, repr=False)
+
+    def __post_init__(self) -> None:
+        rotor = as_joint_vector(self.rotor_inertia, "rotor_inertia")
+        tau_max = as_joint_vector(self.tau_max_n_m, "tau_max_n_m")
+        if not (np.all(np.isfinite(rotor)) and np.all(rotor >= 0.0)):
+            raise ParameterError(f"rotor_inertia {rotor.tolist()} should be finite and >= 0")
+        if not (np.all(np.isfinite(tau_max)) and np.all(tau_max > 0.0)):
+            raise ParameterError(f"tau_max_n_m {tau_max.tolist()} should be finite and > 0")
+        m = self.model
+        object.__setattr__(self, "_args", (
+            m.a, m.d, m.alpha, m.offset, m.mass_kg, m.com, m.inertia_com,
+            np.ascontiguousarray(m.gravity_base), rotor, tau_max))
+
+    def __call__(self, q: np.ndarray, qd: np.ndarray, tau_cmd: np.ndarray,
+                 tau_ext: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The saturated motor torques and the links' torque for them.
+
+        Parameters
+        ----------
+        q : np.ndarray, shape (6,), rad
+        qd : np.ndarray, shape (6,), rad/s
+        tau_cmd : np.ndarray, shape (6,), N m
+            The commanded motor torques.
+        tau_ext : np.ndarray, shape (6,), N m
+            Best estimate of the external (contact) joint torque.
+
+        Returns
+        -------
+        applied : np.ndarray, shape (6,), N m
+            ``tau_cmd`` clipped to ``[-tau_max, tau_max]``.
+        links : np.ndarray, shape (6,), N m
+            What the rigid links must be given (``applied`` without rotors).
+
+        Raises
+        ------
+        ParameterError
+            A command is not finite.
+        """
+        a, d, alpha, offset, mass, com, inertia, grav, rotor, tau_max = self._args
+        applied, links, finite = k.saturated_rigid_link_torque(
+            a, d, alpha, offset, mass, com, inertia, grav, rotor, tau_max, as_joint_vector(q),
+            as_joint_vector(qd, "qd"), as_joint_vector(tau_cmd, "tau_cmd"),
+            as_joint_vector(tau_ext, "tau_ext"))
+        if not finite:
+            raise ParameterError(f"torque command {np.asarray(tau_cmd).tolist()} should be "
+                                 "6 finite N m")
+        return applied, links

@@ -8,7 +8,13 @@ moves the stick along its schedule, and logs the step. Grasp and release are eve
 
 PyBullet simulates the rigid links; the motors' reflected inertia ``Jm G^2`` (which PyBullet
 cannot represent) is added through the torques when ``config.rotor_inertia`` is
-``"reflected"`` (the default; docs/plant.md). Friction is not simulated.
+``"reflected"`` (the default; docs/plant.md). The arm with rotors obeys ``(M + D) qdd = tau -
+h + tau_c`` (D = diag(Jm G^2), tau_c the contact torque), PyBullet integrates ``M qdd =
+tau_links - h + tau_c``: with the predicted ``qdd* = (M + D)^-1 (tau - h + tau_c)``,
+``tau_links = tau - D qdd*`` makes the two agree
+(:class:`~verification.robot.dynamics.RotorCompensation`). tau_c is the previous step's (the
+current one is known only after the step); at a blocked, quasi-static state the prediction
+converges to qdd = 0 and the contact balance is exact. Friction is not simulated.
 
 The world builds only the plant (the PyBullet bodies, from the URDF of the rigid links).
 The controller's view of the arms is the caller's: build it with
@@ -27,7 +33,8 @@ import numpy as np
 
 from trajgen.serialise import json_number
 from verification.robot import Payload, Puma560, puma560
-from verification.robot.dynamics import rigid_link_torque
+from verification.robot.dynamics import RotorCompensation
+from verification.robot.errors import ParameterError
 from verification.sim._pybullet import pybullet as p
 from verification.sim.arm import LINKS, PyBulletArm, load_arm, quaternion_from_matrix
 from verification.sim.config import WorldConfig
@@ -291,7 +298,8 @@ class TwoArmWorld:
         self._base_models = [arm.model for arm in self.arms]
         # the plant's own rigid links (payload included while held), for its rotor torques
         self._plant_models: list[Puma560] = list(self._base_models)
-        self._jm_g2 = [m.with_options(motor_inertia=True).jm_g2 for m in self._base_models]
+        self._jm_g2 = [m.with_options(motor_inertia=True).jm_g2 if cfg.rotor_inertia != "none"
+                       else np.zeros(6) for m in self._base_models]
         self._contact_torque = [np.zeros(6), np.zeros(6)]
         self.table = self._box(cfg.table_size, cfg.table_centre, mass=0.0,
                                rgba=(0.55, 0.4, 0.25, 1.0))
@@ -305,9 +313,9 @@ class TwoArmWorld:
         # the push whose hand stopped at a touch, at which travel [m], and the arm (0, 1)
         # it met there (None: another body)
         self._stick_stop: tuple[StickPush, float, int | None] | None = None
-        # the saturation bounds, once (step reads them every period)
-        self._tau_high = [np.array(arm.model.tau_max, dtype=float) for arm in self.arms]
-        self._tau_low = [-high for high in self._tau_high]
+        # saturation and the rotor torques, every period (rebuilt with the links' payload)
+        self._compensations = [RotorCompensation(m, jm, m.tau_max)
+                               for m, jm in zip(self._plant_models, self._jm_g2, strict=True)]
         self.t_s = 0.0
         self.step_count = 0
         self._grasps: dict[int, int] = {}
@@ -605,6 +613,8 @@ class TwoArmWorld:
         """Each holding arm's rigid links carry the workpiece; during a handover, half each."""
         for i in range(2):
             self._plant_models[i] = self._base_models[i].with_payload(self.held_payload(i))
+            self._compensations[i] = RotorCompensation(self._plant_models[i], self._jm_g2[i],
+                                                       self._base_models[i].tau_max)
 
     def locate_workpiece(self) -> VisionEvent:
         """Run the vision system once (see :func:`verification.sim.vision.locate`).
@@ -666,11 +676,16 @@ class TwoArmWorld:
         links: list[np.ndarray] = []
         for i, arm in enumerate(self.arms):
             tau = np.asarray(tau_cmd[i], dtype=float)
-            if tau.shape != (6,) or not np.isfinite(tau).all():
+            if tau.shape != (6,):
                 raise SimConfigError(f"torque command {tau.tolist()} should be 6 finite N m")
-            sat = np.minimum(np.maximum(tau, self._tau_low[i]), self._tau_high[i])
-            links.append(self._rotor_compensated(i, sat))
-            arm.send_torques(links[-1])
+            q, qd = self._true_state(i)
+            try:
+                sat, link = self._compensations[i](q, qd, tau, self._contact_torque[i])
+            except ParameterError:
+                raise SimConfigError(f"torque command {tau.tolist()} should be 6 finite N m"
+                                     ) from None
+            arm.send_torques(link)
+            links.append(link)
             applied.append(sat)
         self._move_stick()
         p.stepSimulation(physicsClientId=self.client)
@@ -697,22 +712,6 @@ class TwoArmWorld:
             cached = (self.step_count, q, qd)
             self._true_states[i] = cached
         return cached[1], cached[2]
-
-    def _rotor_compensated(self, i: int, tau: np.ndarray) -> np.ndarray:
-        """Torque for PyBullet's rigid links so that the arm moves as if it had rotors.
-
-        The arm with rotors obeys ``(M + D) qdd = tau - h + tau_c`` (D = diag(Jm G^2),
-        tau_c the contact torque); PyBullet integrates ``M qdd = tau_links - h + tau_c``.
-        With the predicted ``qdd* = (M + D)^-1 (tau - h + tau_c)``,
-        ``tau_links = tau - D qdd*`` makes the two agree. tau_c is the previous step's
-        (the current one is known only after the step); at a blocked, quasi-static state
-        the prediction converges to qdd = 0 and the contact balance is exact.
-        """
-        if self.config.rotor_inertia == "none":
-            return tau
-        q, qd = self._true_state(i)
-        return rigid_link_torque(self._plant_models[i], q, qd, tau, self._jm_g2[i],
-                                 self._contact_torque[i])
 
     def _after_step(self, tau_cmd, applied, links) -> None:
         log = self.log
