@@ -19,14 +19,15 @@ locates a workpiece that no event has claimed yet; the located position fills ev
 completion rule: the tool within ``COMPLETION_TOL_M`` of the goal, slower than
 ``COMPLETION_SPEED_M_S``, turned to within ``COMPLETION_ANGLE_RAD``, for ``DWELL_S``; or, settled,
 at rest within ``DELIVERY_TOL_M`` of the goal for ``SETTLE_S`` (the steady error that the law
-leaves under a model error; the run's ``settled`` lists it).
+leaves under a model error; the run's ``settled`` lists it): slower than
+``COMPLETION_SPEED_M_S`` all along and moved on average slower than ``STOPPED_SPEED_M_S``.
 """
 
 from __future__ import annotations
 
 import math
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field, replace
 from enum import StrEnum
 from typing import Any
@@ -72,7 +73,7 @@ from verification.sim.scenarios import controller_model
 from verification.sim.world import StickPush, TwoArmWorld
 
 __all__ = ["COMPLETION_TOL_M", "CodeKind", "ControllerKind", "RunConfig", "RunResult",
-           "run_task"]
+           "SettleWindow", "advance_settle", "run_task"]
 
 COMPLETION_TOL_M = 1e-3
 COMPLETION_SPEED_M_S = 5e-3
@@ -95,14 +96,17 @@ TRACE_KEYS = ("t_s", "s1", "s2", "speed1", "speed2", "force1", "force2",
               "tool1_x", "tool1_y", "tool1_z", "tool2_x", "tool2_y", "tool2_z")
 #: A tool slower than this has stopped (stop latency, a settled step) [m/s].
 STOPPED_SPEED_M_S = 1e-3
-#: A path step also ends when each of its arms has been at rest (slower than
-#: STOPPED_SPEED_M_S), turned to within COMPLETION_ANGLE_RAD and within DELIVERY_TOL_M of its
-#: goal, for this long [s] (for eq. 5, once its plan has run out). A model error (a held
-#: payload's mass a few percent off) is a steady force that the law balances at rest short of
-#: its goal: across the path and past its end k_p, short of the end along it eq. 6-7's
-#: vanishing velocity field and bias (1.1-3.0 mm measured in campaigns, up to 1.4 mm of it
-#: along the path), which no dwell removes: without this the task waited for ever
-#: (docs/experiment.md).
+#: A path step also ends when each of its arms has been at rest, turned to within
+#: COMPLETION_ANGLE_RAD and within DELIVERY_TOL_M of its goal, for this long [s] (for eq. 5,
+#: once its plan has run out). At rest: slower than COMPLETION_SPEED_M_S all along, and its
+#: tool moved by at most STOPPED_SPEED_M_S times the window (a mean speed, not the last
+#: cycle's: with joint-angle noise the controller's jitter keeps the tool's speed about
+#: 1 mm/s at rest, so a speed bound of 1 mm/s held for 1 s failed in a campaign run). A
+#: model error (a held payload's mass a few percent off) is a steady force that the law
+#: balances at rest short of its goal: across the path and past its end k_p, short of the end
+#: along it eq. 6-7's vanishing velocity field and bias (1.1-3.0 mm measured in campaigns, up
+#: to 1.4 mm of it along the path), which no dwell removes: without this the task waited for
+#: ever (docs/experiment.md).
 SETTLE_S = 1.0
 #: ``tool_gap_drift_held_m`` leaves out this much of a synchronised block after contact: the
 #: impact, which moves the struck arm faster than a follower's k_p, k_v close on it (about
@@ -199,6 +203,74 @@ class RunConfig:
     camera_noise_m: float = 0.002
 
 
+@dataclass(frozen=True)
+class SettleWindow:
+    """The settle clause's window: where the arms' tools were when it began, and its length.
+
+    Attributes
+    ----------
+    start_m : tuple of np.ndarray, each shape (3,), m
+        Each arm's tool point at the window's first cycle (the step's arms in order).
+    elapsed_s : float, s
+        How long the arms have been near their goals, counted cycle by cycle.
+    """
+
+    start_m: tuple[np.ndarray, ...]
+    elapsed_s: float
+
+
+def advance_settle(window: SettleWindow | None, near: bool,
+                   positions_m: Sequence[np.ndarray], dt_s: float
+                   ) -> tuple[SettleWindow | None, bool]:
+    """One cycle of the completion rule's settle clause.
+
+    The step settles once its arms have been near their goals (``_Run._goal_tests``: within
+    ``DELIVERY_TOL_M``, slower than ``COMPLETION_SPEED_M_S``, turned to within
+    ``COMPLETION_ANGLE_RAD``) for ``SETTLE_S`` and no tool has moved more than
+    ``STOPPED_SPEED_M_S`` times that long from where it was when the window began: at rest on
+    average, whatever the last cycle's speed. A window whose arms drifted further starts again.
+
+    Parameters
+    ----------
+    window : SettleWindow or None
+        The window after the last cycle (None: none open).
+    near : bool
+        Every arm of the step near its goal this cycle.
+    positions_m : sequence of np.ndarray, each shape (3,), m
+        The arms' tool points this cycle (read only when ``near``).
+    dt_s : float, s
+        The control period.
+
+    Returns
+    -------
+    window : SettleWindow or None
+        The window after this cycle.
+    settled : bool
+        Whether the step has settled.
+
+    Examples
+    --------
+    >>> window, settled = None, False
+    >>> for k in range(1000):  # 0.1 mm of jitter at 1 kHz for 1 s, about the goal
+    ...     point = np.array([0.0, 1e-4 * (-1) ** k, 0.0])
+    ...     window, settled = advance_settle(window, True, [point], 1e-3)
+    >>> settled, round(window.elapsed_s, 6)
+    (True, 1.0)
+    """
+    if not near:
+        return None, False
+    if window is None:
+        window = SettleWindow(tuple(np.array(p, dtype=float) for p in positions_m), 0.0)
+    window = SettleWindow(window.start_m, window.elapsed_s + dt_s)
+    if window.elapsed_s < SETTLE_S:
+        return window, False
+    moved = max((float(np.linalg.norm(np.asarray(p, dtype=float) - start))
+                 for p, start in zip(positions_m, window.start_m, strict=True)), default=0.0)
+    if not moved <= STOPPED_SPEED_M_S * window.elapsed_s:
+        return None, False  # drifting, not at rest: a new window from the next cycle
+    return window, True
+
+
 @dataclass
 class _Step:
     step: MotionStep
@@ -216,7 +288,7 @@ class _Step:
     targets: dict[str, LocatedTarget] = field(default_factory=dict)
     stopped_s: float = 0.0
     goals: dict[str, tuple[np.ndarray, np.ndarray]] = field(default_factory=dict)
-    settle_s: float = 0.0
+    settle: SettleWindow | None = None
     # the targets the controller refused (outside the region), found at the first cycle
     refused: tuple[tuple[str, LocatedTarget], ...] | None = None
 
@@ -729,17 +801,19 @@ class _Run:
             profiles = ([step.group_time_profile] if step.group_time_profile is not None
                         else list(step.time_profiles.values()))
             planned_out = all(t >= p.duration_s for p in profiles if p is not None)
-        arrived = settled = planned_out
+        arrived = near = planned_out
         for arm in step.paths:
-            if not (arrived or settled):
+            if not (arrived or near):
                 break
             at_goal = self._goal_tests(step.goals[arm], self.states[index[arm]])
-            arrived, settled = arrived and at_goal[0], settled and at_goal[1]
+            arrived, near = arrived and at_goal[0], near and at_goal[1]
         step.dwell_s = step.dwell_s + self.dt if arrived else 0.0
         if step.dwell_s >= DWELL_S:
             return True
-        step.settle_s = step.settle_s + self.dt if settled else 0.0
-        if step.settle_s < SETTLE_S:
+        step.settle, settled = advance_settle(
+            step.settle, near, [self.states[index[arm]].position_m for arm in step.paths]
+            if near else (), self.dt)
+        if not settled:
             return False
         self.settled.append({
             "t_s": round(self.world.t_s, 6), "transition": event.transition, "step": event.index,
@@ -787,25 +861,23 @@ class _Run:
 
     @staticmethod
     def _goal_tests(goal: tuple[np.ndarray, np.ndarray], state: ArmState) -> tuple[bool, bool]:
-        """Both clauses of the completion rule for one arm: whether it has arrived (within
-        ``COMPLETION_TOL_M`` of the goal, slower than ``COMPLETION_SPEED_M_S``) and whether
-        it has settled (within ``DELIVERY_TOL_M``, slower than ``STOPPED_SPEED_M_S``), each
-        turned to within ``COMPLETION_ANGLE_RAD``."""
+        """This cycle's tests of the completion rule for one arm: whether it has arrived
+        (within ``COMPLETION_TOL_M`` of the goal) and whether it is near enough to settle
+        (within ``DELIVERY_TOL_M``), each slower than ``COMPLETION_SPEED_M_S`` and turned to
+        within ``COMPLETION_ANGLE_RAD`` (the settle window's mean speed is the caller's)."""
         position, rotation = goal
-        # one distance and one speed for both clauses, the rotation error only once one of
-        # them passes those (the same answers; a NaN fails every test)
+        # one distance for both clauses, the speed and the rotation error only once one of
+        # them passes it (the same answers; a NaN fails every test)
         distance = float(np.linalg.norm(position - state.position_m))
-        arrived, settled = distance <= COMPLETION_TOL_M, distance <= DELIVERY_TOL_M
-        if not (arrived or settled):
+        near = distance <= DELIVERY_TOL_M
+        if not near:
             return False, False
-        speed = float(np.linalg.norm(state.velocity_m_s))
-        arrived, settled = arrived and speed <= COMPLETION_SPEED_M_S, \
-            settled and speed <= STOPPED_SPEED_M_S
-        if not (arrived or settled):
+        if not float(np.linalg.norm(state.velocity_m_s)) <= COMPLETION_SPEED_M_S:
             return False, False
         angle = float(np.linalg.norm(rotation_vector(rotation @ state.rotation.T)))
-        turned = angle <= COMPLETION_ANGLE_RAD
-        return arrived and turned, settled and turned
+        if not angle <= COMPLETION_ANGLE_RAD:
+            return False, False
+        return distance <= COMPLETION_TOL_M, True
 
     def _vision(self) -> bool:
         if self.world.t_s < self.next_vision_s:

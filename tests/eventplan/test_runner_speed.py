@@ -15,7 +15,6 @@ from eventplan.experiment.runner import (
     COMPLETION_SPEED_M_S,
     COMPLETION_TOL_M,
     DELIVERY_TOL_M,
-    STOPPED_SPEED_M_S,
     RunConfig,
     _Run,
 )
@@ -53,7 +52,7 @@ def test_goal_tests_are_the_completion_rule_and_its_settle_clause():
                              state.omega_rad_s)
         got = _Run._goal_tests((goal_p, goal_r), state)
         assert got == (_rule(goal_p, goal_r, state, COMPLETION_TOL_M, COMPLETION_SPEED_M_S),
-                       _rule(goal_p, goal_r, state, DELIVERY_TOL_M, STOPPED_SPEED_M_S))
+                       _rule(goal_p, goal_r, state, DELIVERY_TOL_M, COMPLETION_SPEED_M_S))
         answers.append(got)
     for clause in range(2):  # both answers of each clause were tried
         assert 0 < sum(a[clause] for a in answers) < len(answers)

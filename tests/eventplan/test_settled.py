@@ -1,6 +1,7 @@
 """The settle clause of the completion rule: a path step also ends when its arms have come to
 rest within the delivery tolerance of their goals for SETTLE_S (the steady error that the law
-leaves under a model error), and only then."""
+leaves under a model error), and only then; at rest on average over the window, so that the
+jitter joint-angle noise leaves at rest does not keep a step from ending."""
 
 from __future__ import annotations
 
@@ -16,11 +17,13 @@ from eventplan.controller.law import ArmState
 from eventplan.controller.paths import plan_arm_path
 from eventplan.experiment.runner import (
     COMPLETION_ANGLE_RAD,
+    COMPLETION_SPEED_M_S,
     COMPLETION_TOL_M,
     DELIVERY_TOL_M,
     SETTLE_S,
     STOPPED_SPEED_M_S,
     _Run,
+    advance_settle,
     run_task,
 )
 from eventplan.task import load_task
@@ -47,9 +50,43 @@ def _state(position, velocity=(0.0, 0.0, 0.0), rotation=None) -> ArmState:
 
 
 def _settled(state: ArmState) -> bool:
-    """The settle clause's test, as the runner calls it."""
+    """The settle clause's test of one cycle (near the goal), as the runner calls it."""
     assert PATH is not None
     return _Run._goal_tests(PATH.pose_at(PATH.s_f), state)[1]
+
+
+def _window(points: list[np.ndarray], dt_s: float = 1e-3) -> list[bool]:
+    """advance_settle over one arm's tool points, all near the goal: settled per cycle."""
+    window, out = None, []
+    for point in points:
+        window, settled = advance_settle(window, True, [point], dt_s)
+        out.append(settled)
+    return out
+
+
+def test_a_window_settles_at_rest_on_average_whatever_the_jitter():
+    rng = np.random.default_rng(3)
+    n = round(SETTLE_S / 1e-3)  # cycles of the window: it settles at the last
+    # the jitter of campaign seed 1 run 14 at rest: about 1 mm/s, 40 um about a point
+    jitter = [GOAL + rng.normal(0.0, 4e-5, 3) for _ in range(n + 200)]
+    settled = _window(jitter)
+    assert not any(settled[: n - 1]) and settled[n - 1]
+    # creeping at half the stopped speed still settles; at twice it never does
+    creep = [GOAL + 0.5 * STOPPED_SPEED_M_S * 1e-3 * k * ACROSS for k in range(n)]
+    assert _window(creep)[-1]
+    drift = [GOAL + 2 * STOPPED_SPEED_M_S * 1e-3 * k * ACROSS for k in range(3 * n)]
+    assert not any(_window(drift))
+    # leaving the goal's neighbourhood closes the window: a second full window is needed
+    window, _ = advance_settle(None, True, [GOAL], 1e-3)
+    for _ in range(n - 10):
+        window, settled = advance_settle(window, True, [GOAL], 1e-3)
+    assert window is not None and not settled
+    window, settled = advance_settle(window, False, (), 1e-3)
+    assert window is None and not settled
+    window, settled = advance_settle(window, True, [GOAL], 1e-3)
+    assert window is not None and window.elapsed_s == pytest.approx(1e-3) and not settled
+    # a point that is not finite never settles
+    assert not any(_window([GOAL] * (n - 1) + [np.full(3, math.nan)] * 5))
 
 
 def test_an_arm_at_rest_near_its_goal_has_settled():
@@ -62,7 +99,7 @@ def test_an_arm_at_rest_near_its_goal_has_settled():
 
 
 @pytest.mark.parametrize("state, why", [
-    (_state(GOAL + 0.002 * ACROSS, 2 * STOPPED_SPEED_M_S * ACROSS), "still moving"),
+    (_state(GOAL + 0.002 * ACROSS, 2 * COMPLETION_SPEED_M_S * ACROSS), "still moving"),
     (_state(GOAL + 1.1 * DELIVERY_TOL_M * ACROSS), "beyond the delivery tolerance"),
     (_state(GOAL - 1.1 * DELIVERY_TOL_M * TANGENT), "short along the path beyond it"),
     (_state(GOAL + 0.002 * ACROSS,
@@ -129,3 +166,20 @@ def test_an_event_based_arm_balanced_short_of_its_goal_settles():
     (settled,) = r.settled
     assert settled["transition"] == "t5"
     assert COMPLETION_TOL_M < settled["errors_m"]["arm2"] < DELIVERY_TOL_M
+
+
+@pytest.mark.sim
+@pytest.mark.slow
+def test_a_step_at_rest_under_joint_noise_settles():
+    """Campaign seed 1, run 14 (event-based, joint noise 8.6e-5 rad, payload 19.6 % light,
+    arm 2's forearm blocked for 10.8 s in t3): after the block both arms came to rest in t3,
+    arm 1 1.2 mm from its goal, with the controller's noise-driven jitter at 0.6-1.9 mm/s;
+    the clause as first written asked each cycle's speed under 1 mm/s for 1 s, and the run
+    waited for ever (at the 90 s limit). Now t3 settles and the workpiece is delivered."""
+    spec = draw_run(1, 14, CampaignRanges(max_time_s=90.0, block_duration_s=(0.5, 20.0)))
+    assert str(spec.law) == "event" and spec.config.joint_noise_rad > 5e-5
+    r = run_task(load_task("carry"), replace(spec.config, max_time_s=60.0))
+    assert r.success, r.reason
+    t3 = [s for s in r.settled if s["transition"] == "t3"]
+    assert t3 and max(t3[0]["errors_m"].values()) > COMPLETION_TOL_M
+    assert max(t3[0]["errors_m"].values()) < DELIVERY_TOL_M
