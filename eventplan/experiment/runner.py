@@ -289,8 +289,8 @@ class _Step:
     stopped_s: float = 0.0
     goals: dict[str, tuple[np.ndarray, np.ndarray]] = field(default_factory=dict)
     settle: SettleWindow | None = None
-    # the targets the controller refused (outside the region), found at the first cycle
-    refused: tuple[tuple[str, LocatedTarget], ...] | None = None
+    # the targets the controller refused (outside the region), found when the step begins
+    refused: tuple[tuple[str, LocatedTarget], ...] = ()
 
 
 @dataclass
@@ -705,6 +705,7 @@ class _Run:
                 if self.config.controller is ControllerKind.TIME:
                     state.group_time_profile = _time_profile(state.group.action.l_max,
                                                              event.row.limits)
+        state.refused = tuple((arm, t) for arm, t in state.targets.items() if not t.accepted)
         for arm in step.arms:
             self.hold_pose[arm] = self.states[index[arm]].pose
 
@@ -788,8 +789,6 @@ class _Run:
         for arm, goal in step.hold.items():
             u[arm] = self.law.hold_acceleration(goal, self.states[index[arm]], row.gains,
                                                 step.targets.get(arm))
-        if step.refused is None:  # the targets are the step's, fixed at its start
-            step.refused = tuple((arm, t) for arm, t in step.targets.items() if not t.accepted)
         refused = step.refused
         if refused:
             step.stopped_s += self.dt

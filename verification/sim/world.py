@@ -32,7 +32,7 @@ from typing import Any
 import numpy as np
 
 from trajgen.serialise import json_number
-from verification.robot import Payload, Puma560, puma560
+from verification.robot import Payload, puma560
 from verification.robot.dynamics import RotorCompensation
 from verification.robot.errors import ParameterError
 from verification.sim._pybullet import pybullet as p
@@ -296,8 +296,6 @@ class TwoArmWorld:
                 p.setCollisionFilterPair(self.arms[0].body, self.arms[1].body, link_a, link_b, 0,
                                          physicsClientId=c)
         self._base_models = [arm.model for arm in self.arms]
-        # the plant's own rigid links (payload included while held), for its rotor torques
-        self._plant_models: list[Puma560] = list(self._base_models)
         self._jm_g2 = [m.with_options(motor_inertia=True).jm_g2 if cfg.rotor_inertia != "none"
                        else np.zeros(6) for m in self._base_models]
         self._contact_torque = [np.zeros(6), np.zeros(6)]
@@ -313,9 +311,10 @@ class TwoArmWorld:
         # the push whose hand stopped at a touch, at which travel [m], and the arm (0, 1)
         # it met there (None: another body)
         self._stick_stop: tuple[StickPush, float, int | None] | None = None
-        # saturation and the rotor torques, every period (rebuilt with the links' payload)
+        # saturation and the rotor torques, every period, on the plant's own rigid links
+        # (rebuilt with the payload while held; its model is the links' model)
         self._compensations = [RotorCompensation(m, jm, m.tau_max)
-                               for m, jm in zip(self._plant_models, self._jm_g2, strict=True)]
+                               for m, jm in zip(self._base_models, self._jm_g2, strict=True)]
         self.t_s = 0.0
         self.step_count = 0
         self._grasps: dict[int, int] = {}
@@ -612,9 +611,9 @@ class TwoArmWorld:
     def _update_models(self) -> None:
         """Each holding arm's rigid links carry the workpiece; during a handover, half each."""
         for i in range(2):
-            self._plant_models[i] = self._base_models[i].with_payload(self.held_payload(i))
-            self._compensations[i] = RotorCompensation(self._plant_models[i], self._jm_g2[i],
-                                                       self._base_models[i].tau_max)
+            base = self._base_models[i]
+            self._compensations[i] = RotorCompensation(base.with_payload(self.held_payload(i)),
+                                                       self._jm_g2[i], base.tau_max)
 
     def locate_workpiece(self) -> VisionEvent:
         """Run the vision system once (see :func:`verification.sim.vision.locate`).
@@ -659,7 +658,7 @@ class TwoArmWorld:
         """
         self._check_arm(arm)
         q, _ = self._true_state(arm)
-        return link_axis_point(self._plant_models[arm].fkine_all(q), link, fraction)
+        return link_axis_point(self._compensations[arm].model.fkine_all(q), link, fraction)
 
     # ------------------------------------------------------------------ stepping
     def step(self, tau_cmd: tuple[np.ndarray, np.ndarray] | list[np.ndarray]) -> None:
