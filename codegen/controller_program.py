@@ -1169,6 +1169,56 @@ def _follow(model: ControllerModel) -> Function:
         "the last cycle's leader; 0, or the flags.", exported=True)
 
 
+def _estimate(model: ControllerModel) -> Function:
+    """The progress estimate of a synchronised step (eventplan.controller.sync
+    .estimate_progress), exported.
+
+    Validate (n, the gain, the period, the measurements and a started state: a bad one holds
+    the state and returns a flag); at the step's first cycle (``prev->started`` 0) the
+    measured s; after it the last estimate moved by the trapezoid of the last and this
+    cycle's rate, then drawn ``gain`` of the way to the measured s, with sync's roundings
+    (``p + 0.5 (r_prev + r) dt``, then ``p + g (s - p)``).
+    """
+    n_max = model.n_arms
+    hold = (Assign("out->started", "prev->started"),
+            For("i", 0, n_max, (Assign("out->s[i]", "prev->s[i]"),
+                                Assign("out->rate[i]", "prev->rate[i]"))))
+    body: tuple[Stmt, ...] = (
+        Decl("double", "predicted", init="0.0"), Decl("int", "i", init="0"),
+        Decl("int", "flags", init="0"),
+        Comment("validate before computing: a bad count or datum holds the state"),
+        If(f"n < 1 || n > {n_max}", (*hold, Return(str(FLAG_BAD_INPUT)))),
+        If("isfinite(gain) && gain >= 0.0 && gain <= 1.0 && isfinite(dt) && dt > 0.0", (),
+           (SetFlag("flags", FLAG_BAD_INPUT),)),
+        For("i", 0, "n", (
+            If("isfinite(measured[i]) && isfinite(rates[i])", (),
+               (SetFlag("flags", FLAG_NONFINITE),)),
+            If("prev->started != 0", (
+                If("isfinite(prev->s[i]) && isfinite(prev->rate[i])", (),
+                   (SetFlag("flags", FLAG_NONFINITE),)),)),
+        )),
+        If("flags != 0", (*hold, Return("flags"))),
+        For("i", 0, n_max, (Assign("out->s[i]", "0.0"), Assign("out->rate[i]", "0.0"))),
+        For("i", 0, "n", (
+            If("prev->started != 0", (
+                Assign("predicted", "prev->s[i] + 0.5 * (prev->rate[i] + rates[i]) * dt"),
+                Assign("out->s[i]", "predicted + gain * (measured[i] - predicted)"),
+            ), (Assign("out->s[i]", "measured[i]"),)),
+            Assign("out->rate[i]", "rates[i]"),
+        )),
+        Assign("out->started", "1"),
+        Return("0"),
+    )
+    return Function("estimate", "int", (
+        _p("measured", (n_max,), const=True), _p("rates", (n_max,), const=True),
+        _p("n", ctype="int"), _p("gain"), _p("dt"),
+        Param("progress_state", "prev", const=True, struct=True),
+        Param("progress_state", "out", struct=True)), body,
+        "The progress estimate of a synchronised step from each arm's measured s_i [m] and "
+        "rate [m/s], the gain [-] and the period dt [s]: 0, or the flags (the state "
+        "held).", exported=True)
+
+
 def _tables(model: ControllerModel) -> tuple[Table, ...]:
     arms = model.arms
 
@@ -1283,6 +1333,11 @@ def _group_structs(n_arms: int) -> tuple[Struct, ...]:
         Struct("follow_state", (("int", "leader", ()), ("double", "offset", (3,))),
                "the follow rule's leader (-1: none) and the offset its followers add to their "
                "desired points [m, world]"),
+        Struct("progress_state", (("int", "started", ()), ("double", "s", (n_arms,)),
+                                  ("double", "rate", (n_arms,))),
+               "the progress estimate between two cycles: whether the step has started (0: "
+               "the next estimate is the measured s), each arm's estimated s_i [m] and its "
+               "last measured rate [m/s]"),
     )
 
 
@@ -1293,7 +1348,7 @@ _READ_BEFORE_SET = {
     "profile_state": {"k"}, "time_profile_state": {"k"}, "time_reference": {"second"},
     "solve6": {"singular"}, "finite_params": {"ok"},
     "step": {"s", "ref_s", "ref_v", "ref_a", "flags", "brake"},
-    "advance": {"flags", "pacer"}, "follow": {"flags"},
+    "advance": {"flags", "pacer"}, "follow": {"flags"}, "estimate": {"flags"},
 }
 
 
@@ -1330,7 +1385,7 @@ def step_program(model: ControllerModel) -> Program:
         _mul_ab(), _mul_abt(), _rotation_vector(), _rotation_about(), _profile_state(),
         _profile_state("time_profile_state", "time_"), _time_reference(), _kinematics(),
         _jdot_qd(), _rne(), _solve6(model.pivot_min), _finite_params(), _step(model),
-        _advance(model), _group_reference(model), _follow(model))
+        _advance(model), _group_reference(model), _follow(model), _estimate(model))
     functions = tuple(_without_dead_inits(f) for f in functions)
     return Program(constants=constants, structs=STRUCTS + _group_structs(model.n_arms),
                    tables=_tables(model),

@@ -45,7 +45,9 @@ A different cap decision or pacer is a failure whatever the numbers.
 
 So is the follow rule (:func:`follow_cases`, :func:`compare_follow`): ``<prefix>_follow`` of
 the C and the Python must give :func:`eventplan.controller.sync.follow`'s leader and the
-bits of its offset (the rule compares squared norms summed in the same order: no tolerance).
+bits of its offset (the rule compares squared norms summed in the same order: no tolerance),
+and the progress estimate (:func:`estimate_cases`, :func:`compare_estimate`):
+``<prefix>_estimate`` must give :func:`eventplan.controller.sync.estimate_progress`'s bits.
 """
 
 from __future__ import annotations
@@ -77,9 +79,12 @@ from eventplan.controller.paths import ArmPath, plan_arm_path
 from eventplan.controller.sync import (
     FOLLOW_ENGAGE_M,
     FOLLOW_RELEASE_M,
+    PROGRESS_GAIN,
     SYNC_LEAD_M,
     GroupReference,
+    ProgressEstimate,
     advance,
+    estimate_progress,
     follow,
     start_group,
 )
@@ -91,8 +96,8 @@ from verification.robot import IKStatus, Puma560, ikine_a
 __all__ = ["OFF_PATH_M", "RELATIVE_TOLERANCE", "AdvanceCase", "AdvanceComparison",
            "BackToBackResult", "CarryStep", "Comparison", "Status", "advance_cases",
            "back_to_back", "bound_is_active", "carry_steps", "compare", "compare_advance",
-           "compare_follow", "follow_cases", "path_configurations", "reference_step",
-           "target_cases"]
+           "compare_estimate", "compare_follow", "estimate_cases", "follow_cases",
+           "path_configurations", "reference_step", "target_cases"]
 
 #: Agreement required between a generated controller and the reference (relative, max norm).
 RELATIVE_TOLERANCE = 1e-12
@@ -462,6 +467,11 @@ class BackToBackResult:
         reference's, bit for bit.
     follow_leaders : int
         Of those, the ones with a leader (the offset given to the followers).
+    estimate_examples : int
+        Cycles of the progress estimate compared (:func:`estimate_cases`).
+    estimate_mismatches : int
+        Of those, the ones where the C's or the Python's estimate is not the reference's,
+        bit for bit, or is flagged.
     """
 
     status: Status
@@ -483,6 +493,8 @@ class BackToBackResult:
     follow_examples: int = 0
     follow_mismatches: int = 0
     follow_leaders: int = 0
+    estimate_examples: int = 0
+    estimate_mismatches: int = 0
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready data.
@@ -507,7 +519,9 @@ class BackToBackResult:
                             "max_error": json_number(self.max_advance_error)},
                 "follow": {"examples": self.follow_examples,
                            "mismatches": self.follow_mismatches,
-                           "leaders": self.follow_leaders}}
+                           "leaders": self.follow_leaders},
+                "estimate": {"examples": self.estimate_examples,
+                             "mismatches": self.estimate_mismatches}}
 
 
 @dataclass(frozen=True)
@@ -783,6 +797,71 @@ def compare_follow(c: GeneratedController, py: GeneratedController, previous: in
     return agree, expected.leader is not None
 
 
+def estimate_cases(rng: np.random.Generator, examples: int
+                   ) -> list[tuple[ProgressEstimate | None, np.ndarray, np.ndarray]]:
+    """Inputs of the progress estimate: the last estimate and each arm's s_i and rate.
+
+    One or two arms; a step's first cycle (no last estimate) in a fifth of the cases; the
+    s_i anywhere on a metre and a little past it, the rates within 0.8 m/s (twice the task's
+    v_max), the measured s near the last estimate moved at its rate (0.1 mm of noise) or,
+    in a third of the cases, anywhere (an arm pushed back, or a jump).
+
+    Parameters
+    ----------
+    rng : np.random.Generator
+    examples : int
+
+    Returns
+    -------
+    list of (ProgressEstimate or None, np.ndarray of shape (n,), np.ndarray of shape (n,))
+        [m], [m/s].
+    """
+    out = []
+    for _ in range(examples):
+        n = int(rng.integers(1, 3))
+        rates = rng.uniform(-0.8, 0.8, n)
+        previous = None if rng.random() < 0.2 else ProgressEstimate(
+            s=rng.uniform(-0.05, 1.05, n), rate=rng.uniform(-0.8, 0.8, n))
+        if previous is None or rng.random() < 1.0 / 3.0:
+            measured = rng.uniform(-0.05, 1.05, n)
+        else:
+            measured = previous.s + rates * 1e-3 + rng.normal(0.0, 1e-4, n)
+        out.append((previous, measured, rates))
+    return out
+
+
+def compare_estimate(c: GeneratedController, py: GeneratedController,
+                     previous: ProgressEstimate | None, measured: np.ndarray,
+                     rates: np.ndarray, dt_s: float) -> bool:
+    """One cycle of the progress estimate through the C, the Python and the reference.
+
+    Parameters
+    ----------
+    c, py : GeneratedController
+    previous : ProgressEstimate or None
+        The last cycle's estimate (None: the step's first cycle).
+    measured : np.ndarray, shape (n,)
+        Each arm's measured s_i [m].
+    rates : np.ndarray, shape (n,)
+        Each arm's measured ds_i/dt [m/s].
+    dt_s : float
+        The control period [s].
+
+    Returns
+    -------
+    bool
+        Both generated give the reference's bits, unflagged.
+    """
+    expected = estimate_progress(previous, measured, rates, dt_s)
+    agree = True
+    for ctl in (c, py):
+        s, rate, flags = ctl.estimate(None if previous is None else (previous.s, previous.rate),
+                                      measured, rates, PROGRESS_GAIN, dt_s)
+        agree &= (flags == 0 and s.tobytes() == expected.s.tobytes()
+                  and rate.tobytes() == expected.rate.tobytes())
+    return agree
+
+
 def bound_is_active(model: Puma560, step: CarryStep, q_rad: np.ndarray,
                     qd_rad_s: np.ndarray) -> bool:
     """Whether the reference bounds the event-based law's velocity reference for one input.
@@ -913,11 +992,14 @@ def back_to_back(task: TaskModel, models: list[Puma560], c: GeneratedController,
         agree, led = compare_follow(c, py, previous, errors, directions)
         follow_mismatches += not agree
         leaders += led
+    estimates = estimate_cases(rng, len(cases))
+    estimate_mismatches = sum(not compare_estimate(c, py, *e, dt_s) for e in estimates)
     ok = (mismatches == 0 and max(tau_error, u_error) <= RELATIVE_TOLERANCE
           and flag_mismatches == 0
           and sync_mismatches == 0 and sync_error <= RELATIVE_TOLERANCE
-          and follow_mismatches == 0)
+          and follow_mismatches == 0 and estimate_mismatches == 0)
     return BackToBackResult(Status.PASS if ok else Status.FAIL, examples, mismatches, tau_error,
                             u_error, RELATIVE_TOLERANCE, len(cases), sync_mismatches, capped,
                             sync_error, targets, refused, flag_mismatches, bound_examples,
-                            bound_active, off_path, len(follows), follow_mismatches, leaders)
+                            bound_active, off_path, len(follows), follow_mismatches, leaders,
+                            len(estimates), estimate_mismatches)

@@ -22,11 +22,12 @@ run-time). ``last_flags`` holds each arm's flags of the last call
 step planned from a located vision target, that target (``target_m``): the generated step
 checks it against the region printed from the task (``FLAG_TARGET_RANGE``, a brake).
 
-:class:`GeneratedPipeline` is the drop-in for the runner: the eight calls of the reference
+:class:`GeneratedPipeline` is the drop-in for the runner: the nine calls of the reference
 pipeline with their signatures (``arm_state``, ``event_reference``, ``time_reference``,
 ``task_acceleration``, ``hold_acceleration``, ``arm_torque``, and a synchronised step's
-``advance`` and ``follow``), where ``task_acceleration`` and ``hold_acceleration`` return a
-:class:`Command` and ``arm_torque`` runs the generated step on it.
+``estimate_progress``, ``advance`` and ``follow``), where ``task_acceleration`` and
+``hold_acceleration`` return a :class:`Command` and ``arm_torque`` runs the generated step
+on it.
 """
 
 from __future__ import annotations
@@ -66,9 +67,11 @@ from eventplan.controller.paths import ArmPath
 from eventplan.controller.sync import (
     FOLLOW_ENGAGE_M,
     FOLLOW_RELEASE_M,
+    PROGRESS_GAIN,
     SYNC_LEAD_M,
     Follow,
     GroupReference,
+    ProgressEstimate,
 )
 from eventplan.task.model import Bias, Gains
 from trajgen.profile import Profile
@@ -266,6 +269,7 @@ class _CBackend:
         self.advance = getattr(self.lib, f"{self.prefix}_advance")
         self.group_reference = getattr(self.lib, f"{self.prefix}_group_reference")
         self.follow = getattr(self.lib, f"{self.prefix}_follow")
+        self.estimate = getattr(self.lib, f"{self.prefix}_estimate")
 
     def new(self, struct: str) -> Any:
         return self.ffi.new(f"{self.prefix}_{struct} *")
@@ -301,6 +305,7 @@ class _PyBackend:
         self.advance = self.module.advance
         self.group_reference = self.module.group_reference
         self.follow = self.module.follow
+        self.estimate = self.module.estimate
 
     def new(self, struct: str) -> Any:
         return getattr(self.module, struct)()
@@ -413,6 +418,8 @@ class GeneratedController:
         self.errors = self.backend.doubles(3 * self.n_max)
         self.directions = self.backend.doubles(3 * self.n_max)
         self.follow_out = self.backend.new("follow_state")
+        self.progress_prev = self.backend.new("progress_state")
+        self.progress_out = self.backend.new("progress_state")
 
     def set_payload(self, arm: int, model: Puma560) -> None:
         """Set an arm's link 6 from its model (with the held payload, or without one).
@@ -713,6 +720,50 @@ class GeneratedController:
                                         engage_m, release_m, out))
         return int(out.leader), (out.offset[0], out.offset[1], out.offset[2]), flags
 
+    def estimate(self, previous: tuple[np.ndarray, np.ndarray] | None, measured: np.ndarray,
+                 rates: np.ndarray, gain: float, dt_s: float, n: int | None = None
+                 ) -> tuple[np.ndarray, np.ndarray, int]:
+        """The generated progress estimate (``<prefix>_estimate``).
+
+        Parameters
+        ----------
+        previous : (np.ndarray, np.ndarray) or None
+            The last cycle's estimated s_i [m] and rates [m/s]; None at the step's first
+            cycle.
+        measured : np.ndarray, shape (n,), m
+            Each arm's measured s_i (at most ``N_ARMS`` are passed).
+        rates : np.ndarray, shape (n,), m/s
+            Each arm's measured ds_i/dt.
+        gain : float
+            How far the estimate is drawn to the measured s [-].
+        dt_s : float
+            The control period [s].
+        n : int, optional
+            The count passed (default ``len(measured)``; a test passes a wrong one).
+
+        Returns
+        -------
+        s : np.ndarray, shape (n,), m
+            The estimate (the previous one held on a flag).
+        rate : np.ndarray, shape (n,), m/s
+        flags : int
+        """
+        count = len(measured) if n is None else n
+        prev, out = self.progress_prev, self.progress_out
+        prev.started = 0 if previous is None else 1
+        for i in range(self.n_max):
+            prev.s[i] = 0.0 if previous is None or i >= len(previous[0]) else float(previous[0][i])
+            prev.rate[i] = (0.0 if previous is None or i >= len(previous[1])
+                            else float(previous[1][i]))
+        for i in range(min(len(measured), self.n_max)):
+            self.progress[i] = float(measured[i])
+            self.rates[i] = float(rates[i])
+        flags = int(self.backend.estimate(self.progress, self.rates, count, gain, dt_s,
+                                          prev, out))
+        k = min(len(measured), self.n_max)
+        return (np.array([out.s[i] for i in range(k)]),
+                np.array([out.rate[i] for i in range(k)]), flags)
+
     def output(self) -> dict[str, Any]:
         """The last call's outputs (torques, task acceleration, twist, s, reference, flags).
 
@@ -769,11 +820,11 @@ class Command:
 
 
 class GeneratedPipeline:
-    """The reference pipeline's eight calls, answered by the generated controller.
+    """The reference pipeline's nine calls, answered by the generated controller.
 
     The runner calls ``arm_state``, then ``event_reference`` or ``time_reference`` (or
-    ``advance`` and ``follow`` for a synchronised step, and builds a :class:`Reference`
-    from the common reference), ``task_acceleration`` or
+    ``estimate_progress``, ``advance`` and ``follow`` for a synchronised step, and builds a
+    :class:`Reference` from the common reference), ``task_acceleration`` or
     ``hold_acceleration``, and ``arm_torque``, with the signatures of
     :mod:`eventplan.controller.law`. Here the two reference calls return the same
     :class:`Reference` (computed by the reference code: the runner reads it) and remember
@@ -811,6 +862,7 @@ class GeneratedPipeline:
         self._region_checked: TargetRegion | None = None  # the last region found the same
         self.last_group_flags = 0
         self.last_follow_flags = 0
+        self.last_progress_flags = 0
 
     arm_state = staticmethod(_law.arm_state)
 
@@ -912,6 +964,39 @@ class GeneratedPipeline:
         return GroupReference(action=group.action, profile=group.profile, c=out.c,
                               c_dot=out.c_dot, c_ddot=out.c_ddot, capped=True, pacer=out.pacer,
                               pacer_reference=Reference(s=s, v=v, a=a))
+
+    def estimate_progress(self, previous: ProgressEstimate | None, measured: np.ndarray,
+                          rates: np.ndarray, dt_s: float) -> ProgressEstimate:
+        """:func:`eventplan.controller.sync.estimate_progress`, computed by the generated code.
+
+        Parameters
+        ----------
+        previous : ProgressEstimate or None
+            The estimate of the last cycle; None at the step's first cycle.
+        measured : np.ndarray, shape (n_arms,)
+            Each arm's measured s_i this cycle [m].
+        rates : np.ndarray, shape (n_arms,)
+            Each arm's measured ds_i/dt this cycle [m/s].
+        dt_s : float
+            The control period [s].
+
+        Returns
+        -------
+        ProgressEstimate
+            On a flag (``last_progress_flags``: a measurement not finite) the previous
+            estimate held, or at the first cycle the measurements as given (the reference's
+            first estimate), which the advance then flags.
+        """
+        s, rate, flags = self.controller.estimate(
+            None if previous is None else (previous.s, previous.rate), measured, rates,
+            PROGRESS_GAIN, dt_s)
+        self.last_progress_flags = flags
+        if flags:
+            if previous is not None:
+                return previous
+            return ProgressEstimate(s=np.array(measured, dtype=float),
+                                    rate=np.array(rates, dtype=float))
+        return ProgressEstimate(s=s, rate=rate)
 
     def follow(self, previous: int | None, errors: np.ndarray, directions: np.ndarray
                ) -> Follow:

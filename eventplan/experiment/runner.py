@@ -435,7 +435,7 @@ class RunResult:
 
 
 class _ReferenceLaw:
-    """The eight calls of the continuous law from the reference modules (the generated
+    """The nine calls of the continuous law from the reference modules (the generated
     code's are :class:`eventplan.controller.generated.GeneratedPipeline`'s)."""
 
     arm_state = staticmethod(reference_law.arm_state)
@@ -446,6 +446,7 @@ class _ReferenceLaw:
     arm_torque = staticmethod(reference_law.arm_torque)
     advance = staticmethod(reference_sync.advance)
     follow = staticmethod(reference_sync.follow)
+    estimate_progress = staticmethod(reference_sync.estimate_progress)
 
 
 class _ReferenceSupervisor:
@@ -473,7 +474,7 @@ class _Run:
         self.arm_index = {name: i for i, name in enumerate(self.arm_names)}
         self.base_models = [controller_model(self.world_config, i) for i in range(2)]
         self.models: list[Puma560] = list(self.base_models)
-        # the eight calls of the continuous law: the reference modules, or the generated code
+        # the nine calls of the continuous law: the reference modules, or the generated code
         # behind the same signatures (eventplan.controller.generated.GeneratedPipeline)
         self.law: Any = _ReferenceLaw()
         # and the supervisor: petrikit's, or the generated one deciding the events
@@ -754,8 +755,8 @@ class _Run:
                                                      self.states[index[a]].omega_rad_s)
                                   for a in arms])
                 at_tool = np.array([measured[a] for a in arms])
-                step.progress = reference_sync.estimate_progress(step.progress, at_tool, rates,
-                                                                 self.dt)
+                step.progress = self.law.estimate_progress(step.progress, at_tool, rates,
+                                                           self.dt)
                 # a follower's at its shifted point: the shift, which no rate describes, is
                 # taken as it is (smoothed, it would lag the leader)
                 progress = step.progress.s + self._shift_along(step, measured)

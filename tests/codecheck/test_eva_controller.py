@@ -56,13 +56,13 @@ def test_the_carry_controller_has_no_alarm_and_every_precondition_is_valid(carry
     assert result.invalid == () and result.preconditions_not_valid == ()
     assert result.preconditions >= 100
     # every function of the step, the common reference's advance and an arm's reference from
-    # it reached (16); of the step's statements, 1634 of 1705 (measured before the advance was
-    # printed): the
+    # it, the follow rule and the progress estimate reached, and main; of the step's
+    # statements, 1634 of 1705 (measured before the advance was printed): the
     # others are the float branch of isfinite's type-generic macro (55 calls) and 16 that
     # these inputs never need: clamps of the steps' constant data (w < 0 of the profiles'
     # end states and of the clock, u_max < 1e-300), t < 0 (t_s >= 0 is declared), rows 2-4
     # of the Jacobian's first column (identically 0) as its pivot, 6 multiplier bounds
-    assert result.functions_analyzed == result.functions_total == 17
+    assert result.functions_analyzed == result.functions_total == 18
     assert result.seconds < EVA_SECONDS_MAX, result.seconds
     # each libm call's preconditions, at each call site, reached and valid: the harness
     # reaches the event law (expm1), both profiles' and the clock's sqrt, and the log map

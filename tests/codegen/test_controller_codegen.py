@@ -131,6 +131,7 @@ def test_the_c_text_has_the_header_const_tables_and_no_heap_recursion_or_globals
         assert line.startswith(("static const double ", "static void ", "static int ",
                                 "int ep_carry_step(", "int ep_carry_advance(",
                                 "int ep_carry_group_reference(", "int ep_carry_follow(",
+                                "int ep_carry_estimate(",
                                 "extern double expm1(double x);",
                                 "*/")), line
     # no recursion: each function calls only functions defined before it
@@ -142,9 +143,9 @@ def test_the_c_text_has_the_header_const_tables_and_no_heap_recursion_or_globals
         assert name not in called, f"{name} calls itself"
         assert called <= set(defined), (name, called - set(defined))
         defined.append(name)
-    assert defined[-4:] == ["ep_carry_step", "ep_carry_advance", "ep_carry_group_reference",
-                            "ep_carry_follow"]
-    assert len(defined) == 16
+    assert defined[-5:] == ["ep_carry_step", "ep_carry_advance", "ep_carry_group_reference",
+                            "ep_carry_follow", "ep_carry_estimate"]
+    assert len(defined) == 17
     # every division has a clamped or constant denominator, every acos/sqrt a clamped argument
     code = re.sub(r"/\*.*?\*/", "", c.source, flags=re.S)
     # den, nrm, piv and the ratio k are clamped away from zero where they are set;

@@ -8,6 +8,11 @@ floor of 1 (``|x - x_ref|_inf <= 1e-12 max(|x_ref|_inf, 1)``), and the cap's dec
 pacer are the same. The inputs: the carry task's limits, gains and bias, one or two arms of
 either sign, group states anywhere on (and a little past) the common scale, and measured
 progress with one arm blocked, pushed back, ahead, at the edge of the lead, or all free.
+
+``<prefix>_estimate`` (the progress the advance is given) against
+:func:`eventplan.controller.sync.estimate_progress`: the same bits, at a step's first cycle
+and after it, fed back on itself, and a bad count, gain, period or measurement flagged with
+the state held.
 """
 
 from __future__ import annotations
@@ -41,7 +46,14 @@ from eventplan.controller.generated import (
     GroupState,
     sync_group_data,
 )
-from eventplan.controller.sync import SYNC_LEAD_M, GroupReference, advance
+from eventplan.controller.sync import (
+    PROGRESS_GAIN,
+    SYNC_LEAD_M,
+    GroupReference,
+    ProgressEstimate,
+    advance,
+    estimate_progress,
+)
 from eventplan.experiment.world_setup import world_config
 from eventplan.task import load_task
 from trajgen.profile import plan_profile
@@ -344,3 +356,145 @@ def test_a_broken_printer_is_caught(arms, tmp_path):
         caught += int(_error(c_state, c_refs, case) > RELATIVE_TOLERANCE)
         assert _error(*_run(base, case), case) <= RELATIVE_TOLERANCE
     assert caught == 20
+
+
+# --------------------------------------------------------------------------- the estimate
+
+#: s_i anywhere on a step and a little past it [m]; a rate up to twice v_max's scale [m/s].
+_S = st.floats(-0.1, 1.5)
+_RATE = st.floats(-1.0, 1.0)
+
+
+@st.composite
+def estimate_cases(draw: st.DrawFn
+                   ) -> tuple[ProgressEstimate | None, np.ndarray, np.ndarray, float]:
+    n = draw(st.integers(1, 2))
+    previous = draw(st.one_of(st.none(), st.builds(
+        lambda s, r: ProgressEstimate(s=np.array(s), rate=np.array(r)),
+        st.lists(_S, min_size=n, max_size=n), st.lists(_RATE, min_size=n, max_size=n))))
+    measured = np.array(draw(st.lists(_S, min_size=n, max_size=n)))
+    rates = np.array(draw(st.lists(_RATE, min_size=n, max_size=n)))
+    dt = draw(st.sampled_from([DT_S, 1e-4]) | st.floats(1e-5, 1e-2))
+    return previous, measured, rates, dt
+
+
+def _estimate(ctl: GeneratedController, previous: ProgressEstimate | None,
+              measured: np.ndarray, rates: np.ndarray, dt: float = DT_S, n: int | None = None,
+              gain: float = PROGRESS_GAIN) -> tuple[np.ndarray, np.ndarray, int]:
+    return ctl.estimate(None if previous is None else (previous.s, previous.rate), measured,
+                        rates, gain, dt, n)
+
+
+@given(case=estimate_cases())
+def test_the_generated_estimate_is_the_reference_estimate(controllers, case):
+    previous, measured, rates, dt = case
+    expected = estimate_progress(previous, measured, rates, dt)
+    for ctl in controllers:
+        s, rate, flags = _estimate(ctl, previous, measured, rates, dt)
+        assert flags == 0
+        assert s.tobytes() == expected.s.tobytes()
+        assert rate.tobytes() == expected.rate.tobytes()
+
+
+@pytest.mark.parametrize("target", ["c", "python"])
+def test_the_pipelines_estimate_fed_back_is_the_references(arms, tmp_path, target):
+    """400 cycles of a noisy measured s (0.1 mm) of two arms moving at 0.2 and 0.3 m/s, arm 2
+    stopped after 200: the pipeline's estimate is the reference's, bit for bit, every cycle,
+    and it is smoother than what it is given (the filter is there, not a copy)."""
+    models, names = arms
+    pipeline = GeneratedPipeline(models, names, target, tmp_path)
+    rng = np.random.default_rng(3)
+    ours = theirs = None
+    true = np.zeros(2)
+    worst_given = worst_estimate = 0.0
+    for cycle in range(400):
+        rates = np.array([0.2, 0.0 if cycle >= 200 else 0.3])
+        true = true + rates * DT_S
+        measured = true + rng.normal(0.0, 1e-4, 2)
+        ours = pipeline.estimate_progress(ours, measured, rates, DT_S)
+        theirs = estimate_progress(theirs, measured, rates, DT_S)
+        assert pipeline.last_progress_flags == 0
+        assert ours.s.tobytes() == theirs.s.tobytes()
+        assert ours.rate.tobytes() == theirs.rate.tobytes()
+        if cycle >= 100:
+            worst_given = max(worst_given, float(np.max(np.abs(measured - true))))
+            worst_estimate = max(worst_estimate, float(np.max(np.abs(ours.s - true))))
+    assert worst_estimate < 0.5 * worst_given
+
+
+@given(case=estimate_cases(), bad=_BAD, where=st.sampled_from(["measured", "rates", "s", "rate"]))
+def test_a_non_finite_estimate_input_is_flagged_and_the_state_held(controllers, case, bad,
+                                                                   where):
+    previous, measured, rates, dt = case
+    if where in ("s", "rate"):
+        if previous is None:
+            previous = ProgressEstimate(s=measured.copy(), rate=rates.copy())
+        values = getattr(previous, where).copy()
+        values[-1] = bad
+        previous = replace(previous, **{where: values})
+    elif where == "measured":
+        measured = measured.copy()
+        measured[0] = bad
+    else:
+        rates = rates.copy()
+        rates[-1] = bad
+    held = (np.zeros(len(measured)), np.zeros(len(measured))) if previous is None else (
+        previous.s, previous.rate)
+    for ctl in controllers:
+        s, rate, flags = _estimate(ctl, previous, measured, rates, dt)
+        assert flags == FLAG_NONFINITE
+        assert s.tobytes() == np.asarray(held[0], dtype=float).tobytes()
+        assert rate.tobytes() == np.asarray(held[1], dtype=float).tobytes()
+
+
+@pytest.mark.parametrize(("n", "gain", "dt"), [
+    (0, PROGRESS_GAIN, DT_S), (3, PROGRESS_GAIN, DT_S), (-1, PROGRESS_GAIN, DT_S),
+    (2, math.nan, DT_S), (2, -0.01, DT_S), (2, 1.01, DT_S), (2, math.inf, DT_S),
+    (2, PROGRESS_GAIN, 0.0), (2, PROGRESS_GAIN, -DT_S), (2, PROGRESS_GAIN, math.nan),
+    (2, PROGRESS_GAIN, math.inf)])
+def test_a_bad_count_gain_or_period_is_flagged_and_the_state_held(controllers, n, gain, dt):
+    previous = ProgressEstimate(s=np.array([0.1, -0.2]), rate=np.array([0.3, -0.05]))
+    for ctl in controllers:
+        s, rate, flags = _estimate(ctl, previous, np.array([0.11, -0.19]), np.array([0.3, 0.0]),
+                                   dt, n, gain)
+        assert flags == FLAG_BAD_INPUT
+        assert s.tobytes() == previous.s.tobytes() and rate.tobytes() == previous.rate.tobytes()
+
+
+def test_the_pipeline_holds_its_estimate_on_a_flag(arms, tmp_path):
+    """A NaN measurement: the pipeline keeps the last estimate (the reference would carry the
+    NaN into the common reference), and at a step's first cycle returns what it was given."""
+    models, names = arms
+    pipeline = GeneratedPipeline(models, names, "c", tmp_path)
+    first = pipeline.estimate_progress(None, np.array([0.1, 0.2]), np.array([0.3, 0.3]), DT_S)
+    held = pipeline.estimate_progress(first, np.array([math.nan, 0.2]), np.array([0.3, 0.3]),
+                                      DT_S)
+    assert pipeline.last_progress_flags == FLAG_NONFINITE and held is first
+    given_back = pipeline.estimate_progress(None, np.array([0.1, math.inf]), np.zeros(2), DT_S)
+    assert pipeline.last_progress_flags == FLAG_NONFINITE
+    assert given_back.s[0] == 0.1 and math.isinf(given_back.s[1])
+
+
+def test_a_broken_estimate_printer_is_caught(arms, tmp_path):
+    """A mutant (the rectangle rule, this cycle's rate alone, for the trapezoid): its C and
+    Python agree with each other and both differ from the reference on a rate that changes."""
+    models, names = arms
+    base = GeneratedController(models, names, "c", tmp_path)
+    program = step_program(base.model)
+    functions = tuple(replace(f, body=_mutate(
+        f.body, "prev->s[i] + 0.5 * (prev->rate[i] + rates[i]) * dt",
+        "prev->s[i] + rates[i] * dt")) if f.name == "estimate" else f
+        for f in program.functions)
+    assert functions != program.functions
+    mutant = replace(program, functions=functions)
+    c = GeneratedController(models, names, "c", tmp_path,
+                            code=print_controller_c(base.model, mutant))
+    py = GeneratedController(models, names, "python", tmp_path,
+                             code=print_controller_python(base.model, mutant))
+    previous = ProgressEstimate(s=np.array([0.1, -0.2]), rate=np.array([0.1, -0.1]))
+    measured, rates = np.array([0.1002, -0.2003]), np.array([0.3, -0.2])
+    expected = estimate_progress(previous, measured, rates, DT_S)
+    got = [_estimate(ctl, previous, measured, rates) for ctl in (c, py)]
+    assert got[0][0].tobytes() == got[1][0].tobytes()
+    assert got[0][2] == 0 and not np.array_equal(got[0][0], expected.s)
+    assert _estimate(base, previous, measured, rates)[0].tobytes() == expected.s.tobytes()

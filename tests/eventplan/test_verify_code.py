@@ -152,6 +152,7 @@ def test_the_whole_gate_on_the_shipped_task(generated):
     follow_rule = data["back_to_back"]["follow"]
     assert follow_rule["examples"] == 200 and follow_rule["mismatches"] == 0
     assert follow_rule["leaders"] > 0
+    assert data["back_to_back"]["estimate"] == {"examples": 200, "mismatches": 0}
     mutants = data["mutants"]
     assert mutants["timed_out"] == 0 and mutants["mutants"] >= 12
     # killed at the first failing check, cheapest first; a survivor ran every check
@@ -219,6 +220,20 @@ def test_back_to_back_compares_the_follow_rule(tmp_path):
                                         "leaders": good.follow_leaders}
     assert bad.status is Status.FAIL and bad.mismatches == 0 and bad.advance_mismatches == 0
     assert bad.follow_mismatches > 0
+
+
+@pytest.mark.cc
+def test_back_to_back_compares_the_progress_estimate(tmp_path):
+    """The progress estimate of the generated C and Python against eventplan's, bit for bit;
+    a C estimate drawn half way to the measured s each cycle (its gain ignored) fails, while
+    the steps, the advance and the follow rule still agree."""
+    good, bad = _back_to_back_against_a_mutant(
+        tmp_path, "            out->s[i] = predicted + gain * (measured[i] - predicted);",
+        "gain *", "0.5 *")
+    assert good.status is Status.PASS
+    assert good.to_dict()["estimate"] == {"examples": 150, "mismatches": 0}
+    assert bad.status is Status.FAIL and bad.mismatches == 0 and bad.advance_mismatches == 0
+    assert bad.follow_mismatches == 0 and bad.estimate_mismatches > 0
 
 
 @pytest.mark.cc

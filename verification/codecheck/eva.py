@@ -563,7 +563,11 @@ def print_controller_harness(sources: ControllerCSources, model: ControllerModel
     third branch it calls ``<prefix>_follow`` with each arm's error in ``+-`` the reach
     cube's side, each component of its path direction in ``[-1, 1]``, the count in
     ``[-1, n_arms + 1]``, the last leader in ``[-2, n_arms]`` and the thresholds in
-    ``[-1e-3, 1e-2]`` m (the negative ones refused). The step's ``follow[i]`` (the
+    ``[-1e-3, 1e-2]`` m (the negative ones refused). On a fourth it calls
+    ``<prefix>_estimate`` with each measured s_i and the last estimate's like ``ref_s``,
+    each rate and the last estimate's like ``ref_v``, started in ``{0, 1}``, the count in
+    ``[-1, n_arms + 1]``, the gain in ``[-0.1, 1.1]`` and the period in ``[0, 0.01]`` s
+    (the gain outside [0, 1] and the zero period refused). The step's ``follow[i]`` (the
     reference mode's offset of the desired point) ranges like the errors.
     NaN and infinity are left out: Eva reads a non-finite float as an alarm, and the safe
     stop on them is a run-time test's (``tests/codegen/test_controller_codegen.py``,
@@ -714,6 +718,7 @@ int main(void)
     {prefix}_group_state prev, next;
     {prefix}_step_data sd;
     {prefix}_follow_state lead;
+    {prefix}_progress_state est, est_next;
     double progress[{model.n_arms}], rates[{model.n_arms}], ref[3], errors[{3 * model.n_arms}];
     double directions[{3 * model.n_arms}];
     int arm, k, l, i, j, n;
@@ -727,6 +732,19 @@ int main(void)
             (void){prefix}_follow(errors, directions, n, Frama_C_interval(-2, {model.n_arms}),
                                   Frama_C_double_interval(-0.001, 0.01),
                                   Frama_C_double_interval(-0.001, 0.01), &lead);
+            continue;
+        }}
+        if (Frama_C_nondet(0, 1)) {{
+            for (i = 0; i < {model.n_arms}; ++i) {{
+                progress[i] = Frama_C_double_interval({c(-(f - 1.0) * length)}, {c(f * length)});
+                rates[i] = Frama_C_double_interval({c(-f * v_peak)}, {c(f * v_peak)});
+                est.s[i] = Frama_C_double_interval({c(-(f - 1.0) * length)}, {c(f * length)});
+                est.rate[i] = Frama_C_double_interval({c(-f * v_peak)}, {c(f * v_peak)});
+            }}
+            est.started = Frama_C_interval(0, 1);
+            n = Frama_C_interval(-1, {model.n_arms + 1});
+            (void){prefix}_estimate(progress, rates, n, Frama_C_double_interval(-0.1, 1.1),
+                                    Frama_C_double_interval(0.0, 0.01), &est, &est_next);
             continue;
         }}
         k = Frama_C_interval(0, {len(steps) - 1});
