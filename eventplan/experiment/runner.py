@@ -867,17 +867,19 @@ class _Run:
         within ``COMPLETION_ANGLE_RAD`` (the settle window's mean speed is the caller's)."""
         position, rotation = goal
         # one distance for both clauses, the speed and the rotation error only once one of
-        # them passes it (the same answers; a NaN fails every test)
+        # them passes it (the same answers, whichever tolerance is the larger; a NaN fails
+        # every test)
         distance = float(np.linalg.norm(position - state.position_m))
         near = distance <= DELIVERY_TOL_M
-        if not near:
+        arrived = distance <= COMPLETION_TOL_M
+        if not (near or arrived):
             return False, False
         if not float(np.linalg.norm(state.velocity_m_s)) <= COMPLETION_SPEED_M_S:
             return False, False
         angle = float(np.linalg.norm(rotation_vector(rotation @ state.rotation.T)))
         if not angle <= COMPLETION_ANGLE_RAD:
             return False, False
-        return distance <= COMPLETION_TOL_M, True
+        return arrived, near
 
     def _vision(self) -> bool:
         if self.world.t_s < self.next_vision_s:

@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 
 from eventplan.controller.law import ArmState
+from eventplan.experiment import runner
 from eventplan.experiment.runner import (
     COMPLETION_ANGLE_RAD,
     COMPLETION_SPEED_M_S,
@@ -34,7 +35,12 @@ def _rule(position, rotation, state: ArmState, tol_m: float, speed_m_s: float) -
             and angle <= COMPLETION_ANGLE_RAD)
 
 
-def test_goal_tests_are_the_completion_rule_and_its_settle_clause():
+@pytest.mark.parametrize("completion_m", [COMPLETION_TOL_M, 2 * DELIVERY_TOL_M])
+def test_goal_tests_are_the_completion_rule_and_its_settle_clause(monkeypatch, completion_m):
+    """The shared early exit holds whichever tolerance is the larger (the second case, the
+    completion tolerance set past the delivery one, fails a shortcut on the settle clause's
+    distance alone)."""
+    monkeypatch.setattr(runner, "COMPLETION_TOL_M", completion_m)
     rng = np.random.default_rng(7)
     goal_p, goal_r = np.array([0.4, 0.45, 0.35]), _turn(np.array([0.0, 0.0, 1.0]), 0.3)
     answers = []
@@ -51,7 +57,7 @@ def test_goal_tests_are_the_completion_rule_and_its_settle_clause():
                              np.full(3, math.nan) if k % 150 == 50 else state.velocity_m_s,
                              state.omega_rad_s)
         got = _Run._goal_tests((goal_p, goal_r), state)
-        assert got == (_rule(goal_p, goal_r, state, COMPLETION_TOL_M, COMPLETION_SPEED_M_S),
+        assert got == (_rule(goal_p, goal_r, state, completion_m, COMPLETION_SPEED_M_S),
                        _rule(goal_p, goal_r, state, DELIVERY_TOL_M, COMPLETION_SPEED_M_S))
         answers.append(got)
     for clause in range(2):  # both answers of each clause were tried
