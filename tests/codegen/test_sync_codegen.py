@@ -323,22 +323,29 @@ def _mutate(body: tuple[Stmt, ...], old: str, new: str) -> tuple[Stmt, ...]:
     return tuple(out)
 
 
+def _mutants(arms, folder, function: str, old: str, new: str
+             ) -> tuple[GeneratedController, GeneratedController, GeneratedController]:
+    """The generated C, and the C and Python of a program whose ``function`` has the
+    expression ``old`` of an assignment replaced by ``new``."""
+    models, names = arms
+    base = GeneratedController(models, names, "c", folder)
+    program = step_program(base.model)
+    functions = tuple(replace(f, body=_mutate(f.body, old, new)) if f.name == function else f
+                      for f in program.functions)
+    assert functions != program.functions
+    mutant = replace(program, functions=functions)
+    return (base, GeneratedController(models, names, "c", folder,
+                                      code=print_controller_c(base.model, mutant)),
+            GeneratedController(models, names, "python", folder,
+                                code=print_controller_python(base.model, mutant)))
+
+
 def test_a_broken_printer_is_caught(arms, tmp_path):
     """A mutant program (the lead taken off the slowest arm's position instead of added):
     the mutant's C and Python still agree with each other, and both fail against the
     reference on seeded inputs."""
-    models, names = arms
-    base = GeneratedController(models, names, "c", tmp_path)
-    program = step_program(base.model)
-    functions = tuple(replace(f, body=_mutate(f.body, "scaled[pacer] + g->lead",
-                                              "scaled[pacer] - g->lead"))
-                      if f.name == "advance" else f for f in program.functions)
-    assert functions != program.functions
-    mutant = replace(program, functions=functions)
-    c = GeneratedController(models, names, "c", tmp_path,
-                            code=print_controller_c(base.model, mutant))
-    py = GeneratedController(models, names, "python", tmp_path,
-                             code=print_controller_python(base.model, mutant))
+    base, c, py = _mutants(arms, tmp_path, "advance", "scaled[pacer] + g->lead",
+                           "scaled[pacer] - g->lead")
     rng = np.random.default_rng(0)
     row = _ROWS[3]
     action = action_set([0.3, -0.45])
@@ -478,19 +485,9 @@ def test_the_pipeline_holds_its_estimate_on_a_flag(arms, tmp_path):
 def test_a_broken_estimate_printer_is_caught(arms, tmp_path):
     """A mutant (the rectangle rule, this cycle's rate alone, for the trapezoid): its C and
     Python agree with each other and both differ from the reference on a rate that changes."""
-    models, names = arms
-    base = GeneratedController(models, names, "c", tmp_path)
-    program = step_program(base.model)
-    functions = tuple(replace(f, body=_mutate(
-        f.body, "prev->s[i] + 0.5 * (prev->rate[i] + rates[i]) * dt",
-        "prev->s[i] + rates[i] * dt")) if f.name == "estimate" else f
-        for f in program.functions)
-    assert functions != program.functions
-    mutant = replace(program, functions=functions)
-    c = GeneratedController(models, names, "c", tmp_path,
-                            code=print_controller_c(base.model, mutant))
-    py = GeneratedController(models, names, "python", tmp_path,
-                             code=print_controller_python(base.model, mutant))
+    base, c, py = _mutants(arms, tmp_path, "estimate",
+                           "prev->s[i] + 0.5 * (prev->rate[i] + rates[i]) * dt",
+                           "prev->s[i] + rates[i] * dt")
     previous = ProgressEstimate(s=np.array([0.1, -0.2]), rate=np.array([0.1, -0.1]))
     measured, rates = np.array([0.1002, -0.2003]), np.array([0.3, -0.2])
     expected = estimate_progress(previous, measured, rates, DT_S)
