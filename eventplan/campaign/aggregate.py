@@ -17,6 +17,7 @@ import numpy as np
 
 from eventplan.campaign.draw import LAWS, CampaignRanges, draw_run
 from eventplan.cli_support import InputError
+from eventplan.experiment.runner import ControllerKind
 from trajgen.serialise import json_number
 
 __all__ = ["CampaignError", "block_metrics", "check_complete", "format_summary", "summarise"]
@@ -101,7 +102,8 @@ def block_metrics(record: dict[str, Any]) -> list[dict[str, float | None]]:
 
 
 def summarise(records: Sequence[dict[str, Any]], runs: int, campaign_seed: int,
-              ranges: CampaignRanges | None = None, task: str = "carry") -> dict[str, Any]:
+              ranges: CampaignRanges | None = None, task: str = "carry",
+              payload_start: tuple[float, float] | None = None) -> dict[str, Any]:
     """The campaign's aggregate.
 
     Parameters
@@ -115,19 +117,26 @@ def summarise(records: Sequence[dict[str, Any]], runs: int, campaign_seed: int,
         The campaign's (default: the defaults); they and the seed make the worst cases'
         commands.
     task : str
+    payload_start : (float, float), optional
+        The open interval of payload mass errors with which every motion of the task that
+        holds the workpiece starts under the event-based law (:func:`payload_start_range`
+        of the task's certificates); with it, each event-based run is checked against it.
 
     Returns
     -------
     dict
-        ``runs``, ``campaign_seed``, ``ranges``, ``laws`` (per law: ``runs``,
+        ``runs``, ``campaign_seed``, ``ranges``, ``payload_start`` (the interval, or None),
+        ``laws`` (per law: ``runs``,
         ``succeeded``, ``settled`` (runs with a path step that ended settled, at rest off
         the completion tolerance), ``failed`` (no result after the retries), ``success_rate``,
         ``blocks_touched``, ``force_ratio`` (force_tool_steady_n / force_bound_n:
         ``n``/``median``/``p90``/``max`` and ``over_bound``), ``stop_latency_s``,
         ``never_stopped`` (touched, but not slower than 1 mm/s before the stick left),
-        ``speed_after_release_m_s``, ``over_v_max``), ``worst`` (per metric, the runs
-        with their parameters and command), ``failures`` (index, law, status, reason or
-        error, command).
+        ``speed_after_release_m_s``, ``over_v_max``, and for the event-based law with
+        ``payload_start``: ``outside_payload_start`` {``runs``, ``succeeded``}, the runs whose
+        drawn mass error is outside it), ``worst`` (per metric, the runs with their
+        parameters and command), ``failures`` (index, law, status, reason or error,
+        command, and ``outside_payload_start``: true, false, or None where not checked).
 
     Raises
     ------
@@ -163,6 +172,10 @@ def summarise(records: Sequence[dict[str, Any]], runs: int, campaign_seed: int,
                                                if m["speed_after_release_m_s"] is not None]),
             "over_v_max": sum(x > 1 for x in speed_ratios),
         }
+        if payload_start is not None and law == str(ControllerKind.EVENT):
+            outside = [r for r in mine if _outside(r, payload_start)]
+            laws[law]["outside_payload_start"] = {
+                "runs": len(outside), "succeeded": sum(bool(r["success"]) for r in outside)}
 
     def case(record: dict[str, Any], **values: Any) -> dict[str, Any]:
         spec = draw_run(campaign_seed, record["index"], ranges)
@@ -176,10 +189,24 @@ def summarise(records: Sequence[dict[str, Any]], runs: int, campaign_seed: int,
             key=lambda pair: -pair[0])
         worst[metric] = [case(r, value=json_number(v)) for v, r in ranked[:WORST]]
     failures = [case(r, status=r["status"], why=r["error"] or r["reason"]
-                     or f"delivered {r['delivered']} of {r['params']['workpieces']}")
+                     or f"delivered {r['delivered']} of {r['params']['workpieces']}",
+                     outside_payload_start=(_outside(r, payload_start)
+                                            if payload_start is not None
+                                            and r["law"] == str(ControllerKind.EVENT)
+                                            else None))
                 for r in ordered if not r["success"]]
     return {"runs": runs, "campaign_seed": campaign_seed, "task": task,
-            "ranges": ranges.to_dict(), "laws": laws, "worst": worst, "failures": failures}
+            "ranges": ranges.to_dict(),
+            "payload_start": (None if payload_start is None
+                              else [json_number(x) for x in payload_start]),
+            "laws": laws, "worst": worst, "failures": failures}
+
+
+def _outside(record: dict[str, Any], payload_start: tuple[float, float]) -> bool:
+    """Whether a run's drawn payload mass error is outside the open start interval."""
+    error = float(record["params"]["payload_mass_error"])
+    low, high = payload_start
+    return not low < error < high
 
 
 def format_summary(summary: dict[str, Any]) -> str:
@@ -217,8 +244,17 @@ def format_summary(summary: dict[str, Any]) -> str:
             lines.append(f"worst {titles[metric]}:")
             lines += [f"  {c['value']:.3g}  run {c['index']} ({c['law']})  "
                       f"{c['command'] or '(library ranges: draw_run)'}" for c in cases]
+    start = summary.get("payload_start")
+    event = summary["laws"].get(str(ControllerKind.EVENT), {}).get("outside_payload_start")
+    if start is not None and event is not None:
+        low, high = (f"{100 * x:+.1f} %" if isinstance(x, float) else str(x) for x in start)
+        lines.append(f"event-based runs with a payload mass error outside the range every "
+                     f"held motion starts with ({low} .. {high}): {event['runs']}, "
+                     f"{event['succeeded']} of them successful")
     if summary["failures"]:
         lines.append(f"not successful ({len(summary['failures'])}):")
-        lines += [f"  run {c['index']} ({c['law']}): {c['status']}, {c['why']}  "
-                  f"{c['command'] or ''}".rstrip() for c in summary["failures"]]
+        lines += [f"  run {c['index']} ({c['law']}): {c['status']}, {c['why']}"
+                  + (" [payload mass error outside the start range]"
+                     if c.get("outside_payload_start") else "")
+                  + f"  {c['command'] or ''}".rstrip() for c in summary["failures"]]
     return "\n".join(lines)

@@ -65,7 +65,10 @@ def campaign_command(runs: int, seed: int, scheduler: str | None, connect_timeou
 
     ranges = cli_ranges(workpieces, max_time_s, max_block_s)
     specs = draw_runs(seed, runs, ranges)
-    load_task(task_file)  # a bad task file fails here, before any cluster starts
+    from eventplan.task.certify import certify, payload_start_interval
+
+    # a bad task file fails here, before any cluster starts
+    payload_start = payload_start_interval(certify(load_task(task_file)))
     done = [0]
 
     def show(record: dict[str, Any]) -> None:
@@ -81,7 +84,8 @@ def campaign_command(runs: int, seed: int, scheduler: str | None, connect_timeou
     wall = time.perf_counter() - wall
     if progress is not None:
         click.echo("", err=True)
-    summary = {**summarise(records, runs, seed, ranges, task_file), "wall_time_s": wall}
+    summary = {**summarise(records, runs, seed, ranges, task_file, payload_start),
+               "wall_time_s": wall}
     if report_dir is not None:
         from eventplan.campaign.plots import write_campaign_plots
 

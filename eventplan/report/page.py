@@ -215,10 +215,20 @@ def _gains_body(job: Mapping[str, Any]) -> str:
         rows.append([f"{m['transition']} {m['arm']}", f"{m['from']}→{m['to']}", m["holding"],
                      m["k_p"], m["k_v"], m["kv_min"], m["goal_condition"], m["mass_kg"],
                      m["stall_force_n"], m["force_allowed_n"], m["stable"],
+                     _payload_start(m.get("payload_start")),
                      "; ".join(m["violations"]) or "none"])
     return _table(["event", "motion", "holding", "k_p [1/s²]", "k_v [1/s]", "√u_m [1/s]",
                    "goal cond. [1/s²]", "|Λ n| [kg]", "stall force [N]", "allowed [N]",
-                   "stable", "violations"], rows)
+                   "stable", "starts with payload mass error", "violations"], rows)
+
+
+def _payload_start(start: Mapping[str, Any] | None) -> str:
+    """The open interval of payload mass errors a held motion starts with, in percent."""
+    if start is None:
+        return "-"
+    ends = [x if isinstance(x, str) else f"{100 * x:+.1f} %" for x in (start["low"],
+                                                                      start["high"])]
+    return f"({ends[0]}, {ends[1]})"
 
 
 def _code_body(job: Mapping[str, Any]) -> str:

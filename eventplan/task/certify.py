@@ -15,6 +15,12 @@ length, limits, gains and bias:
 
 A failing inequality raises :class:`TaskError` naming the event, the arm, the inequality and
 its numbers, unless the caller allows unsafe gains (``--allow-unsafe``).
+
+For a motion that holds the workpiece the certificate also gives the range of payload mass
+errors of the controller's model with which the motion starts from rest
+(:func:`verification.stability.payload_start_range`): at the start only the bias drives the
+arm (``k0 f(L)``; for a synchronised step the capped pacer's ``k_i k0 f(l_max)``, the
+least it gets). It is a figure, not a condition: the task's own model is exact.
 """
 
 from __future__ import annotations
@@ -29,11 +35,13 @@ from eventplan.task.errors import TaskError
 from eventplan.task.model import Motion, TaskModel
 from eventplan.task.reach import arm_model, solve_pose
 from petrikit.supervisor import complete, initial_state, start, startable
+from trajgen.control import default_bias_shape
 from trajgen.serialise import json_number
 from verification.robot import Payload, Puma560
-from verification.stability import Stability, analyse
+from verification.stability import PayloadStartRange, Stability, analyse, payload_start_range
 
-__all__ = ["PERIOD_S", "Certificate", "NominalMotion", "certify", "nominal_motions"]
+__all__ = ["PERIOD_S", "Certificate", "NominalMotion", "certify", "nominal_motions",
+           "payload_start_interval"]
 
 #: The control period and delay the certificates assume (the plant runs at 1 kHz).
 PERIOD_S = 1e-3
@@ -54,6 +62,9 @@ class NominalMotion:
         Where it starts (the arm's previous target) and the pose it goes to.
     holding : bool
         Whether the arm holds the workpiece during it.
+    firing, step : int
+        Which firing of the nominal cycle it belongs to (0 the first) and which step of its
+        event's row: the motions of one synchronised step share both.
     """
 
     transition: str
@@ -61,6 +72,8 @@ class NominalMotion:
     start_pose: str
     goal_pose: str
     holding: bool
+    firing: int = 0
+    step: int = 0
 
 
 @dataclass(frozen=True)
@@ -85,6 +98,9 @@ class Certificate:
         The blocked-arm force bound.
     force_allowed_n : float, N
         What the torque limits allow along the path (the smaller end).
+    payload_start : PayloadStartRange or None
+        For a motion that holds the workpiece, the payload mass errors it starts with; None
+        otherwise.
     """
 
     motion: NominalMotion
@@ -95,6 +111,7 @@ class Certificate:
     mass_kg: float
     stall_force_n: float
     force_allowed_n: float
+    payload_start: PayloadStartRange | None = None
 
     def violations(self, k_v: float) -> list[str]:
         """The inequalities this motion breaks, each with its numbers.
@@ -139,7 +156,9 @@ class Certificate:
                 "goal_condition": json_number(self.goal_condition),
                 "mass_kg": json_number(self.mass_kg),
                 "stall_force_n": json_number(self.stall_force_n),
-                "force_allowed_n": json_number(self.force_allowed_n)}
+                "force_allowed_n": json_number(self.force_allowed_n),
+                "payload_start": (None if self.payload_start is None
+                                  else self.payload_start.to_dict())}
 
 
 def nominal_motions(task: TaskModel) -> tuple[NominalMotion, ...]:
@@ -160,18 +179,18 @@ def nominal_motions(task: TaskModel) -> tuple[NominalMotion, ...]:
     last = dict(task.idle)
     holding = dict.fromkeys(task.idle, False)
     motions = []
-    for _ in range(10_000):
+    for firing in range(10_000):
         options = startable(net, state)
         if not options:
             break
         t = options[0]
         row = task.events[net.transition_ids[t]]
-        for step in row.steps:
+        for index, step in enumerate(row.steps):
             if step.motion in (Motion.CARTESIAN, Motion.JOINT):
                 for arm, target in zip(step.arms, step.targets, strict=True):
                     if target != last[arm]:
                         motions.append(NominalMotion(row.transition, arm, last[arm], target,
-                                                     holding[arm]))
+                                                     holding[arm], firing, index))
                     last[arm] = target
             elif step.motion is Motion.GRIPPER_CLOSE:
                 holding.update(dict.fromkeys(step.arms, True))
@@ -200,6 +219,14 @@ def _along(model: Puma560, q: np.ndarray, n: np.ndarray) -> tuple[float, float]:
     return mass, allowed
 
 
+def _length(task: TaskModel, motion: NominalMotion) -> float:
+    """The motion's straight-line length from its start pose to its goal [m]."""
+    at = task.workpiece.start_m
+    p0 = task.poses[motion.start_pose].transform(at)[:3, 3]
+    p1 = task.poses[motion.goal_pose].transform(at)[:3, 3]
+    return float(np.linalg.norm(p1 - p0))
+
+
 def certify(task: TaskModel) -> tuple[Certificate, ...]:
     """Certify the gains of every nominal motion.
 
@@ -215,19 +242,30 @@ def certify(task: TaskModel) -> tuple[Certificate, ...]:
     """
     models = {arm.name: arm_model(arm) for arm in task.arms}
     payload = _payload(task)
+    motions = nominal_motions(task)
+    lengths = [_length(task, m) for m in motions]
     out = []
-    for motion in nominal_motions(task):
+    for k, motion in enumerate(motions):
         row = task.events[motion.transition]
         start_pose, goal_pose = task.poses[motion.start_pose], task.poses[motion.goal_pose]
         model = models[motion.arm].with_payload(payload if motion.holding else None)
         p0 = start_pose.transform(task.workpiece.start_m)[:3, 3]
         p1 = goal_pose.transform(task.workpiece.start_m)[:3, 3]
-        length = float(np.linalg.norm(p1 - p0))
+        length = lengths[k]
         if length < 1e-4:
             continue
         n = (p1 - p0) / length
-        ends = [_along(model, solve_pose(task, pose, model=model).q_rad, n)
-                for pose in (start_pose, goal_pose)]
+        q_ends = [solve_pose(task, pose, model=model).q_rad for pose in (start_pose, goal_pose)]
+        ends = [_along(model, q, n) for q in q_ends]
+        start = None
+        if motion.holding:
+            b = row.bias
+            # a synchronised step's pacer gets its ratio of the bias on the common scale
+            l_max = (max(lengths[j] for j, m in enumerate(motions)
+                         if (m.firing, m.step) == (motion.firing, motion.step))
+                     if row.synchronised else length)
+            drive = length / l_max * b.k0 * float(default_bias_shape(l_max, b.k1, b.k2))
+            start = payload_start_range(models[motion.arm], payload, q_ends[0], n, drive)
         mass = max(m for m, _ in ends)
         allowed = min(f for _, f in ends)
         g, lim, b = row.gains, row.limits, row.bias
@@ -238,8 +276,29 @@ def certify(task: TaskModel) -> tuple[Certificate, ...]:
             kv_min=math.sqrt(lim.u_max),
             goal_condition=g.k_v * math.sqrt(lim.u_max) + b.k0 * b.k1 * b.k2 - lim.u_max,
             mass_kg=mass, stall_force_n=mass * (lim.a_max + g.k_v * lim.v_max + b.k0),
-            force_allowed_n=allowed))
+            force_allowed_n=allowed, payload_start=start))
     return tuple(out)
+
+
+def payload_start_interval(certificates: tuple[Certificate, ...]
+                           ) -> tuple[float, float] | None:
+    """The payload mass errors with which every motion that holds the workpiece starts.
+
+    Parameters
+    ----------
+    certificates : tuple of Certificate
+        From :func:`certify`.
+
+    Returns
+    -------
+    (float, float) or None
+        The open interval ``(low, high)`` common to every holding motion's
+        ``payload_start``; None when no motion holds the workpiece.
+    """
+    ranges = [c.payload_start for c in certificates if c.payload_start is not None]
+    if not ranges:
+        return None
+    return max(r.low for r in ranges), min(r.high for r in ranges)
 
 
 def check_certificates(task: TaskModel, certificates: tuple[Certificate, ...]) -> None:

@@ -4,6 +4,7 @@ command printed beside a worst case, and bad input."""
 from __future__ import annotations
 
 import json
+import math
 import shlex
 
 import numpy as np
@@ -126,6 +127,35 @@ def test_aggregate_per_law_on_synthetic_records():
     assert event_row.split()[:4] == ["event", "3", "3", "1"]
     assert "run 3 (time): failed, KilledWorker" in table
     assert "eventplan run --campaign-seed 5 --campaign-index 2" in table
+
+
+def test_runs_outside_the_payload_start_range_are_counted_and_marked():
+    """With the task's start range given, each event-based run's drawn payload mass error is
+    checked against the open interval; the time-based law's runs are not (its reference
+    moves whatever the arm does)."""
+    records = [_record(i, success=i != 2, status="completed" if i != 2 else "time_limit")
+               for i in range(6)]
+    errors = {r["index"]: r["params"]["payload_mass_error"] for r in records}
+    laws = {r["index"]: r["law"] for r in records}
+    event = sorted(i for i in errors if laws[i] == "event")
+    high = errors[2] - 1e-9 if laws[2] == "event" else max(errors[i] for i in event) - 1e-9
+    s = summarise(records, 6, 5, payload_start=(-1.0, high))
+    outside = [i for i in event if not -1.0 < errors[i] < high]
+    assert outside and s["payload_start"] == [-1.0, pytest.approx(high)]
+    assert s["laws"]["event"]["outside_payload_start"] == {
+        "runs": len(outside), "succeeded": sum(i != 2 for i in outside)}
+    assert "outside_payload_start" not in s["laws"].get("time", {})
+    for case in s["failures"]:
+        assert case["outside_payload_start"] == (
+            None if laws[case["index"]] != "event" else case["index"] in outside)
+    table = format_summary(s)
+    assert f"outside the range every held motion starts with (-100.0 % .. {100 * high:+.1f} %)" \
+        f": {len(outside)}" in table
+    json.dumps(s, allow_nan=False)
+    # without a range nothing is checked, and a range without an upper end prints as inf
+    assert summarise(records, 6, 5)["payload_start"] is None
+    assert "(-24.0 % .. inf)" in format_summary(summarise(records, 6, 5,
+                                                          payload_start=(-0.24, math.inf)))
 
 
 def test_no_touched_block_gives_empty_statistics():

@@ -2,13 +2,14 @@
 
 from __future__ import annotations
 
+import math
 import re
 
 import numpy as np
 import pytest
 
 from eventplan.task import BUILTIN_TASKS, Motion, TaskError, load_task
-from eventplan.task.certify import certify
+from eventplan.task.certify import certify, payload_start_interval
 from eventplan.task.loader import check_region_reach
 from eventplan.task.reach import JOINT_MARGIN_RAD, check_reach
 from petrikit.models import carry_feedback
@@ -141,6 +142,18 @@ def test_the_carry_gains_are_certified_for_every_motion():
         assert c.stall_force_n <= c.force_allowed_n and c.stable
     holding = {(c.motion.transition, c.motion.arm): c.motion.holding for c in certificates}
     assert holding[("t3", "arm1")] and holding[("t5", "arm2")] and not holding[("t1", "arm1")]
+    # the payload mass errors each held motion starts with: t3 goes up (any heavier model
+    # helps it), t5 down (a model 15.2 % heavy holds it at its start; the closed loop agrees,
+    # tests/verification/test_stability_payload.py)
+    starts = {(c.motion.transition, c.motion.arm): c.payload_start for c in certificates}
+    assert {k for k, v in starts.items() if v is not None} == {("t3", "arm1"), ("t5", "arm2")}
+    t3, t5 = starts[("t3", "arm1")], starts[("t5", "arm2")]
+    assert t3.high == math.inf and t3.low == -1.0 and t3.slope_m_s2 > 0
+    assert t5.low == -1.0 and 0.15 < t5.high < 0.155 and t5.slope_m_s2 < 0
+    assert payload_start_interval(certificates) == (-1.0, t5.high)
+    by_motion = {(d["transition"], d["arm"]): d for d in (c.to_dict() for c in certificates)}
+    assert by_motion[("t1", "arm1")]["payload_start"] is None
+    assert by_motion[("t3", "arm1")]["payload_start"]["high"] == "inf"
 
 
 @pytest.mark.parametrize(("gains", "message"), [

@@ -106,6 +106,7 @@ def test_plot_to_a_missing_folder_is_one_line(tmp_path):
         "sampled",
         "path_tracking",
         "stall",
+        "payload_error",
         "synchronised",
         "simulate",
         "report",

@@ -3,7 +3,8 @@
 Topic modules: :mod:`.continuous` (eq. 5 in continuous time), :mod:`.sampled` (eq. 5
 sampled with hold and delay: eigenvalues, symbolic Schur-Cohn, margins),
 :mod:`.path_tracking` (eq. 6-7 along the path: k_v condition, goal, Lyapunov region),
-:mod:`.stall` (blocked-arm forces), :mod:`.synchronised` (SPEC §2.4), :mod:`.simulate`
+:mod:`.stall` (blocked-arm forces), :mod:`.payload_error` (the payload mass errors a
+motion starts with), :mod:`.synchronised` (SPEC §2.4), :mod:`.simulate`
 (sampled simulations for the checks), :mod:`.report` (everything for one gain set) and
 :mod:`.status` (the result enums). The profile, the common reference and the control laws
 are trajgen's (``trajgen.profile``, ``trajgen.sync``, ``trajgen.control``); the command is
@@ -25,6 +26,7 @@ from verification.stability.path_tracking import (
     kv_min,
     lyapunov_certificate,
 )
+from verification.stability.payload_error import PayloadStartRange, payload_start_range
 from verification.stability.report import (
     DEFAULTS,
     SYNC_DEFAULTS,
@@ -55,6 +57,7 @@ __all__ = [
     "GoalAnalysis",
     "InvalidParameterError",
     "LyapunovCertificate",
+    "PayloadStartRange",
     "Region",
     "RunStatus",
     "SampledAnalysis",
@@ -74,6 +77,7 @@ __all__ = [
     "jury_conditions",
     "kv_min",
     "lyapunov_certificate",
+    "payload_start_range",
     "recommend_gains",
     "simulate_synchronised",
     "stall_force_event_based",
