@@ -547,7 +547,8 @@ class _Run:
                    and all(e <= DELIVERY_TOL_M for e in self.delivery_errors))
         if self.status is RunStatus.TIME_LIMIT:
             self.failure = (f"the simulated time limit {self.config.max_time_s:g} s was "
-                            f"reached with {delivered} of {self.config.workpieces} delivered")
+                            f"reached with {delivered} of {self.config.workpieces} delivered"
+                            + self._payload_start_note())
         elif self.status is RunStatus.DEADLOCK:
             self.failure = "no event running and none can start (the net is dead)"
         return RunResult(
@@ -561,6 +562,24 @@ class _Run:
             saturated_fraction=self.saturated_steps / max(self.steps, 1),
             sim_time_s=self.world.t_s, wall_time_s=wall, controller=self.config.controller,
             code=self.config.code, settled=tuple(self.settled))
+
+    def _payload_start_note(self) -> str:
+        """Why a running held motion may never have started: the controller's payload mass
+        error outside the range the motion starts with from rest (``Certificate
+        .payload_start``); empty when none is, or under the time-based law."""
+        error = self.config.payload_mass_error
+        if error == 0.0 or self.config.controller is not ControllerKind.EVENT:
+            return ""
+        starts = {(c.motion.transition, c.motion.arm): c.payload_start
+                  for c in certify(self.task) if c.payload_start is not None}
+        notes = [f"{t} {arm} starts from rest only with a payload mass error in "
+                 f"({100 * r.low:+.1f} %, {100 * r.high:+.1f} %)"
+                 for t in self.running for arm in self.running[t].row.arms
+                 if (r := starts.get((t, arm))) is not None and not r.contains(error)]
+        if not notes:
+            return ""
+        return (f"; the controller's payload mass error {100 * error:+.1f} % is outside what "
+                + ", ".join(notes) + " (docs/stability.md 5.1)")
 
     def cycle(self) -> None:
         world = self.world

@@ -83,7 +83,8 @@ def test_the_carry_task_starts_t5_exactly_inside_the_range(margin):
     """The closed loop in PyBullet (generated C, one workpiece, no noise): with the payload
     mass error 1 % of the payload under the certified bound arm 2 sets off in t5 and the run
     succeeds; 1 % over it, t5 never starts and the run ends at its time limit. Measured by
-    sweep: 0.150 succeeds, 0.155 does not; the bound is 0.1521."""
+    sweep: 0.150 succeeds, 0.155 does not; the bound is 0.1521. The failed run's reason names
+    the motion and the range."""
     from eventplan.experiment.runner import CodeKind, RunConfig, RunStatus, run_task
     from eventplan.task import load_task
     from eventplan.task.certify import certify
@@ -100,3 +101,30 @@ def test_the_carry_task_starts_t5_exactly_inside_the_range(margin):
         assert result.success and "t5" in fired
     else:
         assert result.status is RunStatus.TIME_LIMIT and "t5" not in fired and "t6" in fired
+        # and the run says why
+        assert (f"payload mass error {100 * (bound + margin):+.1f} % is outside what t5 arm2 "
+                f"starts from rest only with a payload mass error in (-100.0 %, "
+                f"{100 * bound:+.1f} %)") in result.reason
+
+
+@pytest.mark.sim
+def test_the_note_names_only_a_running_held_motion_outside_its_range():
+    from eventplan.experiment.runner import ControllerKind, RunConfig, _Event, _Run
+    from eventplan.task import load_task
+
+    task = load_task("carry")
+
+    def note(error: float, controller=ControllerKind.EVENT, running=("t5",)) -> str:
+        run = _Run(task, RunConfig(workpieces=1, payload_mass_error=error,
+                                   controller=controller), None)
+        try:
+            run.running = {t: _Event(t, task.events[t]) for t in running}
+            return run._payload_start_note()
+        finally:
+            run.world.close()
+
+    assert "t5 arm2 starts from rest only" in note(0.2)
+    assert note(0.1) == ""                                 # inside the range
+    assert note(0.2, ControllerKind.TIME) == ""            # eq. 5's reference moves anyway
+    assert note(0.2, running=("t3",)) == ""                # t3 starts with any error
+    assert note(0.0) == ""
