@@ -572,14 +572,14 @@ class _Run:
             return ""
         starts = {(c.motion.transition, c.motion.arm): c.payload_start
                   for c in certify(self.task) if c.payload_start is not None}
-        notes = [f"{t} {arm} starts from rest only with a payload mass error in "
-                 f"({100 * r.low:+.1f} %, {100 * r.high:+.1f} %)"
+        notes = [f"{t} {arm} starts from rest with, ({100 * r.low:+.1f} %, "
+                 f"{100 * r.high:+.1f} %)"
                  for t in self.running for arm in self.running[t].row.arms
                  if (r := starts.get((t, arm))) is not None and not r.contains(error)]
         if not notes:
             return ""
-        return (f"; the controller's payload mass error {100 * error:+.1f} % is outside what "
-                + ", ".join(notes) + " (docs/stability.md 5.1)")
+        return (f"; the controller's payload mass error {100 * error:+.1f} % is outside the "
+                "range " + "; and the range ".join(notes) + " (docs/stability.md 5.1)")
 
     def cycle(self) -> None:
         world = self.world

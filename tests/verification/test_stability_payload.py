@@ -102,9 +102,8 @@ def test_the_carry_task_starts_t5_exactly_inside_the_range(margin):
     else:
         assert result.status is RunStatus.TIME_LIMIT and "t5" not in fired and "t6" in fired
         # and the run says why
-        assert (f"payload mass error {100 * (bound + margin):+.1f} % is outside what t5 arm2 "
-                f"starts from rest only with a payload mass error in (-100.0 %, "
-                f"{100 * bound:+.1f} %)") in result.reason
+        assert (f"payload mass error {100 * (bound + margin):+.1f} % is outside the range t5 "
+                f"arm2 starts from rest with, (-100.0 %, {100 * bound:+.1f} %)") in result.reason
 
 
 @pytest.mark.sim
@@ -123,7 +122,7 @@ def test_the_note_names_only_a_running_held_motion_outside_its_range():
         finally:
             run.world.close()
 
-    assert "t5 arm2 starts from rest only" in note(0.2)
+    assert "outside the range t5 arm2 starts from rest with, (-100.0 %, +15.2 %)" in note(0.2)
     assert note(0.1) == ""                                 # inside the range
     assert note(0.2, ControllerKind.TIME) == ""            # eq. 5's reference moves anyway
     assert note(0.2, running=("t3",)) == ""                # t3 starts with any error
