@@ -2,7 +2,8 @@
 
 ``nets()`` draws small nets (weights 1..max_weight, small initial markings, optional
 self-loops and nodes without arcs); ``markings(net)`` draws markings of a given net;
-``marking_matrices(net)`` draws an (n_states, n_places) batch of markings.
+``marking_matrices(net)`` draws an (n_states, n_places) batch of markings;
+``state_formulas(place_ids, transition_ids)`` draws state formulas over given names.
 """
 
 from __future__ import annotations
@@ -12,6 +13,18 @@ from collections import deque
 import numpy as np
 from hypothesis import strategies as st
 
+from petrikit.formula import (
+    And,
+    BoolConstant,
+    Comparison,
+    Fireable,
+    IntConstant,
+    Not,
+    Or,
+    Scaled,
+    Sum,
+    TokenCount,
+)
 from petrikit.net import TOKEN_DTYPE, PetriNet
 
 # Names that exercise the XML escaper; no leading/trailing blanks since importers strip them.
@@ -223,3 +236,28 @@ def free_choice_nets(draw, max_places: int = 6, max_transitions: int = 6,
         transition_ids=tuple(f"t{j}" for j in range(n_t)),
         pre=pre, post=post, initial_marking=np.array(m0, dtype=TOKEN_DTYPE), name="fc",
     )
+
+
+def state_formulas(place_ids, transition_ids, *, max_counted: int = 3,
+                   constants: tuple[int, int] = (-1, 4), max_fireable: int = 3,
+                   min_junction: int = 1, max_leaves: int = 6) -> st.SearchStrategy:
+    """State formulas over the given names: comparisons of token counts, constants, scaled
+    counts and sums; fireability of up to ``max_fireable`` transitions; booleans; and their
+    negations, conjunctions and disjunctions (of ``min_junction`` to 3 parts)."""
+    count = st.lists(st.sampled_from(place_ids), min_size=1, max_size=max_counted).map(
+        lambda ps: TokenCount(tuple(ps)))
+    term = st.one_of(count, st.integers(*constants).map(IntConstant),
+                     st.tuples(st.integers(-2, 3), count).map(lambda cs: Scaled(*cs)))
+    expr = st.one_of(term, st.lists(term, min_size=2, max_size=3).map(
+        lambda ts: Sum(tuple(ts))))
+    atom = st.one_of(
+        st.builds(Comparison, expr, st.sampled_from(["<=", "<", ">=", ">", "=", "!="]), expr),
+        st.lists(st.sampled_from(transition_ids), min_size=1, max_size=max_fireable).map(
+            lambda ts: Fireable(tuple(ts))),
+        st.booleans().map(BoolConstant),
+    )
+    return st.recursive(atom, lambda inner: st.one_of(
+        inner.map(Not),
+        st.lists(inner, min_size=min_junction, max_size=3).map(lambda xs: And(tuple(xs))),
+        st.lists(inner, min_size=min_junction, max_size=3).map(lambda xs: Or(tuple(xs))),
+    ), max_leaves=max_leaves)

@@ -36,7 +36,7 @@ from petrikit.linear_dnf import LinearConstraint, evaluate_dnf, to_linear_dnf
 from petrikit.mcc.formulas import parse_properties, read_examination, read_properties
 from petrikit.net import NetBuilder, PetriNet
 from petrikit.pnml import read_pnml
-from tests.petrikit.strategies import marking_matrices, nets
+from tests.petrikit.strategies import marking_matrices, nets, state_formulas
 
 MCC = Path(__file__).resolve().parents[2].parent / "shared" / "mcc"
 if not MCC.is_dir():  # never skip: the oracle suite is the point
@@ -324,31 +324,10 @@ def test_dnf_gives_up_beyond_the_cap(small_net):
     assert len(to_linear_dnf(And(tuple(atoms[:5])), small_net, max_disjuncts=64)) <= 64
 
 
-def _formulas(net: PetriNet, depth: int = 3):
-    places = st.sampled_from(net.place_ids)
-    count = st.lists(places, min_size=1, max_size=3).map(lambda ps: TokenCount(tuple(ps)))
-    const = st.integers(-1, 4).map(IntConstant)
-    term = st.one_of(count, const, st.tuples(st.integers(-2, 3), count).map(
-        lambda cs: Scaled(*cs)))
-    expr = st.one_of(term, st.lists(term, min_size=2, max_size=3).map(
-        lambda ts: Sum(tuple(ts))))
-    atom = st.one_of(
-        st.builds(Comparison, expr, st.sampled_from(["<=", "<", ">=", ">", "=", "!="]), expr),
-        st.lists(st.sampled_from(net.transition_ids), min_size=1, max_size=3).map(
-            lambda ts: Fireable(tuple(ts))),
-        st.booleans().map(BoolConstant),
-    )
-    return st.recursive(atom, lambda inner: st.one_of(
-        inner.map(Not),
-        st.lists(inner, min_size=1, max_size=3).map(lambda xs: And(tuple(xs))),
-        st.lists(inner, min_size=1, max_size=3).map(lambda xs: Or(tuple(xs))),
-    ), max_leaves=6)
-
-
 @given(st.data())
 def test_dnf_is_equivalent_on_random_markings(data):
     net = data.draw(nets(max_places=4, max_transitions=3))
-    formula = data.draw(_formulas(net))
+    formula = data.draw(state_formulas(net.place_ids, net.transition_ids))
     markings = data.draw(marking_matrices(net, max_states=30))
     dnf = to_linear_dnf(formula, net, max_disjuncts=512)  # small formulas: under the cap
     expected = compile_state_formula(formula, net)(markings)

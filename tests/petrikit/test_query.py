@@ -31,7 +31,7 @@ from petrikit.models import carry_feedback
 from petrikit.net import NetBuilder
 from petrikit.pnml import read_pnml
 from petrikit.query import format_predicate, format_query, parse_predicate, parse_query
-from tests.petrikit.strategies import marking_matrices, nets
+from tests.petrikit.strategies import marking_matrices, nets, state_formulas
 
 MCC = Path(__file__).resolve().parents[2].parent / "shared" / "mcc"
 if not MCC.is_dir():
@@ -143,30 +143,12 @@ def test_format_round_trips_the_mcc_formulas_of_a_model():
                     == evaluate(prop.state_formula, net, markings)).all(), text
 
 
-def _formulas(place_ids, transition_ids):
-    count = st.lists(st.sampled_from(place_ids), min_size=1, max_size=2).map(
-        lambda ps: TokenCount(tuple(ps)))
-    term = st.one_of(count, st.integers(-3, 5).map(IntConstant),
-                     st.tuples(st.integers(-2, 3), count).map(lambda cs: Scaled(*cs)))
-    expr = st.one_of(term, st.lists(term, min_size=2, max_size=3).map(
-        lambda ts: Sum(tuple(ts))))
-    atom = st.one_of(
-        st.builds(Comparison, expr, st.sampled_from(["<=", "<", ">=", ">", "=", "!="]), expr),
-        st.lists(st.sampled_from(transition_ids), min_size=1, max_size=2).map(
-            lambda ts: Fireable(tuple(ts))),
-        st.booleans().map(BoolConstant),
-    )
-    return st.recursive(atom, lambda inner: st.one_of(
-        inner.map(Not),
-        st.lists(inner, min_size=2, max_size=3).map(lambda xs: And(tuple(xs))),
-        st.lists(inner, min_size=2, max_size=3).map(lambda xs: Or(tuple(xs))),
-    ), max_leaves=8)
-
-
 @given(st.data())
 def test_format_then_parse_is_equivalent_on_random_formulas(data):
     net = data.draw(nets(max_places=4, max_transitions=3))
-    formula = data.draw(_formulas(net.place_ids, net.transition_ids))
+    formula = data.draw(state_formulas(net.place_ids, net.transition_ids, max_counted=2,
+                                       constants=(-3, 5), max_fireable=2, min_junction=2,
+                                       max_leaves=8))
     markings = data.draw(marking_matrices(net))
     again = parse_predicate(format_predicate(formula), net)
     assert (evaluate(again, net, markings) == evaluate(formula, net, markings)).all()
