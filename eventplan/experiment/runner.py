@@ -59,7 +59,7 @@ from eventplan.experiment.stick_aim import (
     coast_group_c,
 )
 from eventplan.experiment.world_setup import as_point, world_config
-from eventplan.task.certify import certify
+from eventplan.task.certify import Certificate, certify
 from eventplan.task.model import EventRow, Gains, Limits, Motion, MotionStep, TaskModel
 from petrikit.supervisor import SupervisorState, complete, initial_state, start, startable
 from trajgen.paths import rotation_vector
@@ -516,9 +516,10 @@ class _Run:
         self.steps = 0
         self.status: RunStatus | None = None
         self.watches = [_BlockWatch(b) for b in config.blocks]
+        self._certified: tuple[Certificate, ...] | None = None
         # the stability analysis' blocked-arm force bound of each (event, arm) motion
         self.force_bounds = {(c.motion.transition, c.motion.arm): c.stall_force_n
-                             for c in certify(task)} if config.blocks else {}
+                             for c in self._certificates()} if config.blocks else {}
         self.prev_points: dict[int, np.ndarray] = {}
         self.event_starts: dict[str, list[float]] = {}
         self.intervals: list[dict[str, Any]] = []
@@ -563,6 +564,12 @@ class _Run:
             sim_time_s=self.world.t_s, wall_time_s=wall, controller=self.config.controller,
             code=self.config.code, settled=tuple(self.settled))
 
+    def _certificates(self) -> tuple[Certificate, ...]:
+        """The task's certificates, computed once per run (when a block or a failure asks)."""
+        if self._certified is None:
+            self._certified = certify(self.task)
+        return self._certified
+
     def _payload_start_note(self) -> str:
         """Why a running held motion may never have started: the controller's payload mass
         error outside the range the motion starts with from rest (``Certificate
@@ -571,7 +578,7 @@ class _Run:
         if error == 0.0 or self.config.controller is not ControllerKind.EVENT:
             return ""
         starts = {(c.motion.transition, c.motion.arm): c.payload_start
-                  for c in certify(self.task) if c.payload_start is not None}
+                  for c in self._certificates() if c.payload_start is not None}
         notes = [f"{t} {arm} starts from rest with, ({100 * r.low:+.1f} %, "
                  f"{100 * r.high:+.1f} %)"
                  for t in self.running for arm in self.running[t].row.arms

@@ -219,12 +219,12 @@ def _along(model: Puma560, q: np.ndarray, n: np.ndarray) -> tuple[float, float]:
     return mass, allowed
 
 
-def _length(task: TaskModel, motion: NominalMotion) -> float:
-    """The motion's straight-line length from its start pose to its goal [m]."""
+def _ends(task: TaskModel, motion: NominalMotion) -> tuple[np.ndarray, np.ndarray]:
+    """The motion's start and goal tool points [m] (the vision poses at the workpiece's
+    start)."""
     at = task.workpiece.start_m
-    p0 = task.poses[motion.start_pose].transform(at)[:3, 3]
-    p1 = task.poses[motion.goal_pose].transform(at)[:3, 3]
-    return float(np.linalg.norm(p1 - p0))
+    return (task.poses[motion.start_pose].transform(at)[:3, 3],
+            task.poses[motion.goal_pose].transform(at)[:3, 3])
 
 
 def certify(task: TaskModel) -> tuple[Certificate, ...]:
@@ -243,23 +243,22 @@ def certify(task: TaskModel) -> tuple[Certificate, ...]:
     models = {arm.name: arm_model(arm) for arm in task.arms}
     payload = _payload(task)
     motions = nominal_motions(task)
-    lengths = [_length(task, m) for m in motions]
+    points = [_ends(task, m) for m in motions]
+    lengths = [float(np.linalg.norm(p1 - p0)) for p0, p1 in points]
     out = []
     for k, motion in enumerate(motions):
         row = task.events[motion.transition]
         start_pose, goal_pose = task.poses[motion.start_pose], task.poses[motion.goal_pose]
         model = models[motion.arm].with_payload(payload if motion.holding else None)
-        p0 = start_pose.transform(task.workpiece.start_m)[:3, 3]
-        p1 = goal_pose.transform(task.workpiece.start_m)[:3, 3]
-        length = lengths[k]
+        (p0, p1), length = points[k], lengths[k]
         if length < 1e-4:
             continue
         n = (p1 - p0) / length
         q_ends = [solve_pose(task, pose, model=model).q_rad for pose in (start_pose, goal_pose)]
         ends = [_along(model, q, n) for q in q_ends]
+        g, lim, b = row.gains, row.limits, row.bias
         start = None
         if motion.holding:
-            b = row.bias
             # a synchronised step's pacer gets its ratio of the bias on the common scale
             l_max = (max(lengths[j] for j, m in enumerate(motions)
                          if (m.firing, m.step) == (motion.firing, motion.step))
@@ -268,7 +267,6 @@ def certify(task: TaskModel) -> tuple[Certificate, ...]:
             start = payload_start_range(models[motion.arm], payload, q_ends[0], n, drive)
         mass = max(m for m, _ in ends)
         allowed = min(f for _, f in ends)
-        g, lim, b = row.gains, row.limits, row.bias
         report = analyse(g.k_p, g.k_v, PERIOD_S, DELAY_SAMPLES, length, lim.v_max, lim.a_max,
                          lim.u_max, b.k0, b.k1, b.k2, mass, allowed)
         out.append(Certificate(
