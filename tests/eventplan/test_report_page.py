@@ -128,3 +128,17 @@ def test_a_job_without_runs_still_renders_every_section(tmp_path):
     dom, console = load_page(page)
     assert_page_is_whole(dom, console, ["graph", "profile", "region"])
     assert 'No data for the figure "progress"' in dom
+
+
+def test_the_gains_table_shows_a_held_motions_payload_start_range():
+    job = synthetic_job()
+    motion = job["certificates"]["motions"][0]
+    held = {**motion, "transition": "t5", "holding": True,
+            "payload_start": {"low": -1.0, "high": 0.15211, "drive_m_s2": 0.2,
+                              "slope_m_s2": -1.31}}
+    up = {**motion, "transition": "t3", "holding": True,
+          "payload_start": {"low": -1.0, "high": "inf", "drive_m_s2": 0.2, "slope_m_s2": 0.13}}
+    job["certificates"]["motions"] = [motion, held, up]
+    html = render_page(build_summary(job))
+    assert "starts with payload mass error" in html
+    assert "(-100.0 %, +15.2 %)" in html and "(-100.0 %, inf)" in html
